@@ -45,6 +45,11 @@ export class ApiError extends Error {
 export class Api {
   private csrf: string | null = null;
 
+  /** The session's CSRF token, for requests that cannot go through `request` (upload.ts needs XHR progress). */
+  get csrfToken(): string | null {
+    return this.csrf;
+  }
+
   private async request<T>(method: string, path: string, body?: unknown, extra: Record<string, string> = {}): Promise<T> {
     const headers: Record<string, string> = { ...extra };
     if (body !== undefined) headers["content-type"] = "application/json";

@@ -1,21 +1,59 @@
 import { Api, ApiError, Plan, TerrainOut } from "../api/client";
+import { uploadTerrain } from "../api/upload";
 import { el, field, Panel } from "./panel";
 
-/** The plans the user can see, and a form to create one on a synthetic terrain. */
+// Hints for the file pickers only; the server decides what it can open and says why not.
+const DEM_TYPES = ".tif,.tiff,.img,.cub";
+const ORTHO_TYPES = ".tif,.tiff,.jp2,.png,.jpg,.jpeg";
+
+type Field = { row: HTMLElement; error: HTMLElement };
+
+/** A radio button with its label, for the terrain choice. */
+function choice(group: string, value: string, label: string, checked: boolean): { row: HTMLElement; input: HTMLInputElement } {
+  const input = el("input", { type: "radio", name: group, value });
+  input.checked = checked;
+  return { row: el("label", { class: "choice" }, input, ` ${label}`), input };
+}
+
+/** The plans the user can see, and a form to create one on a synthetic or an uploaded terrain. */
 export function mountPlanList(root: HTMLElement, api: Api): Panel {
   const list = el("ul", { class: "plans", "aria-label": "Plans" });
   const name = el("input", { type: "text", required: "", maxlength: "200" });
   const seed = el("input", { type: "number", min: "0", step: "1", value: "1" });
+  const dem = el("input", { type: "file", accept: DEM_TYPES });
+  const ortho = el("input", { type: "file", accept: ORTHO_TYPES });
   const rover = el("select", {});
   const nameField = field("Plan name", name);
   const seedField = field("Terrain seed", seed);
+  const demField = field("DEM file", dem);
+  const orthoField = field("Orthoimage (optional)", ortho);
   const roverField = field("Rover", rover);
+  const group = `terrain-${Math.random().toString(36).slice(2, 9)}`;
+  const synthetic = choice(group, "synthetic", "Synthetic", true);
+  const uploaded = choice(group, "upload", "Upload a DEM", false);
+  const terrainKind = el("fieldset", { class: "terrain-kind" }, el("legend", {}, "Terrain"), synthetic.row, uploaded.row);
+  // Shown only while files are being sent; its value is the fraction of the request body sent.
+  const progress = el("progress", { "aria-label": "Upload progress", max: "1", value: "0" });
+  progress.hidden = true;
   const create = el("button", { type: "submit" }, "Create plan");
   const form = el("form", { class: "card", "aria-label": "New plan" }, el("h2", {}, "New plan"), nameField.row,
-    seedField.row, roverField.row, create);
+    terrainKind, seedField.row, demField.row, orthoField.row, progress, roverField.row, create);
   const section = el("section", { "aria-label": "Plan list", class: "card" }, el("h2", {}, "Plans"), list);
   root.replaceChildren(section, form);
   let alive = true;
+  // The terrain from an upload whose plan could not be created (say, a refused plan name): trying
+  // again with the same files reuses it instead of uploading, and storing, the same DEM twice.
+  let pending: { dem: File; ortho: File | null; terrain: TerrainOut } | null = null;
+
+  const isUpload = () => uploaded.input.checked;
+  const showKind = () => {
+    seedField.row.hidden = isUpload();
+    demField.row.hidden = orthoField.row.hidden = !isUpload();
+    // A hidden required input would block the synthetic form, so "required" follows the choice.
+    dem.required = isUpload();
+  };
+  showKind();
+  terrainKind.addEventListener("change", showKind);
 
   const render = (plans: Plan[], terrains: TerrainOut[]) => {
     const terrainName = new Map(terrains.map((t) => [t.id, t.name]));
@@ -36,17 +74,51 @@ export function mountPlanList(root: HTMLElement, api: Api): Panel {
   });
   refresh();
 
+  /** The uploaded terrain, sending the chosen files with the progress bar showing how far it got. */
+  const uploadChosen = async (): Promise<TerrainOut> => {
+    const demFile = dem.files?.[0];
+    if (!demFile) throw new ApiError(0, "missing", "choose a DEM file", "dem");
+    const orthoFile = ortho.files?.[0] ?? null;
+    if (pending && pending.dem === demFile && pending.ortho === orthoFile) return pending.terrain;
+    progress.value = 0;
+    progress.hidden = false;
+    try {
+      // The terrain is named after its DEM file, which is how people recognise it in the plan list.
+      const terrain = await uploadTerrain(api, { name: demFile.name, dem: demFile, ortho: orthoFile },
+        (fraction) => { progress.value = fraction; });
+      pending = { dem: demFile, ortho: orthoFile, terrain };
+      return terrain;
+    } finally {
+      progress.hidden = true;
+    }
+  };
+
+  /** The field an upload's refusal is about; the terrain's name is the DEM file's name, so "name" is the DEM's too. */
+  const uploadErrorField = (e: unknown): Field => {
+    if (!(e instanceof ApiError)) return demField;
+    if (e.field === "ortho") return orthoField;
+    if (e.field === "dem" || e.field === "name" || e.field === "body" || e.status === 0) return demField;
+    return nameField; // not about the files (e.g. a role that may not upload): next to the form's first field
+  };
+
   form.addEventListener("submit", async (event) => {
     event.preventDefault();
-    for (const f of [nameField, seedField, roverField]) f.error.textContent = "";
+    for (const f of [nameField, seedField, demField, orthoField, roverField]) f.error.textContent = "";
     create.disabled = true;
+    let stage: "terrain" | "plan" = "terrain";
+    const upload = isUpload();
     try {
-      const terrain = await api.createSynthetic(Number(seed.value), 100);
+      const terrain = upload ? await uploadChosen() : await api.createSynthetic(Number(seed.value), 100);
+      stage = "plan";
       await api.createPlan(name.value, terrain.id, rover.value);
+      pending = null;
       name.value = "";
+      dem.value = ortho.value = "";
       await refresh();
     } catch (e) {
-      const target = e instanceof ApiError && e.field === "seed" ? seedField : e instanceof ApiError && e.field === "rover" ? roverField : nameField;
+      const target = stage === "terrain" && upload ? uploadErrorField(e)
+        : e instanceof ApiError && e.field === "seed" ? seedField
+        : e instanceof ApiError && e.field === "rover" ? roverField : nameField;
       target.error.textContent = e instanceof ApiError ? e.message : "cannot reach the server";
     } finally {
       create.disabled = false;
