@@ -40,6 +40,7 @@ schemas: setup
 
 test: setup $(FRONTEND_BUILD)
 	$(PY) scripts/gen_schemas.py --check
+	cd frontend && npm run --silent test
 	$(PY) -m pytest -q --doctest-modules --ignore=backend/wits/storage/migrations tests backend/wits
 
 bench: setup

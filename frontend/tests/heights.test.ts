@@ -1,0 +1,82 @@
+import { describe, expect, it } from "vitest";
+import type { Heights } from "../src/api/client";
+import { heightAt } from "../src/state/heights";
+
+// A 3 x 4 grid in the GDAL convention: origin (100, 50) is the outer (north-west) corner of the
+// top-left cell, cells are 2 m wide (x) and 1 m tall (y), row 0 is the northern row and each value
+// belongs to its cell's centre. Cell (row r, col c) is centred at x = 100 + 2c + 1, y = 50 - r - 0.5
+// and holds 10r + c, except (2, 3), which is nodata. The grid covers x in [100, 108], y in [47, 50].
+const ROWS = 3;
+const COLS = 4;
+function grid(): Heights {
+  const z = new Float32Array(ROWS * COLS);
+  for (let r = 0; r < ROWS; r++) for (let c = 0; c < COLS; c++) z[r * COLS + c] = 10 * r + c;
+  z[2 * COLS + 3] = NaN;
+  return { z, rows: ROWS, cols: COLS, cell: [2, 1], origin: [100, 50] };
+}
+
+describe("heightAt", () => {
+  it("is null without heights", () => {
+    expect(heightAt(null, 101, 49.5)).toBeNull();
+  });
+
+  it("returns each cell's value at its centre", () => {
+    const h = grid();
+    expect(heightAt(h, 101, 49.5)).toBe(0); // north-west cell
+    expect(heightAt(h, 107, 49.5)).toBe(3); // north-east cell
+    expect(heightAt(h, 101, 47.5)).toBe(20); // south-west cell
+    expect(heightAt(h, 105, 48.5)).toBe(12); // row 1, col 2
+    expect(heightAt(h, 103, 47.5)).toBe(21);
+  });
+
+  it("keeps row 0 in the north: y decreases with the row", () => {
+    const h = grid();
+    expect(heightAt(h, 103, 49.5)).toBe(1);
+    expect(heightAt(h, 103, 48.5)).toBe(11);
+    expect(heightAt(h, 103, 47.5)).toBe(21);
+  });
+
+  it("keeps the edge value between the outer edge and the first centre", () => {
+    const h = grid();
+    expect(heightAt(h, 100, 50)).toBe(0); // the origin corner itself is on the terrain
+    expect(heightAt(h, 100.1, 49.9)).toBe(0);
+    expect(heightAt(h, 107.9, 49.9)).toBe(3);
+    expect(heightAt(h, 100.1, 47.1)).toBe(20);
+  });
+
+  it("is null outside the terrain", () => {
+    const h = grid();
+    expect(heightAt(h, 99.9, 49.5)).toBeNull(); // west
+    expect(heightAt(h, 108.1, 49.5)).toBeNull(); // east
+    expect(heightAt(h, 101, 50.1)).toBeNull(); // north
+    expect(heightAt(h, 101, 46.9)).toBeNull(); // south
+    expect(heightAt(h, 0, 0)).toBeNull();
+    expect(heightAt(h, -101, -49.5)).toBeNull();
+  });
+
+  it("is null on nodata, and only there", () => {
+    const h = grid();
+    expect(heightAt(h, 107, 47.5)).toBeNull();
+    expect(heightAt(h, 105, 47.5)).toBe(22);
+    expect(heightAt(h, 107, 48.5)).toBe(13);
+  });
+
+  // Known bug, left for the module's owner (tests do not edit src/): with a NaN coordinate every
+  // bounds comparison is false, so heightAt indexes z[NaN] and returns undefined, not null.
+  // `it.fails` passes while the bug is there; drop `.fails` once heightAt checks its inputs.
+  it.fails("is null for a NaN position", () => {
+    const h = grid();
+    expect(heightAt(h, NaN, 49.5)).toBeNull();
+    expect(heightAt(h, 101, NaN)).toBeNull();
+  });
+
+  // Characterises the current implementation, which reads "the cell under (x, y)" (see its doc
+  // comment) and does not interpolate; the backend's Terrain.height interpolates bilinearly between
+  // centres (x = 102 would give 0.5 there). Change this test if the readout is made bilinear.
+  it("between centres reads the cell under the point (no interpolation)", () => {
+    const h = grid();
+    expect(heightAt(h, 101.9, 49.5)).toBe(0);
+    expect(heightAt(h, 102, 49.5)).toBe(1);
+    expect(heightAt(h, 103, 49.0)).toBe(11);
+  });
+});
