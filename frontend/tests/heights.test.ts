@@ -61,22 +61,24 @@ describe("heightAt", () => {
     expect(heightAt(h, 107, 48.5)).toBe(13);
   });
 
-  // Known bug, left for the module's owner (tests do not edit src/): with a NaN coordinate every
-  // bounds comparison is false, so heightAt indexes z[NaN] and returns undefined, not null.
-  // `it.fails` passes while the bug is there; drop `.fails` once heightAt checks its inputs.
-  it.fails("is null for a NaN position", () => {
+  it("is null for a NaN position", () => {
     const h = grid();
     expect(heightAt(h, NaN, 49.5)).toBeNull();
     expect(heightAt(h, 101, NaN)).toBeNull();
   });
 
-  // Characterises the current implementation, which reads "the cell under (x, y)" (see its doc
-  // comment) and does not interpolate; the backend's Terrain.height interpolates bilinearly between
-  // centres (x = 102 would give 0.5 there). Change this test if the readout is made bilinear.
-  it("between centres reads the cell under the point (no interpolation)", () => {
+  // Bilinear between centres, as the backend's Terrain.height samples the DEM.
+  it("interpolates bilinearly between centres", () => {
     const h = grid();
-    expect(heightAt(h, 101.9, 49.5)).toBe(0);
-    expect(heightAt(h, 102, 49.5)).toBe(1);
-    expect(heightAt(h, 103, 49.0)).toBe(11);
+    expect(heightAt(h, 102, 49.5)).toBeCloseTo(0.5, 6); // halfway between cols 0 and 1 of row 0
+    expect(heightAt(h, 101.9, 49.5)).toBeCloseTo(0.45, 6);
+    expect(heightAt(h, 103, 49.0)).toBeCloseTo(6, 6); // halfway between rows 0 and 1 of col 1
+    expect(heightAt(h, 102, 49.0)).toBeCloseTo((0 + 1 + 10 + 11) / 4, 6);
+  });
+
+  it("is null where a nodata cell contributes, but not on a valid centre beside it", () => {
+    const h = grid();
+    expect(heightAt(h, 106, 48)).toBeNull(); // between (1,2), (1,3), (2,2) and the nodata (2,3)
+    expect(heightAt(h, 105, 48.5)).toBe(12);
   });
 });

@@ -115,13 +115,24 @@ export class Api {
     this.request<{ revision: number }>("PUT", `/api/plans/${planId}/waypoints`, { waypoints, revision });
   updatePlan = (planId: number, patch: { settings?: Plan["settings"]; rover?: string }, revision: number) =>
     this.request<Plan>("PATCH", `/api/plans/${planId}`, { ...patch, revision });
+  /** The stateless simulation of a path that is not saved (e.g. while a waypoint is dragged). */
+  simulate = (body: components["schemas"]["SimulateIn"]) =>
+    this.request<Omit<Simulation, "revision">>("POST", "/api/simulate", body);
   imageUrl = (terrainId: number, maxSize = 2048) => `/api/terrains/${terrainId}/image?max_size=${maxSize}`;
 
+  rover = (key: string) => this.request<RoverGeometry>("GET", `/api/rovers/${encodeURIComponent(key)}`);
+
   /** Heights of the finest pyramid level with at most ~4 M cells (for the cursor readout). */
-  async heights(terrainId: number, shape: [number, number]): Promise<Heights> {
+  heights(terrainId: number, shape: [number, number]): Promise<Heights> {
     let level = 0;
     while ((shape[0] >> level) * (shape[1] >> level) > 4_000_000) level++;
-    const response = await fetch(`/api/terrains/${terrainId}/heights?level=${level}`, { credentials: "same-origin" });
+    return this.heightsLevel(terrainId, level);
+  }
+
+  /** Float32 heights of one pyramid level (0 = full resolution; none = the coarsest), row 0 north, NaN = none. */
+  async heightsLevel(terrainId: number, level?: number): Promise<Heights> {
+    const query = level === undefined ? "" : `?level=${level}`;
+    const response = await fetch(`/api/terrains/${terrainId}/heights${query}`, { credentials: "same-origin" });
     if (!response.ok) throw new ApiError(response.status, "http_error", "cannot load heights");
     const [rows, cols] = response.headers.get("X-Shape")!.split(",").map(Number);
     const cell = response.headers.get("X-Cell-Size")!.split(",").map(Number) as [number, number];

@@ -1,6 +1,7 @@
 // The "Path check" region: totals per class, the risky and collision spans with their nearest
-// hazard, and the pose-limit violations; a row selects that place on the path.
+// hazard, and the pose-limit violations; a row moves playback to that place on the path.
 import type { Simulation } from "../api/client";
+import type { Playback } from "../state/playback";
 import type { Store } from "../state/store";
 import { CLASS_COLOURS } from "../views/overhead";
 import { el, Panel } from "./panel";
@@ -22,7 +23,7 @@ function nearestHazard(sim: Simulation, start: number, end: number): string {
   return h ? `${h.comment || "hazard"} (margin ${bestMargin.toFixed(2)} m)` : "";
 }
 
-export function mountPathCheck(root: HTMLElement, store: Store, problem: HTMLElement): Panel {
+export function mountPathCheck(root: HTMLElement, store: Store, playback: Playback, problem: HTMLElement): Panel {
   const totals = el("p", {});
   const legend = el("ul", { class: "legend", "aria-label": "Legend" },
     ...(["safe", "risky", "collision"] as const).map((c) =>
@@ -36,7 +37,7 @@ export function mountPathCheck(root: HTMLElement, store: Store, problem: HTMLEle
 
   const row = (text: string, s: number) => {
     const button = el("button", { type: "button", class: "row" }, text);
-    button.addEventListener("click", () => store.view({ position_s: s }));
+    button.addEventListener("click", () => playback.seek(s));
     return el("li", {}, button);
   };
 

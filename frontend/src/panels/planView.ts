@@ -1,23 +1,32 @@
-// A plan: toolbar, the overhead view, the hazard window and the path check.
-import { Api, ApiError } from "../api/client";
+// A plan: toolbar, the overhead and 3D views, playback with the pose and the plots, and the side
+// panels (path check, waypoints, settings). One playback clock drives every view of the position.
+import { Api, ApiError, RoverGeometry } from "../api/client";
 import { subscribePlan } from "../api/live";
-import { History, refresh } from "../state/commands";
+import { History, refresh, reload } from "../state/commands";
+import { Playback } from "../state/playback";
 import type { Mode, Store } from "../state/store";
 import { mountOverhead } from "../views/overhead";
+import { mountPlots } from "../views/plots";
+import { mountScene3d } from "../views/scene3d";
 import { mountHazardDialog } from "./hazardDialog";
 import { el, Panel } from "./panel";
 import { mountPathCheck } from "./pathCheck";
+import { mountPlaybackBar } from "./playbackBar";
+import { mountPose } from "./pose";
 import { mountSettings } from "./settings";
 import { mountWaypoints } from "./waypoints";
 
 export async function mountPlanView(root: HTMLElement, api: Api, store: Store, planId: number): Promise<Panel> {
+  performance.clearMarks("wits:plan-open-start");
+  performance.mark("wits:plan-open-start");
   const plan = await api.plan(planId);
   const [terrain, hazards, waypoints] = await Promise.all([api.terrain(plan.terrain_id), api.hazards(planId),
     api.waypoints(planId)]);
   store.set({ view: { plan, terrain, hazards, waypoints: waypoints.waypoints, simulation: null, heights: null,
-    revision: plan.revision, mode: "pan", editing: null, position_s: null } });
+    revision: plan.revision, mode: "pan", editing: null, rover: null } });
   void refresh(api, store);
   void api.heights(terrain.id, terrain.info.shape as [number, number]).then((heights) => store.view({ heights }));
+  const playback = new Playback();
 
   const undoButton = el("button", { type: "button" }, "Undo");
   const redoButton = el("button", { type: "button" }, "Redo");
@@ -27,8 +36,10 @@ export async function mountPlanView(root: HTMLElement, api: Api, store: Store, p
     redoButton.disabled = !history.canRedo;
     problem.textContent = "";
   }, (error) => {
-    problem.textContent = error instanceof ApiError ? `Not saved: ${error.message}` : "Not saved: the server cannot be reached";
-    void refresh(api, store);
+    problem.textContent = error instanceof ApiError && error.status === 409
+      ? "Not saved: someone changed the plan first. The current plan is shown; make the change again."
+      : error instanceof ApiError ? `Not saved: ${error.message}` : "Not saved: the server cannot be reached";
+    void reload(api, store);
   });
   undoButton.disabled = redoButton.disabled = true;
   undoButton.addEventListener("click", () => void history.undo());
@@ -44,15 +55,25 @@ export async function mountPlanView(root: HTMLElement, api: Api, store: Store, p
   const title = el("h2", {}, plan.name);
   const toolbar = el("div", { class: "toolbar", role: "toolbar", "aria-label": "Plan tools" }, back, hazardMode,
     waypointMode, undoButton, redoButton);
-  const stage = el("div", { class: "stage" });
+  const overheadStage = el("div", { class: "stage" });
+  const sceneStage = el("div", { class: "stage" });
+  const bottom = el("div", { class: "bottom" });
+  const poseAndPlots = el("div", { class: "pose-plots" });
   const side = el("div", { class: "side" });
-  const layout = el("div", { class: "plan" }, el("div", { class: "head" }, title, toolbar), stage, side);
+  const layout = el("div", { class: "plan" }, el("div", { class: "head" }, title, toolbar),
+    el("div", { class: "views" }, overheadStage, sceneStage), bottom, side);
   root.replaceChildren(layout);
-  const overhead = mountOverhead(stage, api, store, history);
-  const dialog = mountHazardDialog(root, api, store, history);
-  const pathCheck = mountPathCheck(side, store, problem);
-  const waypointList = mountWaypoints(side, api, store, history);
-  const settings = mountSettings(side, api, store, history);
+  const panels: Panel[] = [
+    mountOverhead(overheadStage, api, store, history, playback),
+    mountScene3d(sceneStage, api, store, playback),
+    mountPlaybackBar(bottom, store, playback),
+    mountHazardDialog(root, api, store, history),
+    mountPathCheck(side, store, playback, problem),
+    mountWaypoints(side, api, store, history),
+    mountSettings(side, api, store, history),
+  ];
+  bottom.append(poseAndPlots);
+  panels.push(mountPose(poseAndPlots, store, playback), mountPlots(poseAndPlots, store, playback));
 
   // Other people's changes: fetch what changed, unless it is the revision we already have.
   const unsubscribeLive = subscribePlan(planId, (event) => {
@@ -62,21 +83,28 @@ export async function mountPlanView(root: HTMLElement, api: Api, store: Store, p
     if (event.kind === "plan_updated") void api.plan(planId).then((plan) => store.view({ plan }));
     void refresh(api, store);
   });
+  let roverKey = "";
   const unsubscribe = store.subscribe((state) => {
     const view = state.view;
     if (!view) return;
     hazardMode.setAttribute("aria-pressed", String(view.mode === "hazard"));
     waypointMode.setAttribute("aria-pressed", String(view.mode === "waypoint"));
+    const key = JSON.stringify(view.plan.rover);
+    if (key !== roverKey) {
+      roverKey = key;
+      const rover = view.plan.rover;
+      void (typeof rover === "string" ? api.rover(rover) : Promise.resolve(rover as RoverGeometry)).then((g) => {
+        if (roverKey === key) store.view({ rover: g });
+      });
+    }
   });
+  store.view({}); // run the subscription once for the plan as loaded
   return {
     dispose: () => {
       unsubscribeLive();
       unsubscribe();
-      overhead.dispose();
-      dialog.dispose();
-      waypointList.dispose();
-      pathCheck.dispose();
-      settings.dispose();
+      playback.dispose();
+      for (const p of panels) p.dispose();
       layout.remove();
       store.set({ view: null });
     },

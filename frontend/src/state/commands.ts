@@ -69,10 +69,24 @@ export async function refresh(api: Api, store: Store): Promise<void> {
   if (now && simulation.revision >= now.revision) store.view({ hazards, simulation, revision: simulation.revision });
 }
 
+/** After a refused edit (e.g. made on a stale revision): load the whole plan as it is now. */
+export async function reload(api: Api, store: Store): Promise<void> {
+  const view = store.get().view;
+  if (!view) return;
+  const [plan, waypoints] = await Promise.all([api.plan(view.plan.id), api.waypoints(view.plan.id)]);
+  const now = store.get().view;
+  if (now && waypoints.revision >= now.revision) store.view({ plan, waypoints: waypoints.waypoints });
+  await refresh(api, store);
+}
+
 type Point = { x: number; y: number };
 
-/** Change the waypoint list; ``change`` sees the list as it is when the command runs. */
-export function editWaypoints(api: Api, store: Store, change: (current: Point[]) => Point[]): Command {
+/**
+ * Change the waypoint list; ``change`` sees the list as it is when the command runs. A drag passes
+ * ``shownBefore``, the list before the drag began, so that undo goes back past the whole drag.
+ */
+export function editWaypoints(api: Api, store: Store, change: (current: Point[]) => Point[],
+  shownBefore?: Point[]): Command {
   let before: Point[] = [];
   let after: Point[] | null = null;
   const apply = async (list: Point[]) => {
@@ -84,7 +98,7 @@ export function editWaypoints(api: Api, store: Store, change: (current: Point[])
   return {
     label: "waypoints",
     run: async () => {
-      before = store.get().view!.waypoints;
+      before = shownBefore ?? store.get().view!.waypoints;
       after = after ?? change(before);
       await apply(after);
     },

@@ -1,5 +1,5 @@
 // One state store for the app; views subscribe and re-render from it, never from each other.
-import type { Hazard, Heights, Plan, Simulation, TerrainOut } from "../api/client";
+import type { Hazard, Heights, Plan, RoverGeometry, Simulation, TerrainOut } from "../api/client";
 
 export type Mode = "pan" | "hazard" | "waypoint";
 
@@ -13,7 +13,7 @@ export interface PlanView {
   revision: number;
   mode: Mode;
   editing: { hazard: Hazard | null; x: number; y: number } | null; // the open hazard window
-  position_s: number | null; // the selected distance along the path (the playback position)
+  rover: RoverGeometry | null; // the plan's rover geometry, once loaded
 }
 
 export interface AppState {

@@ -1,0 +1,188 @@
+// The 3D view: terrain mesh (two levels of detail from the pyramid) with the overhead image, the
+// coloured path, the hazards and the articulated rover posed at the playback position. Orbit
+// camera, or a follow camera that keeps the rover in the middle. Renders only when something moved.
+import * as THREE from "three";
+import { OrbitControls } from "three/addons/controls/OrbitControls.js";
+import type { Api, Heights, RoverGeometry } from "../../api/client";
+import { el, Panel } from "../../panels/panel";
+import type { Playback } from "../../state/playback";
+import { poseAt } from "../../state/samples";
+import type { PlanView, Store } from "../../state/store";
+import { disposeTree, hazardGroup, pathRibbon } from "./overlays";
+import { RoverModel } from "./rover";
+import { Bounds, levelFor, terrainMesh } from "./terrain";
+
+const FINE_SIDE = 512; // cells on the larger side of the finer level of detail
+
+export function mountScene3d(root: HTMLElement, api: Api, store: Store, playback: Playback): Panel {
+  const follow = el("button", { type: "button", "aria-pressed": "false", class: "secondary" }, "Follow camera");
+  const wrap = el("div", { class: "scene3d", "data-testid": "scene-3d", "data-ready": "false", "data-frames": "0" },
+    follow);
+  root.append(wrap);
+  let renderer: THREE.WebGLRenderer;
+  try {
+    renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
+  } catch {
+    wrap.append(el("p", { class: "problem" }, "This browser cannot show the 3D view (no WebGL)."));
+    return { dispose: () => wrap.remove() };
+  }
+  renderer.setPixelRatio(1); // software rendering: pixels are the cost
+  renderer.domElement.setAttribute("aria-label", "3D view of the terrain, path and rover");
+  renderer.domElement.setAttribute("role", "img");
+  wrap.prepend(renderer.domElement);
+  const scene = new THREE.Scene();
+  scene.background = new THREE.Color(0x1a1310);
+  scene.add(new THREE.HemisphereLight(0xfff2e6, 0x3a2a20, 1.6));
+  const sun = new THREE.DirectionalLight(0xffffff, 1.8);
+  sun.position.set(-1, 1, 2);
+  scene.add(sun);
+  const camera = new THREE.PerspectiveCamera(50, 1, 0.05, 1e5);
+  camera.up.set(0, 0, 1); // the world is z-up (DESIGN §3)
+  const controls = new OrbitControls(camera, renderer.domElement);
+  controls.enableDamping = false;
+
+  let view: PlanView = store.get().view!;
+  const [x0, y0, x1, y1] = view.terrain.info.bounds as Bounds;
+  const zr = (view.terrain.info as { z_range?: [number, number] }).z_range;
+  // Shift the world so GPU float32 keeps centimetres on projected coordinates of 10⁶ m.
+  const origin = new THREE.Vector3((x0 + x1) / 2, (y0 + y1) / 2, zr ? zr[0] : 0);
+  const size = Math.max(x1 - x0, y1 - y0);
+  camera.position.set(0, -size * 0.75, size * 0.55);
+  controls.target.set(0, 0, 0);
+  controls.update();
+
+  let fine: Heights | null = null;
+  let rover: RoverModel | null = null;
+  let path: THREE.Mesh | null = null;
+  let hazards: THREE.Group | null = null;
+  let shown: { sim: unknown; hazards: unknown } = { sim: undefined, hazards: undefined };
+  let following = false;
+  let frames = 0, queued = false, alive = true;
+  const lod = new THREE.LOD();
+  scene.add(lod);
+  const texture = new THREE.TextureLoader().load(api.imageUrl(view.terrain.id), () => requestRender());
+  texture.colorSpace = THREE.SRGBColorSpace;
+  texture.anisotropy = 4;
+  const ground = new THREE.MeshLambertMaterial({ map: texture });
+
+  const shape = view.terrain.info.shape as [number, number];
+  // The pyramid's coarsest level (at most 256 cells a side) for the far view, a finer one up close.
+  const fineLevel = levelFor(shape, FINE_SIDE);
+  void Promise.all([api.heightsLevel(view.terrain.id, fineLevel), api.heightsLevel(view.terrain.id)]).then(([f, c]) => {
+    if (!alive) return;
+    fine = f;
+    lod.addLevel(terrainMesh(f, [x0, y0, x1, y1], origin, ground), 0);
+    if (c.rows < f.rows) lod.addLevel(terrainMesh(c, [x0, y0, x1, y1], origin, ground), size * 1.2);
+    sync(true);
+  }, () => wrap.append(el("p", { class: "problem" }, "The terrain heights cannot be loaded.")));
+
+  let shownRover: RoverGeometry | null = null;
+  const loadRover = (g: RoverGeometry | null) => {
+    if (g === shownRover || !g) return;
+    shownRover = g;
+    if (rover) { scene.remove(rover.root); rover.dispose(); }
+    rover = new RoverModel(g);
+    scene.add(rover.root);
+    placeRover();
+  };
+
+  function sync(force = false): void {
+    if (!fine) return;
+    if (force || shown.sim !== view.simulation) {
+      if (path) { scene.remove(path); disposeTree(path); path = null; }
+      if (view.simulation) {
+        path = pathRibbon(view.simulation, fine, origin, Math.max(0.25, size / 600));
+        if (path) scene.add(path);
+      }
+    }
+    if (force || shown.hazards !== view.hazards) {
+      if (hazards) { scene.remove(hazards); disposeTree(hazards); }
+      hazards = hazardGroup(view.hazards, fine, origin);
+      scene.add(hazards);
+    }
+    shown = { sim: view.simulation, hazards: view.hazards };
+    placeRover();
+  }
+
+  function placeRover(): void {
+    const columns = view.simulation?.samples;
+    if (!rover) return;
+    const pose = columns ? poseAt(columns, playback.get().s) : null;
+    const before = rover.root.position.clone();
+    rover.setPose(pose, origin);
+    if (following && pose) {
+      // Carry the camera along with the rover, so the user can still orbit around it.
+      camera.position.add(rover.root.position.clone().sub(before));
+      controls.target.copy(rover.root.position);
+      controls.update();
+    }
+    requestRender();
+  }
+
+  follow.addEventListener("click", () => {
+    following = !following;
+    follow.setAttribute("aria-pressed", String(following));
+    if (following && rover?.root.visible) {
+      const p = rover.root.position;
+      const heading = rover.root.rotation.z;
+      const back = rover.span * 2.2;
+      camera.position.set(p.x - Math.cos(heading) * back, p.y - Math.sin(heading) * back, p.z + back * 0.6);
+      controls.target.copy(p);
+      controls.update();
+    }
+    requestRender();
+  });
+
+  function requestRender(): void {
+    if (queued || !alive) return;
+    queued = true;
+    requestAnimationFrame(() => {
+      queued = false;
+      if (!alive) return;
+      lod.update(camera);
+      renderer.render(scene, camera);
+      frames++;
+      wrap.dataset.frames = String(frames);
+      if (fine && texture.image && (!view.simulation?.samples || rover?.root.visible) && wrap.dataset.ready !== "true") {
+        wrap.dataset.ready = "true";
+        performance.mark("wits:scene-first-frame");
+      }
+    });
+  }
+
+  function resize(): void {
+    const r = wrap.getBoundingClientRect();
+    const w = Math.max(160, Math.floor(r.width)), h = Math.max(160, Math.floor(r.height));
+    renderer.setSize(w, h);
+    camera.aspect = w / h;
+    camera.updateProjectionMatrix();
+    requestRender();
+  }
+
+  controls.addEventListener("change", requestRender);
+  const observer = new ResizeObserver(resize);
+  observer.observe(wrap);
+  const unsubscribeStore = store.subscribe((state) => {
+    if (!state.view) return;
+    view = state.view;
+    loadRover(view.rover);
+    sync();
+  });
+  const unsubscribeClock = playback.subscribe(() => placeRover());
+  loadRover(view.rover);
+  resize();
+  return {
+    dispose: () => {
+      alive = false;
+      unsubscribeStore();
+      unsubscribeClock();
+      observer.disconnect();
+      controls.dispose();
+      disposeTree(scene);
+      texture.dispose();
+      rover?.dispose();
+      renderer.dispose();
+      wrap.remove();
+    },
+  };
+}

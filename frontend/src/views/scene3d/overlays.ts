@@ -1,0 +1,84 @@
+// What is drawn on the terrain: the path as a ribbon coloured per sample class, and the hazards as
+// yellow discs at their centre height with a stem down to the ground.
+import * as THREE from "three";
+import type { Heights, Simulation } from "../../api/client";
+import { heightBilinear } from "./terrain";
+
+const CLASS_RGB: Record<string, [number, number, number]> = {
+  safe: [0.18, 0.8, 0.25], risky: [1, 0.86, 0], collision: [1, 0.16, 0.16],
+};
+const LIFT = 0.06; // metres above the ground, so the ribbon does not flicker into the mesh
+
+/** A flat ribbon along the samples, ``width`` metres wide, draped on ``heights``. */
+export function pathRibbon(sim: Simulation, heights: Heights, origin: THREE.Vector3, width: number): THREE.Mesh | null {
+  const c = sim.samples;
+  if (!c) return null;
+  const xs = c.x as number[], ys = c.y as number[], classes = c.hazard_class as string[];
+  const n = xs.length;
+  if (n < 2) return null;
+  const positions = new Float32Array(n * 6), colours = new Float32Array(n * 6);
+  for (let i = 0; i < n; i++) {
+    const a = Math.max(0, i - 1), b = Math.min(n - 1, i + 1);
+    let dx = xs[b] - xs[a], dy = ys[b] - ys[a];
+    const len = Math.hypot(dx, dy) || 1;
+    dx /= len; dy /= len;
+    const z = (heightBilinear(heights, xs[i], ys[i]) ?? origin.z) + LIFT - origin.z;
+    const ox = -dy * width / 2, oy = dx * width / 2;
+    positions.set([xs[i] - origin.x + ox, ys[i] - origin.y + oy, z, xs[i] - origin.x - ox, ys[i] - origin.y - oy, z], 6 * i);
+    const rgb = CLASS_RGB[classes[i]] ?? CLASS_RGB.safe;
+    colours.set([...rgb, ...rgb], 6 * i);
+  }
+  const index: number[] = [];
+  for (let i = 0; i + 1 < n; i++) {
+    const l = 2 * i, r = l + 1, l2 = l + 2, r2 = l + 3;
+    index.push(l, r, l2, r, r2, l2);
+  }
+  const geometry = new THREE.BufferGeometry();
+  geometry.setAttribute("position", new THREE.BufferAttribute(positions, 3));
+  geometry.setAttribute("color", new THREE.BufferAttribute(colours, 3));
+  geometry.setIndex(index);
+  const material = new THREE.MeshBasicMaterial({ vertexColors: true, side: THREE.DoubleSide,
+    polygonOffset: true, polygonOffsetFactor: -2 });
+  const mesh = new THREE.Mesh(geometry, material);
+  mesh.name = "path";
+  return mesh;
+}
+
+export interface HazardShape { x: number; y: number; z?: number | null; radius: number; comment: string }
+
+/** One group holding every hazard: a translucent disc with a rim at the centre height, and a stem. */
+export function hazardGroup(hazards: HazardShape[], heights: Heights | null, origin: THREE.Vector3): THREE.Group {
+  const group = new THREE.Group();
+  group.name = "hazards";
+  const fill = new THREE.MeshBasicMaterial({ color: 0xffdc00, transparent: true, opacity: 0.35, side: THREE.DoubleSide,
+    depthWrite: false });
+  const rim = new THREE.MeshBasicMaterial({ color: 0xffdc00, side: THREE.DoubleSide });
+  for (const h of hazards) {
+    const ground = heights ? heightBilinear(heights, h.x, h.y) : null;
+    const z = (h.z ?? ground ?? origin.z) - origin.z;
+    const disc = new THREE.Mesh(new THREE.CircleGeometry(h.radius, 48), fill);
+    disc.position.set(h.x - origin.x, h.y - origin.y, z + LIFT);
+    disc.userData.comment = h.comment;
+    const ring = new THREE.Mesh(new THREE.RingGeometry(h.radius * 0.96, h.radius, 48), rim);
+    ring.position.copy(disc.position);
+    group.add(disc, ring);
+    if (ground !== null && z - (ground - origin.z) > 0.05) {
+      const height = z - (ground - origin.z);
+      const stem = new THREE.Mesh(new THREE.CylinderGeometry(0.03, 0.03, height, 6), rim);
+      stem.rotation.x = Math.PI / 2; // cylinders stand along +y; ours stand along +z
+      stem.position.set(h.x - origin.x, h.y - origin.y, ground - origin.z + height / 2);
+      group.add(stem);
+    }
+  }
+  return group;
+}
+
+/** Free the GPU buffers of everything under ``object``. */
+export function disposeTree(object: THREE.Object3D): void {
+  object.traverse((o) => {
+    if (o instanceof THREE.Mesh) {
+      o.geometry.dispose();
+      for (const m of Array.isArray(o.material) ? o.material : [o.material]) m.dispose();
+    }
+  });
+}
