@@ -1,4 +1,6 @@
 """Opening the app in the browser as a given user."""
+from pathlib import Path
+
 from playwright.sync_api import expect
 
 from server import Server
@@ -27,3 +29,31 @@ def open_plan(page, server, user, plan_name):
     log_in(page, user)
     page.get_by_role("link", name=plan_name).click()
     expect(page.get_by_test_id("overhead-view")).to_be_visible()
+
+
+ARTIFACTS = Path(__file__).resolve().parents[2] / "test-artifacts"
+
+
+def make_plan(server: Server, name: str, waypoints, hazards=(), rover="m2020") -> dict:
+    """A plan on the default synthetic terrain with ``waypoints`` [(x, y)] and ``hazards`` [(x, y, r, comment)]."""
+    with server.client() as c:
+        terrain_id = c.get("/api/plans").json()[0]["terrain_id"]
+        plan = c.post("/api/plans", json={"name": name, "terrain_id": terrain_id, "rover": rover}).json()
+        revision = plan["revision"]
+        for x, y, radius, comment in hazards:
+            r = c.post(f"/api/plans/{plan['id']}/hazards",
+                       json={"x": x, "y": y, "radius": radius, "comment": comment, "revision": revision})
+            assert r.status_code == 201, r.text
+            revision = r.json()["revision"]
+        r = c.put(f"/api/plans/{plan['id']}/waypoints",
+                  json={"waypoints": [{"x": x, "y": y} for x, y in waypoints], "revision": revision})
+        assert r.status_code == 200, r.text
+        return c.get(f"/api/plans/{plan['id']}").json()
+
+
+def screenshot(locator, name: str) -> Path:
+    """Save a screenshot of ``locator`` under test-artifacts/ (kept by CI, looked at by people)."""
+    ARTIFACTS.mkdir(exist_ok=True)
+    path = ARTIFACTS / f"{name}.png"
+    locator.screenshot(path=path)
+    return path

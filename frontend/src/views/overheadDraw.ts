@@ -1,7 +1,7 @@
 // Drawing the overhead view onto its canvas: image, hazards, coloured path, waypoints, the rover's
 // playback marker, an insertion hint, scale bar and north arrow.
 import type { Point } from "../state/geometry";
-import { pointAt } from "../state/samples";
+import { angleAt, pointAt } from "../state/samples";
 import type { PlanView } from "../state/store";
 
 export const CLASS_COLOURS = { safe: "#2ecc40", risky: "#ffdc00", collision: "#ff2a2a" } as const;
@@ -89,6 +89,9 @@ function drawMarker(ctx: CanvasRenderingContext2D, f: Frame, view: PlanView, s: 
   const [x, y] = toScreen(f, ...p);
   ctx.beginPath();
   ctx.arc(x, y, 9, 0, 2 * Math.PI);
+  const heading = (angleAt(columns, "heading_deg", s) ?? 0) * Math.PI / 180; // clockwise from north
+  ctx.moveTo(x + 9 * Math.sin(heading), y - 9 * Math.cos(heading));
+  ctx.lineTo(x + 18 * Math.sin(heading), y - 18 * Math.cos(heading));
   ctx.lineWidth = 3;
   ctx.strokeStyle = "#ffffff";
   ctx.stroke();

@@ -2,7 +2,8 @@
 import type { RoverGeometry, Simulation } from "../api/client";
 
 export interface SeriesSpec { label: string; colour: string; dash?: number[]; values: (number | null)[] }
-export interface PlotSpec { title: string; unit: string; x: number[]; series: SeriesSpec[] }
+// ``yMax``: the top of the y axis, when the data can run far above the interesting range.
+export interface PlotSpec { title: string; unit: string; x: number[]; series: SeriesSpec[]; yMax?: number }
 
 const LIMIT = [6, 4];
 
@@ -37,6 +38,14 @@ export function plotSpecs(sim: Simulation, rover: RoverGeometry | null, settings
   lengths.push({ label: "collision distance", colour: "#ff2a2a", dash: LIMIT, values: flat(settings.collision_distance) });
   return [
     { title: "Angles", unit: "°", x, series: angles },
-    { title: "Clearance and hazard margin", unit: "m", x, series: lengths },
+    // A margin of 40 m says no more than one of 3 m: the axis stops where decisions are made.
+    { title: "Clearance and hazard margin", unit: "m", x, series: lengths,
+      yMax: Math.max(3 * settings.safe_distance, 2 * (rover?.limits.min_clearance_m ?? 0), maxOf(col("clearance_m")) * 1.1) },
   ];
+}
+
+function maxOf(values: (number | null)[]): number {
+  let m = 0;
+  for (const v of values) if (v !== null && v > m) m = v;
+  return m;
 }

@@ -21,7 +21,8 @@ export function mountPlots(root: HTMLElement, store: Store, playback: Playback):
   const build = (spec: PlotSpec): uPlot => {
     const opts: uPlot.Options = {
       title: `${spec.title} (${spec.unit})`, width: width(), height: 170,
-      scales: { x: { time: false } },
+      scales: { x: { time: false }, y: spec.yMax === undefined ? {} : { range: (_u, min, max) =>
+        [Math.min(min, 0), Math.min(Math.max(max, 0.1), spec.yMax!)] as uPlot.Range.MinMax } },
       axes: [{ stroke: "#c8b8ac", grid: { stroke: "#3a2c25" }, label: "distance (m)" },
         { stroke: "#c8b8ac", grid: { stroke: "#3a2c25" } }],
       series: [{ label: "s (m)" }, ...spec.series.map((s) => ({

@@ -46,26 +46,32 @@ export function pathRibbon(sim: Simulation, heights: Heights, origin: THREE.Vect
 
 export interface HazardShape { x: number; y: number; z?: number | null; radius: number; comment: string }
 
-/** One group holding every hazard: a translucent disc with a rim at the centre height, and a stem. */
+/**
+ * One group holding every hazard: a translucent yellow wall round its radius, centred on its
+ * centre height (a flat disc would vanish into the terrain it lies on), a rim on top, and a stem
+ * from the ground when the centre is above it.
+ */
 export function hazardGroup(hazards: HazardShape[], heights: Heights | null, origin: THREE.Vector3): THREE.Group {
   const group = new THREE.Group();
   group.name = "hazards";
-  const fill = new THREE.MeshBasicMaterial({ color: 0xffdc00, transparent: true, opacity: 0.35, side: THREE.DoubleSide,
+  const wall = new THREE.MeshBasicMaterial({ color: 0xffdc00, transparent: true, opacity: 0.3, side: THREE.DoubleSide,
     depthWrite: false });
   const rim = new THREE.MeshBasicMaterial({ color: 0xffdc00, side: THREE.DoubleSide });
   for (const h of hazards) {
     const ground = heights ? heightBilinear(heights, h.x, h.y) : null;
     const z = (h.z ?? ground ?? origin.z) - origin.z;
-    const disc = new THREE.Mesh(new THREE.CircleGeometry(h.radius, 48), fill);
-    disc.position.set(h.x - origin.x, h.y - origin.y, z + LIFT);
-    disc.userData.comment = h.comment;
-    const ring = new THREE.Mesh(new THREE.RingGeometry(h.radius * 0.96, h.radius, 48), rim);
-    ring.position.copy(disc.position);
-    group.add(disc, ring);
-    if (ground !== null && z - (ground - origin.z) > 0.05) {
+    const tall = Math.max(0.3, Math.min(1.0, h.radius * 0.5));
+    const cylinder = new THREE.Mesh(new THREE.CylinderGeometry(h.radius, h.radius, tall, 48, 1, true), wall);
+    cylinder.rotation.x = Math.PI / 2; // cylinders stand along +y; ours stand along +z
+    cylinder.position.set(h.x - origin.x, h.y - origin.y, z);
+    cylinder.userData.comment = h.comment;
+    const ring = new THREE.Mesh(new THREE.TorusGeometry(h.radius, Math.max(0.02, h.radius * 0.02), 6, 48), rim);
+    ring.position.set(h.x - origin.x, h.y - origin.y, z + tall / 2);
+    group.add(cylinder, ring);
+    if (ground !== null && z - (ground - origin.z) > tall / 2) {
       const height = z - (ground - origin.z);
       const stem = new THREE.Mesh(new THREE.CylinderGeometry(0.03, 0.03, height, 6), rim);
-      stem.rotation.x = Math.PI / 2; // cylinders stand along +y; ours stand along +z
+      stem.rotation.x = Math.PI / 2;
       stem.position.set(h.x - origin.x, h.y - origin.y, ground - origin.z + height / 2);
       group.add(stem);
     }

@@ -1,0 +1,130 @@
+"""Playback in a real browser: one clock moves the slider, the Pose readout, the plots' cursor, the
+overhead marker and the rover in the 3D view; the path check and the plots seek it."""
+import re
+import sys
+from pathlib import Path
+
+import pytest
+from playwright.sync_api import expect, sync_playwright
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from browser import launch  # noqa: E402
+
+from ui import make_plan, open_plan, screenshot, server_with_users  # noqa: E402
+
+# A drive across the default synthetic terrain whose first leg crosses a hazard.
+WAYPOINTS = [(20, 30), (60, 30), (80, 60)]
+HAZARDS = [(40, 30, 2.0, "boulder")]
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    s = server_with_users(tmp_path_factory.mktemp("e2e-playback"), ana="scientist")
+    make_plan(s, "Playback drive", WAYPOINTS, HAZARDS)
+    yield s
+    s.stop()
+
+
+@pytest.fixture
+def page(server):
+    with sync_playwright() as p:
+        browser = launch(p)
+        page = browser.new_page(viewport={"width": 1400, "height": 1000})
+        errors = []
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        open_plan(page, server, "ana", "Playback drive")
+        expect(page.get_by_test_id("scene-3d")).to_have_attribute("data-ready", "true", timeout=30_000)
+        yield page
+        browser.close()
+        assert not errors, errors
+
+
+def position(page) -> float:
+    return float(page.get_by_role("slider", name="Playback position").input_value())
+
+
+def pose(page) -> dict[str, str]:
+    region = page.get_by_role("region", name="Pose")
+    names = region.locator("dt").all_inner_texts()
+    return dict(zip(names, region.locator("dd").all_inner_texts()))
+
+
+def scene_pixels(page) -> list[int]:
+    """The 3D canvas as RGBA bytes (the renderer keeps its drawing buffer for this)."""
+    return page.evaluate("""() => {
+      const gl = document.querySelector('[data-testid=scene-3d] canvas');
+      const c = document.createElement('canvas'); c.width = gl.width; c.height = gl.height;
+      const ctx = c.getContext('2d'); ctx.drawImage(gl, 0, 0);
+      return Array.from(ctx.getImageData(0, 0, c.width, c.height).data);
+    }""")
+
+
+def seek_and_render(page, s: float):
+    """Move the slider to ``s`` and wait until the 3D view has rendered the new position."""
+    before = int(page.get_by_test_id("scene-3d").get_attribute("data-frames"))
+    page.get_by_role("slider", name="Playback position").fill(str(s))
+    page.wait_for_function(f"() => Number(document.querySelector('[data-testid=scene-3d]').dataset.frames) > {before}")
+
+
+def test_play_moves_every_view_and_pause_stops(page):
+    length = 40 + (20 ** 2 + 30 ** 2) ** 0.5
+    slider = page.get_by_role("slider", name="Playback position")
+    expect(slider).not_to_have_attribute("max", "0")  # until the simulation has arrived
+    assert abs(float(slider.get_attribute("max")) - length) < 0.1
+    before = pose(page)
+    page.get_by_role("combobox", name="Playback speed").select_option("20")
+    page.get_by_role("button", name="Play").click()
+    page.wait_for_function("() => Number(document.querySelector('input[aria-label=\"Playback position\"]').value) > 10")
+    page.get_by_role("button", name="Pause").click()
+    paused = position(page)
+    page.wait_for_timeout(400)
+    assert position(page) == paused  # the clock stopped
+    now = pose(page)
+    assert now["Distance"] == f"{paused:.2f} m"
+    assert now["Pitch"] != before["Pitch"] or now["Roll"] != before["Roll"]
+    expect(page.get_by_role("button", name="Play")).to_be_enabled()
+    expect(page.get_by_role("button", name="Pause")).to_be_disabled()
+
+
+def test_seeking_moves_the_rover_in_3d_but_not_the_camera(page):
+    seek_and_render(page, 5)
+    a = scene_pixels(page)
+    seek_and_render(page, 55)
+    b = scene_pixels(page)
+    changed = sum(1 for i in range(0, len(a), 4) if abs(a[i] - b[i]) + abs(a[i + 1] - b[i + 1]) > 30)
+    total = len(a) // 4
+    # The rover left one place and appeared at another; the terrain and path stayed put.
+    assert 20 < changed < total * 0.05, (changed, total)
+    screenshot(page.get_by_test_id("scene-3d"), "scene-3d")
+    screenshot(page.get_by_test_id("overhead-view"), "overhead-view")
+
+
+def test_follow_camera_keeps_the_rover_in_view(page):
+    follow = page.get_by_role("button", name="Follow camera")
+    follow.click()
+    expect(follow).to_have_attribute("aria-pressed", "true")
+    seek_and_render(page, 30)
+    a = scene_pixels(page)
+    seek_and_render(page, 50)
+    b = scene_pixels(page)
+    changed = sum(1 for i in range(0, len(a), 4) if abs(a[i] - b[i]) > 30)
+    assert changed > len(a) // 4 * 0.05  # the whole view moved along with the rover
+    screenshot(page.get_by_test_id("scene-3d"), "scene-3d-follow")
+
+
+def test_a_path_check_row_and_a_plot_click_seek_playback(page):
+    check = page.get_by_role("region", name="Path check")
+    row = check.get_by_role("button", name=re.compile(r"^collision"))
+    text = row.inner_text()
+    start, end = map(float, re.search(r"(\d+\.\d)–(\d+\.\d) m", text).groups())
+    row.click()
+    assert start <= position(page) <= end
+    assert pose(page)["Distance"] == f"{position(page):.2f} m"
+    plots = page.get_by_role("region", name="Angle plots")
+    expect(plots).to_have_attribute("data-ready", "true")
+    over = plots.locator(".u-over").first
+    box = over.bounding_box()
+    over.click(position={"x": box["width"] * 0.25, "y": box["height"] / 2})
+    length = float(page.get_by_role("slider", name="Playback position").get_attribute("max"))
+    assert abs(position(page) - 0.25 * length) < 0.03 * length
