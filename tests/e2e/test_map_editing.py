@@ -1,0 +1,130 @@
+"""Editing on the map in a real browser: dragging a waypoint (recoloured during the drag, one undo
+step), inserting a waypoint on a segment, dragging a hazard's radius, and an edit on a stale revision."""
+import re
+import sys
+from pathlib import Path
+
+import pytest
+from playwright.sync_api import expect, sync_playwright
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from browser import launch  # noqa: E402
+
+from ui import make_plan, open_plan, server_with_users  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    s = server_with_users(tmp_path_factory.mktemp("e2e-map"), pat="planner")
+    yield s
+    s.stop()
+
+
+@pytest.fixture
+def browser():
+    with sync_playwright() as p:
+        b = launch(p)
+        yield b
+        b.close()
+
+
+def open_fresh(browser, server, name, waypoints, hazards=()):
+    plan = make_plan(server, name, waypoints, hazards)
+    page = browser.new_page(viewport={"width": 1300, "height": 900})
+    open_plan(page, server, "pat", name)
+    expect(page.get_by_role("region", name="Path check")).to_contain_text(re.compile(r"\d+\.\d m: safe"))
+    return page, plan
+
+
+def world_to_screen(page, x, y):
+    """Where world (x, y) is on screen: the 100 m terrain is fitted into the canvas, centred."""
+    box = page.get_by_role("img", name="Overhead view of the terrain").bounding_box()
+    scale = min(box["width"] / 100, box["height"] / 100)
+    return (box["x"] + box["width"] / 2 + (x - 50) * scale, box["y"] + box["height"] / 2 - (y - 50) * scale)
+
+
+def api_waypoints(server, plan_id):
+    with server.client() as c:
+        return [(w["x"], w["y"]) for w in c.get(f"/api/plans/{plan_id}/waypoints").json()["waypoints"]]
+
+
+def api_hazards(server, plan_id):
+    with server.client() as c:
+        return c.get(f"/api/plans/{plan_id}/hazards").json()
+
+
+def drag(page, start, end, steps=15):
+    page.mouse.move(*start)
+    page.mouse.down()
+    for k in range(1, steps + 1):
+        page.mouse.move(start[0] + (end[0] - start[0]) * k / steps, start[1] + (end[1] - start[1]) * k / steps)
+        page.wait_for_timeout(40)
+    page.mouse.up()
+
+
+def test_dragging_a_waypoint_recolours_during_the_drag_and_undoes_in_one_step(browser, server):
+    page, plan = open_fresh(browser, server, "Drag drive", [(20, 20), (50, 20), (80, 20)], [(50, 45, 3.0, "rock")])
+    check = page.get_by_role("region", name="Path check")
+    expect(check.get_by_role("button", name=re.compile(r"^collision"))).to_have_count(0)  # clear of the rock
+    page.evaluate("performance.clearMeasures('wits:edit-recoloured')")
+    drag(page, world_to_screen(page, 50, 20), world_to_screen(page, 50, 45))
+    # The path was recoloured from the draft while the mouse was still down.
+    during = page.evaluate("performance.getEntriesByName('wits:edit-recoloured').length")
+    assert during >= 2
+    expect(page.get_by_role("button", name="Undo")).to_be_enabled()
+    # The waypoint now sits in the rock: the end of one leg and the start of the next collide.
+    expect(check.get_by_role("button", name=re.compile(r"^collision"))).to_have_count(1)
+    moved = api_waypoints(server, plan["id"])
+    assert len(moved) == 3 and abs(moved[1][0] - 50) < 0.5 and abs(moved[1][1] - 45) < 0.5
+    with server.client() as c:
+        revisions = c.get(f"/api/plans/{plan['id']}").json()["revision"] - plan["revision"]
+    assert revisions == 1  # the drag was saved once, on release
+    page.get_by_role("button", name="Undo").click()
+    expect(check.get_by_role("button", name=re.compile(r"^collision"))).to_have_count(0)
+    back = api_waypoints(server, plan["id"])
+    assert abs(back[1][1] - 20) < 1e-6  # one undo goes back past the whole drag
+
+
+def test_a_click_on_a_segment_inserts_a_waypoint_there(browser, server):
+    page, plan = open_fresh(browser, server, "Insert drive", [(20, 20), (80, 20), (80, 80)])
+    page.get_by_role("button", name="Add waypoints").click()
+    page.mouse.click(*world_to_screen(page, 40, 20.1))  # on the first leg: inserted, not appended
+    expect(page.get_by_label("Waypoint 4 X (m)")).to_be_visible()
+    got = api_waypoints(server, plan["id"])
+    assert len(got) == 4 and abs(got[1][0] - 40) < 0.5 and abs(got[1][1] - 20) < 0.01
+    assert got[3] == (80, 80)
+    page.mouse.click(*world_to_screen(page, 30, 70))  # away from the path: appended
+    expect(page.get_by_label("Waypoint 5 X (m)")).to_be_visible()
+    assert abs(api_waypoints(server, plan["id"])[4][0] - 30) < 0.5
+
+
+def test_dragging_a_hazard_rim_changes_its_radius(browser, server):
+    page, plan = open_fresh(browser, server, "Radius drive", [(20, 20), (80, 20)], [(50, 30, 4.0, "dune")])
+    check = page.get_by_role("region", name="Path check")
+    expect(check.get_by_role("button", name=re.compile(r"^collision"))).to_have_count(0)
+    drag(page, world_to_screen(page, 54, 30), world_to_screen(page, 62, 30))  # rim from 4 m to 12 m
+    expect(check.get_by_role("button", name=re.compile(r"^collision"))).to_have_count(1)
+    radius = api_hazards(server, plan["id"])[0]["radius"]
+    assert abs(radius - 12) < 0.5
+    page.get_by_role("button", name="Undo").click()
+    expect(check.get_by_role("button", name=re.compile(r"^collision"))).to_have_count(0)
+    assert api_hazards(server, plan["id"])[0]["radius"] == 4.0
+
+
+def test_an_edit_on_a_stale_revision_is_explained_and_the_plan_reloaded(browser, server):
+    page, plan = open_fresh(browser, server, "Stale drive", [(20, 20), (80, 20)])
+    # Cut this browser off the live stream, so it cannot learn of a colleague's change in time.
+    page.route_web_socket(re.compile(r".*/events.*"), lambda ws: None)
+    page.reload()
+    expect(page.get_by_label("Waypoint 2 X (m)")).to_have_value("80.00")
+    with server.client() as c:
+        current = c.get(f"/api/plans/{plan['id']}").json()["revision"]
+        r = c.put(f"/api/plans/{plan['id']}/waypoints",
+                  json={"waypoints": [{"x": 10, "y": 10}, {"x": 90, "y": 90}], "revision": current})
+        assert r.status_code == 200
+    page.get_by_label("Waypoint 2 X (m)").fill("70")
+    page.get_by_label("Waypoint 2 X (m)").press("Enter")
+    expect(page.get_by_role("alert").filter(has_text="someone changed the plan first")).to_be_visible()
+    expect(page.get_by_label("Waypoint 2 X (m)")).to_have_value("90.00")  # the colleague's plan is shown
+    assert api_waypoints(server, plan["id"]) == [(10, 10), (90, 90)]  # and nothing of ours overwrote it
