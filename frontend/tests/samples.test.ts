@@ -212,3 +212,22 @@ describe("poseAt", () => {
       clearance: null, margin: null, flags: [] });
   });
 });
+
+// Regressions: the rover vanished while playback sat on the last good sample before an
+// off-terrain stretch, and interpolated headings could leave [0, 360).
+describe("values on a sample's own position", () => {
+  const columns = { s: [0, 1, 2], x: [0, 1, 2], y: [0, 0, 0], z: [5, 6, null], heading_deg: [350, 10, 10],
+    pitch_deg: [1, 2, null], roll_deg: [0, 0, null] } as unknown as Columns;
+
+  it("a sample keeps its value when the next one has none", () => {
+    expect(valueAt(columns, "z", 1)).toBe(6);
+    expect(poseAt(columns, 1)?.z).toBe(6);
+    expect(valueAt(columns, "z", 1.5)).toBeNull(); // between a value and a gap: none
+  });
+
+  it("headings stay in [0, 360)", () => {
+    expect(angleAt(columns, "heading_deg", 0.5)).toBeCloseTo(0, 9);
+    expect(angleAt(columns, "heading_deg", 0.75)).toBeCloseTo(5, 9);
+    expect(angleAt(columns, "heading_deg", 0.25)).toBeCloseTo(355, 9);
+  });
+});

@@ -16,14 +16,17 @@ export function sampleIndex(ss: ArrayLike<number>, s: number): number {
   return lo;
 }
 
-/** Column ``name`` linearly interpolated at ``s``; null where either neighbour has no value. */
+/** Column ``name`` linearly interpolated at ``s``; null between samples where either has no value. */
 export function valueAt(columns: Columns, name: string, s: number): number | null {
   const ss = columns.s as number[], v = columns[name] as (number | null)[] | undefined;
   if (!v || !ss.length) return null;
   const i = sampleIndex(ss, s), j = Math.min(i + 1, ss.length - 1);
   const a = v[i], b = v[j];
-  if (a === null || b === null || typeof a !== "number" || typeof b !== "number") return null;
   const t = ss[j] === ss[i] ? 0 : Math.max(0, Math.min(1, (s - ss[i]) / (ss[j] - ss[i])));
+  // On a sample itself its own value counts, even when the next sample has none (off the terrain).
+  if (t === 0 && typeof a === "number") return a;
+  if (t === 1 && typeof b === "number") return b;
+  if (typeof a !== "number" || typeof b !== "number") return null;
   return a + t * (b - a);
 }
 
@@ -36,7 +39,7 @@ export function angleAt(columns: Columns, name: string, s: number): number | nul
   if (typeof a !== "number" || typeof b !== "number") return null;
   const t = ss[j] === ss[i] ? 0 : Math.max(0, Math.min(1, (s - ss[i]) / (ss[j] - ss[i])));
   const d = ((((b - a) % 360) + 540) % 360) - 180;
-  return a + t * d;
+  return (((a + t * d) % 360) + 360) % 360;
 }
 
 /** The world (x, y) of the path at ``s``, or null without samples. */
