@@ -15,7 +15,7 @@ from ui import make_plan, open_plan, screenshot, server_with_users  # noqa: E402
 
 # A drive across the default synthetic terrain whose first leg crosses a hazard.
 WAYPOINTS = [(20, 30), (60, 30), (80, 60)]
-HAZARDS = [(40, 30, 2.0, "boulder")]
+HAZARDS = [(40, 30, 2.0, "boulder"), (70, 85, 6.0, "dune field")]
 
 
 @pytest.fixture(scope="module")
@@ -128,3 +128,24 @@ def test_a_path_check_row_and_a_plot_click_seek_playback(page):
     over.click(position={"x": box["width"] * 0.25, "y": box["height"] / 2})
     length = float(page.get_by_role("slider", name="Playback position").get_attribute("max"))
     assert abs(position(page) - 0.25 * length) < 0.03 * length
+
+
+def test_a_hazard_in_3d_shows_its_comment_on_hover_and_opens_its_window_on_click(page):
+    canvas = page.get_by_role("img", name="3D view of the terrain, path and rover")
+    box = canvas.bounding_box()
+    found = None
+    for j in range(1, 40):  # scan the view: where the camera puts the hazard is the renderer's business
+        for i in range(1, 30):
+            x, y = box["x"] + box["width"] * i / 30, box["y"] + box["height"] * j / 40
+            page.mouse.move(x, y)
+            if canvas.get_attribute("title") == "dune field":
+                found = (x, y)
+                break
+        if found:
+            break
+    assert found, "no point of the 3D view shows the hazard's comment"
+    page.mouse.click(*found)
+    dialog = page.get_by_role("dialog", name="Hazard")
+    expect(dialog).to_be_visible()
+    expect(dialog.get_by_label("Comment")).to_have_value("dune field")
+    dialog.get_by_role("button", name="Cancel").click()

@@ -43,6 +43,15 @@ export async function mountPlanView(root: HTMLElement, api: Api, store: Store, p
   });
   undoButton.disabled = redoButton.disabled = true;
   undoButton.addEventListener("click", () => void history.undo());
+  // Ctrl+Z / Ctrl+Shift+Z (⌘ on a Mac), except while typing, where the field's own undo applies.
+  const onKey = (e: KeyboardEvent) => {
+    const typing = e.target instanceof HTMLInputElement || e.target instanceof HTMLSelectElement;
+    if (!(e.ctrlKey || e.metaKey) || typing || store.get().view?.editing) return;
+    const key = e.key.toLowerCase();
+    if (key === "z" && !e.shiftKey) { e.preventDefault(); void history.undo(); }
+    else if ((key === "z" && e.shiftKey) || key === "y") { e.preventDefault(); void history.redo(); }
+  };
+  document.addEventListener("keydown", onKey);
   redoButton.addEventListener("click", () => void history.redo());
   const modeButton = (label: string, mode: Mode) => {
     const b = el("button", { type: "button", "aria-pressed": "false" }, label);
@@ -103,6 +112,7 @@ export async function mountPlanView(root: HTMLElement, api: Api, store: Store, p
     dispose: () => {
       unsubscribeLive();
       unsubscribe();
+      document.removeEventListener("keydown", onKey);
       playback.dispose();
       for (const p of panels) p.dispose();
       layout.remove();

@@ -1,5 +1,6 @@
 // Every change goes through a command, so undo/redo come for free.
 import type { Api, HazardIn } from "../api/client";
+import { markEdit } from "./perf";
 import type { Store } from "./store";
 
 export interface Command {
@@ -22,6 +23,7 @@ export class History {
   }
 
   run(command: Command): Promise<void> {
+    markEdit();
     return this.enqueue(async () => {
       await command.run();
       this.done.push(command);
@@ -31,6 +33,7 @@ export class History {
   }
 
   undo(): Promise<void> {
+    markEdit();
     return this.enqueue(async () => {
       const command = this.done.pop();
       if (!command) return;
@@ -41,6 +44,7 @@ export class History {
   }
 
   redo(): Promise<void> {
+    markEdit();
     return this.enqueue(async () => {
       const command = this.undone.pop();
       if (!command) return;

@@ -1,6 +1,7 @@
 // Recolouring the path while something is being dragged: the unsaved waypoints and hazards go to the
 // stateless simulation; at most one request is in flight, and only the latest pending one is sent.
 import type { Api, HazardIn, Simulation } from "../api/client";
+import { markEdit } from "./perf";
 import type { Store } from "./store";
 
 type Point = { x: number; y: number };
@@ -10,14 +11,12 @@ export class Previewer {
   private pending: Draft | null = null;
   private busy = false;
   private generation = 0;
-  private startedAt = 0;
 
   constructor(private api: Api, private store: Store) {}
 
   /** Show ``draft`` now (waypoints, hazards) and its simulation as soon as it is computed. */
   show(draft: Draft): void {
-    performance.mark("wits:edit");
-    this.startedAt = performance.now();
+    markEdit();
     this.pending = draft;
     if (!this.busy) void this.next();
   }
@@ -34,7 +33,6 @@ export class Previewer {
     this.pending = null;
     if (!draft || !view) return;
     const generation = this.generation;
-    const editedAt = this.startedAt;
     this.busy = true;
     try {
       if (draft.waypoints.length < 2) return;
@@ -46,9 +44,7 @@ export class Previewer {
       const now = this.store.get().view;
       if (generation !== this.generation || !now) return;
       const simulation: Simulation = { ...result, revision: now.revision };
-      this.store.view({ simulation });
-      // The store's subscribers have drawn synchronously: the path on screen is recoloured.
-      performance.measure("wits:edit-recoloured", { start: editedAt, end: performance.now() });
+      this.store.view({ simulation }); // the overhead view draws it at once and closes the measure
     } catch {
       // A draft that cannot be simulated (e.g. a waypoint dragged off the terrain) keeps the last colours.
     } finally {

@@ -10,6 +10,7 @@ import { editHazard, editWaypoints } from "../state/commands";
 import { insertAfter, moveTo, nearestSegment, Point, pointNear } from "../state/geometry";
 import { heightAt } from "../state/heights";
 import type { Playback } from "../state/playback";
+import { markRecoloured } from "../state/perf";
 import { Previewer } from "../state/preview";
 import { pointAt } from "../state/samples";
 import type { Store } from "../state/store";
@@ -59,10 +60,15 @@ export function mountOverhead(root: HTMLElement, api: Api, store: Store, history
     draw();
   }
 
+  let drawnSimulation: unknown = null;
   function draw(): void {
     if (!frame) return;
     const s = view.simulation?.samples ? playback.get().s : null;
     drawOverhead(ctx, frame, view, { image, s, insertHint });
+    if (view.simulation !== drawnSimulation) {
+      drawnSimulation = view.simulation;
+      markRecoloured();
+    }
     if (wrap.dataset.ready !== "true" && image.complete && image.naturalWidth && (view.simulation || view.waypoints.length < 2)) {
       wrap.dataset.ready = "true";
       performance.measure("wits:plan-open", "wits:plan-open-start");

@@ -160,6 +160,32 @@ export function mountScene3d(root: HTMLElement, api: Api, store: Store, playback
   }
 
   controls.addEventListener("change", requestRender);
+  renderer.domElement.tabIndex = 0;
+  controls.listenToKeyEvents(renderer.domElement); // arrow keys pan, as in the overhead view
+
+  // Hazards: the comment on hover, the hazard window on a click (not at the end of an orbit).
+  const raycaster = new THREE.Raycaster();
+  const hazardUnder = (e: PointerEvent) => {
+    if (!hazards) return null;
+    const r = renderer.domElement.getBoundingClientRect();
+    const ndc = new THREE.Vector2(((e.clientX - r.left) / r.width) * 2 - 1, -((e.clientY - r.top) / r.height) * 2 + 1);
+    raycaster.setFromCamera(ndc, camera);
+    const hit = raycaster.intersectObjects(hazards.children, false).find((h) => h.object.userData.hazardId !== undefined);
+    return hit ? view.hazards.find((h) => h.id === hit.object.userData.hazardId) ?? null : null;
+  };
+  let pressedAt: [number, number] | null = null;
+  renderer.domElement.addEventListener("pointermove", (e) => {
+    if (e.buttons) return;
+    const h = hazardUnder(e);
+    renderer.domElement.title = h ? h.comment || "hazard" : "";
+  });
+  renderer.domElement.addEventListener("pointerdown", (e) => { pressedAt = [e.clientX, e.clientY]; });
+  renderer.domElement.addEventListener("pointerup", (e) => {
+    const still = pressedAt && Math.abs(e.clientX - pressedAt[0]) + Math.abs(e.clientY - pressedAt[1]) < 4;
+    pressedAt = null;
+    const h = still ? hazardUnder(e) : null;
+    if (h) store.view({ editing: { hazard: h, x: h.x, y: h.y } });
+  });
   const observer = new ResizeObserver(resize);
   observer.observe(wrap);
   const unsubscribeStore = store.subscribe((state) => {

@@ -44,7 +44,7 @@ export function pathRibbon(sim: Simulation, heights: Heights, origin: THREE.Vect
   return mesh;
 }
 
-export interface HazardShape { x: number; y: number; z?: number | null; radius: number; comment: string }
+export interface HazardShape { id?: number; x: number; y: number; z?: number | null; radius: number; comment: string }
 
 /**
  * One group holding every hazard: a translucent yellow wall round its radius, centred on its
@@ -57,6 +57,8 @@ export function hazardGroup(hazards: HazardShape[], heights: Heights | null, ori
   const wall = new THREE.MeshBasicMaterial({ color: 0xffdc00, transparent: true, opacity: 0.3, side: THREE.DoubleSide,
     depthWrite: false });
   const rim = new THREE.MeshBasicMaterial({ color: 0xffdc00, side: THREE.DoubleSide });
+  const faint = new THREE.MeshBasicMaterial({ color: 0xffdc00, transparent: true, opacity: 0.12, side: THREE.DoubleSide,
+    depthWrite: false });
   for (const h of hazards) {
     const ground = heights ? heightBilinear(heights, h.x, h.y) : null;
     const z = (h.z ?? ground ?? origin.z) - origin.z;
@@ -64,10 +66,13 @@ export function hazardGroup(hazards: HazardShape[], heights: Heights | null, ori
     const cylinder = new THREE.Mesh(new THREE.CylinderGeometry(h.radius, h.radius, tall, 48, 1, true), wall);
     cylinder.rotation.x = Math.PI / 2; // cylinders stand along +y; ours stand along +z
     cylinder.position.set(h.x - origin.x, h.y - origin.y, z);
-    cylinder.userData.comment = h.comment;
+    cylinder.userData.hazardId = h.id;
+    const floor = new THREE.Mesh(new THREE.CircleGeometry(h.radius, 48), faint); // for pointing from above
+    floor.position.set(h.x - origin.x, h.y - origin.y, z);
+    floor.userData.hazardId = h.id;
     const ring = new THREE.Mesh(new THREE.TorusGeometry(h.radius, Math.max(0.02, h.radius * 0.02), 6, 48), rim);
     ring.position.set(h.x - origin.x, h.y - origin.y, z + tall / 2);
-    group.add(cylinder, ring);
+    group.add(cylinder, floor, ring);
     if (ground !== null && z - (ground - origin.z) > tall / 2) {
       const height = z - (ground - origin.z);
       const stem = new THREE.Mesh(new THREE.CylinderGeometry(0.03, 0.03, height, 6), rim);
