@@ -128,3 +128,19 @@ def test_an_edit_on_a_stale_revision_is_explained_and_the_plan_reloaded(browser,
     expect(page.get_by_role("alert").filter(has_text="someone changed the plan first")).to_be_visible()
     expect(page.get_by_label("Waypoint 2 X (m)")).to_have_value("90.00")  # the colleague's plan is shown
     assert api_waypoints(server, plan["id"]) == [(10, 10), (90, 90)]  # and nothing of ours overwrote it
+
+
+def test_a_turn_in_place_into_a_hazard_is_listed_in_the_path_check(browser, server):
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    import wits
+    from test_turns import spot_only_the_turn_reaches
+
+    waypoints = [(10, 25), (25, 25), (25, 40)]
+    x, y = spot_only_the_turn_reaches(waypoints, 90.0, -90.0, wits.rovers.get("m2020").footprint())
+    page, plan = open_fresh(browser, server, "Turn drive", waypoints, [(x, y, 0.3, "rock by the corner")])
+    check = page.get_by_role("region", name="Path check")
+    turn = check.get_by_role("list", name="Turns in place").get_by_role("button")
+    expect(turn).to_have_count(1)
+    expect(turn).to_contain_text(re.compile(r"turn at waypoint 2 \(-90°\) at 15\.0 m: collision rock by the corner"))
+    turn.click()
+    assert float(page.get_by_role("slider", name="Playback position").input_value()) == pytest.approx(15.0, abs=0.01)

@@ -25,6 +25,7 @@ def to_json(result: SimulationResult) -> dict:
         "violations": result.violations,
         "summary": result.summary,
         "hazards": [h.model_dump() for h in result.hazards],
+        "turns": result.turns,
     }
 
 
@@ -54,7 +55,7 @@ def simulate_plan(plan, terrain) -> dict:
     """The plan's simulation as JSON, or an empty one naming what is missing."""
     if len(plan.waypoints) < 2:
         return {"revision": plan.revision, "samples": None, "segments": [], "violations": [], "summary": None,
-                "hazards": [], "message": "the plan needs at least two waypoints"}
+                "hazards": [], "turns": [], "message": "the plan needs at least two waypoints"}
     rover = plan.rover.get("key") or plan.rover["geometry"]
     hazards = [Hazard(x=h.x, y=h.y, z=h.z, radius=h.radius, comment=h.comment) for h in plan.hazards]
     s = plan.settings

@@ -14,6 +14,7 @@ from ..validation import finite_float
 from .hazards import Hazard, HazardIndex, as_hazards
 from .path import sample_path
 from .spans import masked_spans, merge_spans, sample_bounds
+from .turns import check_turns
 
 CLASSES = np.array(["safe", "risky", "collision"])
 
@@ -38,7 +39,8 @@ class SimulationResult:
     ``samples`` are column arrays (``s, x, y, z, heading_deg, pitch_deg, ...,
     wheel_z (n×6), margin_m, hazard_class, nearest_hazard, flags``);
     ``segments`` the merged ``(start_s, end_s, class)`` spans; ``violations``
-    the spans of each raised pose flag; ``summary`` the totals.
+    the spans of each raised pose flag; ``turns`` the turns in place at the
+    waypoints (see :func:`~wits.traverse.turns.check_turns`); ``summary`` the totals.
     """
 
     samples: Columns
@@ -46,6 +48,7 @@ class SimulationResult:
     violations: list[dict]
     summary: dict
     hazards: list[Hazard] = field(default_factory=list)
+    turns: list[dict] = field(default_factory=list)
 
 
 def classify(margin, safe_distance: float, collision_distance: float) -> np.ndarray:
@@ -126,10 +129,12 @@ def simulate(terrain: Terrain, rover, waypoints, hazards=(), step: float = 0.05,
         for a, b in masked_spans(path.s, (poses.flags & flag) != 0)
     ]
     violations.sort(key=lambda v: (v["start_s"], v["flag"]))
-    return SimulationResult(samples, segments, violations, _summary(path.s, hazard_class, poses.flags), zones)
+    turns = check_turns(terrain, geometry, path, index, lambda m: classify(m, safe, collision), mode)
+    summary = _summary(path.s, hazard_class, poses.flags, turns)
+    return SimulationResult(samples, segments, violations, summary, zones, turns)
 
 
-def _summary(s, hazard_class, flags) -> dict:
+def _summary(s, hazard_class, flags, turns) -> dict:
     covered = np.diff(sample_bounds(s))
     totals = {f"{c}_m": float(covered[hazard_class == c].sum()) for c in CLASSES}
     per_flag = {f.name.lower(): int(((flags & f) != 0).sum()) for f in PoseFlag}
@@ -139,5 +144,10 @@ def _summary(s, hazard_class, flags) -> dict:
         "samples": int(len(s)),
         "violations": int(((flags & (VIOLATIONS | NO_POSE)) != 0).sum()),
         "flag_counts": per_flag,
-        "worst_class": str(CLASSES[max((list(CLASSES).index(c) for c in set(hazard_class.tolist())), default=0)]),
+        # The worst class anywhere on the drive, turns in place included.
+        "worst_class": str(CLASSES[max((list(CLASSES).index(c) for c in
+                                        set(hazard_class.tolist()) | {t["class"] for t in turns}), default=0)]),
+        "turns": {"count": len(turns), "risky": sum(t["class"] == "risky" for t in turns),
+                  "collision": sum(t["class"] == "collision" for t in turns),
+                  "violations": sum(bool(t["flags"]) for t in turns)},
     }

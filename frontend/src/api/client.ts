@@ -13,6 +13,9 @@ export interface Simulation {
   segments: { start_s: number; end_s: number; class: "safe" | "risky" | "collision" }[];
   violations: { start_s: number; end_s: number; flag: string }[];
   hazards: { x: number; y: number; radius: number; comment: string }[];
+  // Turns in place at the waypoints: the swept footprint's class and the pose flags of the sweep.
+  turns?: { waypoint: number; s: number; x: number; y: number; from_heading_deg: number; to_heading_deg: number;
+    angle_deg: number; margin_m: number; class: "safe" | "risky" | "collision"; nearest_hazard: number; flags: string[] }[];
   summary: { length_m: number; safe_m: number; risky_m: number; collision_m: number; violations: number } | null;
 }
 

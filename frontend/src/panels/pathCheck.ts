@@ -30,8 +30,9 @@ export function mountPathCheck(root: HTMLElement, store: Store, playback: Playba
       el("li", {}, el("span", { class: "swatch", style: `background:${CLASS_COLOURS[c]}` }), c)));
   const spans = el("ul", { class: "rows", "aria-label": "Risky and collision spans" });
   const violations = el("ul", { class: "rows", "aria-label": "Pose-limit violations" });
+  const turns = el("ul", { class: "rows", "aria-label": "Turns in place" });
   const section = el("section", { "aria-label": "Path check", class: "card check" }, el("h3", {}, "Path check"),
-    problem, totals, legend, spans, violations);
+    problem, totals, legend, spans, turns, violations);
   root.append(section);
   let shown: Simulation | null | undefined;
 
@@ -48,7 +49,14 @@ export function mountPathCheck(root: HTMLElement, store: Store, playback: Playba
     totals.textContent = s
       ? `${s.length_m.toFixed(1)} m: safe ${s.safe_m.toFixed(1)} m, risky ${s.risky_m.toFixed(1)} m, collision ${s.collision_m.toFixed(1)} m`
       : "click at least two waypoints";
-    if (!sim?.samples) { spans.replaceChildren(); violations.replaceChildren(); return; }
+    if (!sim?.samples) { spans.replaceChildren(); violations.replaceChildren(); turns.replaceChildren(); return; }
+    // Only the turns that need attention: a sweep into a hazard's margin or past a limit.
+    turns.replaceChildren(...(sim.turns ?? []).filter((t) => t.class !== "safe" || t.flags.length).map((t) => {
+      const h = t.nearest_hazard >= 0 ? sim.hazards[t.nearest_hazard] : undefined;
+      const why = [t.class !== "safe" ? `${t.class}${h ? ` ${h.comment || "hazard"}` : ""} (margin ${t.margin_m.toFixed(2)} m)` : "",
+        ...t.flags.map((f) => FLAG_NAMES[f] ?? f)].filter(Boolean).join(", ");
+      return row(`turn at waypoint ${t.waypoint + 1} (${t.angle_deg > 0 ? "+" : ""}${t.angle_deg.toFixed(0)}°) at ${t.s.toFixed(1)} m: ${why}`, t.s);
+    }));
     spans.replaceChildren(...sim.segments.filter((g) => g.class !== "safe").map((g) =>
       row(`${g.class} ${g.start_s.toFixed(1)}–${g.end_s.toFixed(1)} m ${nearestHazard(sim, g.start_s, g.end_s)}`,
         (g.start_s + g.end_s) / 2)));

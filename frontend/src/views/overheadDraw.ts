@@ -33,8 +33,18 @@ export function drawOverhead(ctx: CanvasRenderingContext2D, f: Frame, view: Plan
     ctx.stroke();
   }
   drawPath(ctx, f, view);
+  // A waypoint whose turn in place sweeps into a hazard's margin gets a ring of that class.
+  const turnClass = new Map((view.simulation?.turns ?? []).filter((t) => t.class !== "safe").map((t) => [t.waypoint, t.class]));
   view.waypoints.forEach((w, i) => {
     const [x, y] = at(w.x, w.y);
+    const c = turnClass.get(i);
+    if (c) {
+      ctx.beginPath();
+      ctx.arc(x, y, 10, 0, 2 * Math.PI);
+      ctx.lineWidth = 3;
+      ctx.strokeStyle = CLASS_COLOURS[c];
+      ctx.stroke();
+    }
     ctx.beginPath();
     ctx.arc(x, y, 6, 0, 2 * Math.PI);
     ctx.fillStyle = "#ffffff";
