@@ -19,6 +19,20 @@ export interface Simulation {
   summary: { length_m: number; safe_m: number; risky_m: number; collision_m: number; violations: number } | null;
 }
 
+/** A hazard the terrain suggests (POST /api/plans/{id}/detect); not stored until accepted. */
+export interface Suggestion { x: number; y: number; z: number | null; radius: number; comment: string; kind: string; value: number }
+
+/** A repaired route (POST /api/plans/{id}/repair); nothing changes until it is accepted. */
+export interface Proposal {
+  ok: boolean;
+  waypoints: { x: number; y: number }[];
+  length_m?: number;
+  original_length_m?: number;
+  summary?: Simulation["summary"];
+  blocked_at?: { x: number; y: number } | null;
+  message: string;
+}
+
 export interface Heights {
   z: Float32Array;
   rows: number;
@@ -118,6 +132,13 @@ export class Api {
     this.request<{ revision: number }>("PUT", `/api/plans/${planId}/waypoints`, { waypoints, revision });
   updatePlan = (planId: number, patch: { settings?: Plan["settings"]; rover?: string }, revision: number) =>
     this.request<Plan>("PATCH", `/api/plans/${planId}`, { ...patch, revision });
+  detect = (planId: number, thresholds: Record<string, number> = {}) =>
+    this.request<{ suggestions: Suggestion[]; thresholds: Record<string, number> }>("POST",
+      `/api/plans/${planId}/detect`, thresholds);
+  repair = (planId: number, keepWaypoints: boolean) =>
+    this.request<Proposal>("POST", `/api/plans/${planId}/repair`, { keep_waypoints: keepWaypoints });
+  exportUrl = (planId: number, name: string) => `/api/plans/${planId}/export/${name}`;
+
   /** The stateless simulation of a path that is not saved (e.g. while a waypoint is dragged). */
   simulate = (body: components["schemas"]["SimulateIn"]) =>
     this.request<Omit<Simulation, "revision">>("POST", "/api/simulate", body);

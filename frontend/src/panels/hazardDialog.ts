@@ -36,7 +36,10 @@ export function mountHazardDialog(root: HTMLElement, api: Api, store: Store, his
     if (numbers && numbers.radius <= 0) { fields.radius.error.textContent = "must be greater than 0"; ok = false; }
     const z = inputs.z.value.trim() === "" ? null : Number(inputs.z.value);
     if (z !== null && !Number.isFinite(z)) { fields.z.error.textContent = "a number, or empty for the terrain height"; ok = false; }
-    return ok && numbers ? { ...numbers, z, comment: inputs.comment.value, source: "manual" } : null;
+    const editing = store.get().view?.editing;
+    // A suggestion keeps its provenance when accepted, edited or not; so does an edited auto hazard.
+    const source = editing?.suggestion || editing?.hazard?.source === "auto" ? "auto" : "manual";
+    return ok && numbers ? { ...numbers, z, comment: inputs.comment.value, source } : null;
   }
 
   form.addEventListener("submit", async (event) => {
@@ -48,6 +51,8 @@ export function mountHazardDialog(root: HTMLElement, api: Api, store: Store, his
       const h = editing.hazard;
       await history.run(h ? editHazard(api, store, h.id, value, asInput(h))
         : addHazard(api, store, value));
+      const accepted = editing.suggestion;
+      if (accepted) store.view({ suggestions: store.get().view!.suggestions.filter((s) => s !== accepted) });
       close();
     } catch (e) {
       const key = e instanceof ApiError && e.field && e.field in fields ? (e.field as keyof typeof fields) : "comment";
@@ -71,10 +76,11 @@ export function mountHazardDialog(root: HTMLElement, api: Api, store: Store, his
     const h = editing.hazard;
     inputs.x.value = editing.x.toFixed(2);
     inputs.y.value = editing.y.toFixed(2);
-    const z = h ? h.z : heightAt(state.view!.heights, editing.x, editing.y);
+    const s = editing.suggestion;
+    const z = h ? h.z : s?.z ?? heightAt(state.view!.heights, editing.x, editing.y);
     inputs.z.value = z === null || z === undefined ? "" : z.toFixed(2);
-    inputs.radius.value = h ? String(h.radius) : "1.0";
-    inputs.comment.value = h ? h.comment : "";
+    inputs.radius.value = h ? String(h.radius) : s ? s.radius.toFixed(2) : "1.0";
+    inputs.comment.value = h ? h.comment : s ? s.comment : "";
     remove.hidden = !h;
     if (!dialog.open) dialog.showModal();
     inputs.radius.focus();
@@ -83,5 +89,5 @@ export function mountHazardDialog(root: HTMLElement, api: Api, store: Store, his
 }
 
 function asInput(h: Hazard): HazardIn {
-  return { x: h.x, y: h.y, z: h.z, radius: h.radius, comment: h.comment, source: "manual" };
+  return { x: h.x, y: h.y, z: h.z, radius: h.radius, comment: h.comment, source: h.source === "auto" ? "auto" : "manual" };
 }

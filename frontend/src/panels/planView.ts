@@ -13,7 +13,9 @@ import { el, Panel } from "./panel";
 import { mountPathCheck } from "./pathCheck";
 import { mountPlaybackBar } from "./playbackBar";
 import { mountPose } from "./pose";
+import { mountRepair } from "./repair";
 import { mountSettings } from "./settings";
+import { mountSuggestions } from "./suggestions";
 import { mountWaypoints } from "./waypoints";
 
 export async function mountPlanView(root: HTMLElement, api: Api, store: Store, planId: number): Promise<Panel> {
@@ -23,7 +25,7 @@ export async function mountPlanView(root: HTMLElement, api: Api, store: Store, p
   const [terrain, hazards, waypoints] = await Promise.all([api.terrain(plan.terrain_id), api.hazards(planId),
     api.waypoints(planId)]);
   store.set({ view: { plan, terrain, hazards, waypoints: waypoints.waypoints, simulation: null, heights: null,
-    revision: plan.revision, mode: "pan", editing: null, rover: null } });
+    revision: plan.revision, mode: "pan", editing: null, rover: null, suggestions: [], proposal: null } });
   void refresh(api, store);
   void api.heights(terrain.id, terrain.info.shape as [number, number]).then((heights) => store.view({ heights }));
   const playback = new Playback();
@@ -80,6 +82,8 @@ export async function mountPlanView(root: HTMLElement, api: Api, store: Store, p
     mountPathCheck(side, store, playback, problem),
     mountWaypoints(side, api, store, history),
     mountSettings(side, api, store, history),
+    mountSuggestions(side, api, store, history),
+    mountRepair(side, api, store, history),
   ];
   bottom.append(poseAndPlots);
   panels.push(mountPose(poseAndPlots, store, playback), mountPlots(poseAndPlots, store, playback));

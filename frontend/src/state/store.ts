@@ -1,5 +1,5 @@
 // One state store for the app; views subscribe and re-render from it, never from each other.
-import type { Hazard, Heights, Plan, RoverGeometry, Simulation, TerrainOut } from "../api/client";
+import type { Hazard, Heights, Plan, Proposal, RoverGeometry, Simulation, Suggestion, TerrainOut } from "../api/client";
 
 export type Mode = "pan" | "hazard" | "waypoint";
 
@@ -12,8 +12,11 @@ export interface PlanView {
   heights: Heights | null;
   revision: number;
   mode: Mode;
-  editing: { hazard: Hazard | null; x: number; y: number } | null; // the open hazard window
+  // The open hazard window: an existing hazard, a new one at (x, y), or a suggestion being accepted.
+  editing: { hazard: Hazard | null; x: number; y: number; suggestion?: Suggestion } | null;
   rover: RoverGeometry | null; // the plan's rover geometry, once loaded
+  suggestions: Suggestion[]; // hazards the terrain suggests, shown dashed until accepted or rejected
+  proposal: Proposal | null; // a repaired route, shown as a ghost path until accepted or discarded
 }
 
 export interface AppState {

@@ -136,7 +136,8 @@ export function mountOverhead(root: HTMLElement, api: Api, store: Store, history
     const hit = !g && view.mode === "waypoint" ? nearestSegment(view.waypoints, { x, y }) : null;
     insertHint = hit && hit.distance <= px() ? hit.point : null;
     const over = hazardAt(x, y);
-    canvas.title = over ? over.comment || "hazard" : "";
+    const suggested = over ? undefined : view.suggestions.find((s) => Math.hypot(s.x - x, s.y - y) <= s.radius);
+    canvas.title = over ? over.comment || "hazard" : suggested ? `suggested: ${suggested.comment}` : "";
     canvas.style.cursor = g?.kind === "waypoint" || pointNear(view.waypoints, { x, y }, px()) >= 0 ? "move"
       : view.mode === "pan" && rimAt(x, y) ? "ew-resize" : "crosshair";
     draw();
@@ -175,7 +176,9 @@ export function mountOverhead(root: HTMLElement, api: Api, store: Store, history
       void history.run(editWaypoints(api, store, change));
     } else if (mode === "pan") {
       const hazard = hazardAt(x, y);
+      const suggestion = view.suggestions.find((s) => Math.hypot(s.x - x, s.y - y) <= Math.max(s.radius, px() / 2));
       if (hazard) store.view({ editing: { hazard, x: hazard.x, y: hazard.y } });
+      else if (suggestion) store.view({ editing: { hazard: null, x: suggestion.x, y: suggestion.y, suggestion } });
     }
   }
 

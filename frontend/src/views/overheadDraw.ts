@@ -32,7 +32,18 @@ export function drawOverhead(ctx: CanvasRenderingContext2D, f: Frame, view: Plan
     ctx.strokeStyle = HAZARD;
     ctx.stroke();
   }
+  for (const s of view.suggestions) { // dashed until a person accepts them
+    const [cx, cy] = at(s.x, s.y);
+    ctx.beginPath();
+    ctx.setLineDash([6, 4]);
+    ctx.arc(cx, cy, Math.max(s.radius * f.scale, 3), 0, 2 * Math.PI);
+    ctx.lineWidth = 2;
+    ctx.strokeStyle = HAZARD;
+    ctx.stroke();
+    ctx.setLineDash([]);
+  }
   drawPath(ctx, f, view);
+  drawProposal(ctx, f, view);
   // A waypoint whose turn in place sweeps into a hazard's margin gets a ring of that class.
   const turnClass = new Map((view.simulation?.turns ?? []).filter((t) => t.class !== "safe").map((t) => [t.waypoint, t.class]));
   view.waypoints.forEach((w, i) => {
@@ -89,6 +100,29 @@ function drawPath(ctx: CanvasRenderingContext2D, f: Frame, view: PlanView): void
     ctx.lineTo(...toScreen(f, ...pointAt(columns, span.end_s)!));
     ctx.stroke();
   }
+}
+
+/** A proposed route as a dashed ghost path, or a cross where the search found it blocked. */
+function drawProposal(ctx: CanvasRenderingContext2D, f: Frame, view: PlanView): void {
+  const p = view.proposal;
+  if (!p) return;
+  ctx.save();
+  ctx.strokeStyle = "#7fdbff";
+  ctx.lineWidth = 3;
+  if (p.ok && p.waypoints.length > 1) {
+    ctx.setLineDash([10, 6]);
+    ctx.beginPath();
+    p.waypoints.forEach((w, i) => { const [x, y] = toScreen(f, w.x, w.y); if (i) ctx.lineTo(x, y); else ctx.moveTo(x, y); });
+    ctx.stroke();
+  } else if (p.blocked_at) {
+    const [x, y] = toScreen(f, p.blocked_at.x, p.blocked_at.y);
+    ctx.strokeStyle = "#ff2a2a";
+    ctx.beginPath();
+    ctx.moveTo(x - 10, y - 10); ctx.lineTo(x + 10, y + 10);
+    ctx.moveTo(x + 10, y - 10); ctx.lineTo(x - 10, y + 10);
+    ctx.stroke();
+  }
+  ctx.restore();
 }
 
 /** The rover at the playback position: a ring with a tick for its heading. */
