@@ -43,10 +43,11 @@ test: setup $(FRONTEND_BUILD)
 	cd frontend && npm run --silent test
 	$(PY) -m pytest -q --doctest-modules --ignore=backend/wits/storage/migrations tests backend/wits
 
-bench: setup
+bench: setup $(FRONTEND_BUILD)
 	$(PY) benchmarks/bench_core.py
 	$(PY) benchmarks/bench_terrain.py
 	$(PY) benchmarks/bench_service.py
+	$(PY) benchmarks/bench_web.py
 
 # Regenerate the lock file from the ranges in backend/pyproject.toml.
 lock:
