@@ -15,6 +15,8 @@ EXIT_OK, EXIT_BAD_INPUT = 0, 3
 
 
 def _parser() -> argparse.ArgumentParser:
+    from .cli_plan import add_parser as add_plan
+
     parser = argparse.ArgumentParser(prog="wits", description="Plan rover drives on real terrain.")
     sub = parser.add_subparsers(dest="command", required=True)
     terrain = sub.add_parser("terrain", help="inspect and convert DEM files").add_subparsers(dest="action",
@@ -30,12 +32,15 @@ def _parser() -> argparse.ArgumentParser:
     serve = sub.add_parser("serve", help="run the web service (settings from WITS_* variables)")
     serve.add_argument("--host", default=None, help="default WITS_HOST or 127.0.0.1")
     serve.add_argument("--port", type=int, default=None, help="default WITS_PORT or 8000")
+    add_plan(sub)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
+        if hasattr(args, "handler"):  # commands in modules of their own (cli_plan)
+            return args.handler(args)
         if args.command == "terrain" and args.action == "info":
             return _info(args)
         if args.command == "terrain" and args.action == "convert":

@@ -82,3 +82,22 @@ class RevisionRequired(InputError):
     """A change to existing state must name the revision it was based on."""
 
     code = "revision_required"
+
+
+class ImportRowsError(InputError):
+    """An imported file has bad rows; ``rows`` lists every one as ``{"line", "message", ...}``.
+
+    Nothing of such a file is imported.
+
+    Examples
+    --------
+    >>> err = ImportRowsError("1 bad row", rows=[{"line": 3, "message": "radius must be > 0"}])
+    >>> err.rows[0]["line"], err.field
+    (3, 'file')
+    """
+
+    code = "bad_rows"
+
+    def __init__(self, message: str, *, rows: list[dict], field: str | None = "file"):
+        super().__init__(message, field=field)
+        self.rows = rows

@@ -31,6 +31,8 @@ def install(app: FastAPI) -> None:
     async def _wits(_request: Request, exc: e.WitsError):
         status = next(code for cls, code in STATUS if isinstance(exc, cls))
         extra = {"current_revision": exc.current_revision} if isinstance(exc, e.ConflictError) else {}
+        if isinstance(exc, e.ImportRowsError):
+            extra["rows"] = exc.rows
         headers = {"WWW-Authenticate": "Bearer"} if status == 401 else None
         return JSONResponse(body(exc.code, exc.message, exc.field, **extra), status_code=status, headers=headers)
 

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..interchange.path import span_lines
+
 
 def plan_geojson(plan, terrain_record, simulation: dict | None) -> dict:
     features = []
@@ -23,16 +25,9 @@ def plan_geojson(plan, terrain_record, simulation: dict | None) -> dict:
         features.append({"type": "Feature", "geometry": {"type": "LineString", "coordinates": points},
                          "properties": {"kind": "path"}})
     if simulation and simulation.get("samples"):
-        s = np.asarray(simulation["samples"]["s"], dtype=float)
-        x = np.asarray(simulation["samples"]["x"], dtype=float)
-        y = np.asarray(simulation["samples"]["y"], dtype=float)
-        for span in simulation["segments"]:
-            inside = (s >= span["start_s"]) & (s <= span["end_s"])
-            coords = np.column_stack([np.interp([span["start_s"]], s, x), np.interp([span["start_s"]], s, y)])
-            coords = np.vstack([coords, np.column_stack([x[inside], y[inside]]),
-                                [[np.interp(span["end_s"], s, x), np.interp(span["end_s"], s, y)]]])
-            features.append({"type": "Feature",
-                             "geometry": {"type": "LineString", "coordinates": np.round(coords, 4).tolist()},
+        for span in span_lines(simulation["samples"], simulation["segments"]):
+            coords = np.round(span["coordinates"], 4).tolist()
+            features.append({"type": "Feature", "geometry": {"type": "LineString", "coordinates": coords},
                              "properties": {"kind": "span", "class": span["class"], "start_s": span["start_s"],
                                             "end_s": span["end_s"]}})
     crs = (terrain_record.info or {}).get("crs")

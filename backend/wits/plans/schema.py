@@ -125,3 +125,11 @@ class SimulateIn(_In):
     safe_distance: float = 1.0
     collision_distance: float = 0.3
     mode: Literal["small_angle", "exact"] = "small_angle"
+
+
+class ImportResult(BaseModel):
+    """What a hazards or waypoints import answers: the plan's new revision and how many were imported."""
+
+    revision: int
+    plan_id: int
+    count: int

@@ -92,6 +92,28 @@ def add_hazard(db, plan, terrain: Terrain, data: HazardIn, based_on: int | None,
     return hazard, event
 
 
+def add_hazards(db, plan, terrain: Terrain, hazards: list[dict], based_on: int | None, user):
+    """Add many checked hazards (``{x, y, z, radius, comment, source}``) in one revision: all, or none."""
+    for i, h in enumerate(hazards):
+        _check_on_terrain(terrain, h["x"], h["y"], f"hazards[{i}]")
+    store.bump_revision(db, plan, needs_revision(based_on))  # a stale import fails before any insert
+    records = store.add_hazards(db, plan, with_heights(terrain, hazards, user.username))
+    event = store.log_event(db, plan, "hazards_imported", {"count": len(records), "ids": [r.id for r in records]},
+                            user.username)
+    return records, event
+
+
+def with_heights(terrain: Terrain, hazards: list[dict], author: str) -> list[dict]:
+    """Hazard rows for storage: a missing ``z`` becomes the terrain height at the centre (None off the DEM)."""
+    missing = [i for i, h in enumerate(hazards) if h.get("z") is None]
+    heights = terrain.height([hazards[i]["x"] for i in missing], [hazards[i]["y"] for i in missing])
+    rows = [{k: h.get(k) for k in ("x", "y", "z", "radius", "comment", "source")} | {"author": author}
+            for h in hazards]
+    for i, z in zip(missing, heights.tolist()):
+        rows[i]["z"] = z if z == z else None  # NaN: nodata there
+    return rows
+
+
 def update_hazard(db, plan, terrain: Terrain, hazard_id: int, data: HazardIn, based_on: int | None, user):
     hazard = store.get_hazard(db, plan, hazard_id)
     _check_on_terrain(terrain, data.x, data.y, "x")

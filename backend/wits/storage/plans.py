@@ -95,6 +95,14 @@ def add_hazard(db: Session, plan: PlanRecord, **fields) -> HazardRecord:
     return record
 
 
+def add_hazards(db: Session, plan: PlanRecord, rows: list[dict]) -> list[HazardRecord]:
+    """Many hazards in one flush (an import): one batched INSERT, not one round trip each."""
+    records = [HazardRecord(plan_id=plan.id, **fields) for fields in rows]
+    db.add_all(records)
+    db.flush()
+    return records
+
+
 def delete_hazard(db: Session, record: HazardRecord) -> None:
     db.delete(record)
     db.flush()

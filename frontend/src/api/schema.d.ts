@@ -154,6 +154,26 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/plans/import": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Import Plan
+         * @description A new plan from a plan file (the body, as exported), on the terrain it names; bad rows: 422 ``bad_rows``.
+         */
+        post: operations["import_plan_api_plans_import_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/plans/{plan_id}": {
         parameters: {
             query?: never;
@@ -196,6 +216,27 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/plans/{plan_id}/export/{name}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Export
+         * @description The plan as a file: plan.json (round-trips through import), hazards and waypoints as GeoJSON or CSV
+         *     (terrain CRS), the simulated poses as CSV, the classified path as GeoJSON or KML (longitude/latitude).
+         */
+        get: operations["export_api_plans__plan_id__export__name__get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/plans/{plan_id}/hazards": {
         parameters: {
             query?: never;
@@ -208,6 +249,26 @@ export interface paths {
         put?: never;
         /** Add Hazard */
         post: operations["add_hazard_api_plans__plan_id__hazards_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/plans/{plan_id}/hazards/import": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Import Hazards
+         * @description Add every hazard of a CSV or GeoJSON file (multipart field ``file``) in one revision, or none of them.
+         */
+        post: operations["import_hazards_api_plans__plan_id__hazards_import_post"];
         delete?: never;
         options?: never;
         head?: never;
@@ -302,6 +363,26 @@ export interface paths {
         get: operations["get_waypoints_api_plans__plan_id__waypoints_get"];
         /** Set Waypoints */
         put: operations["set_waypoints_api_plans__plan_id__waypoints_put"];
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/plans/{plan_id}/waypoints/import": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        /**
+         * Import Waypoints
+         * @description Replace the waypoints by those of a CSV or GeoJSON file (multipart field ``file``).
+         */
+        put: operations["import_waypoints_api_plans__plan_id__waypoints_import_put"];
         post?: never;
         delete?: never;
         options?: never;
@@ -527,6 +608,26 @@ export interface components {
             /** Z Top */
             z_top: number;
         };
+        /** Body_import_hazards_api_plans__plan_id__hazards_import_post */
+        Body_import_hazards_api_plans__plan_id__hazards_import_post: {
+            /**
+             * File
+             * Format: binary
+             */
+            file: string;
+            /** Revision */
+            revision?: number | null;
+        };
+        /** Body_import_waypoints_api_plans__plan_id__waypoints_import_put */
+        Body_import_waypoints_api_plans__plan_id__waypoints_import_put: {
+            /**
+             * File
+             * Format: binary
+             */
+            file: string;
+            /** Revision */
+            revision?: number | null;
+        };
         /** Body_upload_terrain_api_terrains_post */
         Body_upload_terrain_api_terrains_post: {
             /**
@@ -606,6 +707,18 @@ export interface components {
             y: number;
             /** Z */
             z?: number | null;
+        };
+        /**
+         * ImportResult
+         * @description What a hazards or waypoints import answers: the plan's new revision and how many were imported.
+         */
+        ImportResult: {
+            /** Count */
+            count: number;
+            /** Plan Id */
+            plan_id: number;
+            /** Revision */
+            revision: number;
         };
         /** Limits */
         Limits: {
@@ -1170,6 +1283,30 @@ export interface operations {
             };
         };
     };
+    import_plan_api_plans_import_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": Record<string, never>;
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Plan"];
+                };
+            };
+        };
+    };
     get_plan_api_plans__plan_id__get: {
         parameters: {
             query?: never;
@@ -1304,6 +1441,41 @@ export interface operations {
             };
         };
     };
+    export_api_plans__plan_id__export__name__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                name: "plan.json" | "hazards.geojson" | "hazards.csv" | "waypoints.geojson" | "waypoints.csv" | "poses.csv" | "path.geojson" | "path.kml";
+                plan_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/geo+json": unknown;
+                    "application/json": unknown;
+                    "application/vnd.google-earth.kml+xml": unknown;
+                    "text/csv; charset=utf-8": unknown;
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
     list_hazards_api_plans__plan_id__hazards_get: {
         parameters: {
             query?: never;
@@ -1361,6 +1533,43 @@ export interface operations {
                     "application/json": {
                         [key: string]: unknown;
                     };
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    import_hazards_api_plans__plan_id__hazards_import_post: {
+        parameters: {
+            query?: never;
+            header?: {
+                "if-match"?: string | null;
+            };
+            path: {
+                plan_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "multipart/form-data": components["schemas"]["Body_import_hazards_api_plans__plan_id__hazards_import_post"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ImportResult"];
                 };
             };
             /** @description Validation Error */
@@ -1677,6 +1886,43 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["Change"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    import_waypoints_api_plans__plan_id__waypoints_import_put: {
+        parameters: {
+            query?: never;
+            header?: {
+                "if-match"?: string | null;
+            };
+            path: {
+                plan_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "multipart/form-data": components["schemas"]["Body_import_waypoints_api_plans__plan_id__waypoints_import_put"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ImportResult"];
                 };
             };
             /** @description Validation Error */
