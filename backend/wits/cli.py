@@ -1,6 +1,8 @@
-"""The ``wits`` command line: ``wits terrain info FILE``, ``wits terrain convert FILE OUT.tif``.
+"""The ``wits`` command line: ``wits terrain info FILE``, ``wits terrain convert FILE OUT.tif``, ``wits serve``,
+``wits simulate ...`` (in :mod:`wits.cli_simulate`).
 
-Exit codes scripts can rely on: 0 done, 3 bad input (the message names it).
+Exit codes scripts can rely on: 0 done, 3 bad input (the message names it); ``wits simulate`` also
+answers 1 for a risky drive and 2 for a collision or a limit violation.
 """
 from __future__ import annotations
 
@@ -14,10 +16,19 @@ from .errors import WitsError
 EXIT_OK, EXIT_BAD_INPUT = 0, 3
 
 
+class _Parser(argparse.ArgumentParser):
+    """A usage error is bad input: exit 3, not argparse's 2 (``wits simulate`` answers 2 for a collision)."""
+
+    def error(self, message: str):
+        self.print_usage(sys.stderr)
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
 def _parser() -> argparse.ArgumentParser:
     from .cli_plan import add_parser as add_plan
+    from .cli_simulate import add_parser as add_simulate
 
-    parser = argparse.ArgumentParser(prog="wits", description="Plan rover drives on real terrain.")
+    parser = _Parser(prog="wits", description="Plan rover drives on real terrain.")
     sub = parser.add_subparsers(dest="command", required=True)
     terrain = sub.add_parser("terrain", help="inspect and convert DEM files").add_subparsers(dest="action",
                                                                                          required=True)
@@ -32,6 +43,7 @@ def _parser() -> argparse.ArgumentParser:
     serve = sub.add_parser("serve", help="run the web service (settings from WITS_* variables)")
     serve.add_argument("--host", default=None, help="default WITS_HOST or 127.0.0.1")
     serve.add_argument("--port", type=int, default=None, help="default WITS_PORT or 8000")
+    add_simulate(sub)
     add_plan(sub)
     return parser
 
@@ -39,7 +51,7 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
-        if hasattr(args, "handler"):  # commands in modules of their own (cli_plan)
+        if hasattr(args, "handler"):  # commands in modules of their own (cli_plan, cli_simulate)
             return args.handler(args)
         if args.command == "terrain" and args.action == "info":
             return _info(args)

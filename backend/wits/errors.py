@@ -84,6 +84,18 @@ class RevisionRequired(InputError):
     code = "revision_required"
 
 
+class ConnectionFailed(WitsError):
+    """The client could not reach the server, or the connection broke off (no answer to read)."""
+
+    code = "connection_failed"
+
+
+class ServerError(WitsError):
+    """The server answered, but not with a result or a 4xx error: a 5xx, or a body that is not the API's."""
+
+    code = "server_error"
+
+
 class ImportRowsError(InputError):
     """An imported file has bad rows; ``rows`` lists every one as ``{"line", "message", ...}``.
 

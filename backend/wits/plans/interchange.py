@@ -105,8 +105,8 @@ def import_hazards(db, plan, terrain: Terrain, data: bytes, filename: str | None
                    based_on: int | None, user):
     """Add every hazard of a CSV or GeoJSON file in one revision; returns ``(count, event)``."""
     hazards = _points("hazards", terrain, data, filename, content_type)
-    records, event = service.add_hazards(db, plan, terrain, hazards, based_on, user)
-    return len(records), event
+    ids, event = service.add_hazards(db, plan, terrain, hazards, based_on, user)
+    return len(ids), event
 
 
 def import_waypoints(db, plan, terrain: Terrain, data: bytes, filename: str | None, content_type: str | None,

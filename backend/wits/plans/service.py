@@ -97,10 +97,9 @@ def add_hazards(db, plan, terrain: Terrain, hazards: list[dict], based_on: int |
     for i, h in enumerate(hazards):
         _check_on_terrain(terrain, h["x"], h["y"], f"hazards[{i}]")
     store.bump_revision(db, plan, needs_revision(based_on))  # a stale import fails before any insert
-    records = store.add_hazards(db, plan, with_heights(terrain, hazards, user.username))
-    event = store.log_event(db, plan, "hazards_imported", {"count": len(records), "ids": [r.id for r in records]},
-                            user.username)
-    return records, event
+    ids = store.add_hazards(db, plan, with_heights(terrain, hazards, user.username))
+    event = store.log_event(db, plan, "hazards_imported", {"count": len(ids), "ids": ids}, user.username)
+    return ids, event
 
 
 def with_heights(terrain: Terrain, hazards: list[dict], author: str) -> list[dict]:

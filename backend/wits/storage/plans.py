@@ -1,7 +1,7 @@
 """Terrains, plans, hazards and the change log; every plan change bumps its revision atomically."""
 from __future__ import annotations
 
-from sqlalchemy import select, update
+from sqlalchemy import insert, select, update
 from sqlalchemy.orm import Session
 
 from ..errors import ConflictError, NotFoundError
@@ -95,12 +95,15 @@ def add_hazard(db: Session, plan: PlanRecord, **fields) -> HazardRecord:
     return record
 
 
-def add_hazards(db: Session, plan: PlanRecord, rows: list[dict]) -> list[HazardRecord]:
-    """Many hazards in one flush (an import): one batched INSERT, not one round trip each."""
-    records = [HazardRecord(plan_id=plan.id, **fields) for fields in rows]
-    db.add_all(records)
-    db.flush()
-    return records
+def add_hazards(db: Session, plan: PlanRecord, rows: list[dict]) -> list[int]:
+    """Many hazards (an import) as one bulk INSERT, without an ORM object each; returns their ids in order."""
+    if not rows:
+        return []
+    now = utcnow()
+    values = [{"plan_id": plan.id, "created_at": now, "updated_at": now, **fields} for fields in rows]
+    ids = list(db.scalars(insert(HazardRecord).returning(HazardRecord.id, sort_by_parameter_order=True), values))
+    db.expire(plan, ["hazards"])
+    return ids
 
 
 def delete_hazard(db: Session, record: HazardRecord) -> None:
