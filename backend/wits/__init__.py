@@ -15,9 +15,11 @@ from .errors import GeometryError, InputError, TerrainError, WitsError
 from .rover import PoseFlag, Poses, solve_poses
 from .terrain import Terrain
 from .traverse import Hazard, SimulationResult, simulate
+from .route import RepairResult, repair_route
 from .client import Client  # after the numerics: the client reuses their models
 
 __version__ = "0.1.0"
 
 __all__ = ["Terrain", "rovers", "solve_poses", "Poses", "PoseFlag", "simulate", "Hazard", "SimulationResult",
+           "repair_route", "RepairResult",
            "WitsError", "InputError", "GeometryError", "TerrainError", "Client", "__version__"]

@@ -332,6 +332,26 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/plans/{plan_id}/repair": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Repair
+         * @description Propose a safe path between the plan's start and goal; nothing is stored (accept it with PUT waypoints).
+         */
+        post: operations["repair_api_plans__plan_id__repair_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/plans/{plan_id}/simulation": {
         parameters: {
             query?: never;
@@ -828,6 +848,61 @@ export interface components {
             /** Rover */
             rover?: string | components["schemas"]["RoverGeometry"] | null;
             settings?: components["schemas"]["PlanSettings"] | null;
+        };
+        /**
+         * RepairIn
+         * @description What to keep of the plan's path; everything else comes from the plan (rover, settings, hazards).
+         */
+        RepairIn: {
+            /**
+             * Keep Waypoints
+             * @description pass through every intermediate waypoint too
+             * @default false
+             */
+            keep_waypoints: boolean;
+        };
+        /**
+         * RepairOut
+         * @description A proposed path (``ok``) or where and why there is none (``ok`` false: an answer, not an error).
+         */
+        RepairOut: {
+            /** @description where the route is blocked, when not ok */
+            blocked_at?: components["schemas"]["Waypoint"] | null;
+            /**
+             * Length M
+             * @description length of the proposed path
+             */
+            length_m?: number | null;
+            /**
+             * Message
+             * @description why there is no path ('' when ok)
+             * @default
+             */
+            message: string;
+            /** Ok */
+            ok: boolean;
+            /**
+             * Original Length M
+             * @description length of the plan's path
+             */
+            original_length_m: number;
+            /**
+             * Revision
+             * @description the plan revision the proposal was made for
+             */
+            revision: number;
+            /**
+             * Summary
+             * @description the simulation summary of the proposed path
+             */
+            summary?: {
+                [key: string]: unknown;
+            } | null;
+            /**
+             * Waypoints
+             * @description the proposed path, start and goal included; [] when not ok
+             */
+            waypoints: components["schemas"]["Waypoint"][];
         };
         /**
          * RoverGeometry
@@ -1783,6 +1858,41 @@ export interface operations {
                     "application/json": {
                         [key: string]: unknown;
                     };
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    repair_api_plans__plan_id__repair_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                plan_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: {
+            content: {
+                "application/json": components["schemas"]["RepairIn"] | null;
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RepairOut"];
                 };
             };
             /** @description Validation Error */
