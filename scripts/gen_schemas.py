@@ -22,12 +22,13 @@ TYPES = ROOT / "frontend" / "src" / "api" / "schema.d.ts"
 
 def models():
     from wits.interchange import PlanDocument
-    from wits.plans import schema
+    from wits.plans import detection, schema
     from wits.rover.geometry import RoverGeometry
 
     return [RoverGeometry, schema.PlanSettings, schema.PlanCreate, schema.PlanUpdate, schema.Plan, schema.HazardIn,
             schema.Hazard, schema.Waypoint, schema.WaypointsIn, schema.Change, schema.SyntheticTerrainIn,
-            schema.TerrainOut, schema.SimulateIn, schema.ImportResult, PlanDocument]
+            schema.TerrainOut, schema.SimulateIn, schema.ImportResult, PlanDocument,
+            detection.DetectIn, detection.DetectOut]
 
 
 def openapi() -> dict:

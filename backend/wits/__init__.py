@@ -16,10 +16,12 @@ from .rover import PoseFlag, Poses, solve_poses
 from .terrain import Terrain
 from .traverse import Hazard, SimulationResult, simulate
 from .route import RepairResult, repair_route
+from .detect import Suggestion, detect_hazards
 from .client import Client  # after the numerics: the client reuses their models
 
 __version__ = "0.1.0"
 
 __all__ = ["Terrain", "rovers", "solve_poses", "Poses", "PoseFlag", "simulate", "Hazard", "SimulationResult",
            "repair_route", "RepairResult",
+           "detect_hazards", "Suggestion",
            "WitsError", "InputError", "GeometryError", "TerrainError", "Client", "__version__"]

@@ -17,6 +17,7 @@ from . import errors
 from .limits import BodyLimit
 from .live import Wakeups
 from .routers import auth, docs, events, hazards, health, interchange, plans, rovers, simulation, terrains, users
+from .routers import detection
 from .routers import repair
 
 
@@ -52,6 +53,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     app.add_middleware(BodyLimit, max_bytes=settings.max_upload_mb * 1024 * 1024)
     for module in (health, auth, users, rovers, terrains, plans, hazards, simulation, interchange, events, docs):
         app.include_router(module.router)
+    app.include_router(detection.router)
     app.include_router(repair.router)
     if settings.frontend_dir and (settings.frontend_dir / "index.html").exists():
         # The built single-page app, served by this same server; API routes above take precedence.

@@ -196,6 +196,27 @@ export interface paths {
         patch: operations["update_plan_api_plans__plan_id__patch"];
         trace?: never;
     };
+    "/api/plans/{plan_id}/detect": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Detect
+         * @description Suggested hazards from the plan's DEM for its rover (steps, slopes, rough ground, rocks); nothing is
+         *     stored. Accept one by posting it to ``/api/plans/{id}/hazards`` with ``"source": "auto"``.
+         */
+        post: operations["detect_api_plans__plan_id__detect_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/plans/{plan_id}/export.geojson": {
         parameters: {
             query?: never;
@@ -670,6 +691,80 @@ export interface components {
             /** Revision */
             revision: number;
         };
+        /**
+         * DetectIn
+         * @description Thresholds of ``POST /api/plans/{id}/detect``; each one left out comes from the plan's rover.
+         */
+        DetectIn: {
+            /**
+             * Region
+             * @description [x_min, y_min, x_max, y_max] inside the terrain
+             */
+            region?: number[] | null;
+            /**
+             * Rock Fraction
+             * @description rock height / wheel diameter
+             */
+            rock_fraction?: number | null;
+            /**
+             * Roughness M
+             * @description RMS residual of that fit [m]
+             */
+            roughness_m?: number | null;
+            /**
+             * Slope Deg
+             * @description slope of the rover-sized plane fit [°]
+             */
+            slope_deg?: number | null;
+            /**
+             * Step M
+             * @description height range under a wheel-sized square [m]
+             */
+            step_m?: number | null;
+            /**
+             * Window M
+             * @description side of the rover-sized square [m]
+             */
+            window_m?: number | null;
+        };
+        /** DetectOut */
+        DetectOut: {
+            /**
+             * Cells
+             * @description DEM cells examined
+             */
+            cells: number;
+            /** Suggestions */
+            suggestions: components["schemas"]["HazardSuggestion"][];
+            thresholds: components["schemas"]["DetectionThresholds"];
+            /**
+             * Total
+             * @description suggestions found; at most 5000, the most severe, are returned
+             */
+            total: number;
+            /** Truncated */
+            truncated: boolean;
+        };
+        /**
+         * DetectionThresholds
+         * @description The thresholds used: the request's, or the rover's defaults.
+         */
+        DetectionThresholds: {
+            /** Rock Fraction */
+            rock_fraction: number;
+            /** Rock M */
+            rock_m: number;
+            /** Roughness M */
+            roughness_m: number;
+            /** Slope Deg */
+            slope_deg: number;
+            /** Step M */
+            step_m: number;
+            /** Wheel Window M */
+            wheel_window_m: number;
+            /** Window M */
+            window_m: number;
+        };
         /** HTTPValidationError */
         HTTPValidationError: {
             /** Detail */
@@ -727,6 +822,29 @@ export interface components {
             y: number;
             /** Z */
             z?: number | null;
+        };
+        /**
+         * HazardSuggestion
+         * @description A suggested hazard (not stored); ``kind`` is the dominant reason, ``value`` its size (m, or ° for slope).
+         */
+        HazardSuggestion: {
+            /** Comment */
+            comment: string;
+            /**
+             * Kind
+             * @enum {string}
+             */
+            kind: "rock" | "step" | "slope" | "rough";
+            /** Radius */
+            radius: number;
+            /** Value */
+            value: number;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+            /** Z */
+            z: number | null;
         };
         /**
          * ImportResult
@@ -1472,6 +1590,41 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["Plan"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    detect_api_plans__plan_id__detect_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                plan_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: {
+            content: {
+                "application/json": components["schemas"]["DetectIn"] | null;
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["DetectOut"];
                 };
             };
             /** @description Validation Error */

@@ -1,0 +1,77 @@
+"""Hazard detection on a plan's terrain for its rover: the API models and the glue (nothing is stored).
+
+Accepting a suggestion is an ordinary ``POST /api/plans/{id}/hazards`` with ``"source": "auto"``.
+"""
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, Field
+
+from ..detect import Thresholds, detect_hazards
+from ..detect.hazards import cell_rect
+from ..rovers import resolve
+from ..validation import MAX_COORDINATE
+from .schema import _In
+from .service import rover_of
+
+# The most severe first; beyond this many a map says more than circles would.
+MAX_SUGGESTIONS = 5000
+
+Coordinate = Annotated[float, Field(ge=-MAX_COORDINATE, le=MAX_COORDINATE)]
+
+
+class DetectIn(_In):
+    """Thresholds of ``POST /api/plans/{id}/detect``; each one left out comes from the plan's rover."""
+
+    step_m: float | None = Field(None, gt=0, le=100, description="height range under a wheel-sized square [m]")
+    slope_deg: float | None = Field(None, gt=0, lt=90, description="slope of the rover-sized plane fit [°]")
+    roughness_m: float | None = Field(None, gt=0, le=100, description="RMS residual of that fit [m]")
+    rock_fraction: float | None = Field(None, gt=0, le=10, description="rock height / wheel diameter")
+    window_m: float | None = Field(None, gt=0, le=100, description="side of the rover-sized square [m]")
+    region: list[Coordinate] | None = Field(None, min_length=4, max_length=4,
+                                            description="[x_min, y_min, x_max, y_max] inside the terrain")
+
+
+class HazardSuggestion(BaseModel):
+    """A suggested hazard (not stored); ``kind`` is the dominant reason, ``value`` its size (m, or ° for slope)."""
+
+    x: float
+    y: float
+    z: float | None
+    radius: float
+    comment: str
+    kind: Literal["rock", "step", "slope", "rough"]
+    value: float
+
+
+class DetectionThresholds(BaseModel):
+    """The thresholds used: the request's, or the rover's defaults."""
+
+    step_m: float
+    slope_deg: float
+    roughness_m: float
+    rock_fraction: float
+    window_m: float
+    wheel_window_m: float
+    rock_m: float
+
+
+class DetectOut(BaseModel):
+    suggestions: list[HazardSuggestion]
+    thresholds: DetectionThresholds
+    cells: int = Field(description="DEM cells examined")
+    total: int = Field(description="suggestions found; at most 5000, the most severe, are returned")
+    truncated: bool
+
+
+def detect_for_plan(plan, terrain, data: DetectIn | None) -> dict:
+    """Suggestions for the plan's terrain and rover, with the thresholds they used (a :class:`DetectOut`)."""
+    data = data or DetectIn()
+    rover = rover_of(plan)
+    limits = data.model_dump(exclude={"region"})
+    found = detect_hazards(terrain, rover, region=data.region, **limits)
+    r0, r1, c0, c1 = cell_rect(terrain, data.region)
+    return {"suggestions": [s.as_dict() for s in found[:MAX_SUGGESTIONS]],
+            "thresholds": Thresholds.for_rover(resolve(rover), **limits).as_dict(),
+            "cells": (r1 - r0) * (c1 - c0), "total": len(found), "truncated": len(found) > MAX_SUGGESTIONS}
