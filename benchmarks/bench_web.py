@@ -13,7 +13,8 @@ against a real server on loopback, viewport 1600x1000. Three figures:
    < 100 ms. Baseline: the same POST /api/simulate body (captured from the browser) sent 20 times
    from Python, median, so the difference is the browser's share (request, parsing, drawing).
 3. Orbit the 3D view: a continuous left-button drag across the 3D canvas for 4 s on a 1024²
-   terrain (102.4 m at 0.1 m). The app renders on demand and counts frames in `data-frames`;
+   terrain (102.4 m at 0.1 m), one pointer move per display frame, dispatched in the page. The
+   app renders on demand and counts frames in `data-frames`;
    fps = frames / seconds between the first and last frame of the drag (timed in the page), and
    the median time between frames; target >= 30 fps. Baseline: the same orbit on a
    256² terrain (25.6 m), so the difference is what the terrain size costs. The WebGL renderer is
@@ -185,27 +186,40 @@ def bench_drag(page, client, pid, waypoints, bounds):
 
 
 def orbit(page, url, pid):
-    """Frames rendered per second during a continuous orbit drag of ORBIT_S seconds, and the median
-    time between frames (from the changes of `data-frames`, timed in the page)."""
+    """Frames rendered per second during a continuous orbit of ORBIT_S seconds, and the median
+    time between frames (from the changes of `data-frames`, timed in the page).
+
+    The drag is driven from inside the page, one pointer move per display frame: Playwright's own
+    mouse moves wait for a round trip each and arrive at ~30 a second on this machine, which
+    would measure the test driver, not the app's rendering."""
     open_fresh(page, url, pid)
-    box = page.locator("[data-testid=scene-3d] canvas").bounding_box()
-    top, bottom = max(box["y"], 0), min(box["y"] + box["height"], VIEWPORT["height"])  # the part in the window
-    cx, cy, r = box["x"] + box["width"] / 2, (top + bottom) / 2, min(box["width"], bottom - top) / 4
     page.wait_for_timeout(500)  # let the loading frames settle
-    page.mouse.move(cx - r, cy)
-    page.mouse.down()
-    page.evaluate("""() => { window.benchFrames = []; new MutationObserver(() => benchFrames.push(performance.now()))
-        .observe(document.querySelector("[data-testid=scene-3d]"), { attributeFilter: ["data-frames"] }); }""")
-    t0, i = time.perf_counter(), 0
-    while time.perf_counter() - t0 < ORBIT_S:  # back and forth, 2 px per move
-        i += 1
-        phase = (2 * i) % (4 * r)
-        page.mouse.move(cx - r + (phase if phase < 2 * r else 4 * r - phase), cy + 0.2 * r * math.sin(i / 20))
-    page.mouse.up()
-    at = page.evaluate("benchFrames")
-    assert len(at) > 2, f"the orbit rendered {len(at)} frames"
-    gaps = [b - a for a, b in zip(at, at[1:])]
-    return (len(at) - 1) / (at[-1] - at[0]) * 1e3, statistics.median(gaps), f"{box['width']:.0f}x{box['height']:.0f}"
+    return page.evaluate("""(seconds) => new Promise((done) => {
+      const scene = document.querySelector("[data-testid=scene-3d]");
+      const canvas = scene.querySelector("canvas");
+      const box = canvas.getBoundingClientRect();
+      const cx = box.left + box.width / 2, cy = box.top + Math.min(box.height, innerHeight - box.top) / 2;
+      const at = [];
+      new MutationObserver(() => at.push(performance.now())).observe(scene, { attributeFilter: ["data-frames"] });
+      const fire = (type, x) => canvas.dispatchEvent(new PointerEvent(type, { bubbles: true, pointerId: 1,
+        pointerType: "mouse", isPrimary: true, button: 0, buttons: type === "pointerup" ? 0 : 1, clientX: x, clientY: cy }));
+      fire("pointerdown", cx);
+      const t0 = performance.now();
+      let i = 0;
+      const step = () => {
+        if (performance.now() - t0 > seconds * 1000) {
+          fire("pointerup", cx);
+          const gaps = at.slice(1).map((t, k) => t - at[k]).sort((a, b) => a - b);
+          done([(at.length - 1) / (at[at.length - 1] - at[0]) * 1000, gaps[gaps.length >> 1],
+            `${Math.round(box.width)}x${Math.round(box.height)}`]);
+          return;
+        }
+        i++;
+        fire("pointermove", cx + 80 * Math.sin(i / 15));
+        requestAnimationFrame(step);
+      };
+      requestAnimationFrame(step);
+    })""", ORBIT_S)
 
 
 def main():

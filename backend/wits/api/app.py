@@ -10,6 +10,7 @@ from .. import __version__
 from ..bootstrap import first_start
 from ..plans.simulation import ResultCache
 from ..plans.terrains import TerrainCache
+from .images import ImageCache
 from ..settings import Settings
 from ..storage import make_engine, migrate, session_factory
 from ..storage.notify import Listener
@@ -47,6 +48,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     app.state.engine = engine
     app.state.sessions = sessions
     app.state.terrains = TerrainCache(settings.data_dir)
+    app.state.images = ImageCache()
     app.state.results = ResultCache()
     app.state.wakeups = wakeups
     errors.install(app)

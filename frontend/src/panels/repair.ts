@@ -46,14 +46,14 @@ export function mountRepair(root: HTMLElement, api: Api, store: Store, history: 
     shown = proposal;
     accept.hidden = discard.hidden = !proposal;
     accept.disabled = !proposal?.ok;
-    if (!proposal) { if (status.textContent?.startsWith("Proposed") || status.textContent?.startsWith("No")) status.textContent = ""; return; }
+    if (!proposal) { if (status.textContent?.startsWith("Proposed") || status.textContent?.startsWith("no safe")) status.textContent = ""; return; }
     if (proposal.ok) {
       const was = proposal.original_length_m, now = proposal.length_m;
       status.textContent = `Proposed: ${proposal.waypoints.length} waypoints, ${now?.toFixed(1)} m` +
         (was ? ` (the current path is ${was.toFixed(1)} m)` : "") + ", safe and within limits. Shown dashed on the map.";
     } else {
       const at = proposal.blocked_at;
-      status.textContent = `No safe route: ${proposal.message}` + (at ? ` Blocked near (${at.x.toFixed(1)}, ${at.y.toFixed(1)}), marked on the map.` : "");
+      status.textContent = `${proposal.message}.` + (at ? ` Blocked near (${at.x.toFixed(1)}, ${at.y.toFixed(1)}), marked on the map.` : "");
     }
   };
   render();

@@ -37,6 +37,7 @@ export function mountOverhead(root: HTMLElement, api: Api, store: Store, history
   const image = new Image();
   const previewer = new Previewer(api, store);
   let frame: Frame | null = null;
+  let userMoved = false; // until the user pans or zooms, the terrain stays fitted to the canvas
   let view = store.get().view!;
   let insertHint: Point | null = null;
   let gesture: Gesture | null = null;
@@ -56,7 +57,7 @@ export function mountOverhead(root: HTMLElement, api: Api, store: Store, history
     // One canvas pixel per CSS pixel, so screen and world map exactly.
     canvas.style.width = `${canvas.width}px`;
     canvas.style.height = `${canvas.height}px`;
-    if (!frame) fit();
+    if (!frame || !userMoved) fit();
     draw();
   }
 
@@ -88,6 +89,7 @@ export function mountOverhead(root: HTMLElement, api: Api, store: Store, history
     if (x >= 0 && y >= 0 && x <= canvas.width && y <= canvas.height) return; // already in view
     frame.ox = at[0] - canvas.width / 2 / frame.scale;
     frame.oy = at[1] + canvas.height / 2 / frame.scale;
+    userMoved = true;
   }
 
   let cursor: [number, number] | null = null;
@@ -120,6 +122,7 @@ export function mountOverhead(root: HTMLElement, api: Api, store: Store, history
     if (g?.kind === "pan" && (g.moved || Math.abs(sx - g.x) + Math.abs(sy - g.y) > 3)) {
       frame!.ox -= (sx - g.x) / frame!.scale;
       frame!.oy += (sy - g.y) / frame!.scale;
+      userMoved = true;
       gesture = { ...g, x: sx, y: sy, moved: true };
     } else if (g?.kind === "waypoint") {
       g.moved = true;
@@ -185,6 +188,7 @@ export function mountOverhead(root: HTMLElement, api: Api, store: Store, history
   const zoom = (factor: number, sx = canvas.width / 2, sy = canvas.height / 2) => {
     const [wx, wy] = toWorld(frame!, sx, sy);
     frame!.scale *= factor;
+    userMoved = true;
     frame!.ox = wx - sx / frame!.scale;
     frame!.oy = wy + sy / frame!.scale;
     draw();
@@ -194,7 +198,7 @@ export function mountOverhead(root: HTMLElement, api: Api, store: Store, history
   canvas.addEventListener("keydown", (e) => {
     const step = 40 / frame!.scale;
     const moves: Record<string, [number, number]> = { ArrowLeft: [-step, 0], ArrowRight: [step, 0], ArrowUp: [0, step], ArrowDown: [0, -step] };
-    if (moves[e.key]) { frame!.ox += moves[e.key][0]; frame!.oy += moves[e.key][1]; draw(); e.preventDefault(); }
+    if (moves[e.key]) { frame!.ox += moves[e.key][0]; frame!.oy += moves[e.key][1]; userMoved = true; draw(); e.preventDefault(); }
     else if (e.key === "+" || e.key === "=") zoom(1.25);
     else if (e.key === "-") zoom(0.8);
   });

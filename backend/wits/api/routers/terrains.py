@@ -60,7 +60,12 @@ def get_terrain(terrain_id: int, db: DbSession, _user: Viewer) -> TerrainOut:
 def heights(terrain_id: int, request: Request, db: DbSession, _user: Viewer,
             level: Annotated[int, Query(ge=0, le=20)] = -1) -> Response:
     """Little-endian float32 heights of one pyramid level (default: the coarsest), row 0 north; NaN = none."""
-    terrain = terrain_for(request, db, terrain_id)
+    record = store.get_terrain(db, terrain_id)
+    etag = f'"{record.id}-{int(record.created_at.timestamp() * 1e6)}-h{level}"'
+    cache = {"ETag": etag, "Cache-Control": "private, max-age=3600"}  # a terrain never changes
+    if request.headers.get("if-none-match") == etag:
+        return Response(status_code=304, headers=cache)
+    terrain = request.app.state.terrains.get(record)
     pyramid = terrain.pyramid()
     k = pyramid.n_levels - 1 if level == -1 else level
     if k >= pyramid.n_levels:
@@ -69,13 +74,22 @@ def heights(terrain_id: int, request: Request, db: DbSession, _user: Viewer,
     scale = pyramid.cell_scale(k)
     headers = {"X-Shape": f"{z.shape[0]},{z.shape[1]}", "X-Levels": str(pyramid.n_levels),
                "X-Cell-Size": f"{terrain.resolution[0] * scale},{terrain.resolution[1] * scale}",
-               "X-Origin": f"{terrain.origin[0]},{terrain.origin[1]}"}
+               "X-Origin": f"{terrain.origin[0]},{terrain.origin[1]}", **cache}
     return Response(z.tobytes(), media_type="application/octet-stream", headers=headers)
 
 
 @router.get("/{terrain_id}/image", response_class=Response, responses={200: {"content": {"image/png": {}}}})
 def image(terrain_id: int, request: Request, db: DbSession, _user: Viewer,
           max_size: Annotated[int, Query(ge=16, le=4096)] = 2048) -> Response:
-    """The overhead view as PNG: the ortho if the terrain has one, else synthesized from the DEM."""
-    terrain = terrain_for(request, db, terrain_id)
-    return Response(png(terrain.overhead_image(max_size=max_size)), media_type="image/png")
+    """The overhead view as PNG: the ortho if the terrain has one, else synthesized from the DEM.
+
+    Encoded once per terrain and size; the browser may keep it (a terrain's files never change,
+    and the ETag names the record, so a new terrain under a reused id is a new image)."""
+    record = store.get_terrain(db, terrain_id)
+    etag = f'"{record.id}-{int(record.created_at.timestamp() * 1e6)}-{max_size}"'
+    headers = {"ETag": etag, "Cache-Control": "private, max-age=3600"}
+    if request.headers.get("if-none-match") == etag:
+        return Response(status_code=304, headers=headers)
+    data = request.app.state.images.get(etag, lambda: png(
+        request.app.state.terrains.get(record).overhead_image(max_size=max_size)))
+    return Response(data, media_type="image/png", headers=headers)

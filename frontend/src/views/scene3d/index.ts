@@ -6,13 +6,15 @@ import { OrbitControls } from "three/addons/controls/OrbitControls.js";
 import type { Api, Heights, RoverGeometry } from "../../api/client";
 import { el, Panel } from "../../panels/panel";
 import type { Playback } from "../../state/playback";
+import { heightAt } from "../../state/heights";
 import { poseAt } from "../../state/samples";
 import type { PlanView, Store } from "../../state/store";
 import { disposeTree, hazardGroup, pathRibbon } from "./overlays";
 import { RoverModel } from "./rover";
-import { Bounds, levelFor, terrainMesh } from "./terrain";
+import { Bounds, TerrainLod, thin } from "./terrain";
 
-const FINE_SIDE = 512; // cells on the larger side of the finer level of detail
+const COARSE_SIDE = 96; // cells on the larger side of the whole-terrain mesh
+const PATCH_CELLS = 96; // cells on a side of the detailed patch near the camera
 
 export function mountScene3d(root: HTMLElement, api: Api, store: Store, playback: Playback): Panel {
   const follow = el("button", { type: "button", "aria-pressed": "false", class: "secondary" }, "Follow camera");
@@ -27,6 +29,7 @@ export function mountScene3d(root: HTMLElement, api: Api, store: Store, playback
     return { dispose: () => wrap.remove() };
   }
   renderer.setPixelRatio(1); // software rendering: pixels are the cost
+  renderer.outputColorSpace = THREE.LinearSRGBColorSpace;
   renderer.domElement.setAttribute("aria-label", "3D view of the terrain, path and rover");
   renderer.domElement.setAttribute("role", "img");
   wrap.prepend(renderer.domElement);
@@ -51,30 +54,46 @@ export function mountScene3d(root: HTMLElement, api: Api, store: Store, playback
   controls.target.set(0, 0, 0);
   controls.update();
 
-  let fine: Heights | null = null;
+  let coarse: Heights | null = null;
   let rover: RoverModel | null = null;
   let path: THREE.Mesh | null = null;
   let hazards: THREE.Group | null = null;
   let shown: { sim: unknown; hazards: unknown } = { sim: undefined, hazards: undefined };
   let following = false;
   let frames = 0, queued = false, alive = true;
-  const lod = new THREE.LOD();
-  scene.add(lod);
+  let lod: TerrainLod | null = null;
   const texture = new THREE.TextureLoader().load(api.imageUrl(view.terrain.id), () => requestRender());
-  texture.colorSpace = THREE.SRGBColorSpace;
-  texture.anisotropy = 4;
-  const ground = new THREE.MeshLambertMaterial({ map: texture });
+  texture.colorSpace = THREE.NoColorSpace;
+  texture.anisotropy = 1;
+  texture.generateMipmaps = false; texture.minFilter = THREE.LinearFilter;
+  // Unlit: the overhead image (an ortho, or the hillshade synthesized from the DEM) carries its
+  // own shading, and a software renderer saves the lighting work per vertex and pixel.
+  const ground = new THREE.MeshBasicMaterial({ map: texture });
 
-  const shape = view.terrain.info.shape as [number, number];
-  // The pyramid's coarsest level (at most 256 cells a side) for the far view, a finer one up close.
-  const fineLevel = levelFor(shape, FINE_SIDE);
-  void Promise.all([api.heightsLevel(view.terrain.id, fineLevel), api.heightsLevel(view.terrain.id)]).then(([f, c]) => {
+  // The pyramid's coarsest level (at most 256 cells a side), thinned to COARSE_SIDE, for the
+  // whole terrain; the plan's finest loaded heights for the patch near the camera.
+  void api.heightsLevel(view.terrain.id).then((c) => {
     if (!alive) return;
-    fine = f;
-    lod.addLevel(terrainMesh(f, [x0, y0, x1, y1], origin, ground), 0);
-    if (c.rows < f.rows) lod.addLevel(terrainMesh(c, [x0, y0, x1, y1], origin, ground), size * 1.2);
+    coarse = thin(c, COARSE_SIDE);
+    lod = new TerrainLod(coarse, [x0, y0, x1, y1], origin, ground, PATCH_CELLS);
+    if (view.heights) lod.setFine(view.heights);
+    scene.add(lod.group);
+    followCamera();
     sync(true);
   }, () => wrap.append(el("p", { class: "problem" }, "The terrain heights cannot be loaded.")));
+
+  /** The higher of the two meshes' surfaces, so what is draped on the ground stays on top of both. */
+  function groundAt(x: number, y: number): number | null {
+    const a = coarse ? heightAt(coarse, x, y) : null, b = heightAt(view.heights, x, y);
+    return a === null ? b : b === null ? a : Math.max(a, b);
+  }
+
+  /** Let the terrain's detail follow the camera. */
+  function followCamera(): void {
+    if (!lod) return;
+    const t = controls.target;
+    if (lod.update(t.x + origin.x, t.y + origin.y, camera.position.distanceTo(t))) wrap.dataset.triangles = String(lod.triangles);
+  }
 
   let shownRover: RoverGeometry | null = null;
   const loadRover = (g: RoverGeometry | null) => {
@@ -86,18 +105,21 @@ export function mountScene3d(root: HTMLElement, api: Api, store: Store, playback
     placeRover();
   };
 
+  // Only what changed is rebuilt and drawn: a software renderer pays for every frame.
   function sync(force = false): void {
-    if (!fine) return;
+    if (!coarse) return;
+    const changed = force || shown.sim !== view.simulation || shown.hazards !== view.hazards;
+    if (!changed) return;
     if (force || shown.sim !== view.simulation) {
       if (path) { scene.remove(path); disposeTree(path); path = null; }
       if (view.simulation) {
-        path = pathRibbon(view.simulation, fine, origin, Math.max(0.25, size / 600));
+        path = pathRibbon(view.simulation, groundAt, origin, Math.max(0.25, size / 600));
         if (path) scene.add(path);
       }
     }
     if (force || shown.hazards !== view.hazards) {
       if (hazards) { scene.remove(hazards); disposeTree(hazards); }
-      hazards = hazardGroup(view.hazards, fine, origin);
+      hazards = hazardGroup(view.hazards, groundAt, origin);
       scene.add(hazards);
     }
     shown = { sim: view.simulation, hazards: view.hazards };
@@ -139,11 +161,11 @@ export function mountScene3d(root: HTMLElement, api: Api, store: Store, playback
     requestAnimationFrame(() => {
       queued = false;
       if (!alive) return;
-      lod.update(camera);
+      followCamera();
       renderer.render(scene, camera);
       frames++;
       wrap.dataset.frames = String(frames);
-      if (fine && texture.image && (!view.simulation?.samples || rover?.root.visible) && wrap.dataset.ready !== "true") {
+      if (coarse && texture.image && (!view.simulation?.samples || rover?.root.visible) && wrap.dataset.ready !== "true") {
         wrap.dataset.ready = "true";
         performance.mark("wits:scene-first-frame");
       }
@@ -190,9 +212,11 @@ export function mountScene3d(root: HTMLElement, api: Api, store: Store, playback
   observer.observe(wrap);
   const unsubscribeStore = store.subscribe((state) => {
     if (!state.view) return;
+    const heightsArrived = state.view.heights !== null && state.view.heights !== view.heights;
     view = state.view;
     loadRover(view.rover);
-    sync();
+    if (heightsArrived) { lod?.setFine(view.heights!); followCamera(); }
+    sync(heightsArrived); // re-drape the path and hazards on the finer surface
   });
   const unsubscribeClock = playback.subscribe(() => placeRover());
   loadRover(view.rover);
@@ -206,6 +230,7 @@ export function mountScene3d(root: HTMLElement, api: Api, store: Store, playback
       controls.dispose();
       disposeTree(scene);
       texture.dispose();
+      lod?.dispose();
       rover?.dispose();
       renderer.dispose();
       wrap.remove();

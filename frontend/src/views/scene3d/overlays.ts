@@ -1,8 +1,7 @@
 // What is drawn on the terrain: the path as a ribbon coloured per sample class, and the hazards as
 // yellow discs at their centre height with a stem down to the ground.
 import * as THREE from "three";
-import type { Heights, Simulation } from "../../api/client";
-import { heightBilinear } from "./terrain";
+import type { Simulation } from "../../api/client";
 
 const CLASS_RGB: Record<string, [number, number, number]> = {
   safe: [0.18, 0.8, 0.25], risky: [1, 0.86, 0], collision: [1, 0.16, 0.16],
@@ -10,7 +9,9 @@ const CLASS_RGB: Record<string, [number, number, number]> = {
 const LIFT = 0.06; // metres above the ground, so the ribbon does not flicker into the mesh
 
 /** A flat ribbon along the samples, ``width`` metres wide, draped on ``heights``. */
-export function pathRibbon(sim: Simulation, heights: Heights, origin: THREE.Vector3, width: number): THREE.Mesh | null {
+export type Ground = (x: number, y: number) => number | null;
+
+export function pathRibbon(sim: Simulation, ground: Ground, origin: THREE.Vector3, width: number): THREE.Mesh | null {
   const c = sim.samples;
   if (!c) return null;
   const xs = c.x as number[], ys = c.y as number[], classes = c.hazard_class as string[];
@@ -22,7 +23,7 @@ export function pathRibbon(sim: Simulation, heights: Heights, origin: THREE.Vect
     let dx = xs[b] - xs[a], dy = ys[b] - ys[a];
     const len = Math.hypot(dx, dy) || 1;
     dx /= len; dy /= len;
-    const z = (heightBilinear(heights, xs[i], ys[i]) ?? origin.z) + LIFT - origin.z;
+    const z = (ground(xs[i], ys[i]) ?? origin.z) + LIFT - origin.z;
     const ox = -dy * width / 2, oy = dx * width / 2;
     positions.set([xs[i] - origin.x + ox, ys[i] - origin.y + oy, z, xs[i] - origin.x - ox, ys[i] - origin.y - oy, z], 6 * i);
     const rgb = CLASS_RGB[classes[i]] ?? CLASS_RGB.safe;
@@ -51,7 +52,7 @@ export interface HazardShape { id?: number; x: number; y: number; z?: number | n
  * centre height (a flat disc would vanish into the terrain it lies on), a rim on top, and a stem
  * from the ground when the centre is above it.
  */
-export function hazardGroup(hazards: HazardShape[], heights: Heights | null, origin: THREE.Vector3): THREE.Group {
+export function hazardGroup(hazards: HazardShape[], groundAt: Ground, origin: THREE.Vector3): THREE.Group {
   const group = new THREE.Group();
   group.name = "hazards";
   const wall = new THREE.MeshBasicMaterial({ color: 0xffdc00, transparent: true, opacity: 0.3, side: THREE.DoubleSide,
@@ -60,7 +61,7 @@ export function hazardGroup(hazards: HazardShape[], heights: Heights | null, ori
   const faint = new THREE.MeshBasicMaterial({ color: 0xffdc00, transparent: true, opacity: 0.12, side: THREE.DoubleSide,
     depthWrite: false });
   for (const h of hazards) {
-    const ground = heights ? heightBilinear(heights, h.x, h.y) : null;
+    const ground = groundAt(h.x, h.y);
     const z = (h.z ?? ground ?? origin.z) - origin.z;
     const tall = Math.max(0.3, Math.min(1.0, h.radius * 0.5));
     const cylinder = new THREE.Mesh(new THREE.CylinderGeometry(h.radius, h.radius, tall, 48, 1, true), wall);

@@ -1,0 +1,53 @@
+"""Terrain images and heights are encoded once and revalidated by ETag (a terrain never changes)."""
+import time
+
+import pytest
+
+from server import Server
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    s = Server(tmp_path_factory.mktemp("caching"))
+    yield s
+    s.stop()
+
+
+def test_the_overhead_image_is_encoded_once_and_revalidated(server):
+    with server.client() as c:
+        tid = c.get("/api/plans").json()[0]["terrain_id"]
+        t0 = time.perf_counter()
+        first = c.get(f"/api/terrains/{tid}/image?max_size=2048")
+        cold = time.perf_counter() - t0
+        assert first.status_code == 200 and first.headers["content-type"] == "image/png"
+        etag = first.headers["etag"]
+        assert "max-age" in first.headers["cache-control"] and "private" in first.headers["cache-control"]
+        t0 = time.perf_counter()
+        again = c.get(f"/api/terrains/{tid}/image?max_size=2048")
+        warm = time.perf_counter() - t0
+        assert again.content == first.content and again.headers["etag"] == etag
+        assert warm < cold  # served from the cache, not encoded again
+        r = c.get(f"/api/terrains/{tid}/image?max_size=2048", headers={"If-None-Match": etag})
+        assert r.status_code == 304 and r.content == b""
+        other = c.get(f"/api/terrains/{tid}/image?max_size=256")
+        assert other.headers["etag"] != etag and other.content != first.content  # one entry per size
+
+
+def test_heights_carry_an_etag_per_level(server):
+    with server.client() as c:
+        tid = c.get("/api/plans").json()[0]["terrain_id"]
+        a = c.get(f"/api/terrains/{tid}/heights?level=1")
+        b = c.get(f"/api/terrains/{tid}/heights")
+        assert a.status_code == b.status_code == 200 and a.headers["etag"] != b.headers["etag"]
+        r = c.get(f"/api/terrains/{tid}/heights?level=1", headers={"If-None-Match": a.headers["etag"]})
+        assert r.status_code == 304
+
+
+def test_a_cached_answer_still_needs_a_login(server):
+    with server.client() as c:
+        tid = c.get("/api/plans").json()[0]["terrain_id"]
+        etag = c.get(f"/api/terrains/{tid}/image").headers["etag"]
+    import httpx
+
+    r = httpx.get(f"{server.url}/api/terrains/{tid}/image", headers={"If-None-Match": etag})
+    assert r.status_code == 401
