@@ -54,6 +54,7 @@ export class ApiError extends Error {
     readonly code: string,
     message: string,
     readonly field?: string,
+    readonly rows: { line: number; message: string; field?: string }[] = [], // a refused file's bad rows
   ) {
     super(message);
   }
@@ -69,19 +70,20 @@ export class Api {
 
   private async request<T>(method: string, path: string, body?: unknown, extra: Record<string, string> = {}): Promise<T> {
     const headers: Record<string, string> = { ...extra };
-    if (body !== undefined) headers["content-type"] = "application/json";
+    const form = body instanceof FormData; // multipart: the browser writes the content type and boundary
+    if (body !== undefined && !form) headers["content-type"] = "application/json";
     if (method !== "GET" && this.csrf) headers["x-csrf-token"] = this.csrf;
     const response = await fetch(path, {
       method,
       headers,
-      body: body === undefined ? undefined : JSON.stringify(body),
+      body: body === undefined ? undefined : form ? body : JSON.stringify(body),
       credentials: "same-origin",
     });
     const text = await response.text();
     const data = text ? JSON.parse(text) : null;
     if (!response.ok) {
       const e = data?.error ?? {};
-      throw new ApiError(response.status, e.code ?? "http_error", e.message ?? response.statusText, e.field);
+      throw new ApiError(response.status, e.code ?? "http_error", e.message ?? response.statusText, e.field, e.rows ?? []);
     }
     return data as T;
   }
@@ -138,6 +140,13 @@ export class Api {
   repair = (planId: number, keepWaypoints: boolean) =>
     this.request<Proposal>("POST", `/api/plans/${planId}/repair`, { keep_waypoints: keepWaypoints });
   exportUrl = (planId: number, name: string) => `/api/plans/${planId}/export/${name}`;
+  /** Add the hazards of a CSV or GeoJSON file, or replace the waypoints by a file's, in one revision. */
+  importPoints = (planId: number, what: "hazards" | "waypoints", file: File, revision: number) => {
+    const form = new FormData();
+    form.append("file", file, file.name);
+    return this.request<{ revision: number; count: number }>(what === "hazards" ? "POST" : "PUT",
+      `/api/plans/${planId}/${what}/import`, form, { "if-match": `"${revision}"` });
+  };
 
   /** The stateless simulation of a path that is not saved (e.g. while a waypoint is dragged). */
   simulate = (body: components["schemas"]["SimulateIn"]) =>

@@ -573,6 +573,9 @@ export interface paths {
         /**
          * Image
          * @description The overhead view as PNG: the ortho if the terrain has one, else synthesized from the DEM.
+         *
+         *     Encoded once per terrain and size; the browser may keep it (a terrain's files never change,
+         *     and the ETag names the record, so a new terrain under a reused id is a new image).
          */
         get: operations["image_api_terrains__terrain_id__image_get"];
         put?: never;

@@ -13,6 +13,7 @@ import { el, Panel } from "./panel";
 import { mountPathCheck } from "./pathCheck";
 import { mountPlaybackBar } from "./playbackBar";
 import { mountPose } from "./pose";
+import { mountInterchange } from "./interchange";
 import { mountRepair } from "./repair";
 import { mountSettings } from "./settings";
 import { mountSuggestions } from "./suggestions";
@@ -84,6 +85,7 @@ export async function mountPlanView(root: HTMLElement, api: Api, store: Store, p
     mountSettings(side, api, store, history),
     mountSuggestions(side, api, store, history),
     mountRepair(side, api, store, history),
+    mountInterchange(side, api, store, history),
   ];
   bottom.append(poseAndPlots);
   panels.push(mountPose(poseAndPlots, store, playback), mountPlots(poseAndPlots, store, playback));

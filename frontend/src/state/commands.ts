@@ -174,3 +174,51 @@ export function editSettings(api: Api, store: Store, next: { settings: Settings;
   };
   return { label: "settings", run: () => apply(next), undo: () => apply(before) };
 }
+
+/** Add every hazard of a file; undo deletes the hazards it added (the server gives them new ids). */
+export function importHazards(api: Api, store: Store, file: File, onDone: (count: number) => void): Command {
+  let added: number[] = [];
+  return {
+    label: "import hazards",
+    run: async () => {
+      const view = store.get().view!;
+      const before = new Set(view.hazards.map((h) => h.id));
+      const r = await api.importPoints(view.plan.id, "hazards", file, view.revision);
+      store.view({ revision: r.revision });
+      await refresh(api, store);
+      added = store.get().view!.hazards.filter((h) => !before.has(h.id)).map((h) => h.id);
+      onDone(r.count);
+    },
+    undo: async () => {
+      for (const id of added) {
+        const view = store.get().view!;
+        const r = await api.deleteHazard(view.plan.id, id, view.revision);
+        store.view({ revision: r.revision });
+      }
+      await refresh(api, store);
+    },
+  };
+}
+
+/** Replace the waypoints by a file's; undo puts the previous list back. */
+export function importWaypoints(api: Api, store: Store, file: File, onDone: (count: number) => void): Command {
+  let before: Point[] = [];
+  return {
+    label: "import waypoints",
+    run: async () => {
+      const view = store.get().view!;
+      before = view.waypoints;
+      const r = await api.importPoints(view.plan.id, "waypoints", file, view.revision);
+      const w = await api.waypoints(view.plan.id);
+      store.view({ revision: r.revision, waypoints: w.waypoints });
+      await refresh(api, store);
+      onDone(r.count);
+    },
+    undo: async () => {
+      const view = store.get().view!;
+      const r = await api.setWaypoints(view.plan.id, before, view.revision);
+      store.view({ waypoints: before, revision: r.revision });
+      await refresh(api, store);
+    },
+  };
+}

@@ -1,0 +1,51 @@
+// "Import and export": download the plan and its parts in the formats other tools read, and add
+// hazards or replace waypoints from a CSV or GeoJSON file. A refused file lists every bad row with
+// its line number, and nothing of it is imported.
+import { Api, ApiError } from "../api/client";
+import { History, importHazards, importWaypoints } from "../state/commands";
+import type { Store } from "../state/store";
+import { el, field, Panel } from "./panel";
+
+const EXPORTS = [
+  ["plan.json", "Plan (JSON)"], ["hazards.geojson", "Hazards (GeoJSON)"], ["hazards.csv", "Hazards (CSV)"],
+  ["waypoints.geojson", "Waypoints (GeoJSON)"], ["waypoints.csv", "Waypoints (CSV)"], ["poses.csv", "Poses (CSV)"],
+  ["path.geojson", "Path with classes (GeoJSON)"], ["path.kml", "Path with classes (KML)"],
+] as const;
+
+export function mountInterchange(root: HTMLElement, api: Api, store: Store, history: History): Panel {
+  const planId = store.get().view!.plan.id;
+  const links = el("ul", { class: "exports", "aria-label": "Downloads" }, ...EXPORTS.map(([name, label]) =>
+    el("li", {}, el("a", { href: api.exportUrl(planId, name), download: `plan-${planId}-${name}` }, label))));
+  const hazardsFile = el("input", { type: "file", accept: ".csv,.geojson,.json,text/csv,application/geo+json" });
+  const waypointsFile = el("input", { type: "file", accept: ".csv,.geojson,.json,text/csv,application/geo+json" });
+  const hazardsField = field("Import hazards (CSV or GeoJSON)", hazardsFile);
+  const waypointsField = field("Import waypoints (CSV or GeoJSON)", waypointsFile);
+  const status = el("p", { role: "status" });
+  const rows = el("ul", { class: "rows bad-rows", "aria-label": "Bad rows" });
+  const section = el("section", { "aria-label": "Import and export", class: "card" }, el("h3", {}, "Import and export"),
+    links, hazardsField.row, waypointsField.row, status, rows);
+  root.append(section);
+
+  const run = async (input: HTMLInputElement, f: { error: HTMLElement }, what: "hazards" | "waypoints") => {
+    const file = input.files?.[0];
+    if (!file) return;
+    f.error.textContent = "";
+    status.textContent = "";
+    rows.replaceChildren();
+    const done = (count: number) => { status.textContent = `${count} ${what} imported from ${file.name}.`; };
+    const command = what === "hazards" ? importHazards(api, store, file, done) : importWaypoints(api, store, file, done);
+    try {
+      await history.run(command);
+    } catch (e) {
+      f.error.textContent = e instanceof ApiError ? e.message : "the server cannot be reached";
+      if (e instanceof ApiError) {
+        rows.replaceChildren(...e.rows.map((r) => el("li", {}, `line ${r.line}${r.field ? ` (${r.field})` : ""}: ${r.message}`)));
+      }
+    } finally {
+      input.value = ""; // the same file can be chosen again after fixing it
+    }
+  };
+  hazardsFile.addEventListener("change", () => void run(hazardsFile, hazardsField, "hazards"));
+  waypointsFile.addEventListener("change", () => void run(waypointsFile, waypointsField, "waypoints"));
+  return { dispose: () => section.remove() };
+}
