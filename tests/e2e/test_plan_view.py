@@ -65,7 +65,8 @@ def test_hazard_window_then_waypoints_give_a_coloured_path(page):
     dialog = page.get_by_role("dialog", name="Hazard")
     expect(dialog).to_be_visible()
     assert abs(float(dialog.get_by_label("X (m)").input_value()) - 50) < 0.5
-    assert dialog.get_by_label("Height (m)").input_value() != ""  # pre-filled from the terrain
+    # Pre-filled from the terrain (as soon as the heights have arrived, if the click came first).
+    expect(dialog.get_by_label("Height (m)")).to_have_value(re.compile(r"^-?\d+\.\d\d$"))
     dialog.get_by_label("Radius (m)").fill("-2")
     dialog.get_by_role("button", name="Save").click()
     expect(dialog.get_by_role("alert").filter(has_text="greater than 0")).to_be_visible()
@@ -78,11 +79,12 @@ def test_hazard_window_then_waypoints_give_a_coloured_path(page):
     page.mouse.click(*world_to_screen(page, 80, 50))
     check = page.get_by_role("region", name="Path check")
     # The first simulation of a server process also loads the compiled solver: allow for it.
-    expect(check).to_contain_text(re.compile(r"60\.\d m: safe \d+\.\d m, risky \d+\.\d m, collision [1-9]"),
+    # 60 m give or take the pixel each click may land off (about 0.3 m at this zoom).
+    expect(check).to_contain_text(re.compile(r"(59\.[5-9]|60\.[0-4]) m: safe \d+\.\d m, risky \d+\.\d m, collision [1-9]"),
                                   timeout=30_000)
     r, g, b, _ = pixel(page, 50, 50)          # on the path, inside the hazard: red
     assert r > 200 and g < 80 and b < 80, (r, g, b)
-    r, g, b, _ = pixel(page, 25, 50)          # far from it: green
+    r, g, b, _ = pixel(page, 32, 50)          # far from it (and from the rover marker at the start): green
     assert g > 150 and r < 120, (r, g, b)
     r, g, b, _ = pixel(page, 50, 53)          # the hazard's rim is yellow
     assert r > 200 and g > 180 and b < 100, (r, g, b)

@@ -67,9 +67,17 @@ export function mountHazardDialog(root: HTMLElement, api: Api, store: Store, his
   });
   dialog.addEventListener("close", () => { if (store.get().view?.editing) close(); });
 
+  let zTouched = false;
+  inputs.z.addEventListener("input", () => { zTouched = true; });
   const unsubscribe = store.subscribe((state) => {
     const editing = state.view?.editing ?? null;
+    if (editing && editing === shownFor && !editing.hazard && !zTouched && inputs.z.value === "") {
+      // The heights arrived after the window opened: pre-fill the height now, as it would have been.
+      const z = editing.suggestion?.z ?? heightAt(state.view!.heights, editing.x, editing.y);
+      if (z !== null && z !== undefined) inputs.z.value = z.toFixed(2);
+    }
     if (editing === shownFor) return;
+    zTouched = false;
     shownFor = editing;
     if (!editing) { if (dialog.open) dialog.close(); return; }
     clearErrors();
