@@ -115,3 +115,35 @@ def test_exports_download_and_a_bad_import_lists_its_rows_and_imports_nothing(br
     page.get_by_role("button", name="Undo").click()
     expect(page.get_by_role("button", name="Redo")).to_be_enabled()
     assert [h["comment"] for h in api(server, f"/api/plans/{plan['id']}/hazards")] == ["dune"]
+
+
+def test_an_exported_plan_imports_as_a_new_plan_and_a_bad_one_lists_its_entries(browser, server, tmp_path):
+    import json
+
+    page, plan = open_fresh(browser, server, "Round trip drive", [(20, 20), (60, 40)], [(40, 30, 1.5, "crater")])
+    with page.expect_download() as info:
+        page.get_by_role("region", name="Import and export").get_by_role("link", name="Plan (JSON)").click()
+    exported = json.loads(Path(info.value.path()).read_text())
+    exported["name"] = "Round trip copy"
+    good = tmp_path / "copy.json"
+    good.write_text(json.dumps(exported, indent=2))
+    page.get_by_role("link", name="All plans").click()
+    importer = page.get_by_role("region", name="Import a plan")
+    importer.get_by_label("Plan file (JSON)").set_input_files(good)
+    expect(importer.get_by_role("status")).to_have_text("Imported “Round trip copy”.")
+    page.get_by_role("link", name="Round trip copy").click()
+    expect(page.get_by_label("Waypoint 2 X (m)")).to_have_value("60.00")
+    copy = next(p for p in api(server, "/api/plans") if p["name"] == "Round trip copy")
+    assert [(h["x"], h["y"], h["radius"], h["comment"]) for h in api(server, f"/api/plans/{copy['id']}/hazards")] \
+        == [(40, 30, 1.5, "crater")]
+
+    page.get_by_role("link", name="All plans").click()
+    exported["hazards"][0]["radius"] = -1
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(exported, indent=2))
+    before = len(api(server, "/api/plans"))
+    importer = page.get_by_role("region", name="Import a plan")
+    importer.get_by_label("Plan file (JSON)").set_input_files(bad)
+    expect(importer.get_by_role("list", name="Bad entries").get_by_role("listitem")).to_have_count(1)
+    expect(importer.get_by_role("listitem")).to_contain_text(re.compile(r"line \d+ \(hazards\[0\]\.radius\)"))
+    assert len(api(server, "/api/plans")) == before

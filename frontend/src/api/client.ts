@@ -139,6 +139,7 @@ export class Api {
       `/api/plans/${planId}/detect`, thresholds);
   repair = (planId: number, keepWaypoints: boolean) =>
     this.request<Proposal>("POST", `/api/plans/${planId}/repair`, { keep_waypoints: keepWaypoints });
+  importPlan = (document: unknown) => this.request<Plan>("POST", "/api/plans/import", document);
   exportUrl = (planId: number, name: string) => `/api/plans/${planId}/export/${name}`;
   /** Add the hazards of a CSV or GeoJSON file, or replace the waypoints by a file's, in one revision. */
   importPoints = (planId: number, what: "hazards" | "waypoints", file: File, revision: number) => {

@@ -1,6 +1,7 @@
 import { Api, ApiError, Plan, TerrainOut } from "../api/client";
 import { uploadTerrain } from "../api/upload";
 import { el, field, Panel } from "./panel";
+import { mountPlanImport } from "./planImport";
 
 // Hints for the file pickers only; the server decides what it can open and says why not.
 const DEM_TYPES = ".tif,.tiff,.img,.cub";
@@ -40,6 +41,7 @@ export function mountPlanList(root: HTMLElement, api: Api): Panel {
     terrainKind, seedField.row, demField.row, orthoField.row, progress, roverField.row, create);
   const section = el("section", { "aria-label": "Plan list", class: "card" }, el("h2", {}, "Plans"), list);
   root.replaceChildren(section, form);
+  const importer = mountPlanImport(root, api, () => void refresh());
   let alive = true;
   // The terrain from an upload whose plan could not be created (say, a refused plan name): trying
   // again with the same files reuses it instead of uploading, and storing, the same DEM twice.
@@ -126,6 +128,7 @@ export function mountPlanList(root: HTMLElement, api: Api): Panel {
   });
   return {
     dispose: () => {
+      importer.dispose();
       alive = false;
       section.remove();
       form.remove();
