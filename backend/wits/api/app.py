@@ -12,7 +12,7 @@ from ..plans.simulation import ResultCache
 from ..plans.terrains import TerrainCache
 from .images import ImageCache
 from ..settings import Settings
-from ..storage import make_engine, migrate, session_factory
+from ..storage import make_engine, migrate, session_factory, startup_lock
 from ..storage.notify import Listener
 from . import errors
 from .limits import BodyLimit
@@ -25,10 +25,12 @@ from .routers import repair
 def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     settings = settings or Settings.from_env()
     settings.data_dir.mkdir(parents=True, exist_ok=True)
-    migrate(settings.database_url)
     engine = make_engine(settings.database_url)
     sessions = session_factory(engine)
-    first_start(sessions, settings.bootstrap_token, announce)
+    # Replicas starting together on a fresh database would race to create the schema and the admin.
+    with startup_lock(settings.database_url):
+        migrate(settings.database_url)
+        first_start(sessions, settings.bootstrap_token, announce)
 
     wakeups = Wakeups()
 

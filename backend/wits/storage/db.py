@@ -1,9 +1,10 @@
 """Engines and sessions; SQLite runs in WAL mode with foreign keys on."""
 from __future__ import annotations
 
+from contextlib import contextmanager
 from pathlib import Path
 
-from sqlalchemy import create_engine, event
+from sqlalchemy import create_engine, event, make_url, pool, text
 from sqlalchemy.engine import Engine
 from sqlalchemy.orm import Session, sessionmaker
 
@@ -38,3 +39,49 @@ def migrate(url: str) -> None:
     cfg.set_main_option("script_location", str(Path(__file__).parent / "migrations"))
     cfg.set_main_option("sqlalchemy.url", url.replace("%", "%%"))
     command.upgrade(cfg, "head")
+
+
+# Any fixed 64-bit number: the PostgreSQL advisory lock that serialises server start-ups.
+STARTUP_LOCK_KEY = 0x77697473_0001
+
+
+@contextmanager
+def startup_lock(url: str):
+    """Held while one server process migrates and bootstraps, so replicas started at once take turns.
+
+    PostgreSQL: a session-level advisory lock on a connection of its own (released
+    at once if the process dies). SQLite: an exclusive ``flock`` on a file beside
+    the database. The second process then finds the schema current and the admin
+    present, and does nothing.
+
+    Example
+    -------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     with startup_lock(f"sqlite:///{d}/wits.db"):
+    ...         pass
+    """
+    if url.startswith("postgresql"):
+        engine = create_engine(url, poolclass=pool.NullPool)
+        try:
+            with engine.connect().execution_options(isolation_level="AUTOCOMMIT") as conn:
+                conn.execute(text("SELECT pg_advisory_lock(:key)"), {"key": STARTUP_LOCK_KEY})
+                try:
+                    yield
+                finally:
+                    conn.execute(text("SELECT pg_advisory_unlock(:key)"), {"key": STARTUP_LOCK_KEY})
+        finally:
+            engine.dispose()
+        return
+    database = make_url(url).database if url.startswith("sqlite") else None
+    if not database or database == ":memory:":
+        yield
+        return
+    import fcntl
+
+    with open(f"{database}.startup-lock", "a") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
