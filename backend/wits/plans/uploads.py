@@ -52,12 +52,18 @@ def accept_upload(data_dir: Path, dem, dem_name: str, ortho=None, ortho_name: st
         if ortho is not None:
             ortho_path, ortho_hash = _spool(ortho, incoming, _suffix(ortho_name, "ortho"))
             spooled.append(ortho_path)
+        # Validation streams a big DEM into a cache of its own, dropped below: the kept file gets
+        # its cache at first use, and a refused one leaves none behind.
+        scratch = Path(tempfile.mkdtemp(dir=incoming, suffix=".cache"))
+        spooled.append(scratch)
         try:
-            terrain = Terrain.open(dem_path, ortho=ortho_path, cache_dir=Path(data_dir) / "cache")
-        except TerrainError as exc:  # name the upload, not its temporary file
-            message = exc.message.replace(dem_path.name, dem_name or "dem")
-            if ortho_path is not None:
-                message = message.replace(ortho_path.name, ortho_name or "ortho")
+            terrain = Terrain.open(dem_path, ortho=ortho_path, cache_dir=scratch)
+        except TerrainError as exc:  # name the upload, never a path on the server
+            message = exc.message
+            for path, name in ((dem_path, dem_name or "dem"), (ortho_path, ortho_name or "ortho")):
+                if path is not None:
+                    message = message.replace(str(path), name).replace(path.name, name)
+            message = message.replace(str(scratch), "the cache").replace(str(data_dir), "the data directory")
             raise TerrainError(message, field="dem" if exc.field in ("path", "band") else exc.field) from None
         kept = []
         for path, digest in ((dem_path, dem_hash), (ortho_path, ortho_hash)):
@@ -71,4 +77,7 @@ def accept_upload(data_dir: Path, dem, dem_name: str, ortho=None, ortho_name: st
         return terrain, kept[0], kept[1]
     finally:
         for path in spooled:
-            path.unlink(missing_ok=True)
+            if path.is_dir():
+                shutil.rmtree(path, ignore_errors=True)
+            else:
+                path.unlink(missing_ok=True)

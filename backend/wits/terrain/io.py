@@ -12,6 +12,7 @@ import math
 import json
 import os
 import re
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +21,7 @@ from ..errors import TerrainError
 from .crs import METRE_NAMES, body_of, check_metric, local_metric_crs
 
 BIG_CELLS = 4096 * 4096          # above this a DEM is memory-mapped from a cache file
+MAX_CELLS = 4_000_000_000        # 16 GB of float32; a global 128 px/deg MOLA grid is 1.1e9 cells
 BLOCK_ROWS = 512
 SENTINEL = 1e30                  # float32 special values (ISIS NULL/LRS/HRS, -3.4e38 fills)
 HEIGHT_BAND = re.compile(r"height|elev|dem|dtm|altitude|^z$|topo", re.IGNORECASE)
@@ -71,6 +73,7 @@ def _read(ds, p: Path, band: int | None, cache_dir, memory_map: bool | None):
     from rasterio.warp import calculate_default_transform
 
     b = _height_band(ds, band, p.name)
+    _check_size(ds.height, ds.width, p.name)  # before anything is read or warped: a header may lie
     unit = (ds.units[b - 1] or "").strip()
     if unit and unit.lower() not in METRE_NAMES:
         raise TerrainError(f"{p.name}: heights are in {unit!r}, not metres", field="path")
@@ -93,6 +96,7 @@ def _read(ds, p: Path, band: int | None, cache_dir, memory_map: bool | None):
                ds.res[1] * metres_per_degree)
         transform, width, height = calculate_default_transform(ds.crs, local, ds.width, ds.height, *ds.bounds,
                                                                resolution=res)
+        _check_size(height, width, p.name)
         src = WarpedVRT(ds, crs=local, transform=transform, width=width, height=height,
                         resampling=Resampling.bilinear, src_nodata=ds.nodata, nodata=np.nan, dtype="float32")
     elif ds.crs is not None:
@@ -111,8 +115,7 @@ def _read(ds, p: Path, band: int | None, cache_dir, memory_map: bool | None):
     except RasterioError as exc:
         raise TerrainError(f"{p.name}: the file is truncated or corrupt ({_gdal_message(exc)})", field="path") from None
     if stats["valid"] == 0:
-        raise TerrainError(f"{p.name}: the DEM has no valid cell (every cell is nodata or a special pixel)",
-                           field="path")
+        raise _no_valid_cell(p)
     crs_wkt = src.crs.to_wkt() if src.crs is not None else None
     if src is not ds:
         src.close()
@@ -121,6 +124,17 @@ def _read(ds, p: Path, band: int | None, cache_dir, memory_map: bool | None):
     terrain = Terrain(z=z, origin=(t.c, t.f), resolution=(t.a, -t.e), crs=crs_wkt, metadata=metadata)
     terrain._derived["stats"] = stats
     return terrain
+
+
+def _check_size(rows: int, cols: int, name: str) -> None:
+    if rows * cols > MAX_CELLS:
+        raise TerrainError(f"{name}: {rows:,} x {cols:,} cells is too large (over {MAX_CELLS:,} cells); "
+                           "crop or resample it first", field="path")
+
+
+def _no_valid_cell(p: Path) -> TerrainError:
+    return TerrainError(f"{p.name}: the DEM has no valid cell (every cell is nodata or a special pixel)",
+                        field="path")
 
 
 def _height_band(ds, band: int | None, name: str) -> int:
@@ -173,8 +187,6 @@ def cache_root(cache_dir=None) -> Path:
 
 def _cached(src, b: int, p: Path, scale: float, offset: float, cache_dir):
     """Stream the band into a float32 cache file once; memory-map it ever after."""
-    from rasterio.windows import Window
-
     st = p.stat()
     key = hashlib.sha1(f"{p.resolve()}|{st.st_size}|{st.st_mtime_ns}|{b}|{src.crs}|{src.transform}".encode())
     root = cache_root(cache_dir)
@@ -182,19 +194,38 @@ def _cached(src, b: int, p: Path, scale: float, offset: float, cache_dir):
     data, info = root / f"{key.hexdigest()[:24]}.f32", root / f"{key.hexdigest()[:24]}.json"
     rows, cols = src.height, src.width
     if not (data.exists() and info.exists()):
-        stats = {"valid": 0, "cells": rows * cols, "z_min": None, "z_max": None}
+        needed = rows * cols * 4
+        if shutil.disk_usage(root).free < needed * 1.05:
+            raise TerrainError(f"{p.name}: its cache needs {needed / 1e9:.1f} GB, more than the cache folder "
+                               "has free", field="path")
         tmp = data.with_suffix(f".{os.getpid()}.part")
-        with open(tmp, "wb") as out:
-            for r0 in range(0, rows, BLOCK_ROWS):
-                block = _heights(src, b, Window(0, r0, cols, min(BLOCK_ROWS, rows - r0)), scale, offset)
-                part = height_stats(block)
-                if part["valid"]:
-                    stats["valid"] += part["valid"]
-                    stats["z_min"] = min(part["z_min"], stats["z_min"] if stats["z_min"] is not None else np.inf)
-                    stats["z_max"] = max(part["z_max"], stats["z_max"] if stats["z_max"] is not None else -np.inf)
-                out.write(np.ascontiguousarray(block).tobytes())
+        try:
+            stats = _stream(src, b, tmp, scale, offset)
+            if stats["valid"] == 0:  # refused: keep no cache of a DEM that will never open
+                raise _no_valid_cell(p)
+        except BaseException:
+            tmp.unlink(missing_ok=True)
+            raise
         # Rename last: a crash mid-way leaves a .part file, never a cache that looks whole.
         os.replace(tmp, data)
         info.write_text(json.dumps(stats))
     stats = json.loads(info.read_text())
     return np.memmap(data, dtype=np.float32, mode="r", shape=(rows, cols)), stats
+
+
+def _stream(src, b: int, tmp: Path, scale: float, offset: float) -> dict:
+    """Write the band to ``tmp`` as float32 in row blocks; returns its height stats."""
+    from rasterio.windows import Window
+
+    rows, cols = src.height, src.width
+    stats = {"valid": 0, "cells": rows * cols, "z_min": None, "z_max": None}
+    with open(tmp, "wb") as out:
+        for r0 in range(0, rows, BLOCK_ROWS):
+            block = _heights(src, b, Window(0, r0, cols, min(BLOCK_ROWS, rows - r0)), scale, offset)
+            part = height_stats(block)
+            if part["valid"]:
+                stats["valid"] += part["valid"]
+                stats["z_min"] = min(part["z_min"], stats["z_min"] if stats["z_min"] is not None else np.inf)
+                stats["z_max"] = max(part["z_max"], stats["z_max"] if stats["z_max"] is not None else -np.inf)
+            out.write(np.ascontiguousarray(block).tobytes())
+    return stats
