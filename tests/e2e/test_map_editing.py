@@ -33,7 +33,8 @@ def open_fresh(browser, server, name, waypoints, hazards=()):
     plan = make_plan(server, name, waypoints, hazards)
     page = browser.new_page(viewport={"width": 1300, "height": 900})
     open_plan(page, server, "pat", name)
-    expect(page.get_by_role("region", name="Path check")).to_contain_text(re.compile(r"\d+\.\d m: safe"))
+    # A fresh server compiles the solver on its first simulation (numba, no cache in a fresh clone).
+    expect(page.get_by_role("region", name="Path check")).to_contain_text(re.compile(r"\d+\.\d m: safe"), timeout=90_000)
     return page, plan
 
 

@@ -1,6 +1,7 @@
 """The FastAPI application: one router per resource, state built from the settings."""
 from __future__ import annotations
 
+import threading
 from contextlib import asynccontextmanager
 
 from fastapi import FastAPI
@@ -8,6 +9,7 @@ from fastapi.staticfiles import StaticFiles
 
 from .. import __version__
 from ..bootstrap import first_start
+from ..warmup import warm_up
 from ..plans.simulation import ResultCache
 from ..plans.terrains import TerrainCache
 from .images import ImageCache
@@ -36,6 +38,8 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
 
     @asynccontextmanager
     async def lifespan(_app):
+        # Compile the solvers while nobody waits; a request that comes first compiles them itself.
+        threading.Thread(target=warm_up, name="wits-warm-up", daemon=True).start()
         # On PostgreSQL other server processes' writes arrive by NOTIFY; polling stays as the fallback.
         listener = Listener(settings.database_url, wakeups.notify).start() if engine.dialect.name == "postgresql" \
             else None
