@@ -78,6 +78,16 @@ class ForbiddenError(WitsError):
     code = "forbidden"
 
 
+class RateLimitedError(WitsError):
+    """Too many attempts (failed logins) in a short time; try again after ``retry_after`` seconds."""
+
+    code = "rate_limited"
+
+    def __init__(self, message: str, *, retry_after: int, field: str | None = None):
+        super().__init__(message, field=field)
+        self.retry_after = retry_after
+
+
 class RevisionRequired(InputError):
     """A change to existing state must name the revision it was based on."""
 

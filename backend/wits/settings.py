@@ -17,6 +17,7 @@ class Settings:
     bootstrap_token: str | None = None
     max_upload_mb: int = 2048
     frontend_dir: Path | None = None  # the built web app (frontend/dist); None: API only
+    login_window_s: float = 60.0      # failed logins count against the rate limit this long
 
     @classmethod
     def from_env(cls, env=None) -> "Settings":
@@ -28,7 +29,14 @@ class Settings:
             max_mb = int(env.get("WITS_MAX_UPLOAD_MB", "2048"))
         except ValueError:
             raise InputError("WITS_PORT and WITS_MAX_UPLOAD_MB must be integers", field="WITS_PORT") from None
+        try:
+            window = float(env.get("WITS_LOGIN_WINDOW_S", "60"))
+        except ValueError:
+            window = float("nan")
+        if not 0 < window < 86400:
+            raise InputError("WITS_LOGIN_WINDOW_S must be a number of seconds in (0, 86400)",
+                             field="WITS_LOGIN_WINDOW_S")
         frontend = env.get("WITS_FRONTEND_DIR") or (Path(__file__).resolve().parents[2] / "frontend" / "dist")
         return cls(data_dir=data_dir, database_url=url, host=env.get("WITS_HOST", "127.0.0.1"), port=port,
                    bootstrap_token=env.get("WITS_BOOTSTRAP_TOKEN") or None, max_upload_mb=max_mb,
-                   frontend_dir=Path(frontend))
+                   frontend_dir=Path(frontend), login_window_s=window)

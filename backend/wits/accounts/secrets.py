@@ -1,12 +1,29 @@
-"""Hashing: scrypt for passwords (slow on purpose), SHA-256 for random tokens (already high-entropy)."""
+"""Hashing: argon2id for passwords (slow and memory-hard on purpose), SHA-256 for random tokens.
+
+Passwords hashed before argon2 (``scrypt$N$r$p$salt$hash``) still verify;
+:func:`needs_rehash` says so, and the login replaces them with argon2id.
+"""
 from __future__ import annotations
 
 import base64
 import hashlib
 import hmac
 import secrets
+import threading
 
-_N, _R, _P = 2**14, 8, 1  # scrypt cost: ~50 ms, 16 MiB per check
+from argon2 import PasswordHasher, Type
+from argon2.exceptions import InvalidHashError, VerificationError, VerifyMismatchError
+
+# argon2id at OWASP's recommended minimum (t=2 passes over 19 MiB, 1 lane): ~40 ms a check here, what
+# the scrypt it replaces cost. The parameters are written into every hash, so raising them later still
+# verifies the old hashes, and needs_rehash() upgrades those at their next login.
+TIME_COST = 2
+MEMORY_KIB = 19 * 1024
+PARALLELISM = 1
+_HASHER = PasswordHasher(time_cost=TIME_COST, memory_cost=MEMORY_KIB, parallelism=PARALLELISM, hash_len=32,
+                         salt_len=16, type=Type.ID)
+# At most this many checks at once per process: a flood of logins queues instead of taking 19 MiB each.
+_AT_ONCE = threading.BoundedSemaphore(4)
 
 
 def new_secret(nbytes: int = 32) -> str:
@@ -15,24 +32,52 @@ def new_secret(nbytes: int = 32) -> str:
 
 
 def hash_password(password: str) -> str:
-    """``scrypt$N$r$p$salt$hash``, all base64.
+    """The argon2id hash of ``password`` in PHC format (``$argon2id$v=19$m=…,t=…,p=…$salt$hash``).
 
     Examples
     --------
     >>> h = hash_password("correct horse")
-    >>> verify_password("correct horse", h), verify_password("wrong", h)
-    (True, False)
+    >>> h.startswith("$argon2id$"), verify_password("correct horse", h), verify_password("wrong", h)
+    (True, True, False)
     """
-    salt = secrets.token_bytes(16)
-    digest = hashlib.scrypt(password.encode(), salt=salt, n=_N, r=_R, p=_P, dklen=32)
-    b64 = base64.b64encode
-    return f"scrypt${_N}${_R}${_P}${b64(salt).decode()}${b64(digest).decode()}"
+    with _AT_ONCE:
+        return _HASHER.hash(password)
 
 
 def verify_password(password: str, stored: str) -> bool:
+    """True if ``password`` matches ``stored`` (an argon2 hash, or a legacy scrypt one); never raises."""
+    if stored.startswith("scrypt$"):
+        return _verify_scrypt(password, stored)
+    try:
+        with _AT_ONCE:
+            return _HASHER.verify(stored, password)
+    except (VerifyMismatchError, VerificationError, InvalidHashError):
+        return False
+
+
+def needs_rehash(stored: str) -> bool:
+    """True if ``stored`` is not argon2id with today's parameters (to be replaced at the next login).
+
+    Examples
+    --------
+    >>> needs_rehash(hash_password("x")), needs_rehash("scrypt$16384$8$1$AAAA$AAAA")
+    (False, True)
+    """
+    if not stored.startswith("$argon2"):
+        return True
+    try:
+        return _HASHER.check_needs_rehash(stored)
+    except InvalidHashError:
+        return True
+
+
+def _verify_scrypt(password: str, stored: str) -> bool:
+    """The hashes of wits before argon2: ``scrypt$N$r$p$salt$hash``, base64 salt and hash, 32-byte key."""
     try:
         _, n, r, p, salt, digest = stored.split("$")
-        got = hashlib.scrypt(password.encode(), salt=base64.b64decode(salt), n=int(n), r=int(r), p=int(p), dklen=32)
+        with _AT_ONCE:
+            got = hashlib.scrypt(password.encode(), salt=base64.b64decode(salt), n=int(n), r=int(r), p=int(p),
+                                 dklen=32)
     except (ValueError, TypeError):
         return False
     return hmac.compare_digest(got, base64.b64decode(digest))

@@ -14,7 +14,8 @@ log = logging.getLogger("wits.api")
 
 STATUS = [  # most specific first
     (e.RevisionRequired, 428), (e.ConflictError, 409), (e.NotFoundError, 404), (e.AuthError, 401),
-    (e.ForbiddenError, 403), (e.InputError, 422), (e.TerrainError, 422), (e.WitsError, 400),
+    (e.ForbiddenError, 403), (e.RateLimitedError, 429), (e.InputError, 422), (e.TerrainError, 422),
+    (e.WitsError, 400),
 ]
 
 
@@ -34,6 +35,9 @@ def install(app: FastAPI) -> None:
         if isinstance(exc, e.ImportRowsError):
             extra["rows"] = exc.rows
         headers = {"WWW-Authenticate": "Bearer"} if status == 401 else None
+        if isinstance(exc, e.RateLimitedError):
+            extra["retry_after"] = exc.retry_after
+            headers = {"Retry-After": str(exc.retry_after)}
         return JSONResponse(body(exc.code, exc.message, exc.field, **extra), status_code=status, headers=headers)
 
     @app.exception_handler(RequestValidationError)

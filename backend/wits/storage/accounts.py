@@ -4,7 +4,7 @@ from __future__ import annotations
 from sqlalchemy import func, select
 from sqlalchemy.orm import Session
 
-from ..accounts import hash_password, hash_token, new_secret
+from ..accounts import hash_password, hash_token, needs_rehash, new_secret, verify_password
 from .models import ApiToken, LoginSession, User, utcnow
 
 
@@ -21,6 +21,25 @@ def create_user(db: Session, username: str, password: str, role: str) -> User:
 
 def get_user(db: Session, username: str) -> User | None:
     return db.scalar(select(User).where(User.username == username))
+
+
+_NOBODY: list[str] = []  # a hash to check unknown names against, made once with today's parameters
+
+
+def authenticate(db: Session, username: str, password: str) -> User | None:
+    """The user if the password is theirs (and the account enabled); a hash from before today's
+    parameters (scrypt, or weaker argon2) is replaced by a new one on the way."""
+    user = get_user(db, username)
+    if user is None:
+        # Check a password even for unknown names, so the time taken does not tell which names exist.
+        _NOBODY or _NOBODY.append(hash_password(new_secret()))
+        verify_password(password, _NOBODY[0])
+        return None
+    if not verify_password(password, user.password_hash) or user.disabled:
+        return None
+    if needs_rehash(user.password_hash):
+        user.password_hash = hash_password(password)
+    return user
 
 
 def issue_token(db: Session, user: User, name: str = "", secret: str | None = None) -> str:

@@ -57,6 +57,18 @@ class LoginSession(Base):
     user: Mapped[User] = relationship()
 
 
+class LoginFailure(Base):
+    """One failed login, kept for the rate limit's window (in the database, so every replica counts it)."""
+
+    __tablename__ = "login_failures"
+    __table_args__ = (Index("ix_login_failures_username_at", "username", "failed_at"),
+                      Index("ix_login_failures_address_at", "address", "failed_at"))
+    id: Mapped[int] = mapped_column(primary_key=True)
+    username: Mapped[str] = mapped_column(String(64))
+    address: Mapped[str] = mapped_column(String(64))
+    failed_at: Mapped[datetime] = mapped_column(default=utcnow, index=True)
+
+
 class TerrainRecord(Base):
     __tablename__ = "terrains"
     id: Mapped[int] = mapped_column(primary_key=True)

@@ -58,9 +58,11 @@ def bump_revision(db: Session, plan: PlanRecord, based_on: int | None) -> int:
     """
     query = update(PlanRecord).where(PlanRecord.id == plan.id)
     if based_on is not None:
-        query = query.where(PlanRecord.revision == based_on)
+        query = query.where(PlanRecord.revision == based_on if storable(based_on) else false())
     result = db.execute(query.values(revision=PlanRecord.revision + 1, updated_at=utcnow())
                         .execution_options(synchronize_session=False))
+    if result.rowcount != 1 and db.scalar(select(PlanRecord.id).where(PlanRecord.id == plan.id)) is None:
+        raise NotFoundError(f"plan {plan.id} was deleted meanwhile", field="plan_id")  # by a concurrent write
     db.refresh(plan)
     if result.rowcount != 1:
         raise ConflictError(f"the plan changed since revision {based_on}; it is now at {plan.revision}",

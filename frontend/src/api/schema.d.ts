@@ -16,6 +16,8 @@ export interface paths {
         /**
          * Login
          * @description Browser login: sets an HttpOnly, SameSite=Strict session cookie; returns the CSRF token.
+         *
+         *     Failed logins are limited per user name and per client address (docs/security.md).
          */
         post: operations["login_api_auth_login_post"];
         delete?: never;
@@ -1247,6 +1249,13 @@ export interface operations {
                 content: {
                     "application/json": components["schemas"]["HTTPValidationError"];
                 };
+            };
+            /** @description too many failed logins for this user name or from this address; the Retry-After header says when to try again */
+            429: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
             };
         };
     };

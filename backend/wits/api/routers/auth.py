@@ -1,9 +1,10 @@
 from fastapi import APIRouter, Request, Response
 from pydantic import BaseModel, ConfigDict, Field
 
-from ...accounts import verify_password
-from ...errors import AuthError
+from ...accounts.throttle import LoginLimits
+from ...errors import AuthError, RateLimitedError
 from ...storage import accounts as users
+from ...storage import logins
 from ..deps import SESSION_COOKIE, CurrentUser, DbSession
 
 router = APIRouter(prefix="/api/auth", tags=["accounts"])
@@ -15,14 +16,25 @@ class LoginIn(BaseModel):
     password: str = Field(min_length=1, max_length=200)
 
 
-@router.post("/login")
+_LIMITED = {429: {"description": "too many failed logins for this user name or from this address; "
+                                  "the Retry-After header says when to try again"}}
+
+
+@router.post("/login", responses=_LIMITED)
 def login(data: LoginIn, db: DbSession, request: Request, response: Response) -> dict:
-    """Browser login: sets an HttpOnly, SameSite=Strict session cookie; returns the CSRF token."""
-    user = users.get_user(db, data.username)
-    # Verify even for unknown users, so timing does not tell which names exist.
-    stored = user.password_hash if user else "scrypt$16384$8$1$AAAAAAAAAAAAAAAAAAAAAA==$AAAA"
-    if not verify_password(data.password, stored) or user is None or user.disabled:
+    """Browser login: sets an HttpOnly, SameSite=Strict session cookie; returns the CSRF token.
+
+    Failed logins are limited per user name and per client address (docs/security.md)."""
+    address = request.client.host if request.client else "unknown"
+    limits = LoginLimits(window_s=request.app.state.settings.login_window_s)
+    wait = logins.wait_seconds(db, data.username, address, limits)
+    if wait is not None:
+        raise RateLimitedError(f"too many failed logins; try again in {wait} s", retry_after=wait)
+    user = users.authenticate(db, data.username, data.password)
+    if user is None:
+        logins.record_failure(request.app.state.sessions, data.username, address, limits)
         raise AuthError("wrong user name or password", field="password")
+    logins.forget_failures(db, data.username, address)
     secret, csrf = users.open_session(db, user)
     response.set_cookie(SESSION_COOKIE, secret, httponly=True, samesite="strict", path="/",
                         secure=request.url.scheme == "https", max_age=users.SESSION_HOURS * 3600)

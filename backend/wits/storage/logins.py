@@ -1,0 +1,39 @@
+"""Failed logins in the database: what the login rate limit counts, across every server process."""
+from __future__ import annotations
+
+from sqlalchemy import delete, select
+from sqlalchemy.orm import Session, sessionmaker
+
+from ..accounts.throttle import LIMITS, LoginLimits, seconds_to_wait
+from .models import LoginFailure, utcnow
+
+
+def _newest(db: Session, column, value: str, limits: LoginLimits, count: int, now) -> list:
+    return list(db.scalars(select(LoginFailure.failed_at)
+                           .where(column == value, LoginFailure.failed_at > now - limits.window)
+                           .order_by(LoginFailure.failed_at.desc()).limit(count)))
+
+
+def wait_seconds(db: Session, username: str, address: str, limits: LoginLimits = LIMITS) -> int | None:
+    """Seconds until a login for ``username`` from ``address`` may be tried again, or None (now)."""
+    now = utcnow()
+    waits = [seconds_to_wait(_newest(db, LoginFailure.username, username, limits, limits.per_name, now),
+                             limits.per_name, limits.window, now),
+             seconds_to_wait(_newest(db, LoginFailure.address, address, limits, limits.per_address, now),
+                             limits.per_address, limits.window, now)]
+    waits = [w for w in waits if w is not None]
+    return max(waits) if waits else None
+
+
+def record_failure(sessions: sessionmaker[Session], username: str, address: str,
+                   limits: LoginLimits = LIMITS) -> None:
+    """Count a failed login, in a transaction of its own: the request's own one rolls back with the 401."""
+    now = utcnow()
+    with sessions.begin() as db:
+        db.execute(delete(LoginFailure).where(LoginFailure.failed_at <= now - limits.window))
+        db.add(LoginFailure(username=username[:64], address=address[:64], failed_at=now))
+
+
+def forget_failures(db: Session, username: str, address: str) -> None:
+    """After a successful login: this name's failures from this address no longer count (others' still do)."""
+    db.execute(delete(LoginFailure).where(LoginFailure.username == username, LoginFailure.address == address))
