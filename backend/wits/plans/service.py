@@ -60,18 +60,19 @@ def create_plan(db, data: PlanCreate, user):
 
 
 def update_plan(db, plan, data: PlanUpdate, based_on: int | None, user):
+    if data.name is None and data.rover is None and data.settings is None:
+        raise InputError("nothing to change: give name, rover or settings", field="body")
+    rover = rover_field(data.rover) if data.rover is not None else None  # an unknown rover is a 422 first
+    store.bump_revision(db, plan, needs_revision(based_on))  # then the revision: it locks the plan row
     changes = {}
     if data.name is not None:
         plan.name = changes["name"] = data.name
-    if data.rover is not None:
-        plan.rover = rover_field(data.rover)
+    if rover is not None:
+        plan.rover = rover
         changes["rover"] = rover_of(plan) if isinstance(data.rover, str) else data.rover.key
     if data.settings is not None:
         plan.settings = data.settings.model_dump()
         changes["settings"] = plan.settings
-    if not changes:
-        raise InputError("nothing to change: give name, rover or settings", field="body")
-    store.bump_revision(db, plan, needs_revision(based_on))
     return store.log_event(db, plan, "plan_updated", changes, user.username)
 
 
@@ -84,9 +85,9 @@ def _check_on_terrain(terrain: Terrain, x: float, y: float, field: str) -> None:
 def add_hazard(db, plan, terrain: Terrain, data: HazardIn, based_on: int | None, user):
     _check_on_terrain(terrain, data.x, data.y, "x")
     z = data.z if data.z is not None else terrain.height_at(data.x, data.y)
+    store.bump_revision(db, plan, based_on)  # first, like every write: the plan row is locked before its children
     hazard = store.add_hazard(db, plan, x=data.x, y=data.y, z=z, radius=data.radius, comment=data.comment,
                               source=data.source, author=user.username)
-    store.bump_revision(db, plan, based_on)
     event = store.log_event(db, plan, "hazard_added", {"hazard": hazard_out(hazard).model_dump(mode="json")},
                             user.username)
     return hazard, event
@@ -114,29 +115,30 @@ def with_heights(terrain: Terrain, hazards: list[dict], author: str) -> list[dic
 
 
 def update_hazard(db, plan, terrain: Terrain, hazard_id: int, data: HazardIn, based_on: int | None, user):
-    hazard = store.get_hazard(db, plan, hazard_id)
     _check_on_terrain(terrain, data.x, data.y, "x")
+    # The revision first: it locks the plan, so the hazard read next cannot vanish under a concurrent
+    # delete, and a write based on a stale revision is a 409 whatever happened to the hazard since.
+    store.bump_revision(db, plan, needs_revision(based_on))
+    hazard = store.get_hazard(db, plan, hazard_id)
     hazard.x, hazard.y, hazard.radius, hazard.comment = data.x, data.y, data.radius, data.comment
     hazard.z = data.z if data.z is not None else terrain.height_at(data.x, data.y)
     hazard.updated_at = utcnow()
-    store.bump_revision(db, plan, needs_revision(based_on))
     event = store.log_event(db, plan, "hazard_updated", {"hazard": hazard_out(hazard).model_dump(mode="json")},
                             user.username)
     return hazard, event
 
 
 def delete_hazard(db, plan, hazard_id: int, based_on: int | None, user):
-    hazard = store.get_hazard(db, plan, hazard_id)
-    store.delete_hazard(db, hazard)
-    store.bump_revision(db, plan, needs_revision(based_on))
+    store.bump_revision(db, plan, needs_revision(based_on))  # first, as in update_hazard
+    store.delete_hazard(db, store.get_hazard(db, plan, hazard_id))
     return store.log_event(db, plan, "hazard_deleted", {"hazard_id": hazard_id}, user.username)
 
 
 def set_waypoints(db, plan, terrain: Terrain, data: WaypointsIn, based_on: int | None, user):
     for i, w in enumerate(data.waypoints):
         _check_on_terrain(terrain, w.x, w.y, f"waypoints[{i}]")
+    store.bump_revision(db, plan, needs_revision(based_on))  # first: it locks the plan row (see update_hazard)
     plan.waypoints = [w.model_dump() for w in data.waypoints]
-    store.bump_revision(db, plan, needs_revision(based_on))
     return store.log_event(db, plan, "waypoints_set", {"waypoints": plan.waypoints}, user.username)
 
 
