@@ -165,8 +165,10 @@ def test_every_route_of_the_app_has_a_row(world, tmp_path):
     documented = {(method.upper(), path) for path, ops in schema["paths"].items() for method in ops}
     app = create_app(Settings(data_dir=tmp_path, database_url=f"sqlite:///{tmp_path / 'w.db'}"), lambda *_: None)
     contexts = list(iter_route_contexts(app.routes))  # included routers, flattened as the app serves them
-    routes = {(m, c.path) for c in contexts if isinstance(c.original_route, APIRoute) for m in c.methods - {"HEAD"}}
-    routes |= {("WEBSOCKET", c.path) for c in contexts if isinstance(c.original_route, APIWebSocketRoute)}
+    # path_format: the path as documented, without converters ("{plan_id:int}" -> "{plan_id}")
+    routes = {(m, c.path_format) for c in contexts if isinstance(c.original_route, APIRoute)
+              for m in c.methods - {"HEAD"}}
+    routes |= {("WEBSOCKET", c.path_format) for c in contexts if isinstance(c.original_route, APIWebSocketRoute)}
     assert documented <= routes
     assert sorted(routes - set(MATRIX)) == [], "routes without a row in the authorization matrix"
     assert sorted(set(MATRIX) - routes) == [], "rows for routes that do not exist"
