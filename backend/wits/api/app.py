@@ -15,9 +15,11 @@ from ..plans.terrains import TerrainCache
 from .images import ImageCache
 from ..settings import Settings
 from ..storage import make_engine, migrate, session_factory, startup_lock
+from ..storage.db import POOL_CONNECTIONS
 from ..storage.notify import Listener
 from . import errors
 from .limits import BodyLimit
+from .gate import RequestGate
 from .security import SecurityHeaders
 from .live import Wakeups
 from .routers import auth, docs, events, hazards, health, interchange, plans, rovers, simulation, terrains, users
@@ -60,6 +62,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     app.state.wakeups = wakeups
     errors.install(app)
     app.add_middleware(BodyLimit, max_bytes=settings.max_upload_mb * 1024 * 1024)
+    app.add_middleware(RequestGate, limit=POOL_CONNECTIONS - 4)  # 4 left for event streams
     app.add_middleware(SecurityHeaders)  # outermost: also on the body limit's 413
     for module in (health, auth, users, rovers, terrains, plans, hazards, simulation, interchange, events, docs):
         app.include_router(module.router)
