@@ -12,6 +12,9 @@ import threading
 from collections import defaultdict
 
 POLL_S = 0.25
+# On PostgreSQL every process hears every commit by NOTIFY, so the poll is only a safety net (the
+# listener reconnecting): at 0.25 s, 25 idle streams cost a process a tenth of a CPU in queries.
+NOTIFIED_POLL_S = 2.0
 
 
 class Wakeups:
@@ -43,11 +46,11 @@ def event_json(event) -> dict:
             "payload": event.payload, "author": event.author, "created_at": event.created_at.isoformat()}
 
 
-async def wait(event: asyncio.Event, receiver: asyncio.Task) -> None:
-    """Until a local write wakes us, the client says something, or one poll interval passes."""
+async def wait(event: asyncio.Event, receiver: asyncio.Task, poll_s: float = POLL_S) -> None:
+    """Until a write wakes us, the client says something, or one poll interval passes."""
     waker = asyncio.ensure_future(event.wait())
     try:
-        await asyncio.wait({waker, receiver}, timeout=POLL_S, return_when=asyncio.FIRST_COMPLETED)
+        await asyncio.wait({waker, receiver}, timeout=poll_s, return_when=asyncio.FIRST_COMPLETED)
     finally:
         waker.cancel()
     event.clear()

@@ -9,7 +9,7 @@ from ...errors import WitsError
 from ...storage import accounts as users
 from ...storage import plans as store
 from ..deps import SESSION_COOKIE
-from ..live import event_json, wait
+from ..live import NOTIFIED_POLL_S, POLL_S, event_json, wait
 
 router = APIRouter(tags=["events"])
 
@@ -63,6 +63,7 @@ async def plan_events(websocket: WebSocket, plan_id: int,
     await websocket.accept()
     last = newest if after is None else after
     entry = app.state.wakeups.subscribe(plan_id)
+    poll_s = NOTIFIED_POLL_S if app.state.engine.dialect.name == "postgresql" else POLL_S
     # Listen while we wait, so a client that goes away ends this handler at
     # once (and with it nothing holds up a server shutdown).
     receiver = asyncio.ensure_future(websocket.receive())
@@ -71,7 +72,7 @@ async def plan_events(websocket: WebSocket, plan_id: int,
             for message in await run_in_threadpool(_fetch, app, plan_id, last):
                 await websocket.send_json(message)
                 last = message["event_id"]
-            await wait(entry[1], receiver)
+            await wait(entry[1], receiver, poll_s)
             if receiver.done():
                 if receiver.result()["type"] == "websocket.disconnect":
                     break
