@@ -12,6 +12,7 @@ from ..bootstrap import first_start
 from ..warmup import warm_up
 from ..plans.simulation import ResultCache
 from ..plans.terrains import TerrainCache
+from ..plans.uploads import sweep_incoming
 from .images import ImageCache
 from ..settings import Settings
 from ..storage import make_engine, migrate, session_factory, startup_lock
@@ -30,6 +31,7 @@ from .routers import repair
 def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     settings = settings or Settings.from_env()
     settings.data_dir.mkdir(parents=True, exist_ok=True)
+    sweep_incoming(settings.data_dir)  # what a crash left of half-received uploads
     engine = make_engine(settings.database_url)
     sessions = session_factory(engine)
     # Replicas starting together on a fresh database would race to create the schema and the admin.

@@ -1,10 +1,12 @@
 """Uploaded terrain files: validated as a DEM (and ortho) first, then kept content-addressed."""
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import os
 import shutil
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
 
 from ..errors import InputError, TerrainError
@@ -22,15 +24,70 @@ def _suffix(filename: str, field: str) -> str:
     return suffix
 
 
-def _spool(stream, folder: Path, suffix: str) -> tuple[Path, str]:
-    """Copy a file-like object to a temporary file in ``folder``, hashing as it goes."""
+def _spool(stream, target: Path) -> str:
+    """Copy a file-like object to ``target``, hashing as it goes; returns the sha256."""
     digest = hashlib.sha256()
-    fd, name = tempfile.mkstemp(suffix=suffix, dir=folder)
-    with os.fdopen(fd, "wb") as out:
+    with open(target, "wb") as out:
         while chunk := stream.read(CHUNK):
             digest.update(chunk)
             out.write(chunk)
-    return Path(name), digest.hexdigest()
+    return digest.hexdigest()
+
+
+@contextmanager
+def _workspace(incoming: Path):
+    """A private folder for one upload, locked while it is in use.
+
+    A process killed mid-upload leaves its folder unlocked (the kernel drops the
+    lock), which is how :func:`sweep_incoming` tells leftovers from live uploads.
+    """
+    while True:
+        folder = Path(tempfile.mkdtemp(dir=incoming))
+        fd = os.open(folder, os.O_RDONLY)
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        if folder.exists():  # a sweep may have taken it between mkdtemp and the lock
+            break
+        os.close(fd)
+    try:
+        yield folder
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+        os.close(fd)
+
+
+def sweep_incoming(data_dir: Path) -> int:
+    """Remove what uploads interrupted by a crash left in ``data_dir/incoming``; returns how many.
+
+    Safe while other server processes share the data directory: a folder whose
+    lock is held belongs to a live upload and is kept.
+
+    Examples
+    --------
+    >>> data = Path(tempfile.mkdtemp())
+    >>> (data / "incoming" / "tmp1234").mkdir(parents=True)  # what a killed upload left
+    >>> sweep_incoming(data), list((data / "incoming").iterdir())
+    (1, [])
+    """
+    incoming = Path(data_dir) / "incoming"
+    removed = 0
+    for entry in incoming.iterdir() if incoming.is_dir() else ():
+        if not entry.is_dir():  # spool files of older versions, never locked
+            entry.unlink(missing_ok=True)
+            removed += 1
+            continue
+        try:
+            fd = os.open(entry, os.O_RDONLY)
+        except FileNotFoundError:  # a live upload just finished
+            continue
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            continue
+        shutil.rmtree(entry, ignore_errors=True)  # under the lock, so no upload can adopt it meanwhile
+        os.close(fd)
+        removed += 1
+    return removed
 
 
 def accept_upload(data_dir: Path, dem, dem_name: str, ortho=None, ortho_name: str | None = None):
@@ -38,24 +95,25 @@ def accept_upload(data_dir: Path, dem, dem_name: str, ortho=None, ortho_name: st
 
     Returns ``(terrain, dem_file, ortho_file)`` with the content-addressed file
     names under ``data_dir/terrains``. A file that does not open is deleted,
-    and its :class:`wits.TerrainError` says why; nothing is half-kept.
+    and its :class:`wits.TerrainError` says why; nothing is half-kept. The
+    uploaded names choose only the file type, never where anything is written.
     """
     files = Path(data_dir) / "terrains"
     incoming = Path(data_dir) / "incoming"
     files.mkdir(parents=True, exist_ok=True)
     incoming.mkdir(parents=True, exist_ok=True)
-    spooled = []
-    try:
-        dem_path, dem_hash = _spool(dem, incoming, _suffix(dem_name, "dem"))
-        spooled.append(dem_path)
-        ortho_path = ortho_hash = None
+    dem_suffix = _suffix(dem_name, "dem")
+    ortho_suffix = _suffix(ortho_name, "ortho") if ortho is not None else None
+    with _workspace(incoming) as work:
+        dem_path, ortho_path = work / f"dem-upload{dem_suffix}", None
+        dem_hash = _spool(dem, dem_path)
+        ortho_hash = None
         if ortho is not None:
-            ortho_path, ortho_hash = _spool(ortho, incoming, _suffix(ortho_name, "ortho"))
-            spooled.append(ortho_path)
-        # Validation streams a big DEM into a cache of its own, dropped below: the kept file gets
-        # its cache at first use, and a refused one leaves none behind.
-        scratch = Path(tempfile.mkdtemp(dir=incoming, suffix=".cache"))
-        spooled.append(scratch)
+            ortho_path = work / f"ortho-upload{ortho_suffix}"
+            ortho_hash = _spool(ortho, ortho_path)
+        # Validation streams a big DEM into a cache of its own, dropped with the workspace: the kept
+        # file gets its cache at first use, and a refused one leaves none behind.
+        scratch = work / "cache"
         try:
             terrain = Terrain.open(dem_path, ortho=ortho_path, cache_dir=scratch)
         except TerrainError as exc:  # name the upload, never a path on the server
@@ -63,7 +121,7 @@ def accept_upload(data_dir: Path, dem, dem_name: str, ortho=None, ortho_name: st
             for path, name in ((dem_path, dem_name or "dem"), (ortho_path, ortho_name or "ortho")):
                 if path is not None:
                     message = message.replace(str(path), name).replace(path.name, name)
-            message = message.replace(str(scratch), "the cache").replace(str(data_dir), "the data directory")
+            message = message.replace(str(data_dir), "the data directory")
             raise TerrainError(message, field="dem" if exc.field in ("path", "band") else exc.field) from None
         kept = []
         for path, digest in ((dem_path, dem_hash), (ortho_path, ortho_hash)):
@@ -72,12 +130,6 @@ def accept_upload(data_dir: Path, dem, dem_name: str, ortho=None, ortho_name: st
                 continue
             name = digest + path.suffix
             if not (files / name).exists():
-                shutil.move(path, files / name)
+                os.replace(path, files / name)  # same file system: whole or absent, never half-written
             kept.append(name)
         return terrain, kept[0], kept[1]
-    finally:
-        for path in spooled:
-            if path.is_dir():
-                shutil.rmtree(path, ignore_errors=True)
-            else:
-                path.unlink(missing_ok=True)
