@@ -58,7 +58,7 @@ def bump_revision(db: Session, plan: PlanRecord, based_on: int | None) -> int:
     """
     query = update(PlanRecord).where(PlanRecord.id == plan.id)
     if based_on is not None:
-        query = query.where(PlanRecord.revision == based_on if storable(based_on) else false())
+        query = query.where(PlanRecord.revision == based_on)
     result = db.execute(query.values(revision=PlanRecord.revision + 1, updated_at=utcnow())
                         .execution_options(synchronize_session=False))
     if result.rowcount != 1 and db.scalar(select(PlanRecord.id).where(PlanRecord.id == plan.id)) is None:
