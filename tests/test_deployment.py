@@ -111,6 +111,10 @@ def test_the_proxy_config_matches_the_app(spec):
     conf = TEMPLATE.read_text()
     port = spec["services"]["wits"]["environment"]["WITS_PORT"]
     assert re.search(rf"server wits:{port} resolve;", conf)
+    # nginx must drop idle upstream connections before the app does, or a request can race the close.
+    upstream_idle = int(re.search(r"keepalive_timeout (\d+)s;", conf).group(1))
+    app_idle = int(re.search(r"timeout_keep_alive=(\d+)", (ROOT / "backend/wits/cli.py").read_text()).group(1))
+    assert upstream_idle < app_idle
     assert "client_max_body_size ${WITS_MAX_UPLOAD_MB}m;" in conf
     assert proxy["environment"]["WITS_MAX_UPLOAD_MB"] == spec["services"]["wits"]["environment"]["WITS_MAX_UPLOAD_MB"]
     # The WebSocket location covers the app's event route and nothing else of the API.

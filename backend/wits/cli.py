@@ -108,7 +108,11 @@ def _serve(args) -> int:
     settings = dataclasses.replace(settings, host=args.host or settings.host, port=args.port or settings.port)
     app = create_app(settings)
     print(f"wits: serving at http://{settings.host}:{settings.port}/ (API docs at /api/docs)", flush=True)
-    uvicorn.run(app, host=settings.host, port=settings.port, log_level="warning", timeout_graceful_shutdown=5)
+    # Idle keep-alive connections stay open 75 s, longer than clients (httpx 5 s) and the compose proxy
+    # (60 s) keep theirs: the client always closes first, so no request goes out on a connection that the
+    # server is closing at that moment (uvicorn's 5 s default raced httpx's 5 s under load).
+    uvicorn.run(app, host=settings.host, port=settings.port, log_level="warning", timeout_graceful_shutdown=5,
+                timeout_keep_alive=75)
     return EXIT_OK
 
 
