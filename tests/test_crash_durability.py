@@ -208,7 +208,7 @@ def test_sigkill_during_a_terrain_upload_leaves_no_half_imported_terrain(tmp_pat
         time.sleep(1.0)
         assert 0 < slow.pos < len(noise)  # the kill comes mid-body
     else:
-        dem = sparse_dem(tmp_path / "big.tif", 9000)  # 81 M cells: seconds of streaming into the scratch cache
+        dem = sparse_dem(tmp_path / "big.tif", 6000)  # 36 M cells: a second or so of streaming into the cache
         thread = upload_in_thread(server, {"dem": ("big.tif", dem)})
         deadline = time.monotonic() + 60
         while not list((data_dir / "incoming").glob("*/cache/dem/*.part")) and time.monotonic() < deadline:
