@@ -47,6 +47,7 @@ bench: setup $(FRONTEND_BUILD)
 	$(PY) benchmarks/bench_core.py
 	$(PY) benchmarks/bench_terrain.py
 	$(PY) benchmarks/bench_service.py
+	$(PY) benchmarks/bench_load.py
 	$(PY) benchmarks/bench_detect.py
 	$(PY) benchmarks/bench_route.py
 	$(PY) benchmarks/bench_web.py
