@@ -41,6 +41,8 @@ schemas: setup
 test: setup $(FRONTEND_BUILD)
 	$(PY) scripts/gen_schemas.py --check
 	cd frontend && npm run --silent test
+	@# Compile the solvers once (numba caches them) so that no server under test waits for the compiler.
+	$(PY) -c "from wits.warmup import warm_up; warm_up()"
 	$(PY) -m pytest -q --doctest-modules --ignore=backend/wits/storage/migrations tests backend/wits
 
 bench: setup $(FRONTEND_BUILD)
