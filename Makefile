@@ -8,7 +8,7 @@ STAMP := $(VENV)/.installed
 
 NODE_STAMP := frontend/node_modules/.installed
 
-.PHONY: setup run test bench lock clean schemas frontend
+.PHONY: setup run test fuzz bench lock clean schemas frontend
 
 setup: $(STAMP) $(NODE_STAMP)
 
@@ -44,6 +44,11 @@ test: setup $(FRONTEND_BUILD)
 	@# Compile the solvers once (numba caches them) so that no server under test waits for the compiler.
 	$(PY) -c "from wits.warmup import warm_up; warm_up()"
 	$(PY) -m pytest -q --doctest-modules --ignore=backend/wits/storage/migrations tests backend/wits
+
+# The API fuzzing of `make test` at depth: many examples per operation, a fresh random seed each run.
+FUZZ_EXAMPLES ?= 200
+fuzz: setup
+	WITS_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) WITS_FUZZ_RANDOM=1 $(PY) -m pytest -q tests/test_fuzz.py
 
 bench: setup $(FRONTEND_BUILD)
 	$(PY) benchmarks/bench_core.py

@@ -315,3 +315,14 @@ def test_the_maps_agree_with_direct_least_squares_and_scipy_filters():
         assert maps["slope_deg"][i, j] == pytest.approx(np.degrees(np.arctan(np.hypot(*coef[1:]))), abs=1e-3)
         assert maps["roughness_m"][i, j] == pytest.approx(np.sqrt(np.mean(residual**2)), abs=1e-4)
         assert maps["rock_m"][i, j] == pytest.approx(z[i, j] - coef @ [1, j * dx, i * dy], abs=1e-4)
+
+
+@pytest.mark.parametrize("window_m", [5e-324, 1e-9])
+def test_a_window_below_a_cell_cuts_like_one_cell(window_m):
+    """A window narrower than a cell is analysed over three cells, and cut into one-cell pieces, as a one-cell
+    window is (found by the API fuzzing: 5e-324 m was an OverflowError, a 500)."""
+    z = np.zeros((80, 80))
+    z[40:43, 40:43] = 0.4
+    terrain = wits.Terrain.from_array(z, cell_size=CELL)
+    tiny = wits.detect_hazards(terrain, "m2020", window_m=window_m)
+    assert tiny and tiny == wits.detect_hazards(terrain, "m2020", window_m=CELL)

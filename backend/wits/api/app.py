@@ -21,6 +21,7 @@ from ..storage.notify import Listener
 from . import errors
 from .limits import BodyLimit
 from .gate import RequestGate
+from .openapi import document_errors
 from .security import SecurityHeaders
 from .live import Wakeups
 from .routers import auth, docs, events, hazards, health, interchange, plans, rovers, simulation, terrains, users
@@ -63,6 +64,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     app.state.results = ResultCache()
     app.state.wakeups = wakeups
     errors.install(app)
+    document_errors(app)
     app.add_middleware(BodyLimit, max_bytes=settings.max_upload_mb * 1024 * 1024)
     app.add_middleware(RequestGate, limit=POOL_CONNECTIONS - 4)  # 4 left for event streams
     app.add_middleware(SecurityHeaders)  # outermost: also on the body limit's 413

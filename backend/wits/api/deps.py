@@ -1,6 +1,7 @@
 """Named dependencies: the database session, the current user, role checks, the plan, the revision."""
 from __future__ import annotations
 
+import re
 from typing import Annotated
 
 from fastapi import Depends, Header, Path, Request
@@ -99,14 +100,18 @@ ScientistPlan = Annotated[PlanRecord, Depends(plan_access("scientist"))]
 PlannerPlan = Annotated[PlanRecord, Depends(plan_access("planner"))]
 
 
-def if_match(if_match: Annotated[str | None, Header()] = None) -> int | None:
+REVISION_TAG = r'^(W/)?"?([0-9]+)"?$'  # ASCII digits only: str.isdigit() also passes "²", which int() refuses
+
+
+# Typed str, not str | None: a header is never null, and the documented schema should not say it may be.
+def if_match(if_match: Annotated[str, Header(json_schema_extra={"pattern": REVISION_TAG})] = None) -> int | None:
     """The revision a write is based on, from ``If-Match: "<revision>"``."""
     if if_match is None:
         return None
-    value = if_match.strip().removeprefix("W/").strip('"')
-    if not value.isdigit():
+    match = re.match(REVISION_TAG, if_match.strip())
+    if match is None:
         raise InputError(f"If-Match must be a revision number, got {if_match!r}", field="If-Match")
-    return int(value)
+    return int(match[2])
 
 
 IfMatch = Annotated[int | None, Depends(if_match)]

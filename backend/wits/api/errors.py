@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import logging
+import re
 
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
@@ -50,11 +51,33 @@ def install(app: FastAPI) -> None:
         return JSONResponse(body("invalid_input", message, ".".join(loc) or "body"), status_code=422)
 
     @app.exception_handler(StarletteHTTPException)
-    async def _http(_request: Request, exc: StarletteHTTPException):
-        code = {404: "not_found", 405: "method_not_allowed", 413: "too_large"}.get(exc.status_code, "http_error")
-        return JSONResponse(body(code, str(exc.detail)), status_code=exc.status_code)
+    async def _http(request: Request, exc: StarletteHTTPException):
+        status, message, headers = exc.status_code, str(exc.detail), exc.headers
+        allowed = _methods_at(request)
+        if status in (404, 405) and allowed:  # an API path: never the answer of the web app mounted at /
+            if request.method not in allowed:  # 405, and Allow (RFC 9110) names every method of the path
+                status, message, headers = 405, f"{request.method} is not allowed here", {"Allow": ", ".join(allowed)}
+            else:  # no route took it: an id that is not a number names nothing
+                status, message, headers = 404, "no such resource", None
+        code = {404: "not_found", 405: "method_not_allowed", 413: "too_large"}.get(status, "http_error")
+        return JSONResponse(body(code, message), status_code=status, headers=headers)
 
     @app.exception_handler(Exception)
     async def _unexpected(request: Request, exc: Exception):
         log.exception("unexpected error on %s %s", request.method, request.url.path)
         return JSONResponse(body("internal", "internal error; it has been logged"), status_code=500)
+
+
+def _methods_at(request: Request) -> list[str]:
+    """The methods the API documents at the request's path (none: not an API path).
+
+    A concrete path wins over a template (OpenAPI's rule): /api/plans/import is not /api/plans/{plan_id}.
+    """
+    table = getattr(request.app.state, "methods_by_path", None)
+    if table is None:  # path templates as patterns, once: "/api/plans/{plan_id}" -> "/api/plans/[^/]+"
+        table = request.app.state.methods_by_path = [
+            (re.compile(re.sub(r"\\\{[^/]*?\\\}", "[^/]+", re.escape(path)) + "$"), path.count("{"),
+             {m.upper() for m in operations}) for path, operations in request.app.openapi()["paths"].items()]
+    found = [(params, methods) for pattern, params, methods in table if pattern.match(request.scope["path"])]
+    fewest = min((params for params, _ in found), default=0)
+    return sorted({m for params, methods in found if params == fewest for m in methods})

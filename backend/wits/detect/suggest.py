@@ -105,8 +105,10 @@ class _Cells:
         self.labels, self.regions = label(mask, structure=EIGHT_CONNECTED, output=np.int32)
         self.flat = np.flatnonzero(mask)
         self.cols = mask.shape[1]
-        self.origin, self.resolution, self.piece = origin, resolution, piece_m
         dx, dy = resolution
+        # A piece smaller than a cell cuts no finer, and its tile count would overflow (5e-324 m: infinite).
+        piece_m = max(piece_m, dx, dy)
+        self.origin, self.resolution, self.piece = origin, resolution, piece_m
         self.tiles_per_row = int(mask.shape[1] * dx // piece_m) + 1
         self.tiles = self.tiles_per_row * (int(mask.shape[0] * dy // piece_m) + 1)
 

@@ -9,8 +9,12 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from ..rover.geometry import RoverGeometry
 
 
+NO_NUL = r"^[^\x00]*$"  # no stored text holds a NUL (PostgreSQL's cannot; storage/values.py)
+
+
 class _In(BaseModel):
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    # strict: a JSON value of the documented type only (no false for 0, no "3" for 3).
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, strict=True)
 
 
 class PlanSettings(_In):
@@ -27,7 +31,7 @@ class PlanSettings(_In):
 
 
 class PlanCreate(_In):
-    name: str = Field(min_length=1, max_length=200)
+    name: str = Field(min_length=1, max_length=200, pattern=NO_NUL)
     terrain_id: int
     rover: str | RoverGeometry = "m2020"
     settings: PlanSettings = Field(default_factory=PlanSettings)
@@ -35,7 +39,7 @@ class PlanCreate(_In):
 
 
 class PlanUpdate(_In):
-    name: str | None = Field(None, min_length=1, max_length=200)
+    name: str | None = Field(None, min_length=1, max_length=200, pattern=NO_NUL)
     rover: str | RoverGeometry | None = None
     settings: PlanSettings | None = None
     revision: int | None = None
@@ -57,7 +61,7 @@ class HazardIn(_In):
     y: float = Field(ge=-1e9, le=1e9)
     z: float | None = Field(None, ge=-1e9, le=1e9)
     radius: float = Field(gt=0, le=1e6)
-    comment: str = Field("", max_length=2000)
+    comment: str = Field("", max_length=2000, pattern=NO_NUL)
     source: Literal["manual", "auto"] = "manual"
     revision: int | None = None
 
@@ -93,7 +97,7 @@ class Change(BaseModel):
 
 
 class SyntheticTerrainIn(_In):
-    name: str = Field("Synthetic Mars terrain", min_length=1, max_length=200)
+    name: str = Field("Synthetic Mars terrain", min_length=1, max_length=200, pattern=NO_NUL)
     seed: int = Field(0, ge=0, le=2**31 - 1)
     size_m: float = Field(100.0, gt=1, le=2000)
     cell_size: float = Field(0.1, ge=0.02, le=10)

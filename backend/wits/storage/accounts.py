@@ -5,6 +5,7 @@ from sqlalchemy import func, select
 from sqlalchemy.orm import Session
 
 from ..accounts import hash_password, hash_token, needs_rehash, new_secret, verify_password
+from .values import storable
 from .models import ApiToken, LoginSession, User, utcnow
 
 
@@ -59,6 +60,8 @@ def user_for_token(db: Session, secret: str) -> User | None:
 
 
 def revoke_token(db: Session, user: User, token_id: int) -> bool:
+    if not storable(token_id):
+        return False
     token = db.scalar(select(ApiToken).where(ApiToken.id == token_id, ApiToken.user_id == user.id))
     if token is None or token.revoked_at is not None:
         return False

@@ -8,6 +8,8 @@ from sqlalchemy import create_engine, event, make_url, pool, text
 from sqlalchemy.engine import Engine
 from sqlalchemy.orm import Session, sessionmaker
 
+from .values import refuse_nul
+
 
 # Connections a process may open (pool size + overflow); api/gate.py admits fewer requests than this.
 POOL_SIZE, POOL_OVERFLOW = 10, 10
@@ -28,8 +30,11 @@ def make_engine(url: str) -> Engine:
             cur.execute("PRAGMA synchronous=NORMAL")
             cur.close()
 
+        event.listen(engine, "before_cursor_execute", refuse_nul)
         return engine
-    return create_engine(url, pool_pre_ping=True, pool_size=POOL_SIZE, max_overflow=POOL_OVERFLOW)
+    engine = create_engine(url, pool_pre_ping=True, pool_size=POOL_SIZE, max_overflow=POOL_OVERFLOW)
+    event.listen(engine, "before_cursor_execute", refuse_nul)
+    return engine
 
 
 def session_factory(engine: Engine) -> sessionmaker[Session]:

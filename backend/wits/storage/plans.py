@@ -1,10 +1,11 @@
 """Terrains, plans, hazards and the change log; every plan change bumps its revision atomically."""
 from __future__ import annotations
 
-from sqlalchemy import insert, select, update
+from sqlalchemy import false, insert, select, update
 from sqlalchemy.orm import Session
 
 from ..errors import ConflictError, NotFoundError
+from .values import storable
 from .models import HazardRecord, PlanEvent, PlanMember, PlanRecord, TerrainRecord, User, utcnow
 from .notify import notify
 
@@ -17,7 +18,7 @@ def add_terrain(db: Session, **fields) -> TerrainRecord:
 
 
 def get_terrain(db: Session, terrain_id: int) -> TerrainRecord:
-    record = db.get(TerrainRecord, terrain_id)
+    record = db.get(TerrainRecord, terrain_id) if storable(terrain_id) else None
     if record is None:
         raise NotFoundError(f"no terrain {terrain_id}", field="terrain_id")
     return record
@@ -35,7 +36,7 @@ def add_plan(db: Session, **fields) -> PlanRecord:
 
 
 def get_plan(db: Session, plan_id: int) -> PlanRecord:
-    record = db.get(PlanRecord, plan_id)
+    record = db.get(PlanRecord, plan_id) if storable(plan_id) else None
     if record is None:
         raise NotFoundError(f"no plan {plan_id}", field="plan_id")
     return record
@@ -58,7 +59,7 @@ def bump_revision(db: Session, plan: PlanRecord, based_on: int | None) -> int:
     """
     query = update(PlanRecord).where(PlanRecord.id == plan.id)
     if based_on is not None:
-        query = query.where(PlanRecord.revision == based_on)
+        query = query.where(PlanRecord.revision == based_on if storable(based_on) else false())
     result = db.execute(query.values(revision=PlanRecord.revision + 1, updated_at=utcnow())
                         .execution_options(synchronize_session=False))
     if result.rowcount != 1 and db.scalar(select(PlanRecord.id).where(PlanRecord.id == plan.id)) is None:
@@ -79,12 +80,14 @@ def log_event(db: Session, plan: PlanRecord, kind: str, payload: dict, author: s
 
 
 def events_after(db: Session, plan_id: int, event_id: int) -> list[PlanEvent]:
+    if not storable(event_id):  # after an id beyond any there can be
+        return []
     return list(db.scalars(select(PlanEvent).where(PlanEvent.plan_id == plan_id, PlanEvent.id > event_id)
                            .order_by(PlanEvent.id)))
 
 
 def get_hazard(db: Session, plan: PlanRecord, hazard_id: int) -> HazardRecord:
-    record = db.get(HazardRecord, hazard_id)
+    record = db.get(HazardRecord, hazard_id) if storable(hazard_id) else None
     if record is None or record.plan_id != plan.id:
         raise NotFoundError(f"no hazard {hazard_id} in plan {plan.id}", field="hazard_id")
     return record

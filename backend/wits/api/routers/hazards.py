@@ -22,12 +22,12 @@ def add_hazard(plan: ScientistPlan, data: HazardIn, db: DbSession, user: Current
     return {"hazard": service.hazard_out(hazard), "revision": plan.revision}
 
 
-@router.get("/{hazard_id}")
+@router.get("/{hazard_id:int}")  # int: .../hazards/import is not a hazard id
 def get_hazard(plan: PlanDep, hazard_id: int, db: DbSession) -> Hazard:
     return service.hazard_out(store.get_hazard(db, plan, hazard_id))
 
 
-@router.put("/{hazard_id}")
+@router.put("/{hazard_id:int}")
 def update_hazard(plan: ScientistPlan, hazard_id: int, data: HazardIn, db: DbSession, user: CurrentUser,
                   header: IfMatch, request: Request) -> dict:
     terrain = terrain_for(request, db, plan.terrain_id)
@@ -37,7 +37,7 @@ def update_hazard(plan: ScientistPlan, hazard_id: int, data: HazardIn, db: DbSes
     return {"hazard": service.hazard_out(hazard), "revision": plan.revision}
 
 
-@router.delete("/{hazard_id}")
+@router.delete("/{hazard_id:int}")
 def delete_hazard(plan: ScientistPlan, hazard_id: int, db: DbSession, user: CurrentUser, header: IfMatch,
                   request: Request) -> dict:
     request.state.event = service.delete_hazard(db, plan, hazard_id, header, user)

@@ -50,7 +50,7 @@ def _read(upload: UploadFile) -> bytes:
 @router.post("/api/plans/{plan_id}/hazards/import")
 def import_hazards(plan: ScientistPlan, file: Annotated[UploadFile, File()], db: DbSession, user: CurrentUser,
                    header: IfMatch, request: Request,
-                   revision: Annotated[int | None, Form()] = None) -> ImportResult:
+                   revision: Annotated[int, Form()] = None) -> ImportResult:  # int: a form field is never null
     """Add every hazard of a CSV or GeoJSON file (multipart field ``file``) in one revision, or none of them."""
     terrain = terrain_for(request, db, plan.terrain_id)
     count, event = interchange.import_hazards(db, plan, terrain, _read(file), file.filename, file.content_type,
@@ -62,7 +62,7 @@ def import_hazards(plan: ScientistPlan, file: Annotated[UploadFile, File()], db:
 @router.put("/api/plans/{plan_id}/waypoints/import")
 def import_waypoints(plan: ScientistPlan, file: Annotated[UploadFile, File()], db: DbSession, user: CurrentUser,
                      header: IfMatch, request: Request,
-                     revision: Annotated[int | None, Form()] = None) -> ImportResult:
+                     revision: Annotated[int, Form()] = None) -> ImportResult:
     """Replace the waypoints by those of a CSV or GeoJSON file (multipart field ``file``)."""
     terrain = terrain_for(request, db, plan.terrain_id)
     count, event = interchange.import_waypoints(db, plan, terrain, _read(file), file.filename, file.content_type,

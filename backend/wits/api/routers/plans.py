@@ -25,12 +25,12 @@ def create_plan(data: PlanCreate, db: DbSession, user: Planner) -> Plan:
     return service.plan_out(service.create_plan(db, data, user))
 
 
-@router.get("/{plan_id}")
+@router.get("/{plan_id:int}")  # int: /api/plans/import is not a plan id
 def get_plan(plan: PlanDep) -> Plan:
     return service.plan_out(plan)
 
 
-@router.patch("/{plan_id}")
+@router.patch("/{plan_id:int}")
 def update_plan(plan: PlannerPlan, data: PlanUpdate, db: DbSession, user: CurrentUser, header: IfMatch,
                 request: Request) -> Plan:
     event = service.update_plan(db, plan, data, based_on(header, data.revision), user)
@@ -38,7 +38,7 @@ def update_plan(plan: PlannerPlan, data: PlanUpdate, db: DbSession, user: Curren
     return service.plan_out(plan)
 
 
-@router.delete("/{plan_id}")
+@router.delete("/{plan_id:int}")
 def delete_plan(plan: PlannerPlan, db: DbSession, header: IfMatch) -> dict:
     """Delete the plan with its hazards, waypoints and history (needs the revision it is based on)."""
     service.delete_plan(db, plan, header)

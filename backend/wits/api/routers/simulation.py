@@ -1,5 +1,5 @@
 from fastapi import APIRouter, Request
-from fastapi.responses import JSONResponse
+from fastapi.responses import JSONResponse, Response
 
 from ...plans.export import plan_geojson
 from ...plans.simulation import simulate_plan, simulate_request
@@ -10,7 +10,8 @@ from ..deps import DbSession, PlanDep, Viewer, terrain_for
 router = APIRouter(tags=["simulation"])
 
 
-@router.get("/api/plans/{plan_id}/export.geojson")
+@router.get("/api/plans/{plan_id}/export.geojson", response_class=Response,
+            responses={200: {"content": {"application/geo+json": {"schema": {"type": "object"}}}}})
 def export_geojson(plan: PlanDep, db: DbSession, request: Request) -> JSONResponse:
     """Hazards, waypoints, the path and its safe/risky/collision spans, in the terrain's CRS."""
     simulation = plan_simulation(plan, db, request)

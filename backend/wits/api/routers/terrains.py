@@ -8,7 +8,7 @@ from ...errors import InputError
 from ...plans import service
 from ...plans.terrains import describe
 from ...plans.uploads import accept_upload
-from ...plans.schema import SyntheticTerrainIn, TerrainOut
+from ...plans.schema import NO_NUL, SyntheticTerrainIn, TerrainOut
 from ...storage import plans as store
 from ..deps import DbSession, Planner, Viewer, terrain_for
 from ..images import png
@@ -27,9 +27,10 @@ def list_terrains(db: DbSession, _user: Viewer) -> list[TerrainOut]:
 
 
 @router.post("", status_code=201)
-async def upload_terrain(request: Request, db: DbSession, user: Planner, name: Annotated[str, Form(max_length=200)],
-                         dem: Annotated[UploadFile, File()], ortho: Annotated[UploadFile | None, File()] = None
-                         ) -> TerrainOut:
+async def upload_terrain(request: Request, db: DbSession, user: Planner,
+                         name: Annotated[str, Form(min_length=1, max_length=200, pattern=NO_NUL)],
+                         dem: Annotated[UploadFile, File()],
+                         ortho: Annotated[UploadFile, File()] = None) -> TerrainOut:  # a file or none; never null
     """A DEM (GeoTIFF/COG, PDS3 .IMG, ISIS3 .cub) and optionally an ortho, as multipart form data.
 
     The files are opened as terrain before anything is recorded; a file that
@@ -50,7 +51,7 @@ def create_synthetic(data: SyntheticTerrainIn, db: DbSession, user: Planner) -> 
     return _out(service.create_synthetic_terrain(db, data, user))
 
 
-@router.get("/{terrain_id}")
+@router.get("/{terrain_id:int}")  # int: /api/terrains/synthetic is not a terrain id
 def get_terrain(terrain_id: int, db: DbSession, _user: Viewer) -> TerrainOut:
     return _out(store.get_terrain(db, terrain_id))
 

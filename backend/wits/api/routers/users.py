@@ -4,6 +4,7 @@ from fastapi import APIRouter, Depends
 from pydantic import BaseModel, ConfigDict, Field
 
 from ...errors import InputError, NotFoundError
+from ...plans.schema import NO_NUL
 from ...storage import accounts as users
 from ..deps import CurrentUser, DbSession, require
 
@@ -24,7 +25,7 @@ class UserOut(BaseModel):
 
 class TokenIn(BaseModel):
     model_config = ConfigDict(extra="forbid")
-    name: str = Field("", max_length=100)
+    name: str = Field("", max_length=100, pattern=NO_NUL)
 
 
 @router.post("/api/users", status_code=201, dependencies=[Depends(require("admin"))])

@@ -1,0 +1,108 @@
+"""The OpenAPI document names every 4xx an operation can answer, each with the one error body they share.
+
+FastAPI documents only the success and a 422 in its own ``{"detail": [...]}`` shape, which this API
+never sends (api/errors.py answers ``{"error": {...}}``). A client generated from the document, or a
+fuzzer checking answers against it, needs the real statuses and the real body.
+"""
+from __future__ import annotations
+
+from http import HTTPStatus
+from typing import Any
+
+from fastapi import FastAPI
+from pydantic import BaseModel, Field
+
+REF = "#/components/schemas/{model}"
+
+
+class ErrorDetail(BaseModel):
+    code: str = Field(description="machine-readable: not_found, stale_revision, invalid_input, bad_rows, ...")
+    message: str
+    field: str | None = Field(None, description="the input that was wrong (dotted for nested fields)")
+    current_revision: int | None = Field(None, description="409: the plan's revision now")
+    rows: list[dict[str, Any]] | None = Field(None, description="422 bad_rows: a refused file's bad lines")
+    retry_after: int | None = Field(None, description="429: seconds to wait (also the Retry-After header)")
+
+
+class ErrorOut(BaseModel):
+    """What every refused request answers."""
+
+    error: ErrorDetail
+
+
+WHY = {
+    400: "the body is not valid JSON",
+    401: "no valid credentials (a token, or a session cookie)",
+    403: "the caller's role does not allow this (or a cookie session sent no X-CSRF-Token)",
+    404: "something the request names does not exist",
+    409: "the plan changed since the revision the write is based on; current_revision is the new one",
+    413: "the request body is over the server's limit",
+    422: "invalid input; field names it",
+    428: "a change must name the revision it is based on (If-Match, or revision in the body)",
+}
+
+
+def statuses(path: str, operation: dict) -> set[int]:
+    """The error statuses of one operation, from what it takes.
+
+    Examples
+    --------
+    >>> delete = {"parameters": [{"name": "plan_id", "in": "path"}, {"name": "if-match", "in": "header"}]}
+    >>> sorted(statuses("/api/plans/{plan_id}", delete))
+    [401, 403, 404, 409, 422, 428]
+    >>> sorted(statuses("/api/plans", {"requestBody": {}})), statuses("/api/health", {})
+    ([400, 401, 403, 404, 413, 422], set())
+    """
+    if path == "/api/health":  # the one open endpoint: it takes nothing and cannot fail
+        return set()
+    found = {401, 403, 422}
+    parameters = operation.get("parameters", [])
+    body = "requestBody" in operation
+    if body or any(p["in"] == "path" for p in parameters):
+        found.add(404)  # a path id, or an id in the body (a plan's terrain_id)
+    if body:
+        found |= {400, 413}
+    if any(p["in"] == "header" and p["name"].lower() == "if-match" for p in parameters):
+        found |= {409, 428}
+    return found
+
+
+def _add(document: dict) -> None:
+    components = document.setdefault("components", {})
+    schemas = components.setdefault("schemas", {})
+    error_schema = ErrorOut.model_json_schema(ref_template=REF)
+    schemas.update(error_schema.pop("$defs", {}))
+    schemas["ErrorOut"] = error_schema
+    content = {"application/json": {"schema": {"$ref": REF.format(model="ErrorOut")}}}
+    shared = components.setdefault("responses", {})
+    for status, why in WHY.items():
+        shared[_name(status)] = {"description": why, "content": content}
+    for path, operations in document.get("paths", {}).items():
+        for operation in operations.values():
+            responses = operation.setdefault("responses", {})
+            for status in statuses(path, operation):
+                # FastAPI's own 422 describes a body this API never sends: replaced.
+                if status == 422 or str(status) not in responses:
+                    responses[str(status)] = {"$ref": f"#/components/responses/{_name(status)}"}
+            for status, response in responses.items():
+                if status.startswith("4") and "content" not in response and "$ref" not in response:
+                    response["content"] = content  # declared by the route itself, e.g. a 429
+    for unused in ("HTTPValidationError", "ValidationError"):
+        schemas.pop(unused, None)
+
+
+def _name(status: int) -> str:
+    """``Conflict``, ``NotFound``, ...: the reason phrase as a component name."""
+    return HTTPStatus(status).phrase.title().replace(" ", "").replace("-", "")
+
+
+def document_errors(app: FastAPI) -> None:
+    """Make ``app.openapi()`` document the error answers (built once, like FastAPI's own)."""
+    generate = app.openapi
+
+    def openapi() -> dict:
+        if app.openapi_schema is None:
+            _add(generate())  # generate() caches the document in app.openapi_schema; completed in place
+        return app.openapi_schema
+
+    app.openapi = openapi
