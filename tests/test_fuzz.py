@@ -79,7 +79,7 @@ def _affordable(case, server) -> None:
             case.path_parameters["token_id"] = server.fuzz_token_id + 1_000_000
     positive = case.meta is None or case.meta.generation.mode == schemathesis.GenerationMode.POSITIVE
     body = case.body if isinstance(getattr(case, "body", None), dict) else {}
-    size, cell = body.get("size_m"), body.get("cell_size")
+    size, cell = body.get("size_m", 100.0), body.get("cell_size", 0.1)  # left out: the defaults
     if case.operation.path == "/api/terrains/synthetic" and positive and all(
             isinstance(v, (int, float)) and not isinstance(v, bool) and v > 0 for v in (size, cell)):
         body["size_m"] = min(size, MAX_SIDE_M)
@@ -96,8 +96,8 @@ def test_every_operation_answers_as_documented(case, server):
 def test_stateful_sequences_answer_as_documented(server):
     live = schemathesis.openapi.from_url(server.url + "/api/openapi.json",
                                          headers={"Authorization": f"Bearer {server.token}"})
-    live.config.update(base_url=server.url, headers=server.auth)
-    calls = []
+    live.config.update(base_url=server.url, headers=server.auth, request_timeout=60)
+    calls, failures = [], []
 
     class Sequences(live.as_state_machine()):
         def before_call(self, case):
@@ -107,18 +107,24 @@ def test_stateful_sequences_answer_as_documented(server):
             calls.append((case.operation.label, response.status_code))
 
         def validate_response(self, response, case, additional_checks=None, **kwargs):
-            case.validate_response(response, excluded_checks=EXCLUDED_CHECKS, transport_kwargs=kwargs)
+            try:
+                case.validate_response(response, excluded_checks=EXCLUDED_CHECKS, transport_kwargs=kwargs)
+            except Exception as failure:  # kept: Hypothesis' replay of it may end in FlakyStrategyDefinition
+                failures.append(failure)
+                raise
 
     runs = settings(FUZZ_SETTINGS, max_examples=max(EXAMPLES, 3), stateful_step_count=8)
-    for _ in range(4):
+    for _ in range(max(4, EXAMPLES // 10)):
         try:
             Sequences.run(settings=runs)
             break
         except FlakyStrategyDefinition:
             # The server's state is outside Hypothesis' control: a replayed sequence may find a bundle
             # empty that was full before. Not a failure of the API (check failures raise otherwise);
-            # the schemathesis CLI restarts the run likewise.
+            # the schemathesis CLI restarts the run likewise, and so does this, a bounded number of times.
             continue
+    if failures:
+        raise failures[0]
     assert len(calls) >= 10, calls
     assert any(status < 300 for label, status in calls if label.startswith(("POST", "PUT", "PATCH"))), calls
 
