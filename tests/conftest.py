@@ -9,3 +9,11 @@ def postgres():
     cluster = Cluster()
     yield cluster
     cluster.stop()
+
+
+@pytest.fixture(scope="module")
+def admin(server):
+    """An httpx client with the admin token of the module's ``server`` (each module defines its own)."""
+    with server.client() as c:
+        yield c
+

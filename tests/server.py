@@ -60,3 +60,13 @@ class Server:
             raise RuntimeError("the server did not stop within 15 s of SIGTERM") from None
         finally:
             self.log.close()
+
+
+def serve(request, tmp_path_factory, name: str):
+    """A :class:`server.Server` for a module fixture, on SQLite or, when the fixture is parametrized
+    with ``"postgresql"``, on a fresh database of the session's throw-away cluster; stopped after."""
+    database = getattr(request, "param", "sqlite")
+    url = request.getfixturevalue("postgres").new_database() if database == "postgresql" else None
+    s = Server(tmp_path_factory.mktemp(name), database_url=url)
+    yield s
+    s.stop()

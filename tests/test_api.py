@@ -3,22 +3,14 @@ import numpy as np
 import pytest
 
 import wits
-from server import Server
+from server import serve
 
 
 @pytest.fixture(scope="module", params=["sqlite", "postgresql"])
 def server(request, tmp_path_factory):
     """The whole suite runs twice: on SQLite, and on a real PostgreSQL cluster."""
-    url = request.getfixturevalue("postgres").new_database() if request.param == "postgresql" else None
-    s = Server(tmp_path_factory.mktemp("wits-data"), database_url=url)
-    yield s
-    s.stop()
+    yield from serve(request, tmp_path_factory, "wits-data")
 
-
-@pytest.fixture(scope="module")
-def admin(server):
-    with server.client() as c:
-        yield c
 
 
 @pytest.fixture

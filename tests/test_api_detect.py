@@ -4,22 +4,15 @@ import math
 import pytest
 
 import wits
-from server import Server
+from server import serve
 
 FIELDS = {"x", "y", "z", "radius", "comment", "kind", "value"}
 
 
 @pytest.fixture(scope="module")
-def server(tmp_path_factory):
-    s = Server(tmp_path_factory.mktemp("wits-detect"))
-    yield s
-    s.stop()
+def server(request, tmp_path_factory):
+    yield from serve(request, tmp_path_factory, "wits-detect")
 
-
-@pytest.fixture(scope="module")
-def admin(server):
-    with server.client() as c:
-        yield c
 
 
 @pytest.fixture(scope="module")

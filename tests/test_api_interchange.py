@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from server import Server, free_port
+from server import free_port, serve
 from utm_dem import latitude_on_central_meridian, write_utm_dem
 
 WITS = Path(sys.executable).with_name("wits")
@@ -20,16 +20,8 @@ HAZARD_FIELDS = ("x", "y", "z", "radius", "comment", "source")
 
 @pytest.fixture(scope="module", params=["sqlite", "postgresql"])
 def server(request, tmp_path_factory):
-    url = request.getfixturevalue("postgres").new_database() if request.param == "postgresql" else None
-    s = Server(tmp_path_factory.mktemp("interchange"), database_url=url)
-    yield s
-    s.stop()
+    yield from serve(request, tmp_path_factory, "interchange")
 
-
-@pytest.fixture(scope="module")
-def admin(server):
-    with server.client() as c:
-        yield c
 
 
 @pytest.fixture(scope="module")

@@ -5,23 +5,16 @@ import numpy as np
 import pytest
 
 import wits
-from server import Server
+from server import serve
 
 TERRAIN = wits.Terrain.synthetic(seed=1, size_m=100.0, cell_size=0.1)  # the first start's default terrain
 START, GOAL = (20.0, 50.0), (80.0, 50.0)
 
 
 @pytest.fixture(scope="module")
-def server(tmp_path_factory):
-    s = Server(tmp_path_factory.mktemp("repair"))
-    yield s
-    s.stop()
+def server(request, tmp_path_factory):
+    yield from serve(request, tmp_path_factory, "repair")
 
-
-@pytest.fixture(scope="module")
-def admin(server):
-    with server.client() as c:
-        yield c
 
 
 def new_plan(admin, name):

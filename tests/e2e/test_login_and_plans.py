@@ -4,11 +4,10 @@ import sys
 from pathlib import Path
 
 import pytest
-from playwright.sync_api import expect, sync_playwright
+from playwright.sync_api import expect
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from browser import launch  # noqa: E402
 
 from ui import log_in, server_with_users  # noqa: E402
 
@@ -23,13 +22,10 @@ def server(tmp_path_factory):
 
 
 @pytest.fixture
-def page(server):
-    with sync_playwright() as p:
-        browser = launch(p)
-        page = browser.new_page()
-        page.goto(server.url)
-        yield page
-        browser.close()
+def page(server, browser):
+    page = browser.new_page()
+    page.goto(server.url)
+    yield page
 
 
 def test_a_wrong_password_is_explained_next_to_the_field(page):

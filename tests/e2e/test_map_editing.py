@@ -5,13 +5,13 @@ import sys
 from pathlib import Path
 
 import pytest
-from playwright.sync_api import expect, sync_playwright
+from playwright.sync_api import expect
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from browser import launch  # noqa: E402
 
-from ui import make_plan, open_plan, server_with_users  # noqa: E402
+import ui  # noqa: E402
+from ui import server_with_users  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -21,21 +21,8 @@ def server(tmp_path_factory):
     s.stop()
 
 
-@pytest.fixture
-def browser():
-    with sync_playwright() as p:
-        b = launch(p)
-        yield b
-        b.close()
-
-
 def open_fresh(browser, server, name, waypoints, hazards=()):
-    plan = make_plan(server, name, waypoints, hazards)
-    page = browser.new_page(viewport={"width": 1300, "height": 900})
-    open_plan(page, server, "pat", name)
-    # A fresh server compiles the solver on its first simulation (numba, no cache in a fresh clone).
-    expect(page.get_by_role("region", name="Path check")).to_contain_text(re.compile(r"\d+\.\d m: safe"), timeout=90_000)
-    return page, plan
+    return ui.open_fresh(browser, server, "pat", name, waypoints, hazards)
 
 
 def world_to_screen(page, x, y):

@@ -20,13 +20,10 @@ def server(tmp_path_factory):
 
 
 @pytest.fixture
-def page(server):
-    with sync_playwright() as p:
-        browser = launch(p)
-        page = browser.new_page(viewport={"width": 1200, "height": 800})
-        open_plan(page, server, "ana", "First drive")
-        yield page
-        browser.close()
+def page(server, browser):
+    page = browser.new_page(viewport={"width": 1200, "height": 800})
+    open_plan(page, server, "ana", "First drive")
+    yield page
 
 
 def world_to_screen(page, x, y):

@@ -5,11 +5,10 @@ import sys
 from pathlib import Path
 
 import pytest
-from playwright.sync_api import expect, sync_playwright
+from playwright.sync_api import expect
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from browser import launch  # noqa: E402
 
 from ui import make_plan, open_plan, screenshot, server_with_users  # noqa: E402
 
@@ -27,17 +26,14 @@ def server(tmp_path_factory):
 
 
 @pytest.fixture
-def page(server):
-    with sync_playwright() as p:
-        browser = launch(p)
-        page = browser.new_page(viewport={"width": 1400, "height": 1000})
-        errors = []
-        page.on("pageerror", lambda e: errors.append(str(e)))
-        open_plan(page, server, "ana", "Playback drive")
-        expect(page.get_by_test_id("scene-3d")).to_have_attribute("data-ready", "true", timeout=30_000)
-        yield page
-        browser.close()
-        assert not errors, errors
+def page(server, browser):
+    page = browser.new_page(viewport={"width": 1400, "height": 1000})
+    errors = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    open_plan(page, server, "ana", "Playback drive")
+    expect(page.get_by_test_id("scene-3d")).to_have_attribute("data-ready", "true", timeout=30_000)
+    yield page
+    assert not errors, errors
 
 
 def position(page) -> float:

@@ -5,11 +5,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from playwright.sync_api import expect, sync_playwright
+from playwright.sync_api import expect
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from browser import launch  # noqa: E402
 
 from ui import log_in, server_with_users  # noqa: E402
 
@@ -55,15 +54,12 @@ def server(tmp_path_factory):
 
 
 @pytest.fixture
-def page(server):
-    with sync_playwright() as p:
-        browser = launch(p)
-        page = browser.new_page(viewport={"width": 1200, "height": 800})
-        page.goto(server.url)
-        log_in(page, "pat")
-        expect(page.get_by_role("list", name="Plans")).to_contain_text("First drive")
-        yield page
-        browser.close()
+def page(server, browser):
+    page = browser.new_page(viewport={"width": 1200, "height": 800})
+    page.goto(server.url)
+    log_in(page, "pat")
+    expect(page.get_by_role("list", name="Plans")).to_contain_text("First drive")
+    yield page
 
 
 @pytest.fixture

@@ -57,3 +57,15 @@ def screenshot(locator, name: str) -> Path:
     path = ARTIFACTS / f"{name}.png"
     locator.screenshot(path=path)
     return path
+
+
+def open_fresh(browser, server, user, name, waypoints, hazards=(), viewport=(1300, 900)):
+    """A new plan made through the API, opened in a new page once its path check has a result."""
+    import re
+
+    plan = make_plan(server, name, waypoints, hazards)
+    page = browser.new_page(viewport={"width": viewport[0], "height": viewport[1]}, accept_downloads=True)
+    open_plan(page, server, user, name)
+    # A fresh server may still be compiling the solver for its first simulation.
+    expect(page.get_by_role("region", name="Path check")).to_contain_text(re.compile(r"\d+\.\d m: safe"), timeout=90_000)
+    return page, plan
