@@ -3,7 +3,6 @@
 import * as THREE from "three";
 import type { Heights } from "../../api/client";
 
-
 export type Bounds = [number, number, number, number];
 type CellFilter = (row: number, col: number) => boolean;
 
