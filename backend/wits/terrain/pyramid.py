@@ -230,6 +230,55 @@ class Pyramid:
                 self._levels = levels
             return self._levels
 
+    def save(self, folder) -> list:
+        """Write levels ≥ 1 as ``folder/level_{k}.npy`` (each via a ``.part`` name); returns the paths.
+
+        Examples
+        --------
+        >>> import tempfile
+        >>> [p.name for p in Pyramid.from_array(np.ones((300, 10))).save(tempfile.mkdtemp())]
+        ['level_1.npy']
+        """
+        import os
+        from pathlib import Path
+
+        folder, paths = Path(folder), []
+        for k, lv in enumerate(self._built(), start=1):
+            path = folder / f"level_{k}.npy"
+            with open(path.with_name(path.name + ".part"), "wb") as out:
+                np.save(out, lv)
+            os.replace(path.with_name(path.name + ".part"), path)
+            paths.append(path)
+        return paths
+
+    def load(self, folder) -> bool:
+        """Use the levels ≥ 1 saved in ``folder`` (memory-mapped, read-only) instead of building them.
+
+        Returns False, changing nothing, unless every level file is there with this pyramid's shapes.
+
+        Examples
+        --------
+        >>> import tempfile
+        >>> d = tempfile.mkdtemp(); _ = Pyramid.from_array(np.ones((300, 10))).save(d)
+        >>> p = Pyramid.from_array(np.zeros((300, 10))); p.load(d), float(p.level(1)[0, 0])
+        (True, 1.0)
+        """
+        from pathlib import Path
+
+        levels = []
+        for k in range(1, self.n_levels):
+            path = Path(folder) / f"level_{k}.npy"
+            try:
+                lv = np.load(path, mmap_mode="r")
+            except (OSError, ValueError):
+                return False
+            if lv.shape != self._shapes[k] or lv.dtype != np.float32:
+                return False
+            levels.append(lv)
+        with self._lock:
+            self._levels = levels
+        return True
+
     def level(self, level: int) -> np.ndarray:
         """The whole of ``level`` as float32.
 
