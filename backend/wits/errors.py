@@ -66,6 +66,12 @@ class ConflictError(WitsError):
         self.current_revision = current_revision
 
 
+class NotReadyError(WitsError):
+    """The thing exists but is not usable yet (a terrain whose files are still being prepared)."""
+
+    code = "not_ready"
+
+
 class AuthError(WitsError):
     """No valid credentials."""
 
