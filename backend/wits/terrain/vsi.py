@@ -1,0 +1,95 @@
+"""GDAL's virtual file system calls that rasterio does not expose: stat and HTTP headers.
+
+rasterio opens ``/vsis3/`` datasets but has no binding for ``VSIStatExL`` or
+``VSIGetFileMetadata``; both live in the very libgdal rasterio loaded, so they are called
+through :mod:`ctypes` on that library. They run under the caller's ``rasterio.Env`` (the
+same GDAL configuration: endpoint, credentials, caches). When the library cannot be found
+(a rasterio built against a system GDAL under another name) :func:`stat` answers ``None``
+and callers fall back to opening the dataset.
+"""
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import glob
+import os
+from functools import lru_cache
+
+_STAT_EXISTS, _STAT_SIZE, _STAT_SET_ERROR = 0x1, 0x4, 0x8  # cpl_vsi.h VSI_STAT_*_FLAG
+_STAT_BUF = 1024  # >= sizeof(struct stat64) on every platform GDAL supports
+
+
+@lru_cache(maxsize=1)
+def _gdal():
+    import rasterio
+
+    here = os.path.dirname(rasterio.__file__)
+    found = sorted(glob.glob(here + ".libs/libgdal*.so*")) + sorted(glob.glob(here + "/.dylibs/libgdal*"))
+    name = found[0] if found else ctypes.util.find_library("gdal")
+    if not name:
+        return None
+    try:
+        lib = ctypes.CDLL(name)  # the already loaded library: dlopen returns the same handle
+    except OSError:
+        return None
+    lib.VSIStatExL.argtypes = [ctypes.c_char_p, ctypes.c_void_p, ctypes.c_int]
+    lib.VSIStatExL.restype = ctypes.c_int
+    lib.VSIGetFileMetadata.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_void_p]
+    lib.VSIGetFileMetadata.restype = ctypes.POINTER(ctypes.c_char_p)
+    lib.CSLDestroy.argtypes = [ctypes.POINTER(ctypes.c_char_p)]
+    lib.VSICurlPartialClearCache.argtypes = [ctypes.c_char_p]
+    return lib
+
+
+def stat(gdal_path: str) -> dict | None:
+    """Existence, size, modification time and ETag of a GDAL virtual file (``/vsis3/...``).
+
+    Parameters
+    ----------
+    gdal_path : str
+        A path GDAL understands; call it inside ``rasterio.Env(**gdal_env())`` for S3.
+
+    Returns
+    -------
+    dict or None
+        ``{"exists": bool, "size": int | None, "mtime": str | None, "etag": str | None}``;
+        ``None`` if GDAL's functions are not reachable from Python here.
+
+    Examples
+    --------
+    >>> stat("/vsimem/nothing-here.tif")["exists"]
+    False
+    """
+    lib = _gdal()
+    if lib is None:
+        return None
+    buf = ctypes.create_string_buffer(_STAT_BUF)
+    path = os.fsencode(gdal_path)
+    if lib.VSIStatExL(path, buf, _STAT_EXISTS | _STAT_SIZE | _STAT_SET_ERROR) != 0:
+        return {"exists": False, "size": None, "mtime": None, "etag": None}
+    headers = {}
+    md = lib.VSIGetFileMetadata(path, b"HEADERS", None)
+    if md:
+        i = 0
+        while md[i]:
+            key, _, value = md[i].decode("utf-8", "replace").partition("=")
+            headers[key.lower()] = value
+            i += 1
+        lib.CSLDestroy(md)
+    size = headers.get("content-length")
+    if "content-range" in headers:  # GDAL probes with a ranged GET: the total follows the '/'
+        size = headers["content-range"].rpartition("/")[2]
+    return {"exists": True, "size": int(size) if size and size.isdigit() else None,
+            "mtime": headers.get("last-modified"), "etag": headers.get("etag", "").strip('"') or None}
+
+
+def forget(gdal_path: str) -> None:
+    """Drop GDAL's cached knowledge of a network file (after it was replaced or refused).
+
+    Examples
+    --------
+    >>> forget("/vsis3/bucket/dem.tif")
+    """
+    lib = _gdal()
+    if lib is not None:
+        lib.VSICurlPartialClearCache(os.fsencode(gdal_path))
