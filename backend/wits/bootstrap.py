@@ -8,8 +8,11 @@ from .storage import accounts as users
 from .storage import plans as store
 
 
-def first_start(sessions, bootstrap_token: str | None, announce=print) -> None:
+def first_start(sessions, bootstrap_token: str | None, announce=print, data_dir=None) -> None:
     """On an empty database create the admin (password printed once) and the default plan.
+
+    With ``data_dir`` the default terrain's tile files are prepared at once (it is small), so it is
+    ready when the server answers; without, the background worker prepares it.
 
     With ``bootstrap_token`` set, it becomes the admin's API token, so scripts
     and tests can start a server and use it at once.
@@ -24,5 +27,6 @@ def first_start(sessions, bootstrap_token: str | None, announce=print) -> None:
         if not store.list_plans(db):
             admin = users.get_user(db, "admin")
             terrain = service.create_synthetic_terrain(db, SyntheticTerrainIn(name="Synthetic Mars terrain (seed 1)",
-                                                                              seed=1), admin)
+                                                                              seed=1), admin,
+                                                       data_dir)
             service.create_plan(db, PlanCreate(name="First drive", terrain_id=terrain.id), admin)

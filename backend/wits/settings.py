@@ -18,6 +18,7 @@ class Settings:
     max_upload_mb: int = 2048
     frontend_dir: Path | None = None  # the built web app (frontend/dist); None: API only
     login_window_s: float = 60.0      # failed logins count against the rate limit this long
+    terrain_roots: str | None = None  # WITS_TERRAIN_ROOTS: where registration may read (default data_dir/import)
 
     @classmethod
     def from_env(cls, env=None) -> "Settings":
@@ -39,4 +40,5 @@ class Settings:
         frontend = env.get("WITS_FRONTEND_DIR") or (Path(__file__).resolve().parents[2] / "frontend" / "dist")
         return cls(data_dir=data_dir, database_url=url, host=env.get("WITS_HOST", "127.0.0.1"), port=port,
                    bootstrap_token=env.get("WITS_BOOTSTRAP_TOKEN") or None, max_upload_mb=max_mb,
-                   frontend_dir=Path(frontend), login_window_s=window)
+                   frontend_dir=Path(frontend), login_window_s=window,
+                   terrain_roots=env.get("WITS_TERRAIN_ROOTS") or None)

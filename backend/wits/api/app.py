@@ -11,6 +11,7 @@ from .. import __version__
 from ..bootstrap import first_start
 from ..warmup import warm_up
 from ..plans.simulation import ResultCache
+from ..plans.preparation import Preparer
 from ..plans.terrains import TerrainCache
 from ..plans.uploads import sweep_incoming
 from .images import ImageCache
@@ -27,6 +28,7 @@ from .live import Wakeups
 from .routers import auth, docs, events, hazards, health, interchange, plans, rovers, simulation, terrains, users
 from .routers import detection
 from .routers import repair
+from .routers import tiles
 
 
 def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
@@ -38,7 +40,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     # Replicas starting together on a fresh database would race to create the schema and the admin.
     with startup_lock(settings.database_url):
         migrate(settings.database_url)
-        first_start(sessions, settings.bootstrap_token, announce)
+        first_start(sessions, settings.bootstrap_token, announce, settings.data_dir)
 
     wakeups = Wakeups()
 
@@ -46,6 +48,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     async def lifespan(_app):
         # Compile the solvers while nobody waits; a request that comes first compiles them itself.
         threading.Thread(target=warm_up, name="wits-warm-up", daemon=True).start()
+        _app.state.preparer.resume()  # terrains left preparing by a dead process, or by migration 0003
         # On PostgreSQL other server processes' writes arrive by NOTIFY; polling stays as the fallback.
         listener = Listener(settings.database_url, wakeups.notify).start() if engine.dialect.name == "postgresql" \
             else None
@@ -60,6 +63,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     app.state.engine = engine
     app.state.sessions = sessions
     app.state.terrains = TerrainCache(settings.data_dir)
+    app.state.preparer = Preparer(sessions, settings.data_dir)
     app.state.images = ImageCache()
     app.state.results = ResultCache()
     app.state.wakeups = wakeups
@@ -72,6 +76,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
         app.include_router(module.router)
     app.include_router(detection.router)
     app.include_router(repair.router)
+    app.include_router(tiles.router)
     if settings.frontend_dir and (settings.frontend_dir / "index.html").exists():
         # The built single-page app, served by this same server; API routes above take precedence.
         app.mount("/", StaticFiles(directory=settings.frontend_dir, html=True), name="app")

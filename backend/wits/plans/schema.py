@@ -109,13 +109,43 @@ class SyntheticTerrainIn(_In):
         return self
 
 
+class TilesInfo(BaseModel):
+    """Where a ready terrain's tiles are (docs/tiles.md); the URLs carry its content version."""
+
+    tile_size: int = 256
+    minzoom: int
+    maxzoom: int
+    height_zoom: int
+    layers: list[Literal["ortho", "hillshade"]]
+    formats: dict[str, str]
+    tms: str
+    image: str
+    heights: str
+
+
 class TerrainOut(BaseModel):
     id: int
     name: str
-    kind: str
+    kind: Literal["synthetic", "upload", "file"]
     params: dict
     info: dict
     created_at: datetime
+    status: Literal["preparing", "ready", "failed"]
+    progress: float = Field(ge=0, le=1, description="0..1 while preparing, 1 when ready")
+    error: str | None = Field(description="why the preparation failed (names the input), else null")
+    version: str = Field(pattern=r"^[0-9a-f]{16}$", description="content version; tile URLs carry it")
+    tiles: TilesInfo | None = Field(description="null unless ready")
+
+
+class RegisterTerrainIn(_In):
+    """``POST /api/terrains/register``: files already on the server (under WITS_TERRAIN_ROOTS) or in S3."""
+
+    name: str = Field(min_length=1, max_length=200, pattern=NO_NUL)
+    dem: str = Field(min_length=1, max_length=4096, pattern=NO_NUL,
+                     description="absolute server path or s3://bucket/key of the DEM")
+    ortho: str | None = Field(None, min_length=1, max_length=4096, pattern=NO_NUL,
+                              description="absolute server path or s3://bucket/key of the orthoimage")
+    copy_files: bool = Field(False, alias="copy", description="copy the files into the data directory")
 
 
 class SimulateIn(_In):

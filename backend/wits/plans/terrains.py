@@ -6,6 +6,7 @@ from collections import OrderedDict
 from pathlib import Path
 
 from ..terrain import Terrain
+from ..terrain.prepare import prepared_dir
 
 
 class TerrainCache:
@@ -14,29 +15,58 @@ class TerrainCache:
     def __init__(self, data_dir: Path, size: int = 4):
         self.data_dir = Path(data_dir)
         self.size = size
-        self._items: OrderedDict[int, Terrain] = OrderedDict()
+        self._items: OrderedDict[tuple, Terrain] = OrderedDict()
         self._lock = threading.Lock()
 
     def get(self, record) -> Terrain:
+        # Keyed by status too: a terrain loaded while preparing is loaded again once its pyramid is on disk.
+        key = (record.id, getattr(record, "status", "ready") == "ready")
         with self._lock:
-            if record.id in self._items:
-                self._items.move_to_end(record.id)
-                return self._items[record.id]
+            if key in self._items:
+                self._items.move_to_end(key)
+                return self._items[key]
         terrain = load(record, self.data_dir)
         with self._lock:
-            self._items[record.id] = terrain
+            self._items[key] = terrain
+            self._items.pop((record.id, not key[1]), None)
             while len(self._items) > self.size:
                 self._items.popitem(last=False)
         return terrain
 
 
+def _source(record, data_dir: Path, key: str) -> str | None:
+    """GDAL path of a record's DEM (``key="dem"``) or ortho: a stored file, else the registered source."""
+    stored = record.dem_file if key == "dem" else record.ortho_file
+    if stored:
+        return str(Path(data_dir) / "terrains" / stored)
+    source = ((record.params or {}).get("sources") or {}).get(key)
+    return source["gdal_path"] if source else None
+
+
+def ortho_path(record, data_dir: Path) -> str | None:
+    """Where a record's orthoimage is read from, or None."""
+    return None if record.kind == "synthetic" else _source(record, data_dir, "ortho")
+
+
 def load(record, data_dir: Path) -> Terrain:
+    """The terrain of a record; a ready one uses its persisted pyramid (memory-mapped, not rebuilt).
+
+    Examples
+    --------
+    >>> terrain = load(store.get_terrain(db, 1), settings.data_dir)  # doctest: +SKIP
+    """
     if record.kind == "synthetic":
         p = record.params
-        return Terrain.synthetic(seed=p["seed"], size_m=p["size_m"], cell_size=p["cell_size"])
-    files = Path(data_dir) / "terrains"
-    ortho = files / record.ortho_file if record.ortho_file else None
-    return Terrain.open(files / record.dem_file, ortho=ortho, cache_dir=Path(data_dir) / "cache")
+        terrain = Terrain.synthetic(seed=p["seed"], size_m=p["size_m"], cell_size=p["cell_size"])
+    else:
+        terrain = Terrain.open(_source(record, data_dir, "dem"), ortho=ortho_path(record, data_dir),
+                               cache_dir=Path(data_dir) / "cache")
+    version = getattr(record, "version", None)
+    if version and getattr(record, "status", None) == "ready":
+        folder = prepared_dir(data_dir, version) / "pyramid"
+        if folder.is_dir():
+            terrain.pyramid().load(folder)
+    return terrain
 
 
 def describe(terrain: Terrain) -> dict:

@@ -73,13 +73,18 @@ class TerrainRecord(Base):
     __tablename__ = "terrains"
     id: Mapped[int] = mapped_column(primary_key=True)
     name: Mapped[str] = mapped_column(String(200))
-    kind: Mapped[str] = mapped_column(String(16))  # synthetic | upload
-    params: Mapped[dict] = mapped_column(default=dict)  # generator seed/size/cell, or file names
+    kind: Mapped[str] = mapped_column(String(16))  # synthetic | upload | file (registered in place)
+    params: Mapped[dict] = mapped_column(default=dict)  # generator seed/size/cell, or the sources as given
     dem_file: Mapped[str | None] = mapped_column(String(80), default=None)  # content hash in the data dir
     ortho_file: Mapped[str | None] = mapped_column(String(80), default=None)
     info: Mapped[dict] = mapped_column(default=dict)  # bounds, shape, cell size, z range, crs, body
     created_by: Mapped[int | None] = mapped_column(ForeignKey("users.id", ondelete="SET NULL"), default=None)
     created_at: Mapped[datetime] = mapped_column(default=utcnow)
+    # Preparation of the tile files (docs/tiles.md): preparing -> ready | failed, with its progress 0..1.
+    status: Mapped[str] = mapped_column(String(16), default="preparing")
+    progress: Mapped[float] = mapped_column(Float, default=0.0)
+    error: Mapped[str | None] = mapped_column(Text, default=None)
+    version: Mapped[str] = mapped_column(String(16), default="")  # content hash: names tiles/{version}/
 
 
 class PlanRecord(Base):

@@ -1,29 +1,39 @@
 from typing import Annotated
 
 import numpy as np
-from fastapi import APIRouter, File, Form, Query, Request, Response, UploadFile
+from fastapi import APIRouter, Depends, File, Form, Query, Request, Response, UploadFile
 from starlette.concurrency import run_in_threadpool
 
 from ...errors import InputError
 from ...plans import service
+from ...plans.registration import register_terrain
 from ...plans.terrains import describe
 from ...plans.uploads import accept_upload
-from ...plans.schema import NO_NUL, SyntheticTerrainIn, TerrainOut
+from ...plans.versions import record_version
+from ...plans.schema import NO_NUL, RegisterTerrainIn, SyntheticTerrainIn, TerrainOut
 from ...storage import plans as store
-from ..deps import DbSession, Planner, Viewer, terrain_for
+from ...storage.models import User
+from ...terrain.sources import roots_from_env
+from ..deps import DbSession, Planner, Viewer, require, terrain_for
 from ..images import png
 
 router = APIRouter(prefix="/api/terrains", tags=["terrains"])
+Admin = Annotated[User, Depends(require("admin"))]
 
 
-def _out(record) -> TerrainOut:
-    return TerrainOut(id=record.id, name=record.name, kind=record.kind, params=record.params, info=record.info,
-                      created_at=record.created_at)
+def _out(request: Request, record) -> TerrainOut:
+    return service.terrain_out(record, request.app.state.settings.data_dir)
+
+
+def _prepare_later(request: Request, db, record) -> None:
+    """Queue the record for the background worker once the row is committed (the worker reads it)."""
+    db.commit()
+    request.app.state.preparer.submit(record.id)
 
 
 @router.get("")
-def list_terrains(db: DbSession, _user: Viewer) -> list[TerrainOut]:
-    return [_out(r) for r in store.list_terrains(db)]
+def list_terrains(request: Request, db: DbSession, _user: Viewer) -> list[TerrainOut]:
+    return [_out(request, r) for r in store.list_terrains(db)]
 
 
 @router.post("", status_code=201)
@@ -33,8 +43,9 @@ async def upload_terrain(request: Request, db: DbSession, user: Planner,
                          ortho: Annotated[UploadFile, File()] = None) -> TerrainOut:  # a file or none; never null
     """A DEM (GeoTIFF/COG, PDS3 .IMG, ISIS3 .cub) and optionally an ortho, as multipart form data.
 
-    The files are opened as terrain before anything is recorded; a file that
-    does not open is refused (422) and not kept.
+    The files are opened as terrain before anything is recorded; a file that does not open is
+    refused (422) and not kept. The answer is ``status: "preparing"``: the tile files are prepared
+    in the background (poll ``GET /api/terrains/{id}`` until ``ready``).
     """
     data_dir = request.app.state.settings.data_dir
     terrain, dem_file, ortho_file = await run_in_threadpool(
@@ -42,18 +53,36 @@ async def upload_terrain(request: Request, db: DbSession, user: Planner,
         ortho.filename if ortho else None)
     record = store.add_terrain(db, name=name, kind="upload", dem_file=dem_file, ortho_file=ortho_file,
                                params={"dem": dem.filename, "ortho": ortho.filename if ortho else None},
-                               info=describe(terrain), created_by=user.id)
-    return _out(record)
+                               info=describe(terrain), created_by=user.id, status="preparing", progress=0.0,
+                               version=record_version("upload", {}, dem_file, ortho_file))
+    _prepare_later(request, db, record)
+    return _out(request, record)
+
+
+@router.post("/register", status_code=202)
+def register(data: RegisterTerrainIn, request: Request, db: DbSession, user: Admin) -> TerrainOut:
+    """Register a DEM (and ortho) already on the server (under ``WITS_TERRAIN_ROOTS``) or in S3.
+
+    Checked now (a bad or unreachable file is a 4xx naming ``dem`` or ``ortho``, with nothing kept);
+    referenced in place, or copied into the data directory with ``"copy": true``. The answer is 202
+    with ``status: "preparing"``; poll ``GET /api/terrains/{id}`` for progress until ``ready``.
+    """
+    settings = request.app.state.settings
+    roots = roots_from_env({"WITS_TERRAIN_ROOTS": settings.terrain_roots or ""}, settings.data_dir)
+    record = register_terrain(db, settings.data_dir, roots, name=data.name, dem=data.dem, ortho=data.ortho,
+                              copy=data.copy_files, user=user)
+    _prepare_later(request, db, record)
+    return _out(request, record)
 
 
 @router.post("/synthetic", status_code=201)
-def create_synthetic(data: SyntheticTerrainIn, db: DbSession, user: Planner) -> TerrainOut:
-    return _out(service.create_synthetic_terrain(db, data, user))
+def create_synthetic(data: SyntheticTerrainIn, request: Request, db: DbSession, user: Planner) -> TerrainOut:
+    return _out(request, service.create_synthetic_terrain(db, data, user, request.app.state.settings.data_dir))
 
 
 @router.get("/{terrain_id:int}")  # int: /api/terrains/synthetic is not a terrain id
-def get_terrain(terrain_id: int, db: DbSession, _user: Viewer) -> TerrainOut:
-    return _out(store.get_terrain(db, terrain_id))
+def get_terrain(terrain_id: int, request: Request, db: DbSession, _user: Viewer) -> TerrainOut:
+    return _out(request, store.get_terrain(db, terrain_id))
 
 
 @router.get("/{terrain_id}/heights", response_class=Response,

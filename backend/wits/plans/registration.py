@@ -1,0 +1,118 @@
+"""Registering terrain files that already sit on the server or in S3 (``wits terrain add``, the register route).
+
+The sources are checked against the terrain roots (:mod:`wits.terrain.sources`) and opened as a
+DEM and ortho before anything is recorded, so bad input is refused with nothing left behind; the
+files are then referenced in place (kind ``"file"``) or copied into the data directory.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+
+from ..errors import TerrainError
+from ..storage import plans as store
+from ..terrain import Terrain
+from ..terrain.io import BIG_CELLS, MAX_CELLS
+from ..terrain.ortho import check_ortho
+from ..terrain.prepare import content_version
+from ..terrain.sources import resolve
+from .terrains import describe
+from .versions import record_version
+
+
+def _header(source, field: str) -> tuple[int, int] | None:
+    """Rows and columns from the file's header, refusing one too large; None if GDAL cannot open it.
+
+    A file GDAL cannot open directly may still be a DEM through its label (detached PDS3): the caller
+    then opens it as a DEM, which tries the labels and says what is wrong.
+    """
+    import rasterio
+    from rasterio.errors import RasterioError
+
+    try:
+        with rasterio.Env(CPL_DEBUG=False), rasterio.open(source.gdal_path) as ds:
+            rows, cols = ds.height, ds.width
+    except (RasterioError, OSError) as exc:
+        if field == "dem":
+            return None
+        first = str(exc).strip().splitlines()[0][:160] if str(exc).strip() else type(exc).__name__
+        raise TerrainError(f"{source.uri}: not an image wits can read ({first.replace(source.gdal_path, source.name)})",
+                           field=field) from None
+    if rows * cols > MAX_CELLS:
+        raise TerrainError(f"{source.name}: {rows:,} x {cols:,} cells is too large (over {MAX_CELLS:,} cells)",
+                           field=field)
+    return rows, cols
+
+
+def _open_checked(dem, ortho, cache_dir) -> Terrain:
+    """The DEM opened (and the ortho checked against it), errors naming the inputs as given."""
+    try:
+        terrain = Terrain.open(dem.gdal_path, cache_dir=cache_dir)
+    except TerrainError as exc:
+        raise TerrainError(exc.message.replace(dem.gdal_path, dem.uri), field="dem") from None
+    if ortho is not None:
+        try:
+            check_ortho(ortho.gdal_path, terrain)
+        except TerrainError as exc:
+            raise TerrainError(exc.message.replace(ortho.gdal_path, ortho.uri).replace(Path(ortho.gdal_path).name,
+                                                                                       ortho.uri), field="ortho") from None
+    return terrain
+
+
+def _copy(source, files: Path) -> str:
+    """Copy a source (with its sidecar files) into ``files``; returns the stored name."""
+    import rasterio.shutil
+
+    files.mkdir(parents=True, exist_ok=True)
+    name = content_version({"copy": source.fingerprint}) + Path(source.name).suffix.lower()
+    if not (files / name).exists():
+        tmp = files / f".{name}.{os.getpid()}.part"
+        try:
+            if source.kind == "file" and not Path(source.gdal_path).with_suffix(".LBL").exists():
+                shutil.copyfile(source.gdal_path, tmp)
+            else:
+                rasterio.shutil.copyfiles(source.gdal_path, str(tmp))
+            os.replace(tmp, files / name)
+        finally:
+            tmp.unlink(missing_ok=True)
+    return name
+
+
+def inputs(dem: str, ortho: str | None, roots) -> tuple:
+    """The resolved ``(dem, ortho)`` sources; refused (field ``dem``/``ortho``) outside the roots."""
+    return resolve(dem, roots, "dem"), resolve(ortho, roots, "ortho") if ortho else None
+
+
+def register_terrain(db, data_dir, roots, *, name: str, dem: str, ortho: str | None = None, copy: bool = False,
+                     user=None, status: str = "preparing"):
+    """Check and record a terrain registered from server files; returns its record (``status``).
+
+    A DEM of at most 16 M cells is opened whole now (every check of an upload); a bigger one is checked
+    by its header here and opened by the preparation, whose failure then marks the record failed.
+
+    Examples
+    --------
+    >>> record = register_terrain(db, data_dir, roots, name="Gale", dem="/srv/dems/gale.tif")  # doctest: +SKIP
+    >>> record.kind, record.status
+    ('file', 'preparing')
+    """
+    dem_src, ortho_src = inputs(dem, ortho, roots)
+    shape = _header(dem_src, "dem")
+    if ortho_src is not None:
+        _header(ortho_src, "ortho")
+    info = {"shape": list(shape or ())}
+    if shape is None or shape[0] * shape[1] <= BIG_CELLS:
+        info = describe(_open_checked(dem_src, ortho_src, Path(data_dir) / "cache"))
+    dem_file = ortho_file = None
+    if copy:
+        files = Path(data_dir) / "terrains"
+        dem_file = _copy(dem_src, files)
+        ortho_file = _copy(ortho_src, files) if ortho_src else None
+    sources = {key: {"gdal_path": s.gdal_path, "fingerprint": s.fingerprint, "name": s.name}
+               for key, s in (("dem", dem_src), ("ortho", ortho_src)) if s is not None}
+    params = {"dem": dem, "ortho": ortho, "copy": bool(copy), "sources": {} if copy else sources}
+    version = record_version("file", params, dem_file, ortho_file)
+    return store.add_terrain(db, name=name, kind="file", params=params, dem_file=dem_file, ortho_file=ortho_file,
+                             info=info, created_by=user.id if user else None, status=status, progress=0.0,
+                             version=version)
