@@ -13,7 +13,7 @@ import json
 import os
 import re
 import shutil
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 
 import numpy as np
 
@@ -28,26 +28,60 @@ HEIGHT_BAND = re.compile(r"height|elev|dem|dtm|altitude|^z$|topo", re.IGNORECASE
 
 
 def open_dem(path, *, band: int | None = None, cache_dir=None, memory_map: bool | None = None):
-    """Open a DEM file as a :class:`~wits.terrain.Terrain` (see ``Terrain.open``)."""
+    """Open a DEM file as a :class:`~wits.terrain.Terrain` (see ``Terrain.open``).
+
+    ``path`` is a local path or a GDAL virtual path such as ``/vsis3/bucket/key`` (read under
+    the caller's ``rasterio.Env(**wits.terrain.sources.gdal_env())``).
+    """
     import rasterio
     from rasterio.errors import RasterioError
 
-    p = Path(path)
-    if not p.exists():
-        raise TerrainError(f"{p}: no such file", field="path")
-    if p.is_dir():
-        raise TerrainError(f"{p}: is a folder, not a DEM file", field="path")
+    virtual = is_virtual(path)
+    p = PurePosixPath(path) if virtual else Path(path)
+    if virtual:
+        ident = _virtual_ident(str(path))
+    else:
+        if not p.exists():
+            raise TerrainError(f"{p}: no such file", field="path")
+        if p.is_dir():
+            raise TerrainError(f"{p}: is a folder, not a DEM file", field="path")
+        st = p.stat()
+        ident = f"{p.resolve()}|{st.st_size}|{st.st_mtime_ns}"
     errors = []
-    for candidate in _candidates(p):
+    for candidate in ([str(path)] if virtual else _candidates(p)):
         try:
             # A small GDAL block cache: a streamed DEM must not end up held in it.
             with rasterio.Env(CPL_DEBUG=False, GDAL_CACHEMAX=64), rasterio.open(candidate) as ds:
-                return _read(ds, p, band, cache_dir, memory_map)
+                return _read(ds, p, band, cache_dir, memory_map, ident)
         except TerrainError:
             raise
         except (RasterioError, OSError, ValueError) as exc:
             errors.append(_gdal_message(exc))
     raise TerrainError(f"{p.name}: not a raster wits can read ({errors[0]})", field="path")
+
+
+def is_virtual(path) -> bool:
+    """True for a GDAL virtual path (``/vsis3/...``, ``/vsimem/...``): opened by GDAL, not the OS.
+
+    Examples
+    --------
+    >>> is_virtual("/vsis3/mars/dtm.tif"), is_virtual("/data/import/dtm.tif")
+    (True, False)
+    """
+    return isinstance(path, str) and path.startswith("/vsi")
+
+
+def _virtual_ident(path: str) -> str:
+    """``path|size|mtime|etag`` of a virtual file, checked through GDAL (so a replaced object
+    gets a new cache key); a missing one is refused before any open."""
+    from . import vsi
+
+    vsi.forget(path)  # GDAL's cached stat may be of an object replaced since
+    st = vsi.stat(path)
+    if st is not None and not st["exists"]:
+        raise TerrainError(f"{PurePosixPath(path).name}: no such file (or no access to it)", field="path")
+    st = st or {}
+    return f"{path}|{st.get('size')}|{st.get('mtime')}|{st.get('etag')}"
 
 
 def _candidates(p: Path) -> list[Path]:
@@ -66,7 +100,7 @@ def _gdal_message(exc: Exception) -> str:
     return re.sub(r"\s+", " ", text)[:200]
 
 
-def _read(ds, p: Path, band: int | None, cache_dir, memory_map: bool | None):
+def _read(ds, p: Path, band: int | None, cache_dir, memory_map: bool | None, ident: str):
     from rasterio.enums import Resampling
     from rasterio.errors import RasterioError
     from rasterio.vrt import WarpedVRT
@@ -108,7 +142,7 @@ def _read(ds, p: Path, band: int | None, cache_dir, memory_map: bool | None):
     scale, offset = ds.scales[b - 1] or 1.0, ds.offsets[b - 1] or 0.0
     try:
         if memory_map or (memory_map is None and src.height * src.width > BIG_CELLS):
-            z, stats = _cached(src, b, p, scale, offset, cache_dir)
+            z, stats = _cached(src, b, p, scale, offset, cache_dir, ident)
         else:
             z = _heights(src, b, None, scale, offset)
             stats = height_stats(z)
@@ -185,10 +219,12 @@ def cache_root(cache_dir=None) -> Path:
     return Path(cache_dir or os.environ.get("WITS_CACHE_DIR") or Path.home() / ".cache" / "wits") / "dem"
 
 
-def _cached(src, b: int, p: Path, scale: float, offset: float, cache_dir):
-    """Stream the band into a float32 cache file once; memory-map it ever after."""
-    st = p.stat()
-    key = hashlib.sha1(f"{p.resolve()}|{st.st_size}|{st.st_mtime_ns}|{b}|{src.crs}|{src.transform}".encode())
+def _cached(src, b: int, p: Path, scale: float, offset: float, cache_dir, ident: str):
+    """Stream the band into a float32 cache file once; memory-map it ever after.
+
+    ``ident`` (path or URI, size, mtime / ETag) keys the cache, so a replaced file gets a new one.
+    """
+    key = hashlib.sha1(f"{ident}|{b}|{src.crs}|{src.transform}".encode())
     root = cache_root(cache_dir)
     root.mkdir(parents=True, exist_ok=True)
     data, info = root / f"{key.hexdigest()[:24]}.f32", root / f"{key.hexdigest()[:24]}.json"
