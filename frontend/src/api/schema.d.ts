@@ -501,10 +501,35 @@ export interface paths {
          * Upload Terrain
          * @description A DEM (GeoTIFF/COG, PDS3 .IMG, ISIS3 .cub) and optionally an ortho, as multipart form data.
          *
-         *     The files are opened as terrain before anything is recorded; a file that
-         *     does not open is refused (422) and not kept.
+         *     The files are opened as terrain before anything is recorded; a file that does not open is
+         *     refused (422) and not kept. The answer is ``status: "preparing"``: the tile files are prepared
+         *     in the background (poll ``GET /api/terrains/{id}`` until ``ready``).
          */
         post: operations["upload_terrain_api_terrains_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/terrains/register": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Register
+         * @description Register a DEM (and ortho) already on the server (under ``WITS_TERRAIN_ROOTS``) or in S3.
+         *
+         *     Checked now (a bad or unreachable file is a 4xx naming ``dem`` or ``ortho``, with nothing kept);
+         *     referenced in place, or copied into the data directory with ``"copy": true``. The answer is 202
+         *     with ``status: "preparing"``; poll ``GET /api/terrains/{id}`` for progress until ``ready``.
+         */
+        post: operations["register_api_terrains_register_post"];
         delete?: never;
         options?: never;
         head?: never;
@@ -539,6 +564,30 @@ export interface paths {
         get: operations["get_terrain_api_terrains__terrain_id__get"];
         put?: never;
         post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/terrains/{terrain_id}/height": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Height
+         * @description The full-resolution bilinear height at (x, y) (DESIGN §2); ``z`` null off the terrain or on nodata.
+         */
+        get: operations["height_api_terrains__terrain_id__height_get"];
+        put?: never;
+        /**
+         * Heights
+         * @description Full-resolution bilinear heights of up to 100,000 points, in order.
+         */
+        post: operations["heights_api_terrains__terrain_id__height_post"];
         delete?: never;
         options?: never;
         head?: never;
@@ -580,6 +629,67 @@ export interface paths {
          *     and the ETag names the record, so a new terrain under a reused id is a new image).
          */
         get: operations["image_api_terrains__terrain_id__image_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/terrains/{terrain_id}/v/{version}/heights/{z}/{x}/{y}.f32": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Height Tile
+         * @description Little-endian float32, 258 × 258: the tile's pixel centres plus a one-pixel border; NaN = none.
+         */
+        get: operations["height_tile_api_terrains__terrain_id__v__version__heights__z___x___y__f32_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/terrains/{terrain_id}/v/{version}/tilematrixset": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Tilematrixset
+         * @description The terrain's OGC TileMatrixSet (JSON), in its own CRS.
+         */
+        get: operations["tilematrixset_api_terrains__terrain_id__v__version__tilematrixset_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/terrains/{terrain_id}/v/{version}/{layer}/{z}/{x}/{y}.{format}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Image Tile
+         * @description An image tile, 256²: ``layer`` one of the terrain's ``tiles.layers``; ``format`` png, jpg or webp
+         *     (PNG and WebP transparent where the layer has no data).
+         */
+        get: operations["image_tile_api_terrains__terrain_id__v__version___layer___z___x___y___format__get"];
         put?: never;
         post?: never;
         delete?: never;
@@ -893,6 +1003,36 @@ export interface components {
             z: number | null;
         };
         /**
+         * HeightOut
+         * @description ``GET /api/terrains/{id}/height``: the point asked and its height (null off the terrain or on nodata).
+         */
+        HeightOut: {
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+            /** Z */
+            z: number | null;
+        };
+        /**
+         * HeightsIn
+         * @description ``POST /api/terrains/{id}/height``: world coordinates (metres, the terrain's CRS), equally many.
+         */
+        HeightsIn: {
+            /** X */
+            x: number[];
+            /** Y */
+            y: number[];
+        };
+        /**
+         * HeightsOut
+         * @description One height per point, in order; null off the terrain or on nodata.
+         */
+        HeightsOut: {
+            /** Z */
+            z: (number | null)[];
+        };
+        /**
          * ImportResult
          * @description What a hazards or waypoints import answers: the plan's new revision and how many were imported.
          */
@@ -1012,6 +1152,30 @@ export interface components {
             /** Rover */
             rover?: string | components["schemas"]["RoverGeometry"] | null;
             settings?: components["schemas"]["PlanSettings"] | null;
+        };
+        /**
+         * RegisterTerrainIn
+         * @description ``POST /api/terrains/register``: files already on the server (under WITS_TERRAIN_ROOTS) or in S3.
+         */
+        RegisterTerrainIn: {
+            /**
+             * Copy
+             * @description copy the files into the data directory
+             * @default false
+             */
+            copy: boolean;
+            /**
+             * Dem
+             * @description absolute server path or s3://bucket/key of the DEM
+             */
+            dem: string;
+            /** Name */
+            name: string;
+            /**
+             * Ortho
+             * @description absolute server path or s3://bucket/key of the orthoimage
+             */
+            ortho?: string | null;
         };
         /**
          * RepairIn
@@ -1174,20 +1338,74 @@ export interface components {
              * Format: date-time
              */
             created_at: string;
+            /**
+             * Error
+             * @description why the preparation failed (names the input), else null
+             */
+            error: string | null;
             /** Id */
             id: number;
             /** Info */
             info: {
                 [key: string]: unknown;
             };
-            /** Kind */
-            kind: string;
+            /**
+             * Kind
+             * @enum {string}
+             */
+            kind: "synthetic" | "upload" | "file";
             /** Name */
             name: string;
             /** Params */
             params: {
                 [key: string]: unknown;
             };
+            /**
+             * Progress
+             * @description 0..1 while preparing, 1 when ready
+             */
+            progress: number;
+            /**
+             * Status
+             * @enum {string}
+             */
+            status: "preparing" | "ready" | "failed";
+            /** @description null unless ready */
+            tiles: components["schemas"]["TilesInfo"] | null;
+            /**
+             * Version
+             * @description content version; tile URLs carry it
+             */
+            version: string;
+        };
+        /**
+         * TilesInfo
+         * @description Where a ready terrain's tiles are (docs/tiles.md); the URLs carry its content version.
+         */
+        TilesInfo: {
+            /** Formats */
+            formats: {
+                [key: string]: string;
+            };
+            /** Height Zoom */
+            height_zoom: number;
+            /** Heights */
+            heights: string;
+            /** Image */
+            image: string;
+            /** Layers */
+            layers: ("ortho" | "hillshade")[];
+            /** Maxzoom */
+            maxzoom: number;
+            /** Minzoom */
+            minzoom: number;
+            /**
+             * Tile Size
+             * @default 256
+             */
+            tile_size: number;
+            /** Tms */
+            tms: string;
         };
         /** TokenIn */
         TokenIn: {
@@ -2389,6 +2607,36 @@ export interface operations {
             422: components["responses"]["UnprocessableEntity"];
         };
     };
+    register_api_terrains_register_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["RegisterTerrainIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            202: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["TerrainOut"];
+                };
+            };
+            400: components["responses"]["BadRequest"];
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            413: components["responses"]["RequestEntityTooLarge"];
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
     create_synthetic_api_terrains_synthetic_post: {
         parameters: {
             query?: never;
@@ -2445,6 +2693,85 @@ export interface operations {
             422: components["responses"]["UnprocessableEntity"];
         };
     };
+    height_api_terrains__terrain_id__height_get: {
+        parameters: {
+            query: {
+                x: number;
+                y: number;
+            };
+            header?: never;
+            path: {
+                terrain_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HeightOut"];
+                };
+            };
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            /** @description not_ready: the terrain's files are still being prepared (or failed) */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
+    heights_api_terrains__terrain_id__height_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                terrain_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["HeightsIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HeightsOut"];
+                };
+            };
+            400: components["responses"]["BadRequest"];
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            /** @description not_ready: the terrain's files are still being prepared (or failed) */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            413: components["responses"]["RequestEntityTooLarge"];
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
     heights_api_terrains__terrain_id__heights_get: {
         parameters: {
             query?: {
@@ -2498,6 +2825,147 @@ export interface operations {
             401: components["responses"]["Unauthorized"];
             403: components["responses"]["Forbidden"];
             404: components["responses"]["NotFound"];
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
+    height_tile_api_terrains__terrain_id__v__version__heights__z___x___y__f32_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                terrain_id: number;
+                version: string;
+                z: number;
+                x: number;
+                y: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/octet-stream": unknown;
+                };
+            };
+            /** @description not modified (If-None-Match named this ETag) */
+            304: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            /** @description not_ready: the terrain's files are still being prepared (or failed) */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
+    tilematrixset_api_terrains__terrain_id__v__version__tilematrixset_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                terrain_id: number;
+                version: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": {
+                        [key: string]: unknown;
+                    };
+                };
+            };
+            /** @description not modified (If-None-Match named this ETag) */
+            304: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            /** @description not_ready: the terrain's files are still being prepared (or failed) */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
+    image_tile_api_terrains__terrain_id__v__version___layer___z___x___y___format__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                terrain_id: number;
+                version: string;
+                layer: string;
+                z: number;
+                x: number;
+                y: number;
+                format: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "image/jpeg": unknown;
+                    "image/png": unknown;
+                    "image/webp": unknown;
+                };
+            };
+            /** @description not modified (If-None-Match named this ETag) */
+            304: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            /** @description not_ready: the terrain's files are still being prepared (or failed) */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             422: components["responses"]["UnprocessableEntity"];
         };
     };
