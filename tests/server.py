@@ -21,6 +21,7 @@ class Server:
         self.port = free_port()
         self.url = f"http://127.0.0.1:{self.port}"
         self.token = token
+        self.data_dir = data_dir
         self.database_url = database_url
         env = {**os.environ, "WITS_DATA_DIR": str(data_dir), "WITS_BOOTSTRAP_TOKEN": token,
                "WITS_HOST": "127.0.0.1", "WITS_PORT": str(self.port)}

@@ -6,6 +6,8 @@ Each row builds a request that would succeed for an allowed caller, so the statu
 authorization's answer, not the validation's. A route without a row fails the coverage test.
 docs/security.md has the same matrix in prose.
 """
+from pathlib import Path
+
 import pytest
 from websockets.exceptions import InvalidStatus
 from websockets.sync.client import connect
@@ -52,6 +54,15 @@ def bystander(body):
     return build
 
 
+def registered(w, _who):
+    """A DEM under the server's default terrain root ({WITS_DATA_DIR}/import), registered in place."""
+    dem = Path(w.server.data_dir) / "import" / "matrix.tif"
+    if not dem.exists():
+        dem.parent.mkdir(exist_ok=True)
+        dem.write_bytes(w.dem)
+    return {}, {"json": {"name": w.unique("registered"), "dem": str(dem)}}
+
+
 def terrain(query=None):
     return lambda w, _who: ({"terrain_id": w.terrain}, {"params": query} if query else {})
 
@@ -90,6 +101,7 @@ MATRIX = {
     ("POST", "/api/terrains"):                    ("401 403 403 201 201 403 403",
                                                    lambda w, _: ({}, {"data": {"name": "uploaded"},
                                                                       "files": {"dem": ("dem.tif", w.dem)}})),
+    ("POST", "/api/terrains/register"):           ("401 403 403 403 202 403 403", registered),
     ("POST", "/api/terrains/synthetic"):          ("401 403 403 201 201 403 403",
                                                    body(json={"name": "s", "size_m": 10, "cell_size": 0.5})),
     ("GET", "/api/terrains/{terrain_id}"):        ("401 200 200 200 200 200 200", terrain()),

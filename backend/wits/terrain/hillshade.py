@@ -97,7 +97,7 @@ def write_hillshade(terrain, out, crs_wkt: str, report=None) -> None:
                 dst.write(np.moveaxis(img, -1, 0), window=Window(0, r0, cols, r1 - r0))
                 if report is not None:
                     report((r1) / rows)
-        rasterio.shutil.copy(staging, out, driver="COG", COMPRESS="DEFLATE", PREDICTOR="HORIZONTAL", BLOCKSIZE=512,
+        rasterio.shutil.copy(staging, out, driver="COG", COMPRESS="DEFLATE", PREDICTOR="YES", BLOCKSIZE=512,
                              OVERVIEWS="AUTO", OVERVIEW_RESAMPLING="AVERAGE", BIGTIFF="IF_SAFER",
                              NUM_THREADS="ALL_CPUS")
     finally:
