@@ -41,6 +41,29 @@ export interface Heights {
   origin: [number, number];
 }
 
+/** Where a ready terrain's tiles are (docs/tiles.md `TilesInfo`); URLs carry the content version. */
+export interface TilesInfo {
+  tile_size: number;
+  minzoom: number;
+  maxzoom: number;
+  height_zoom: number;
+  layers: string[];
+  formats: Record<string, string>;
+  tms: string;
+  image: string;
+  heights: string;
+}
+
+/** The part of an OGC TileMatrixSet (JSON, morecantile) the overhead view's tile grid is built from. */
+export interface TileMatrixSet {
+  orderedAxes?: string[];
+  tileMatrices: { id: string; cellSize: number; pointOfOrigin: [number, number]; tileWidth: number; tileHeight: number;
+    matrixWidth: number; matrixHeight: number; cornerOfOrigin?: string }[];
+}
+
+/** A terrain's tiles, while the generated schema may not carry the field yet (null until ready). */
+export const tilesOf = (t: TerrainOut): TilesInfo | null => (t as { tiles?: TilesInfo | null }).tiles ?? null;
+
 export interface Session {
   username: string;
   role: string;
@@ -153,6 +176,13 @@ export class Api {
   simulate = (body: components["schemas"]["SimulateIn"]) =>
     this.request<Omit<Simulation, "revision">>("POST", "/api/simulate", body);
   imageUrl = (terrainId: number, maxSize = 2048) => `/api/terrains/${terrainId}/image?max_size=${maxSize}`;
+
+  /** The terrain's TileMatrixSet (the URL comes from `TilesInfo.tms`). */
+  tileMatrixSet = (url: string) => this.request<TileMatrixSet>("GET", url);
+
+  /** The full-resolution height at (x, y) (DESIGN §2 bilinear), null off the terrain or on nodata. */
+  height = async (terrainId: number, x: number, y: number): Promise<number | null> =>
+    (await this.request<{ z: number | null }>("GET", `/api/terrains/${terrainId}/height?x=${x}&y=${y}`)).z;
 
   rover = (key: string) => this.request<RoverGeometry>("GET", `/api/rovers/${encodeURIComponent(key)}`);
 

@@ -1,0 +1,103 @@
+// The overhead view: the terrain imagery from above (tiles of the terrain's own TileMatrixSet, or
+// the single overhead image until the terrain has tiles) with hazards, suggestions, the coloured
+// path, waypoints and the rover marker as OpenLayers vector layers, and the editing gestures as
+// OpenLayers interactions. It mounts into an element, follows the store and the playback clock,
+// and never calls another view; dispose() takes the map down.
+import "ol/ol.css";
+import type Layer from "ol/layer/Layer";
+import { containsCoordinate } from "ol/extent";
+import type { Api } from "../../api/client";
+import { tilesOf } from "../../api/client";
+import type { Panel } from "../../panels/panel";
+import { el } from "../../panels/panel";
+import type { History } from "../../state/commands";
+import { markRecoloured } from "../../state/perf";
+import type { Playback } from "../../state/playback";
+import { pointAt } from "../../state/samples";
+import type { Store } from "../../state/store";
+import { addEditing } from "./interactions";
+import { OverheadLayers } from "./layers";
+import { createMap, fitTerrain, terrainProjection } from "./map";
+import { mountReadout } from "./readout";
+import { finestResolution, staticLayer, tiledLayer } from "./tiles";
+
+export { CLASS_COLOURS } from "./styles";
+
+export function mountOverhead(root: HTMLElement, api: Api, store: Store, history: History, playback: Playback): Panel {
+  let view = store.get().view!;
+  const terrain = view.terrain;
+  const tiles = tilesOf(terrain);
+  // The map's element is what people and tests see as the view: its box is the map's canvas.
+  const target = el("div", { class: "map", tabindex: "0", role: "img", "aria-label": "Overhead view of the terrain" });
+  const readout = el("div", { class: "readout", "data-testid": "cursor-readout" }, "move over the terrain");
+  const wrap = el("div", { class: "overhead", "data-testid": "overhead-view", "data-ready": "false" }, target, readout);
+  root.append(wrap);
+
+  const projection = terrainProjection(terrain, tiles ? tiles.tms.split("/v/")[1]?.split("/")[0] : "");
+  const map = createMap(target, projection, finestResolution(terrain));
+  const layers = new OverheadLayers();
+  for (const l of layers.layers) map.addLayer(l);
+  let base: Layer | null = null;
+  const setBase = (layer: Layer) => { if (disposed) return; base = layer; map.getLayers().insertAt(0, layer); };
+  let disposed = false;
+  if (tiles) {
+    tiledLayer(api, terrain, tiles, projection).then(setBase,
+      () => setBase(staticLayer(api, terrain, projection))); // no tile matrix set: the single image still shows
+  } else setBase(staticLayer(api, terrain, projection));
+
+  // Until the user pans or zooms, the terrain stays fitted into the view, whatever its size.
+  let userMoved = false, fitting = false;
+  const fit = () => { fitting = true; fitTerrain(map); fitting = false; };
+  const moved = () => { if (!fitting) userMoved = true; };
+  map.getView().on(["change:center", "change:resolution"], moved);
+  const observer = new ResizeObserver(() => { map.updateSize(); if (!userMoved) fit(); });
+  observer.observe(target);
+  map.updateSize();
+  fit();
+
+  const editing = addEditing(map, layers, api, store, history);
+  const disposeReadout = mountReadout(map, readout, layers, api, store);
+
+  // Ready once the imagery and the data are drawn: the first complete frame with the base layer
+  // loaded and the path simulated (or nothing to simulate). A new simulation on the path closes
+  // the edit's recolouring measure in the frame that draws it.
+  let recolourPending = false;
+  map.on("rendercomplete", () => {
+    if (wrap.dataset.ready !== "true" && base && (view.simulation || view.waypoints.length < 2)) {
+      wrap.dataset.ready = "true";
+      performance.measure("wits:plan-open", "wits:plan-open-start");
+    }
+  });
+  map.on("postrender", () => { if (recolourPending) { recolourPending = false; markRecoloured(); } });
+
+  let drawnSimulation: unknown = null;
+  const sync = () => {
+    layers.sync(view);
+    layers.setMarker(view, view.simulation?.samples ? playback.get().s : null);
+    editing.setMode(view.mode);
+    if (view.simulation !== drawnSimulation) { drawnSimulation = view.simulation; recolourPending = true; map.render(); }
+  };
+  const unsubscribe = store.subscribe((state) => { if (state.view) { view = state.view; sync(); } });
+  const unsubscribeClock = playback.subscribe((p, reason) => {
+    layers.setMarker(view, view.simulation?.samples ? p.s : null);
+    if (reason !== "seek") return;
+    // A seek to a place out of sight brings it to the centre; one in sight leaves the view alone.
+    const at = pointAt(view.simulation?.samples, p.s);
+    const extent = map.getView().calculateExtent(map.getSize());
+    if (at && !containsCoordinate(extent, at)) map.getView().setCenter(at);
+  });
+  sync();
+  return {
+    dispose: () => {
+      disposed = true;
+      unsubscribe();
+      unsubscribeClock();
+      observer.disconnect();
+      editing.dispose();
+      disposeReadout();
+      map.setTarget(undefined);
+      map.dispose();
+      wrap.remove();
+    },
+  };
+}

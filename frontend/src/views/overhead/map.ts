@@ -1,0 +1,64 @@
+// The overhead map in the terrain's own planar frame: an OpenLayers projection named after the
+// terrain with its bounds as extent (nothing is ever transformed to longitude/latitude, so no proj4),
+// a north-up view without rotation from the whole terrain down to 4× beyond the finest pixel, the
+// scale bar and a north arrow. The keyboard pans and zooms while the map has focus.
+import Map from "ol/Map";
+import View from "ol/View";
+import Control from "ol/control/Control";
+import ScaleLine from "ol/control/ScaleLine";
+import { defaults as defaultInteractions } from "ol/interaction/defaults";
+import Projection from "ol/proj/Projection";
+import type { TerrainOut } from "../../api/client";
+
+export type Extent = [number, number, number, number];
+
+export const terrainBounds = (t: TerrainOut) => t.info.bounds as Extent;
+
+export function terrainProjection(t: TerrainOut, version = ""): Projection {
+  return new Projection({ code: `wits:terrain-${t.id}${version ? `-${version}` : ""}`, units: "m", extent: terrainBounds(t) });
+}
+
+/** North is always up: a fixed arrow (the view never rotates). */
+function northArrow(): Control {
+  const element = document.createElement("div");
+  element.className = "north-arrow ol-unselectable";
+  element.setAttribute("aria-hidden", "true");
+  element.textContent = "N";
+  return new Control({ element });
+}
+
+/**
+ * The map in ``target``; ``finest`` is the finest resolution of the imagery (metres per pixel):
+ * the view zooms to a quarter of it (overzoom) and out until the whole terrain is a small square.
+ */
+export function createMap(target: HTMLElement, projection: Projection, finest: number): Map {
+  const [x0, y0, x1, y1] = projection.getExtent() as Extent;
+  const view = new View({
+    projection,
+    center: [(x0 + x1) / 2, (y0 + y1) / 2],
+    resolution: Math.max(x1 - x0, y1 - y0) / 512,
+    minResolution: finest / 4,
+    maxResolution: Math.max(x1 - x0, y1 - y0) / 64,
+    enableRotation: false,
+    // Only the centre stays on the terrain, so the whole terrain can be fitted into any box.
+    extent: [x0, y0, x1, y1],
+    constrainOnlyCenter: true,
+    smoothResolutionConstraint: false,
+  });
+  return new Map({
+    target,
+    view,
+    keyboardEventTarget: target,
+    controls: [new ScaleLine({ units: "metric", minWidth: 80 }), northArrow()],
+    // No rotation, and no double-click zoom: a second click adds a waypoint, it must not zoom.
+    interactions: defaultInteractions({ altShiftDragRotate: false, pinchRotate: false, doubleClickZoom: false }),
+  });
+}
+
+/** Fit the whole terrain into the map, centred (exactly: no snapping to a zoom level). */
+export function fitTerrain(map: Map): void {
+  const size = map.getSize();
+  const view = map.getView();
+  if (!size || !size[0] || !size[1]) return;
+  view.fit(view.getProjection().getExtent(), { size, padding: [0, 0, 0, 0] });
+}

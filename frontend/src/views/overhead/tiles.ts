@@ -1,0 +1,44 @@
+// The terrain imagery under the vector layers: the ortho (or the hillshade synthesized from the DEM)
+// as 256² tiles of the terrain's own TileMatrixSet once the terrain is prepared (docs/tiles.md), or
+// the single overhead image of at most 2048 pixels over the bounds while it has no tiles. OpenLayers
+// loads the tile images by URL itself (same origin: the session cookie goes with them, and the
+// canvas stays readable); the TileMatrixSet JSON comes through api/.
+import ImageLayer from "ol/layer/Image";
+import TileLayer from "ol/layer/Tile";
+import type Projection from "ol/proj/Projection";
+import ImageStatic from "ol/source/ImageStatic";
+import TileImage from "ol/source/TileImage";
+import TileGrid from "ol/tilegrid/TileGrid";
+import type { Api, TerrainOut, TilesInfo } from "../../api/client";
+import { tilesOf } from "../../api/client";
+import { terrainBounds } from "./map";
+import { gridOptions, tileUrl } from "./tileGrid";
+
+/** Metres per pixel of the finest imagery: the tiles' finest zoom, else the DEM's cell size. */
+export function finestResolution(t: TerrainOut): number {
+  const cell = Math.min(...(t.info.cell_size as number[]));
+  const tiles = tilesOf(t);
+  return tiles ? cell / 2 ** (tiles.maxzoom - tiles.height_zoom) : cell;
+}
+
+/** The single overhead image over the terrain's bounds (the fallback while there are no tiles). */
+export function staticLayer(api: Api, t: TerrainOut, projection: Projection): ImageLayer<ImageStatic> {
+  return new ImageLayer({
+    source: new ImageStatic({ url: api.imageUrl(t.id), imageExtent: terrainBounds(t), projection }),
+  });
+}
+
+/** The image tiles: the ortho where the terrain has one, else the hillshade. */
+export async function tiledLayer(api: Api, t: TerrainOut, tiles: TilesInfo, projection: Projection): Promise<TileLayer<TileImage>> {
+  const grid = gridOptions(await api.tileMatrixSet(tiles.tms));
+  const layer = tiles.layers.includes("ortho") ? "ortho" : "hillshade";
+  const format = tiles.formats[layer] ?? "png";
+  const source = new TileImage({
+    projection,
+    tileGrid: new TileGrid({ ...grid, extent: terrainBounds(t), minZoom: tiles.minzoom }),
+    tileUrlFunction: (coord) => tileUrl(tiles.image, layer, format, coord[0], coord[1], coord[2]),
+    transition: 0, // tiles appear whole: a half-faded tile is neither what was there nor what is
+  });
+  // Below the finest zoom OpenLayers magnifies the finest tiles (overzoom) rather than asking for more.
+  return new TileLayer({ source, preload: 1 });
+}
