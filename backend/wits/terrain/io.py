@@ -13,6 +13,7 @@ import json
 import os
 import re
 import shutil
+import threading
 from pathlib import Path, PurePosixPath
 
 import numpy as np
@@ -229,24 +230,41 @@ def _cached(src, b: int, p: Path, scale: float, offset: float, cache_dir, ident:
     root.mkdir(parents=True, exist_ok=True)
     data, info = root / f"{key.hexdigest()[:24]}.f32", root / f"{key.hexdigest()[:24]}.json"
     rows, cols = src.height, src.width
-    if not (data.exists() and info.exists()):
-        needed = rows * cols * 4
-        if shutil.disk_usage(root).free < needed * 1.05:
-            raise TerrainError(f"{p.name}: its cache needs {needed / 1e9:.1f} GB, more than the cache folder "
-                               "has free", field="path")
-        tmp = data.with_suffix(f".{os.getpid()}.part")
-        try:
-            stats = _stream(src, b, tmp, scale, offset)
-            if stats["valid"] == 0:  # refused: keep no cache of a DEM that will never open
-                raise _no_valid_cell(p)
-        except BaseException:
-            tmp.unlink(missing_ok=True)
-            raise
-        # Rename last: a crash mid-way leaves a .part file, never a cache that looks whole.
-        os.replace(tmp, data)
-        info.write_text(json.dumps(stats))
+    with _lock(data):  # threads of one process (a request, a preparation) stream it once
+        if not (data.exists() and info.exists()):
+            _fill(src, b, p, scale, offset, root, data, info)
     stats = json.loads(info.read_text())
     return np.memmap(data, dtype=np.float32, mode="r", shape=(rows, cols)), stats
+
+
+_LOCKS: dict[Path, threading.Lock] = {}
+_LOCKS_GUARD = threading.Lock()
+
+
+def _lock(path: Path) -> threading.Lock:
+    with _LOCKS_GUARD:
+        return _LOCKS.setdefault(path, threading.Lock())
+
+
+def _fill(src, b: int, p: Path, scale: float, offset: float, root: Path, data: Path, info: Path) -> None:
+    needed = src.height * src.width * 4
+    if shutil.disk_usage(root).free < needed * 1.05:
+        raise TerrainError(f"{p.name}: its cache needs {needed / 1e9:.1f} GB, more than the cache folder "
+                           "has free", field="path")
+    # Unique per process and thread: other processes sharing the cache may stream it too.
+    part = f".{os.getpid()}.{threading.get_ident()}"
+    tmp, tmp_info = data.with_suffix(part + ".part"), info.with_suffix(part + ".json.part")
+    try:
+        stats = _stream(src, b, tmp, scale, offset)
+        if stats["valid"] == 0:  # refused: keep no cache of a DEM that will never open
+            raise _no_valid_cell(p)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    # Rename last: a crash mid-way leaves a .part file, never a cache that looks whole.
+    os.replace(tmp, data)
+    tmp_info.write_text(json.dumps(stats))
+    os.replace(tmp_info, info)
 
 
 def _stream(src, b: int, tmp: Path, scale: float, offset: float) -> dict:

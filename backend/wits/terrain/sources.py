@@ -140,7 +140,7 @@ def resolve(text, roots: list[Root], field: str = "dem", *, env=None) -> Source:
         raise InputError("must not contain a NUL character", field=field)
     if text.startswith("s3://"):
         return _resolve_s3(text, roots, field, env)
-    if "://" in text:
+    if "://" in text or text.startswith("/vsi"):  # no /vsicurl/, /vsizip/...: GDAL would follow them
         raise InputError(f"{text!r}: only server paths and s3:// URLs are read", field=field)
     p = PurePosixPath(text)
     if not p.is_absolute():
