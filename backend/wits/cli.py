@@ -1,4 +1,5 @@
-"""The ``wits`` command line: ``wits terrain info FILE``, ``wits terrain convert FILE OUT.tif``, ``wits serve``,
+"""The ``wits`` command line: ``wits terrain info FILE``, ``wits terrain convert FILE OUT.tif``,
+``wits terrain add DEM --name NAME`` (in :mod:`wits.cli_terrain`), ``wits serve``,
 ``wits simulate ...`` (in :mod:`wits.cli_simulate`).
 
 Exit codes scripts can rely on: 0 done, 3 bad input (the message names it); ``wits simulate`` also
@@ -27,6 +28,7 @@ class _Parser(argparse.ArgumentParser):
 def _parser() -> argparse.ArgumentParser:
     from .cli_plan import add_parser as add_plan
     from .cli_simulate import add_parser as add_simulate
+    from .cli_terrain import add_parser as add_terrain
 
     parser = _Parser(prog="wits", description="Plan rover drives on real terrain.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -40,6 +42,7 @@ def _parser() -> argparse.ArgumentParser:
     convert.add_argument("file")
     convert.add_argument("out", help="output .tif")
     convert.add_argument("--band", type=int, default=None)
+    add_terrain(terrain)
     serve = sub.add_parser("serve", help="run the web service (settings from WITS_* variables)")
     serve.add_argument("--host", default=None, help="default WITS_HOST or 127.0.0.1")
     serve.add_argument("--port", type=int, default=None, help="default WITS_PORT or 8000")

@@ -115,7 +115,7 @@ class Preparer:
         """Queue every record left ``preparing`` (by a dead process, or by the migration); returns how many."""
         sweep_partial(self.data_dir)
         with self.sessions.begin() as db:
-            ids = [r.id for r in store.list_terrains(db) if r.status == "preparing"]
+            ids = store.preparing_terrain_ids(db)
         for terrain_id in ids:
             self.submit(terrain_id)
         return len(ids)

@@ -28,6 +28,18 @@ def list_terrains(db: Session) -> list[TerrainRecord]:
     return list(db.scalars(select(TerrainRecord).order_by(TerrainRecord.id)))
 
 
+def preparing_terrain_ids(db: Session) -> list[int]:
+    """Ids of the terrains whose tile files are still to be prepared."""
+    return list(db.scalars(select(TerrainRecord.id).where(TerrainRecord.status == "preparing")
+                           .order_by(TerrainRecord.id)))
+
+
+def delete_terrain(db: Session, record: TerrainRecord) -> None:
+    """Remove a terrain no plan uses (a registration whose preparation failed in the foreground)."""
+    db.delete(record)
+    db.flush()
+
+
 def add_plan(db: Session, **fields) -> PlanRecord:
     record = PlanRecord(revision=1, **fields)
     db.add(record)
