@@ -1,14 +1,17 @@
-// The 3D view: terrain mesh (two levels of detail from the pyramid) with the overhead image, the
-// coloured path, the hazards and the articulated rover posed at the playback position. Orbit
-// camera, or a follow camera that keeps the rover in the middle. Renders only when something moved.
+// The 3D view: the terrain (chunked level of detail from the terrain's height and image tiles, or
+// before they exist two meshes from the pyramid with the overhead image), the coloured path, the
+// hazards and the articulated rover posed at the playback position. Orbit camera, or a follow
+// camera that keeps the rover in the middle. Renders only when something moved.
 import * as THREE from "three";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
 import type { Api, Heights, RoverGeometry } from "../../api/client";
+import { tileMatrixSet, tilesOf } from "../../api/heightTiles";
 import { el, Panel } from "../../panels/panel";
 import type { Playback } from "../../state/playback";
 import { heightAt } from "../../state/heights";
 import { poseAt } from "../../state/samples";
 import type { PlanView, Store } from "../../state/store";
+import { ChunkedTerrain, gridOf } from "./chunks";
 import { disposeTree, hazardGroup, pathRibbon } from "./overlays";
 import { RoverModel } from "./rover";
 import { Bounds, TerrainLod, thin } from "./terrain";
@@ -62,37 +65,80 @@ export function mountScene3d(root: HTMLElement, api: Api, store: Store, playback
   let following = false;
   let frames = 0, queued = false, alive = true;
   let lod: TerrainLod | null = null;
-  const texture = new THREE.TextureLoader().load(api.imageUrl(view.terrain.id), () => requestRender());
-  texture.colorSpace = THREE.NoColorSpace;
-  texture.anisotropy = 1;
-  texture.generateMipmaps = false; texture.minFilter = THREE.LinearFilter;
+  let chunked: ChunkedTerrain | null = null;
+  const tiles = tilesOf(view.terrain);
+  const texture = tiles ? null : new THREE.TextureLoader().load(api.imageUrl(view.terrain.id), () => requestRender());
+  if (texture) {
+    texture.colorSpace = THREE.NoColorSpace;
+    texture.anisotropy = 1;
+    texture.generateMipmaps = false; texture.minFilter = THREE.LinearFilter;
+  }
   // Unlit: the overhead image (an ortho, or the hillshade synthesized from the DEM) carries its
   // own shading, and a software renderer saves the lighting work per vertex and pixel.
   const ground = new THREE.MeshBasicMaterial({ map: texture });
+  const cannot = () => wrap.append(el("p", { class: "problem" }, "The terrain heights cannot be loaded."));
 
+  // The terrain's tiles, once prepared: a quadtree of chunks from its TileMatrixSet.
+  if (tiles) {
+    void tileMatrixSet(tiles).then((tms) => {
+      if (!alive) return;
+      chunked = new ChunkedTerrain(tiles, gridOf(tiles, tms, [x0, y0, x1, y1], zr ?? [0, 0]), origin, requestRender);
+      scene.add(chunked.group);
+      requestRender();
+    }, cannot);
+  }
   // The pyramid's coarsest level (at most 256 cells a side), thinned to COARSE_SIDE, for the
-  // whole terrain; the plan's finest loaded heights for the patch near the camera.
+  // whole terrain; the plan's finest loaded heights for the patch near the camera. With tiles
+  // only the ground under what is draped: the chunks draw the terrain.
   void api.heightsLevel(view.terrain.id).then((c) => {
     if (!alive) return;
     coarse = thin(c, COARSE_SIDE);
-    lod = new TerrainLod(coarse, [x0, y0, x1, y1], origin, ground, PATCH_CELLS);
-    if (view.heights) lod.setFine(view.heights);
-    scene.add(lod.group);
+    if (!tiles) {
+      lod = new TerrainLod(coarse, [x0, y0, x1, y1], origin, ground, PATCH_CELLS);
+      if (view.heights) lod.setFine(view.heights);
+      scene.add(lod.group);
+    }
     followCamera();
     sync(true);
-  }, () => wrap.append(el("p", { class: "problem" }, "The terrain heights cannot be loaded.")));
+  }, cannot);
 
-  /** The higher of the two meshes' surfaces, so what is draped on the ground stays on top of both. */
+  /** The ground the path and hazards are draped on. */
   function groundAt(x: number, y: number): number | null {
-    const a = coarse ? heightAt(coarse, x, y) : null, b = heightAt(view.heights, x, y);
+    const a = coarse ? heightAt(coarse, x, y) : null, b = chunked?.heightAt(x, y) ?? heightAt(view.heights, x, y);
+    // Chunks: the finest surface, which is what is drawn near the path. Two meshes: the higher of
+    // the two surfaces, so what is draped stays on top of both.
+    if (tiles) return b ?? a;
     return a === null ? b : b === null ? a : Math.max(a, b);
   }
 
-  /** Let the terrain's detail follow the camera. */
+  /** Let the terrain's detail follow the camera (and the rover, for the chunks). */
   function followCamera(): void {
+    if (chunked) {
+      updateChunks(chunked);
+      return;
+    }
     if (!lod) return;
     const t = controls.target;
     if (lod.update(t.x + origin.x, t.y + origin.y, camera.position.distanceTo(t))) wrap.dataset.triangles = String(lod.triangles);
+  }
+
+  const frustum = new THREE.Frustum(), viewProjection = new THREE.Matrix4();
+  function updateChunks(c: ChunkedTerrain): void {
+    camera.updateMatrixWorld();
+    viewProjection.multiplyMatrices(camera.projectionMatrix, camera.matrixWorldInverse);
+    frustum.setFromProjectionMatrix(viewProjection);
+    // The planes in terrain coordinates: the world is the terrain shifted by -origin.
+    const planes = frustum.planes.map((p) => [p.normal.x, p.normal.y, p.normal.z,
+      p.constant - p.normal.dot(origin)] as [number, number, number, number]);
+    const eye = camera.position;
+    const r = rover?.root.visible ? rover.root.position : null;
+    const focus = r && rover ? [{ x: r.x + origin.x, y: r.y + origin.y, r: rover.span / 2 + 0.5 }] : [];
+    c.update({ eye: [eye.x + origin.x, eye.y + origin.y, eye.z + origin.z], fovY: THREE.MathUtils.degToRad(camera.fov),
+      viewportHeight: renderer.domElement.height, planes }, focus);
+    const under = r ? c.drawnAt(r.x + origin.x, r.y + origin.y) : null;
+    wrap.dataset.chunks = String(c.stats.chunks);
+    wrap.dataset.finestZoomUnderRover = under ? String(Math.min(under.z, c.grid.heightZoom)) : "";
+    wrap.dataset.chunkZoomUnderRover = under ? String(under.z) : "";
   }
 
   let shownRover: RoverGeometry | null = null;
@@ -165,7 +211,9 @@ export function mountScene3d(root: HTMLElement, api: Api, store: Store, playback
       renderer.render(scene, camera);
       frames++;
       wrap.dataset.frames = String(frames);
-      if (coarse && texture.image && (!view.simulation?.samples || rover?.root.visible) && wrap.dataset.ready !== "true") {
+      if (chunked) wrap.dataset.triangles = String(renderer.info.render.triangles); // drawn in this frame
+      const drawn = chunked ? chunked.complete : texture?.image;
+      if (coarse && drawn && (!view.simulation?.samples || rover?.root.visible) && wrap.dataset.ready !== "true") {
         wrap.dataset.ready = "true";
         performance.mark("wits:scene-first-frame");
       }
@@ -229,8 +277,9 @@ export function mountScene3d(root: HTMLElement, api: Api, store: Store, playback
       observer.disconnect();
       controls.dispose();
       disposeTree(scene);
-      texture.dispose();
+      texture?.dispose();
       lod?.dispose();
+      chunked?.dispose();
       rover?.dispose();
       renderer.dispose();
       wrap.remove();

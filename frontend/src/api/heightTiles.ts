@@ -1,0 +1,72 @@
+// Tiles of a prepared terrain (docs/tiles.md): its TileMatrixSet, height tiles (258² float32 with a
+// one-pixel border) and image tiles. The 3D terrain loads hundreds of these, so every request can be
+// aborted when the camera has moved on; tile answers are immutable, so the browser caches them.
+import { ApiError, TerrainOut } from "./client";
+
+/** `TerrainOut.tiles` of docs/tiles.md (null until the terrain is ready). */
+export interface TilesInfo {
+  tile_size: number;
+  minzoom: number;
+  maxzoom: number;
+  height_zoom: number;
+  layers: string[];
+  formats: Record<string, string>;
+  tms: string;
+  image: string; // "/api/terrains/3/v/…/{layer}/{z}/{x}/{y}.{format}"
+  heights: string; // "/api/terrains/3/v/…/heights/{z}/{x}/{y}.f32"
+}
+
+/** One matrix of an OGC TileMatrixSet JSON (the fields the 3D terrain reads). */
+export interface TileMatrix {
+  id: string;
+  cellSize: number;
+  pointOfOrigin: [number, number];
+  tileWidth: number;
+  tileHeight: number;
+  matrixWidth: number;
+  matrixHeight: number;
+}
+
+export interface TileMatrixSet { tileMatrices: TileMatrix[] }
+
+/** The terrain's tiles, once it is ready; the schema gains the field when the API is regenerated. */
+export function tilesOf(terrain: TerrainOut): TilesInfo | null {
+  const t = (terrain as { tiles?: TilesInfo | null; status?: string }).tiles;
+  return t ?? null;
+}
+
+export function tileUrl(template: string, z: number, x: number, y: number, layer = "", format = ""): string {
+  return template.replace("{z}", String(z)).replace("{x}", String(x)).replace("{y}", String(y))
+    .replace("{layer}", layer).replace("{format}", format);
+}
+
+async function get(url: string, signal?: AbortSignal): Promise<Response> {
+  const response = await fetch(url, { credentials: "same-origin", signal });
+  if (!response.ok) {
+    const data = await response.json().catch(() => null);
+    const e = data?.error ?? {};
+    throw new ApiError(response.status, e.code ?? "http_error", e.message ?? response.statusText);
+  }
+  return response;
+}
+
+export async function tileMatrixSet(tiles: TilesInfo): Promise<TileMatrixSet> {
+  return (await get(tiles.tms)).json() as Promise<TileMatrixSet>;
+}
+
+/** A height tile: (tile_size + 2)² little-endian float32 samples, row 0 north, NaN = nodata. */
+export async function heightTile(tiles: TilesInfo, z: number, x: number, y: number, signal?: AbortSignal): Promise<Float32Array> {
+  const response = await get(tileUrl(tiles.heights, z, x, y), signal);
+  const buffer = await response.arrayBuffer();
+  const n = tiles.tile_size + 2;
+  if (buffer.byteLength !== n * n * 4) throw new ApiError(500, "bad_tile", `height tile of ${buffer.byteLength} bytes`);
+  // Little-endian on the wire; every browser's typed arrays are little-endian in practice.
+  return new Float32Array(buffer);
+}
+
+/** An image tile, decoded off the main thread, ready for a WebGL texture (not flipped). */
+export async function imageTile(tiles: TilesInfo, layer: string, z: number, x: number, y: number,
+  signal?: AbortSignal): Promise<ImageBitmap> {
+  const response = await get(tileUrl(tiles.image, z, x, y, layer, tiles.formats[layer] ?? "png"), signal);
+  return createImageBitmap(await response.blob(), { imageOrientation: "none", premultiplyAlpha: "none" });
+}

@@ -1,0 +1,221 @@
+// The chunked level-of-detail terrain (docs/tiles.md, docs/webapp.md "3D terrain"): the quadtree
+// picks the chunks, this module loads their height and image tiles (nearest the rover and the
+// camera first, a few at a time), keeps the recently used ones within a budget, and shows the
+// chunks that cover the terrain now, coarser ones standing in until finer ones arrive.
+import * as THREE from "three";
+import { heightTile, imageTile, TileMatrixSet, TilesInfo } from "../../api/heightTiles";
+import { chunkArrays, heightTileOf, imageTileOf, tileHeight } from "./chunkGeometry";
+import { Camera, Chunk, chunkBounds, cover, key, matrixSize, Options, select, Selection, TileGrid } from "./quadtree";
+
+export const QUADS = 32; // quads on a chunk's side: 2 · 32² + skirts ≈ 2300 triangles a chunk
+export const MAX_CHUNKS = 160; // drawn at once: ≈ 370 000 triangles at most, beside the rover's few
+const RESIDENT = 2 * MAX_CHUNKS; // meshes kept for when the camera comes back
+const HEIGHT_TILES = 96; // height tiles kept (264 kB each)
+const IN_FLIGHT = 6; // requests at once: the browser's connections to one host
+const RETRIES = 3; // loads of a chunk before it is left out
+const THRESHOLD = 3; // pixels of projected vertex spacing before a chunk splits
+
+/** The quadtree's grid from the TileMatrixSet, the terrain's bounds and its height range. */
+export function gridOf(tiles: TilesInfo, tms: TileMatrixSet, bounds: [number, number, number, number],
+  zRange: [number, number]): TileGrid {
+  const m = tms.tileMatrices.find((t) => Number(t.id) === tiles.height_zoom) ?? tms.tileMatrices[0];
+  const cellSize = m.cellSize * 2 ** (Number(m.id) - tiles.height_zoom);
+  return {
+    west: m.pointOfOrigin[0], north: m.pointOfOrigin[1], east: bounds[2], south: bounds[1],
+    tileSize: tiles.tile_size, minzoom: tiles.minzoom, maxzoom: tiles.maxzoom, heightZoom: tiles.height_zoom,
+    cellSize, zMin: zRange[0], zMax: zRange[1],
+  };
+}
+
+interface Resident { mesh: THREE.Mesh; image: string; triangles: number }
+interface Skin { texture: THREE.Texture; material: THREE.MeshBasicMaterial; users: number }
+
+export class ChunkedTerrain {
+  readonly group = new THREE.Group();
+  private resident = new Map<string, Resident>(); // in order of last use (a Map keeps insertion order)
+  private heights = new Map<string, Float32Array>(); // likewise
+  private skins = new Map<string, Skin>(); // image tiles as textures, shared by the chunks they cover
+  private loading = new Set<string>();
+  private failed = new Map<string, { tries: number; until: number }>(); // retried a few times, later
+  private selection: Selection | null = null;
+  private drawn: Chunk[] = [];
+  private alive = true;
+  readonly layer: string;
+  private roots: string[] = [];
+
+  /** ``changed`` is called when a chunk arrives (the view renders on demand). */
+  constructor(private tiles: TilesInfo, readonly grid: TileGrid, private origin: THREE.Vector3,
+    private changed: () => void) {
+    this.layer = tiles.layers.includes("ortho") ? "ortho" : "hillshade";
+    this.group.name = "terrain chunks";
+    const [w, h] = matrixSize(grid, grid.minzoom);
+    for (let y = 0; y < h; y++) for (let x = 0; x < w; x++) this.roots.push(key({ z: grid.minzoom, x, y }));
+  }
+
+  /** Select for this camera and rover, start loads, show what covers the terrain; true if it changed. */
+  update(cam: Camera, focus: Options["focus"]): boolean {
+    this.selection = select(this.grid, cam, { quads: QUADS, threshold: THRESHOLD, maxChunks: MAX_CHUNKS, focus });
+    this.pump();
+    return this.show();
+  }
+
+  /** Every chunk the selection wants is drawn (nothing coarser stands in for a missing one). */
+  get complete(): boolean {
+    return this.selection !== null && this.drawn.length === this.selection.leaves.length
+      && this.selection.leaves.every((c) => this.resident.has(key(c)) || this.gaveUp(key(c)));
+  }
+
+  get stats(): { chunks: number; triangles: number } {
+    let triangles = 0;
+    for (const c of this.drawn) triangles += this.resident.get(key(c))?.triangles ?? 0;
+    return { chunks: this.drawn.length, triangles };
+  }
+
+  /** The drawn chunk under terrain (x, y), if any. */
+  drawnAt(x: number, y: number): Chunk | null {
+    for (const c of this.drawn) {
+      const [w, s, e, n] = chunkBounds(this.grid, c);
+      if (x >= w && x < e && y > s && y <= n) return c;
+    }
+    return null;
+  }
+
+  /** The full-resolution height at (x, y) when its height tile at height_zoom is loaded. */
+  heightAt(x: number, y: number): number | null {
+    const g = this.grid, span = g.tileSize * g.cellSize;
+    const t = { z: g.heightZoom, x: Math.floor((x - g.west) / span), y: Math.floor((g.north - y) / span) };
+    const samples = this.heights.get(key(t));
+    return samples ? tileHeight(g, t, samples, x, y) : null;
+  }
+
+  dispose(): void {
+    this.alive = false;
+    for (const r of this.resident.values()) r.mesh.geometry.dispose();
+    for (const s of this.skins.values()) drop(s);
+    this.resident.clear(); this.skins.clear(); this.heights.clear();
+  }
+
+  /** Start the most urgent loads the selection still lacks, up to IN_FLIGHT at once. */
+  private pump(): void {
+    const sel = this.selection;
+    if (!sel || !this.alive) return;
+    const missing = sel.leaves.map(key).filter((k) => !this.resident.has(k) && !this.loading.has(k) && !this.waiting(k));
+    // The minzoom chunks first, whatever the camera: they are the fallback for everything else.
+    const roots = this.roots.filter((k) => !this.resident.has(k) && !this.loading.has(k) && !this.waiting(k));
+    missing.sort((a, b) => sel.priority.get(b)! - sel.priority.get(a)!);
+    for (const k of [...roots, ...missing]) {
+      if (this.loading.size >= IN_FLIGHT) break;
+      if (this.loading.has(k)) continue; // a root that is also a leaf
+      void this.load(k);
+    }
+  }
+
+  private async load(k: string): Promise<void> {
+    this.loading.add(k);
+    const [z, x, y] = k.split("/").map(Number);
+    const c = { z, x, y };
+    try {
+      const [samples, image] = await Promise.all([this.heightsOf(heightTileOf(this.grid, c)), this.skin(imageTileOf(this.grid, c))]);
+      if (!this.alive) return;
+      const a = chunkArrays(this.grid, c, samples, QUADS, this.origin.z);
+      const geometry = new THREE.BufferGeometry();
+      geometry.setAttribute("position", new THREE.BufferAttribute(a.positions, 3));
+      geometry.setAttribute("uv", new THREE.BufferAttribute(a.uvs, 2));
+      geometry.setIndex(new THREE.BufferAttribute(a.index, 1));
+      geometry.computeBoundingSphere();
+      const skin = this.skins.get(image)!;
+      skin.users++;
+      const mesh = new THREE.Mesh(geometry, skin.material);
+      mesh.name = `chunk ${k}`;
+      mesh.position.set(a.centre[0] - this.origin.x, a.centre[1] - this.origin.y, 0);
+      mesh.updateMatrix();
+      mesh.matrixAutoUpdate = false; // chunks never move
+      this.resident.set(k, { mesh, image, triangles: a.triangles });
+      this.failed.delete(k);
+    } catch {
+      // Its parent keeps standing in for it; a failure may pass (a busy server), so try again later.
+      const tries = (this.failed.get(k)?.tries ?? 0) + 1, delay = 1000 * 2 ** tries;
+      this.failed.set(k, { tries, until: performance.now() + delay });
+      if (tries < RETRIES) setTimeout(() => this.alive && this.changed(), delay + 10);
+    } finally {
+      this.loading.delete(k);
+    }
+    if (!this.alive) return;
+    this.evict();
+    this.pump();
+    this.changed();
+  }
+
+  private gaveUp(k: string): boolean {
+    return (this.failed.get(k)?.tries ?? 0) >= RETRIES;
+  }
+
+  /** Failed, and not to be tried again yet (or ever). */
+  private waiting(k: string): boolean {
+    const f = this.failed.get(k);
+    return f !== undefined && (f.tries >= RETRIES || performance.now() < f.until);
+  }
+
+  private async heightsOf(t: Chunk): Promise<Float32Array> {
+    const k = key(t);
+    const have = this.heights.get(k);
+    if (have) { this.heights.delete(k); this.heights.set(k, have); return have; }
+    const samples = await heightTile(this.tiles, t.z, t.x, t.y);
+    this.heights.set(k, samples);
+    while (this.heights.size > HEIGHT_TILES) this.heights.delete(this.heights.keys().next().value!);
+    return samples;
+  }
+
+  /** The texture of an image tile (loaded once, shared); resolves to its key in ``skins``. */
+  private async skin(t: Chunk): Promise<string> {
+    const k = key(t);
+    if (this.skins.has(k)) return k;
+    const bitmap = await imageTile(this.tiles, this.layer, t.z, t.x, t.y);
+    if (this.skins.has(k)) { bitmap.close(); return k; } // another chunk loaded it meanwhile
+    const texture = new THREE.Texture(bitmap);
+    texture.flipY = false; // an ImageBitmap is never flipped; the UVs count v from the north
+    texture.colorSpace = THREE.NoColorSpace;
+    // Mipmaps: a distant chunk shows several texels a pixel, which would shimmer while orbiting.
+    texture.minFilter = THREE.LinearMipmapNearestFilter;
+    texture.needsUpdate = true;
+    // Unlit: the ortho, or the hillshade synthesized from the DEM, carries its own shading.
+    this.skins.set(k, { texture, material: new THREE.MeshBasicMaterial({ map: texture }), users: 0 });
+    return k;
+  }
+
+  /** Show the chunks that cover the terrain now; true when that set changed. */
+  private show(): boolean {
+    const sel = this.selection!;
+    const next = cover(this.grid, sel, (k) => this.resident.has(k));
+    const same = next.length === this.drawn.length && next.every((c, i) => key(c) === key(this.drawn[i]));
+    for (const c of next) { // most recently used last
+      const k = key(c), r = this.resident.get(k)!;
+      this.resident.delete(k); this.resident.set(k, r);
+    }
+    if (same) return false;
+    this.group.clear();
+    for (const c of next) this.group.add(this.resident.get(key(c))!.mesh);
+    this.drawn = next;
+    return true;
+  }
+
+  /** Free the least recently used chunks beyond the budget, never one drawn or wanted now. */
+  private evict(): void {
+    if (this.resident.size <= RESIDENT) return;
+    const keep = new Set([...this.roots, ...this.drawn.map(key), ...(this.selection?.leaves.map(key) ?? [])]);
+    for (const [k, r] of this.resident) {
+      if (this.resident.size <= RESIDENT) break;
+      if (keep.has(k)) continue;
+      this.resident.delete(k);
+      r.mesh.geometry.dispose();
+      const skin = this.skins.get(r.image)!;
+      if (--skin.users === 0) { drop(skin); this.skins.delete(r.image); }
+    }
+  }
+}
+
+function drop(s: Skin): void {
+  s.texture.dispose();
+  s.material.dispose();
+  (s.texture.image as ImageBitmap).close(); // uploaded already: the GPU keeps its own copy
+}
