@@ -42,8 +42,10 @@ def is_usable_cog(src, dem_crs) -> bool:
         return False
     layout = src.tags(ns="IMAGE_STRUCTURE").get("LAYOUT", "")
     blocks = set(src.block_shapes)
-    return (layout.upper() == "COG" and len(blocks) == 1 and next(iter(blocks)) in ((256, 256), (512, 512))
-            and bool(src.overviews(1)))
+    block = next(iter(blocks)) if len(blocks) == 1 else None
+    # Overviews down to one block: none are needed when the image fits in one.
+    return (layout.upper() == "COG" and block in ((256, 256), (512, 512))
+            and (bool(src.overviews(1)) or max(src.height, src.width) <= block[0]))
 
 
 def _options(src, warped: bool) -> dict:
