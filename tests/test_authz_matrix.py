@@ -67,6 +67,14 @@ def terrain(query=None):
     return lambda w, _who: ({"terrain_id": w.terrain}, {"params": query} if query else {})
 
 
+def tile(**parts):
+    """The matrix terrain's tiles under its content version (zoom 0 is always inside the matrix)."""
+    def build(w, _who):
+        version = w.admin.get(f"/api/terrains/{w.terrain}").json()["version"]
+        return {"terrain_id": w.terrain, "version": version, "z": 0, "x": 0, "y": 0, **parts}, {}
+    return build
+
+
 def body(**kwargs):
     return lambda w, _who: ({}, kwargs)
 
@@ -107,6 +115,15 @@ MATRIX = {
     ("GET", "/api/terrains/{terrain_id}"):        ("401 200 200 200 200 200 200", terrain()),
     ("GET", "/api/terrains/{terrain_id}/heights"): ("401 200 200 200 200 200 200", terrain()),
     ("GET", "/api/terrains/{terrain_id}/image"):  ("401 200 200 200 200 200 200", terrain({"max_size": 64})),
+    ("GET", "/api/terrains/{terrain_id}/height"): ("401 200 200 200 200 200 200", terrain({"x": 1, "y": 1})),
+    ("POST", "/api/terrains/{terrain_id}/height"): ("401 200 200 200 200 200 200",
+                                                    lambda w, _: ({"terrain_id": w.terrain},
+                                                                  {"json": {"x": [1.0], "y": [1.0]}})),
+    ("GET", "/api/terrains/{terrain_id}/v/{version}/tilematrixset"): ("401 200 200 200 200 200 200", tile()),
+    ("GET", "/api/terrains/{terrain_id}/v/{version}/heights/{z}/{x}/{y}.f32"): ("401 200 200 200 200 200 200",
+                                                                               tile()),
+    ("GET", "/api/terrains/{terrain_id}/v/{version}/{layer}/{z}/{x}/{y}.{format}"): (
+        "401 200 200 200 200 200 200", tile(layer="hillshade", format="png")),
     ("POST", "/api/simulate"):                    ("401 200 200 200 200 200 200",
                                                    lambda w, _: ({}, {"json": {"terrain_id": w.terrain,
                                                                                "waypoints": WAYPOINTS}})),
