@@ -2,6 +2,7 @@
 #   cp deploy/.env.example .env        # then set POSTGRES_PASSWORD (and the rest) in .env
 #   docker compose up -d --build       # http://127.0.0.1:8080/
 #   docker compose up -d --scale wits=3
+#   docker compose --profile s3 up -d  # also a MinIO object store for terrain files (s3://...)
 # Secrets come from .env / the environment only; see docs/deployment.md.
 
 x-wits-env: &wits-env
@@ -14,6 +15,14 @@ x-wits-env: &wits-env
   # Only the proxy reaches the replicas (no published port), so its X-Forwarded-* headers are
   # trusted: client addresses (login rate limits) and https (Secure cookies) come through.
   FORWARDED_ALLOW_IPS: "*"
+  # Terrain files in S3-compatible object storage (docs/deployment.md "Object storage"): the
+  # standard AWS variables, read by GDAL's /vsis3/; empty ones are ignored.
+  WITS_TERRAIN_ROOTS: ${WITS_TERRAIN_ROOTS:-}
+  WITS_TILE_STORE: ${WITS_TILE_STORE:-}
+  AWS_ENDPOINT_URL: ${AWS_ENDPOINT_URL:-}
+  AWS_REGION: ${AWS_REGION:-us-east-1}
+  AWS_ACCESS_KEY_ID: ${AWS_ACCESS_KEY_ID:-}
+  AWS_SECRET_ACCESS_KEY: ${AWS_SECRET_ACCESS_KEY:-}
 
 services:
   postgres:
@@ -78,9 +87,63 @@ services:
         condition: service_healthy
     networks: [backend]
 
+  # Optional (`--profile s3`): an S3-compatible store on the backend network only, for terrain
+  # files that replicas read without a shared volume. Compose interpolates every service, profile
+  # or not, so the credentials cannot be `:?`-required here: the entrypoint refuses to start
+  # without them instead of falling back to MinIO's well-known default login.
+  minio:
+    image: minio/minio:RELEASE.2025-04-22T22-12-26Z
+    profiles: ["s3"]
+    restart: unless-stopped
+    environment:
+      MINIO_ROOT_USER: ${MINIO_ROOT_USER:-}
+      MINIO_ROOT_PASSWORD: ${MINIO_ROOT_PASSWORD:-}
+    entrypoint: ["/bin/sh", "-c"]
+    command:
+      - >-
+        test -n "$${MINIO_ROOT_USER}" && test "$${#MINIO_ROOT_PASSWORD}" -ge 8
+        || { echo "set MINIO_ROOT_USER and MINIO_ROOT_PASSWORD (8+ characters) in .env" >&2; exit 1; };
+        exec minio server /data --address :9000 --console-address :9001
+    volumes:
+      - minio-data:/data
+    expose:
+      - "9000"
+    healthcheck:
+      test: ["CMD", "mc", "ready", "local"]
+      interval: 5s
+      timeout: 3s
+      retries: 10
+      start_period: 10s
+    networks: [backend]
+
+  # One-shot: creates the terrain bucket (WITS_S3_BUCKET) once MinIO is healthy, then exits.
+  minio-setup:
+    image: minio/mc:RELEASE.2025-04-16T18-13-26Z
+    profiles: ["s3"]
+    restart: "no"
+    environment:
+      MINIO_ROOT_USER: ${MINIO_ROOT_USER:-}
+      MINIO_ROOT_PASSWORD: ${MINIO_ROOT_PASSWORD:-}
+      WITS_S3_BUCKET: ${WITS_S3_BUCKET:-wits-terrain}
+    entrypoint: ["/bin/sh", "-c"]
+    command:
+      - >-
+        mc alias set store http://minio:9000 "$${MINIO_ROOT_USER}" "$${MINIO_ROOT_PASSWORD}"
+        && mc mb --ignore-existing "store/$${WITS_S3_BUCKET}"
+    healthcheck:
+      test: ["CMD", "mc", "alias", "list", "store"]
+      interval: 5s
+      timeout: 3s
+      retries: 3
+    depends_on:
+      minio:
+        condition: service_healthy
+    networks: [backend]
+
 volumes:
   pg-data:
   wits-data:
+  minio-data:
 
 networks:
   backend:

@@ -53,15 +53,15 @@ def spec():
 
 def test_services_volumes_and_health(spec):
     services = spec["services"]
-    assert set(services) == {"postgres", "wits", "proxy"}
+    assert set(services) == {"postgres", "wits", "proxy", "minio", "minio-setup"}
     pg, app, proxy = services["postgres"], services["wits"], services["proxy"]
     assert re.fullmatch(r"postgres:1[67](\.\d+)?(-\w+)?", pg["image"])
     assert "pg-data:/var/lib/postgresql/data" in pg["volumes"]
     assert "wits-data:/data" in app["volumes"]
-    assert set(spec["volumes"]) == {"pg-data", "wits-data"}
+    assert set(spec["volumes"]) == {"pg-data", "wits-data", "minio-data"}
     for name, service in services.items():
         assert service["healthcheck"]["test"], name
-        assert service.get("restart") == "unless-stopped", name
+        assert service.get("restart") == ("no" if name == "minio-setup" else "unless-stopped"), name
     assert app["depends_on"] == {"postgres": {"condition": "service_healthy"}}
     assert proxy["depends_on"] == {"wits": {"condition": "service_healthy"}}
     assert "pg_isready" in pg["healthcheck"]["test"][1]
@@ -139,3 +139,51 @@ def test_the_image_builds_the_app_and_serves_it():
     assert re.search(r"^USER wits$", dockerfile, re.M)
     assert re.search(r'^CMD \["wits", "serve"\]$', dockerfile, re.M)
     assert "WITS_FRONTEND_DIR=/app/frontend/dist" in dockerfile and "WITS_HOST=0.0.0.0" in dockerfile
+
+
+def test_minio_is_optional_and_private(spec):
+    services = spec["services"]
+    # Only with `--profile s3`: a plain `docker compose up` runs no object store.
+    assert [n for n, s in services.items() if "profiles" in s] == ["minio", "minio-setup"]
+    assert all(services[n]["profiles"] == ["s3"] for n in ("minio", "minio-setup"))
+    minio = services["minio"]
+    assert re.fullmatch(r"minio/minio:RELEASE\.\d{4}-\d\d-\d\dT[\d-]+Z", minio["image"])  # pinned, not :latest
+    assert "minio-data:/data" in minio["volumes"] and "ports" not in minio
+    assert minio["healthcheck"]["test"] == ["CMD", "mc", "ready", "local"]
+    assert services["minio-setup"]["depends_on"] == {"minio": {"condition": "service_healthy"}}
+    # The replicas do not wait for MinIO: without the profile it does not exist.
+    assert set(services["wits"]["depends_on"]) == {"postgres"}
+
+
+def test_minio_credentials_come_from_env_and_are_required_by_its_entrypoint():
+    text = (ROOT / "docker-compose.yml").read_text()
+    for secret in ("MINIO_ROOT_PASSWORD", "MINIO_ROOT_USER", "AWS_SECRET_ACCESS_KEY", "AWS_ACCESS_KEY_ID"):
+        lines = [line for line in text.splitlines() if re.match(rf"\s*{secret}:", line)]
+        assert lines and all(line.split(":", 1)[1].strip() == "${" + secret + ":-}" for line in lines), lines
+    example = env_example()
+    for secret in ("MINIO_ROOT_PASSWORD", "MINIO_ROOT_USER", "AWS_SECRET_ACCESS_KEY", "AWS_ACCESS_KEY_ID"):
+        assert example[secret] == ""
+    # Compose interpolates disabled profiles too, so an empty login is refused at start instead:
+    # MinIO itself would fall back to its published default login.
+    script = compose({"POSTGRES_PASSWORD": "x"})["services"]["minio"]["command"][0]
+    assert 'test "${#MINIO_ROOT_PASSWORD}" -ge 8' in script and "exit 1" in script
+    assert script.index("exit 1") < script.index("exec minio server /data")
+
+
+def test_replicas_get_the_object_store_settings_from_env():
+    env = {"POSTGRES_PASSWORD": "x", "AWS_ENDPOINT_URL": "http://minio:9000", "AWS_ACCESS_KEY_ID": "wits",
+           "AWS_SECRET_ACCESS_KEY": "k3y-k3y-k3y", "WITS_TERRAIN_ROOTS": "/data/import:s3://wits-terrain/hirise",
+           "WITS_S3_BUCKET": "wits-terrain"}
+    spec = compose(env)
+    app = spec["services"]["wits"]["environment"]
+    from wits.terrain.sources import gdal_env, roots_from_env
+
+    opts = gdal_env(app)
+    assert (opts["AWS_S3_ENDPOINT"], opts["AWS_HTTPS"], opts["AWS_VIRTUAL_HOSTING"]) == ("minio:9000", "NO", "FALSE")
+    assert opts["session"].get_credential_options()["AWS_SECRET_ACCESS_KEY"] == "k3y-k3y-k3y"
+    assert [str(r) for r in roots_from_env(app)] == ["/data/import", "s3://wits-terrain/hirise/"]
+    assert spec["services"]["minio-setup"]["environment"]["WITS_S3_BUCKET"] == "wits-terrain"
+    # Without them (the default .env) the replicas read local files only, under /data/import.
+    plain = compose({**env_example(), "POSTGRES_PASSWORD": "x"})["services"]["wits"]["environment"]
+    assert "session" not in gdal_env(plain) and "AWS_S3_ENDPOINT" not in gdal_env(plain)
+    assert [str(r) for r in roots_from_env(plain)] == ["/data/import"]
