@@ -162,3 +162,20 @@ def test_wrong_credentials_are_refused_without_showing_them(s3, change):
             continue
         assert secret not in text
     assert resolve(f"s3://{BUCKET}/dem/a.tif", roots, "dem", env=env).size  # the good keys still work
+
+
+def test_a_process_configured_from_its_environment_reads_s3_without_its_own_env(s3):
+    # What `wits` does at start (configure_gdal): afterwards plain rasterio/Terrain.open calls reach
+    # the configured store. In a child process, since the setting is process-wide.
+    import os
+    import subprocess
+    import sys
+
+    env, folder, _ = s3
+    code = ("from wits.terrain.sources import configure_gdal; from wits.terrain import Terrain; "
+            "configure_gdal(); t = Terrain.open('/vsis3/%s/dem/a.tif'); print(repr(float(t.z[0, 0])))" % BUCKET)
+    child_env = {k: v for k, v in os.environ.items() if not k.startswith("AWS_")}
+    out = subprocess.run([sys.executable, "-c", code], env={**child_env, **env}, capture_output=True, text=True,
+                         timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert float(out.stdout) == float(Terrain.open(folder / "a.tif").z[0, 0])

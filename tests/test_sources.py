@@ -107,7 +107,7 @@ def test_gdal_env_maps_the_aws_variables():
     assert opts["AWS_REGION"] == "eu-west-1"
     assert (opts["AWS_S3_ENDPOINT"], opts["AWS_HTTPS"], opts["AWS_VIRTUAL_HOSTING"]) == \
         ("minio.internal:9000", "YES", "FALSE")
-    assert opts["GDAL_DISABLE_READDIR_ON_OPEN"] == "EMPTY_DIR" and opts["VSI_CACHE"] == "TRUE"
+    assert opts["GDAL_DISABLE_READDIR_ON_OPEN"] == "EMPTY_DIR" and int(opts["CPL_VSIL_CURL_CACHE_SIZE"]) > 16 << 20
     assert opts["session"].get_credential_options() == {
         "AWS_ACCESS_KEY_ID": "AKIAEXAMPLE", "AWS_SECRET_ACCESS_KEY": "s3cr3t", "AWS_SESSION_TOKEN": "tok"}
     assert "s3cr3t" not in repr(opts)

@@ -54,6 +54,9 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
+        from .terrain.sources import configure_gdal
+
+        configure_gdal()  # AWS_* variables -> GDAL's /vsis3/ settings, for every read of the process
         if hasattr(args, "handler"):  # commands in modules of their own (cli_plan, cli_simulate)
             return args.handler(args)
         if args.command == "terrain" and args.action == "info":

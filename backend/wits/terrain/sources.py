@@ -190,38 +190,11 @@ def _resolve_s3(text: str, roots: list[Root], field: str, env) -> Source:
         vsi.forget(gdal_path)  # ask the store itself, not what this process saw before
         st = vsi.stat(gdal_path)
         if st is None or not st["exists"]:
-            why = _s3_failure(gdal_path)
+            why = vsi.failure(gdal_path)
             vsi.forget(gdal_path)  # GDAL caches a failure by URL: the object may come, keys change
             raise TerrainError(f"{text!r}: {why}", field=field)
     return Source(uri=text, gdal_path=gdal_path, kind="s3", name=name, size=st["size"],
                   mtime=st["mtime"], etag=st["etag"])
-
-
-def _s3_failure(gdal_path: str) -> str:
-    """Why an object cannot be read, in words that hold no credential or server detail."""
-    import rasterio
-    from rasterio import _err as cple
-
-    denied = (cple.CPLE_AWSAccessDeniedError, cple.CPLE_AWSInvalidCredentialsError,
-              cple.CPLE_AWSSignatureDoesNotMatchError, cple.CPLE_AWSError)
-
-    try:
-        with rasterio.open(gdal_path):
-            return "cannot be read"
-    except Exception as exc:  # GDAL raises its CPLE_* classes chained under RasterioIOError
-        chain, e = [], exc
-        while e is not None and len(chain) < 5:
-            chain.append(e)
-            e = e.__cause__ or e.__context__
-        text = " ".join(str(e) for e in chain)
-        kinds = {type(e) for e in chain}
-        if cple.CPLE_AWSBucketNotFoundError in kinds:
-            return "no such bucket"
-        if cple.CPLE_AWSObjectNotFoundError in kinds or "404" in text:
-            return "no such object"
-        if kinds & set(denied) or "403" in text or "401" in text:
-            return "access denied by the object store (check the AWS_* credentials)"
-        return "the object store cannot be reached or refused the request"
 
 
 def gdal_env(env=None) -> dict:
@@ -245,7 +218,8 @@ def gdal_env(env=None) -> dict:
     env = os.environ if env is None else env
     opts = {
         "GDAL_DISABLE_READDIR_ON_OPEN": "EMPTY_DIR",  # no LIST of the bucket on every open
-        "VSI_CACHE": "TRUE", "VSI_CACHE_SIZE": str(64 << 20),
+        # GDAL's process-wide cache of network byte ranges (default 16 MB): COG headers and
+        # tiles read once per process. (VSI_CACHE would add a cache per open file, local ones too.)
         "CPL_VSIL_CURL_CACHE_SIZE": str(128 << 20),
         "GDAL_HTTP_MAX_RETRY": "2", "GDAL_HTTP_RETRY_DELAY": "0.5",
         "GDAL_HTTP_CONNECTTIMEOUT": "10", "GDAL_HTTP_TIMEOUT": "60",
@@ -267,6 +241,27 @@ def gdal_env(env=None) -> dict:
     if "AWS_ACCESS_KEY_ID" in creds and "AWS_SECRET_ACCESS_KEY" in creds:
         opts["session"] = StaticCredentials(creds)
     return opts
+
+
+def configure_gdal(env=None) -> None:
+    """Apply :func:`gdal_env` to GDAL's process-wide configuration (every thread, every read).
+
+    Called once at process start (``wits`` CLI), so code that opens ``/vsis3/`` paths without its
+    own ``rasterio.Env`` (registration, preparation, tile reads) reaches the configured store and
+    never a default AWS endpoint. Does nothing when the environment configures no object store.
+
+    Examples
+    --------
+    >>> configure_gdal({})  # no AWS_* variables: GDAL left as it is
+    """
+    from rasterio.env import set_gdal_config
+
+    opts = gdal_env(env)
+    session = opts.pop("session", None)
+    if session is None and "AWS_S3_ENDPOINT" not in opts and "AWS_NO_SIGN_REQUEST" not in opts:
+        return
+    for key, value in {**opts, **(session.get_credential_options() if session else {})}.items():
+        set_gdal_config(key, value)
 
 
 class StaticCredentials(Session):

@@ -93,3 +93,36 @@ def forget(gdal_path: str) -> None:
     lib = _gdal()
     if lib is not None:
         lib.VSICurlPartialClearCache(os.fsencode(gdal_path))
+
+
+def failure(gdal_path: str) -> str:
+    """Why a network object cannot be opened, in words that hold no credential or server detail.
+
+    Examples
+    --------
+    >>> failure("/vsimem/nothing-here.tif")
+    'the object store cannot be reached or refused the request'
+    """
+    import rasterio
+    from rasterio import _err as cple
+
+    denied = (cple.CPLE_AWSAccessDeniedError, cple.CPLE_AWSInvalidCredentialsError,
+              cple.CPLE_AWSSignatureDoesNotMatchError, cple.CPLE_AWSError)
+
+    try:
+        with rasterio.open(gdal_path):
+            return "cannot be read"
+    except Exception as exc:  # GDAL raises its CPLE_* classes chained under RasterioIOError
+        chain, e = [], exc
+        while e is not None and len(chain) < 5:
+            chain.append(e)
+            e = e.__cause__ or e.__context__
+        text = " ".join(str(e) for e in chain)
+        kinds = {type(e) for e in chain}
+        if cple.CPLE_AWSBucketNotFoundError in kinds:
+            return "no such bucket"
+        if cple.CPLE_AWSObjectNotFoundError in kinds or "404" in text:
+            return "no such object"
+        if kinds & set(denied) or "403" in text or "401" in text:
+            return "access denied by the object store (check the AWS_* credentials)"
+        return "the object store cannot be reached or refused the request"
