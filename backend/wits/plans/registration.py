@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import warnings
 from pathlib import Path
 
 from ..errors import TerrainError
@@ -28,11 +29,13 @@ def _header(source, field: str) -> tuple[int, int] | None:
     then opens it as a DEM, which tries the labels and says what is wrong.
     """
     import rasterio
-    from rasterio.errors import RasterioError
+    from rasterio.errors import NotGeoreferencedWarning, RasterioError
 
     try:
-        with rasterio.Env(CPL_DEBUG=False), rasterio.open(source.gdal_path) as ds:
-            rows, cols = ds.height, ds.width
+        with warnings.catch_warnings():  # georeferencing is checked, and said, by the DEM and ortho checks
+            warnings.simplefilter("ignore", NotGeoreferencedWarning)
+            with rasterio.Env(CPL_DEBUG=False), rasterio.open(source.gdal_path) as ds:
+                rows, cols = ds.height, ds.width
     except (RasterioError, OSError) as exc:
         if field == "dem":
             return None
