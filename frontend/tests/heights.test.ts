@@ -1,6 +1,6 @@
 import { describe, expect, it } from "vitest";
 import type { Heights } from "../src/api/client";
-import { heightAt } from "../src/state/heights";
+import { heightAt, heightAtPoint, PointHeights } from "../src/state/heights";
 
 // A 3 x 4 grid in the GDAL convention: origin (100, 50) is the outer (north-west) corner of the
 // top-left cell, cells are 2 m wide (x) and 1 m tall (y), row 0 is the northern row and each value
@@ -80,5 +80,67 @@ describe("heightAt", () => {
     const h = grid();
     expect(heightAt(h, 106, 48)).toBeNull(); // between (1,2), (1,3), (2,2) and the nodata (2,3)
     expect(heightAt(h, 105, 48.5)).toBe(12);
+  });
+});
+
+describe("PointHeights", () => {
+  // A point query whose answers the test releases one by one.
+  function controlled() {
+    const asked: { x: number; y: number; answer: (z: number | null) => void; fail: (e: unknown) => void }[] = [];
+    const query = (x: number, y: number) => new Promise<number | null>((answer, fail) => asked.push({ x, y, answer, fail }));
+    return { asked, query };
+  }
+  const tick = () => new Promise((r) => setTimeout(r, 0));
+
+  it("keeps one query in flight and asks for the newest position next, skipping the ones between", async () => {
+    const { asked, query } = controlled();
+    const shown: [number, number, number | null][] = [];
+    const h = new PointHeights(query, () => -1, (x, y, z) => shown.push([x, y, z]));
+    h.ask(1, 1);
+    h.ask(2, 2);
+    h.ask(3, 3);
+    expect(asked.map((a) => a.x)).toEqual([1]);
+    asked[0].answer(10); // about a position that is no longer the newest: not shown
+    await tick();
+    expect(shown).toEqual([]);
+    expect(asked.map((a) => a.x)).toEqual([1, 3]);
+    asked[1].answer(30);
+    await tick();
+    expect(shown).toEqual([[3, 3, 30]]);
+  });
+
+  it("answers from the fallback when a query fails, and stops asking a server without the query", async () => {
+    const { asked, query } = controlled();
+    const shown: (number | null)[] = [];
+    const h = new PointHeights(query, (x) => x * 100, (_x, _y, z) => shown.push(z));
+    h.ask(1, 0);
+    asked[0].fail(new Error("network"));
+    await tick();
+    h.ask(2, 0);
+    asked[1].fail(Object.assign(new Error("no such route"), { status: 404 }));
+    await tick();
+    h.ask(3, 0);
+    await tick();
+    expect(asked).toHaveLength(2);
+    expect(shown).toEqual([100, 200, 300]);
+  });
+
+  it("shows nothing after dispose", async () => {
+    const { asked, query } = controlled();
+    const shown: unknown[] = [];
+    const h = new PointHeights(query, () => 0, (...a) => shown.push(a));
+    h.ask(1, 1);
+    h.dispose();
+    asked[0].answer(5);
+    await tick();
+    expect(shown).toEqual([]);
+  });
+});
+
+describe("heightAtPoint", () => {
+  it("is the point query's height, or the fallback's when the query fails", async () => {
+    expect(await heightAtPoint(async () => 1.25, () => 9, 0, 0)).toBe(1.25);
+    expect(await heightAtPoint(async () => null, () => 9, 0, 0)).toBeNull(); // off the terrain: no guess
+    expect(await heightAtPoint(() => Promise.reject(new Error("down")), (x, y) => x + y, 2, 3)).toBe(5);
   });
 });

@@ -41,18 +41,7 @@ export interface Heights {
   origin: [number, number];
 }
 
-/** Where a ready terrain's tiles are (docs/tiles.md `TilesInfo`); URLs carry the content version. */
-export interface TilesInfo {
-  tile_size: number;
-  minzoom: number;
-  maxzoom: number;
-  height_zoom: number;
-  layers: string[];
-  formats: Record<string, string>;
-  tms: string;
-  image: string;
-  heights: string;
-}
+export type TilesInfo = components["schemas"]["TilesInfo"];
 
 /** The part of an OGC TileMatrixSet (JSON, morecantile) the overhead view's tile grid is built from. */
 export interface TileMatrixSet {
@@ -60,9 +49,6 @@ export interface TileMatrixSet {
   tileMatrices: { id: string; cellSize: number; pointOfOrigin: [number, number]; tileWidth: number; tileHeight: number;
     matrixWidth: number; matrixHeight: number; cornerOfOrigin?: string }[];
 }
-
-/** A terrain's tiles, while the generated schema may not carry the field yet (null until ready). */
-export const tilesOf = (t: TerrainOut): TilesInfo | null => (t as { tiles?: TilesInfo | null }).tiles ?? null;
 
 export interface Session {
   username: string;

@@ -1,8 +1,8 @@
 // The seed's hazard window: centre, height, radius and comment; Save, Cancel, Delete.
 import { Api, ApiError, Hazard, HazardIn } from "../api/client";
 import { addHazard, deleteHazard, editHazard, History } from "../state/commands";
-import { heightAt } from "../state/heights";
-import type { Store } from "../state/store";
+import { heightAt, heightAtPoint } from "../state/heights";
+import type { PlanView, Store } from "../state/store";
 import { el, field, Panel, readNumbers } from "./panel";
 
 export function mountHazardDialog(root: HTMLElement, api: Api, store: Store, history: History): Panel {
@@ -69,12 +69,23 @@ export function mountHazardDialog(root: HTMLElement, api: Api, store: Store, his
 
   let zTouched = false;
   inputs.z.addEventListener("input", () => { zTouched = true; });
+  const untouched = (editing: unknown) => store.get().view?.editing === editing && !zTouched && inputs.z.value === "";
+  let fromGrid = false; // the server has no point query: the decimated heights answer, once they arrive
+  // A new hazard's height is the terrain's at the clicked centre, at the DEM's full resolution (the
+  // point query; a decimated grid would give the average of a hillside, not the top of the rock).
+  const prefill = (editing: NonNullable<PlanView["editing"]>) => {
+    const grid = (x: number, y: number) => { fromGrid = true; return heightAt(store.get().view?.heights ?? null, x, y); };
+    fromGrid = false;
+    void heightAtPoint((x, y) => api.height(store.get().view!.terrain.id, x, y), grid, editing.x, editing.y).then((z) => {
+      if (z !== null && untouched(editing)) inputs.z.value = z.toFixed(2);
+    });
+  };
   const unsubscribe = store.subscribe((state) => {
     const editing = state.view?.editing ?? null;
-    if (editing && editing === shownFor && !editing.hazard && !zTouched && inputs.z.value === "") {
+    if (editing && editing === shownFor && !editing.hazard && !editing.suggestion && fromGrid && untouched(editing)) {
       // The heights arrived after the window opened: pre-fill the height now, as it would have been.
-      const z = editing.suggestion?.z ?? heightAt(state.view!.heights, editing.x, editing.y);
-      if (z !== null && z !== undefined) inputs.z.value = z.toFixed(2);
+      const z = heightAt(state.view!.heights, editing.x, editing.y);
+      if (z !== null) inputs.z.value = z.toFixed(2);
     }
     if (editing === shownFor) return;
     zTouched = false;
@@ -85,8 +96,9 @@ export function mountHazardDialog(root: HTMLElement, api: Api, store: Store, his
     inputs.x.value = editing.x.toFixed(2);
     inputs.y.value = editing.y.toFixed(2);
     const s = editing.suggestion;
-    const z = h ? h.z : s?.z ?? heightAt(state.view!.heights, editing.x, editing.y);
+    const z = h ? h.z : s ? s.z : null;
     inputs.z.value = z === null || z === undefined ? "" : z.toFixed(2);
+    if (!h && (!s || s.z === null)) prefill(editing);
     inputs.radius.value = h ? String(h.radius) : s ? s.radius.toFixed(2) : "1.0";
     inputs.comment.value = h ? h.comment : s ? s.comment : "";
     remove.hidden = !h;

@@ -7,7 +7,6 @@ import "ol/ol.css";
 import type Layer from "ol/layer/Layer";
 import { containsCoordinate } from "ol/extent";
 import type { Api } from "../../api/client";
-import { tilesOf } from "../../api/client";
 import type { Panel } from "../../panels/panel";
 import { el } from "../../panels/panel";
 import type { History } from "../../state/commands";
@@ -26,14 +25,14 @@ export { CLASS_COLOURS } from "./styles";
 export function mountOverhead(root: HTMLElement, api: Api, store: Store, history: History, playback: Playback): Panel {
   let view = store.get().view!;
   const terrain = view.terrain;
-  const tiles = tilesOf(terrain);
+  const tiles = terrain.tiles;
   // The map's element is what people and tests see as the view: its box is the map's canvas.
   const target = el("div", { class: "map", tabindex: "0", role: "img", "aria-label": "Overhead view of the terrain" });
   const readout = el("div", { class: "readout", "data-testid": "cursor-readout" }, "move over the terrain");
   const wrap = el("div", { class: "overhead", "data-testid": "overhead-view", "data-ready": "false" }, target, readout);
   root.append(wrap);
 
-  const projection = terrainProjection(terrain, tiles ? tiles.tms.split("/v/")[1]?.split("/")[0] : "");
+  const projection = terrainProjection(terrain);
   const map = createMap(target, projection, finestResolution(terrain));
   const layers = new OverheadLayers();
   for (const l of layers.layers) map.addLayer(l);

@@ -14,8 +14,9 @@ export type Extent = [number, number, number, number];
 
 export const terrainBounds = (t: TerrainOut) => t.info.bounds as Extent;
 
-export function terrainProjection(t: TerrainOut, version = ""): Projection {
-  return new Projection({ code: `wits:terrain-${t.id}${version ? `-${version}` : ""}`, units: "m", extent: terrainBounds(t) });
+/** The terrain's own frame, named after its content version (a new version is another frame). */
+export function terrainProjection(t: TerrainOut): Projection {
+  return new Projection({ code: `wits:terrain-${t.id}-${t.version}`, units: "m", extent: terrainBounds(t) });
 }
 
 /** North is always up: a fixed arrow (the view never rotates). */

@@ -10,14 +10,13 @@ import ImageStatic from "ol/source/ImageStatic";
 import TileImage from "ol/source/TileImage";
 import TileGrid from "ol/tilegrid/TileGrid";
 import type { Api, TerrainOut, TilesInfo } from "../../api/client";
-import { tilesOf } from "../../api/client";
 import { terrainBounds } from "./map";
 import { gridOptions, tileUrl } from "./tileGrid";
 
 /** Metres per pixel of the finest imagery: the tiles' finest zoom, else the DEM's cell size. */
 export function finestResolution(t: TerrainOut): number {
   const cell = Math.min(...(t.info.cell_size as number[]));
-  const tiles = tilesOf(t);
+  const tiles = t.tiles;
   return tiles ? cell / 2 ** (tiles.maxzoom - tiles.height_zoom) : cell;
 }
 
