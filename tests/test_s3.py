@@ -179,3 +179,34 @@ def test_a_process_configured_from_its_environment_reads_s3_without_its_own_env(
                          timeout=60)
     assert out.returncode == 0, out.stderr
     assert float(out.stdout) == float(Terrain.open(folder / "a.tif").z[0, 0])
+
+
+def test_a_server_registers_an_s3_dem_and_serves_its_tiles(s3, tmp_path):
+    import time
+
+    from server import Server
+
+    env, folder, _ = s3
+    srv = Server(tmp_path, WITS_TERRAIN_ROOTS=f"s3://{BUCKET}/dem", **env)
+    try:
+        with srv.client() as c:
+            outside = c.post("/api/terrains/register", json={"name": "o", "dem": f"s3://{BUCKET}/ortho/o.tif"})
+            assert outside.status_code == 422 and outside.json()["error"]["field"] == "dem"
+            missing = c.post("/api/terrains/register", json={"name": "m", "dem": f"s3://{BUCKET}/dem/none.tif"})
+            assert missing.status_code == 422 and "no such object" in missing.json()["error"]["message"]
+            r = c.post("/api/terrains/register", json={"name": "remote", "dem": f"s3://{BUCKET}/dem/a.tif"})
+            assert r.status_code == 202, r.text
+            deadline = time.monotonic() + 60
+            while (t := c.get(f"/api/terrains/{r.json()['id']}").json())["status"] == "preparing":
+                assert time.monotonic() < deadline
+                time.sleep(0.3)
+            assert t["status"] == "ready", t
+            z = t["tiles"]["height_zoom"]
+            tile = c.get(t["tiles"]["heights"].format(z=z, x=0, y=0))
+            assert tile.status_code == 200, tile.text
+            samples = np.frombuffer(tile.content, "<f4").reshape(258, 258)
+            local = Terrain.open(folder / "a.tif").z
+            # At height_zoom the samples are DEM cells; the tile's top-left pixel is the DEM's first cell.
+            np.testing.assert_allclose(samples[1:61, 1:81], local, equal_nan=True)
+    finally:
+        srv.stop()
