@@ -57,14 +57,44 @@ export function mountPlanList(root: HTMLElement, api: Api): Panel {
   showKind();
   terrainKind.addEventListener("change", showKind);
 
+  // Terrains still being prepared (or failed) are shown with their state; preparing ones are polled.
+  let terrainsById = new Map<number, TerrainOut>();
+  let plansShown: Plan[] = [];
+  let polling: number | undefined;
+  const terrainState = (t: TerrainOut | undefined) => {
+    if (!t || t.status === "ready") return [];
+    const text = t.status === "preparing"
+      ? ` — terrain preparing ${Math.round(t.progress * 100)} %`
+      : ` — terrain preparation failed: ${t.error ?? "unknown error"}`;
+    return [el("span", { class: `terrain-${t.status}`, "data-testid": "terrain-status", role: "status" }, text)];
+  };
   const render = (plans: Plan[], terrains: TerrainOut[]) => {
-    const terrainName = new Map(terrains.map((t) => [t.id, t.name]));
+    plansShown = plans;
+    terrainsById = new Map(terrains.map((t) => [t.id, t]));
     list.replaceChildren(
       ...plans.map((p) =>
         el("li", {}, el("a", { href: `#/plans/${p.id}` }, el("strong", {}, p.name)),
           ` — ${typeof p.rover === "string" ? p.rover : p.rover.key}`,
-          ` on ${terrainName.get(p.terrain_id) ?? `terrain ${p.terrain_id}`}, revision ${p.revision}`)),
+          ` on ${terrainsById.get(p.terrain_id)?.name ?? `terrain ${p.terrain_id}`}, revision ${p.revision}`,
+          ...terrainState(terrainsById.get(p.terrain_id)))),
     );
+    schedulePoll();
+  };
+  /** Every 1.5 s, GET each preparing terrain until none is left preparing. */
+  const schedulePoll = () => {
+    const preparing = [...terrainsById.values()].filter((t) => t.status === "preparing");
+    if (polling !== undefined || preparing.length === 0) return;
+    polling = window.setTimeout(async () => {
+      polling = undefined;
+      try {
+        const fresh = await Promise.all(preparing.map((t) => api.terrain(t.id)));
+        if (!alive) return;
+        for (const t of fresh) terrainsById.set(t.id, t);
+        render(plansShown, [...terrainsById.values()]);
+      } catch {
+        if (alive) schedulePoll();
+      }
+    }, 1500);
   };
   const refresh = async () => {
     const [plans, terrains] = await Promise.all([api.plans(), api.terrains()]);
@@ -130,6 +160,7 @@ export function mountPlanList(root: HTMLElement, api: Api): Panel {
     dispose: () => {
       importer.dispose();
       alive = false;
+      window.clearTimeout(polling);
       section.remove();
       form.remove();
     },
