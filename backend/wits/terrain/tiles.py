@@ -68,9 +68,10 @@ def height_tile(reader, z: int, x: int, y: int) -> np.ndarray:
     (258, 258)
     """
     check_tile(reader.tms, z, x, y)
-    # Nearest everywhere: at a coarser zoom GDAL reads the overview of exactly the zoom's
-    # resolution (built with AVERAGE), so nearest returns its pixels unchanged. (Resampling
-    # "average" on top smears the last row into the border of edge tiles: boundless reads.)
+    # Nearest at every zoom: at a coarser zoom GDAL reads the overview of exactly the zoom's
+    # resolution (built with AVERAGE) 1:1, so its pixels come unchanged; finer zooms repeat
+    # cells. (GDAL's "average" through the boundless window of an edge tile is shifted by
+    # cells, so it is not used; zooms beyond the coarsest overview subsample it.)
     img = _tile(reader, z, x, y, buffer=1, indexes=1)
     heights = np.asarray(img.array.data[0], dtype="<f4")
     # Nodata of any value (and the fill outside the DEM) is NaN on the wire.
@@ -95,7 +96,8 @@ def image_tile(reader, z: int, x: int, y: int, fmt: str) -> bytes:
         raise NotFoundError(f"format must be one of {sorted(FORMATS)}, got {fmt!r}", field="format")
     img = _tile(reader, z, x, y)
     driver = FORMATS[fmt][0]
-    options = {"quality": 90} if driver in ("JPEG", "WEBP") else {}
+    # zlib level 1: a 256² PNG in ~5 ms instead of ~50 ms at GDAL's default 6, ~5 % larger.
+    options = {"quality": 90} if driver in ("JPEG", "WEBP") else {"zlevel": 1}
     return img.render(img_format=driver, add_mask=driver != "JPEG", **options)
 
 
@@ -143,6 +145,40 @@ def _data_bands(dataset):
     from rio_tiler.utils import non_alpha_indexes
 
     return non_alpha_indexes(dataset)
+
+
+class TileCache:
+    """Encoded tiles by key, least recently used dropped first, within a byte budget.
+
+    A tile of a version never changes, and neighbouring views (several browsers on one
+    terrain, the 2D and the 3D view) ask for the same tiles: a hit costs no read and no encoding.
+
+    Examples
+    --------
+    >>> cache = TileCache(max_bytes=10)
+    >>> cache.get("a", lambda: b"12345"), cache.get("a", lambda: b"other")
+    (b'12345', b'12345')
+    """
+
+    def __init__(self, max_bytes: int = 64 << 20):
+        self.max_bytes, self.size = max_bytes, 0
+        self._items: OrderedDict[str, bytes] = OrderedDict()
+        self._lock = threading.Lock()
+
+    def get(self, key: str, make) -> bytes:
+        with self._lock:
+            data = self._items.get(key)
+            if data is not None:
+                self._items.move_to_end(key)
+                return data
+        data = make()  # outside the lock: two first requests of one tile may both read it
+        with self._lock:
+            if key not in self._items:
+                self._items[key] = data
+                self.size += len(data)
+            while self.size > self.max_bytes and self._items:
+                self.size -= len(self._items.popitem(last=False)[1])
+        return data
 
 
 class ReaderPool:

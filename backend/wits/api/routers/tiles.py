@@ -25,6 +25,7 @@ router = APIRouter(prefix="/api/terrains", tags=["tiles"])
 IMMUTABLE = "private, max-age=31536000, immutable"
 # One pool per process: opening a COG per tile would cost more than reading the tile.
 READERS = tiles.ReaderPool()
+ENCODED = tiles.TileCache()
 TileIndex = Annotated[int, Path(ge=-(2 ** 31), le=2 ** 31 - 1)]  # outside the matrix: 404, not a 500
 NOT_READY = {409: {"description": "not_ready: the terrain's files are still being prepared (or failed)"}}
 CACHED = {304: {"description": "not modified (If-None-Match named this ETag)"}, **NOT_READY}
@@ -57,7 +58,7 @@ def _cached(request: Request, etag: str, make, media_type: str, **headers) -> Re
     cache = {"ETag": etag, "Cache-Control": IMMUTABLE}
     if etag in {t.strip() for t in request.headers.get("if-none-match", "").split(",")}:
         return Response(status_code=304, headers=cache)
-    return Response(make(), media_type=media_type, headers={**cache, **headers})
+    return Response(ENCODED.get(etag, make), media_type=media_type, headers={**cache, **headers})
 
 
 @router.get("/{terrain_id}/v/{version}/tilematrixset", responses=CACHED)
