@@ -78,8 +78,10 @@ def test_height_tiles_hold_the_dems_cells(admin, synthetic):
     last = np.frombuffer(admin.get(url(synthetic, "heights", z=2, x=2, y=2)).content, dtype="<f4").reshape(258, 258)
     np.testing.assert_array_equal(last[:89, :89], z[511:, 511:])  # 600 - 511 = 89 cells, then nothing
     assert np.isnan(last[89:]).all() and np.isnan(last[:, 89:]).all()
-    coarse = np.frombuffer(admin.get(url(synthetic, "heights", z=0, x=0, y=0)).content, dtype="<f4")
-    assert coarse.size == 258 * 258 and np.isfinite(coarse).sum() > 100 * 100  # 600 cells / 4 = 150 a side
+    coarse = np.frombuffer(admin.get(url(synthetic, "heights", z=0, x=0, y=0)).content, dtype="<f4").reshape(258, 258)
+    # Zoom 0 (0.4 m) is the 4× AVERAGE overview: each sample the mean of its 4 × 4 cells, 150 a side.
+    np.testing.assert_allclose(coarse[1:151, 1:151], z.reshape(150, 4, 150, 4).mean(axis=(1, 3)), atol=1e-5)
+    assert np.isnan(coarse[151:]).all() and np.isnan(coarse[:, 151:]).all()
 
 
 def test_tiles_are_immutable_and_revalidated(admin, synthetic):

@@ -142,6 +142,8 @@ def _write_dem(terrain, tmp: Path, crs_wkt: str, report) -> None:
     from affine import Affine
     from rasterio.windows import Window
 
+    from .tiling import zoom_levels
+
     rows, cols = terrain.shape
     transform = Affine.translation(*terrain.origin) @ Affine.scale(terrain.resolution[0], -terrain.resolution[1])
     staging = tmp / "dem.stage.tif"
@@ -153,9 +155,12 @@ def _write_dem(terrain, tmp: Path, crs_wkt: str, report) -> None:
             dst.write(np.asarray(terrain.z[r0:r0 + n], dtype=np.float32), 1, window=Window(0, r0, cols, n))
             report(0.5 * (r0 + n) / rows)
         dst.set_band_unit(1, "metre")
+    # Overviews down to the zoom-0 tile (docs/tiles.md): GDAL's AUTO stops at one 512² block.
+    height_zoom = zoom_levels(terrain.bounds, terrain.cell_size)[2]
+    count = {"OVERVIEW_COUNT": str(height_zoom)} if height_zoom > 0 else {}
     rasterio.shutil.copy(staging, tmp / "dem.tif.part", driver="COG", COMPRESS="DEFLATE", PREDICTOR="FLOATING_POINT",
                          BLOCKSIZE=512, OVERVIEWS="AUTO", OVERVIEW_RESAMPLING="AVERAGE", BIGTIFF="IF_SAFER",
-                         NUM_THREADS="ALL_CPUS")
+                         NUM_THREADS="ALL_CPUS", **count)
     staging.unlink()
     _finish(tmp, "dem.tif")
 
