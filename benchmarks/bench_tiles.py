@@ -86,6 +86,46 @@ def measure(path: str, tms, zooms, read_tile, n=60, seed=1):
     return cold, warm, base_cold, base_warm
 
 
+def served(folder: Path, dem: Path, log=print) -> None:
+    """Through a real server: the 8192² DEM and the big ortho registered, tiles over HTTP.
+
+    Cold is a tile's first request (read and encoded), warm the same request again (the
+    process's encoded-tile cache); both include authentication and the record's look-up.
+    """
+    import tempfile
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+    from server import Server
+
+    with tempfile.TemporaryDirectory() as data:
+        srv = Server(Path(data), WITS_TERRAIN_ROOTS=str(folder))
+        try:
+            with srv.client() as c:
+                t0 = time.perf_counter()
+                tid = c.post("/api/terrains/register", json={"name": "bench", "dem": str(dem),
+                                                             "ortho": str(folder / "ortho.tif")}).json()["id"]
+                while (record := c.get(f"/api/terrains/{tid}").json())["status"] == "preparing":
+                    time.sleep(1)
+                log(f"served: registered and prepared in {time.perf_counter() - t0:.0f} s ({record['status']})")
+                info, rng = record["tiles"], np.random.default_rng(2)
+                tms = c.get(info["tms"]).json()["tileMatrices"]
+                for name, template, extra in (("heights", info["heights"], {}),
+                                              ("ortho jpg", info["image"], {"layer": "ortho", "format": "jpg"})):
+                    top = info["height_zoom"] if name == "heights" else info["maxzoom"]
+                    cold, warm = [], []
+                    for _ in range(40):
+                        m = tms[int(rng.integers(top + 1))]
+                        path = template.format(z=m["id"], x=int(rng.integers(m["matrixWidth"])),
+                                               y=int(rng.integers(m["matrixHeight"])), **extra)
+                        for out in (cold, warm):
+                            t0 = time.perf_counter()
+                            assert c.get(path).status_code == 200
+                            out.append(1e3 * (time.perf_counter() - t0))
+                    log(f"  HTTP {name}: cold {percentiles(cold)}   warm {percentiles(warm)}")
+        finally:
+            srv.stop()
+
+
 def main(argv) -> int:
     import rasterio
 
@@ -115,6 +155,7 @@ def main(argv) -> int:
         print(f"{name}: open {opened:.1f} ms; zooms {zooms[0]}..{zooms[-1]}")
         print(f"  wits cold  {percentiles(cold)}     rasterio cold {percentiles(base_cold)}")
         print(f"  wits warm  {percentiles(warm)}     rasterio warm {percentiles(base_warm)}")
+    served(folder, dem)
     return 0
 
 

@@ -213,8 +213,9 @@ class ReaderPool:
             if slot in self._idle:
                 self._idle.move_to_end(slot)
         try:
-            # Reads need the GDAL options too (S3 credentials are looked up per request).
-            with _gdal_env():
+            # Reads of /vsis3/ need the GDAL options too (credentials are used per request);
+            # a local file needs none, and entering rasterio.Env costs ~2-4 ms a tile.
+            with _gdal_env() if str(path).startswith("/vsi") else contextlib.nullcontext():
                 if reader is None:
                     reader = _open(path, tms)
                 yield reader
