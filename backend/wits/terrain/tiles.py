@@ -221,7 +221,7 @@ class ReaderPool:
                 yield reader
         except BaseException:
             if reader is not None:
-                reader.close()  # a reader whose read failed half-way is not lent again
+                _close(reader)  # a reader whose read failed half-way is not lent again
             raise
         closing = []
         with self._lock:
@@ -231,7 +231,7 @@ class ReaderPool:
             while len(self._idle) > self.files:
                 closing.extend(self._idle.popitem(last=False)[1])
         for r in closing:
-            r.close()
+            _close(r)
 
     def close(self) -> None:
         """Close every idle reader (readers lent out close when given back to a full pool)."""
@@ -239,7 +239,7 @@ class ReaderPool:
             items, self._idle = list(self._idle.values()), OrderedDict()
         for readers in items:
             for r in readers:
-                r.close()
+                _close(r)
 
 
 def _gdal_env():
@@ -256,10 +256,18 @@ def _gdal_env():
 def _open(path: str, tms):
     import warnings
 
+    import rasterio
     from rio_tiler.errors import NoOverviewWarning
     from rio_tiler.io import Reader
 
     with warnings.catch_warnings():
         # A small prepared COG legitimately has no overviews.
         warnings.simplefilter("ignore", NoOverviewWarning)
-        return Reader(path, tms=tms)
+        # The dataset is opened here, not by the Reader's own context: rasterio's dataset context
+        # pushes a GDAL environment on the opening thread, and the pool may close it on another.
+        return Reader(path, dataset=rasterio.open(path), tms=tms)
+
+
+def _close(reader) -> None:
+    reader.close()
+    reader.dataset.close()
