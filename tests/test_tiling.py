@@ -248,3 +248,19 @@ def test_concurrent_reads_share_the_pool_safely(files, tms):
         for job, data in ex.map(read, jobs):
             assert data == serial[job]
     pool.close()
+
+
+@pytest.mark.parametrize("name", ["gale_dem_isis3.cub", "ares4_marth_crater_lowres_isis3.cub", "gale_dem_pds3.IMG",
+                                  "gale_pds4.xml"])
+def test_the_tms_crs_is_the_prepared_cogs_for_every_format(tmp_path, name):
+    """rio-tiler warps unless the dataset's CRS equals the TMS's: a COG written with the terrain's CRS must."""
+    import wits
+
+    terrain = wits.Terrain.open(f"/work/shared/data/formats/{name}")
+    tms = tile_matrix_set(terrain.bounds, terrain.crs, terrain.cell_size)
+    path = cog(tmp_path / "c.tif", np.zeros((1, 8, 8), "float32"), terrain.cell_size, crs=terrain.crs)
+    with rasterio.open(path) as src:
+        assert src.crs == tms.rasterio_crs
+    from wits.terrain.crs import body_of
+
+    assert body_of(rasterio.crs.CRS.from_wkt(tms.geographic_crs.to_wkt())) == "Mars"  # lon/lat on Mars
