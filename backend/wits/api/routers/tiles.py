@@ -10,13 +10,13 @@ import functools
 from typing import Annotated
 
 from fastapi import APIRouter, Path, Query, Request, Response
-from fastapi.responses import JSONResponse
 
 from ...errors import NotFoundError, NotReadyError
 from ...plans.points import HeightOut, HeightsIn, HeightsOut, heights_at
 from ...storage import plans as store
 from ...terrain import tiles
-from ...terrain.prepare import prepared_dir, read_meta
+from ...terrain.prepare import read_meta
+from ...terrain.published import local_prepared
 from ...terrain.tiling import tile_matrix_set
 from ..deps import DbSession, Viewer
 
@@ -51,7 +51,7 @@ def _version(request: Request, db, terrain_id: int, version: str):
     if version != record.version:  # checked before any path is made from it
         raise NotFoundError(f"terrain {terrain_id} has no version {version[:40]!r}", field="version")
     _ready(record)
-    return _prepared(str(prepared_dir(request.app.state.settings.data_dir, version)))
+    return _prepared(str(local_prepared(request.app.state.settings.data_dir, version)))
 
 
 def _cached(request: Request, etag: str, make, media_type: str, **headers) -> Response:
