@@ -48,7 +48,7 @@ def test_synthetic_files_are_cogs_equal_to_the_terrain(tmp_path):
         assert ds.tags(ns="IMAGE_STRUCTURE")["LAYOUT"] == "COG"
         assert ds.compression.name == "deflate" and ds.tags(ns="IMAGE_STRUCTURE").get("PREDICTOR") == "3"
         assert ds.dtypes == ("float32",) and np.isnan(ds.nodata) and ds.block_shapes[0] == (512, 512)
-        assert ds.overviews(1) == [2]  # down to one 512² block
+        assert ds.overviews(1) == [2, 4]  # down to the zoom-0 tile: factor 2^height_zoom (docs/tiles.md)
         assert ds.crs.to_wkt() == rasterio.crs.CRS.from_wkt(LOCAL_CRS_WKT).to_wkt()
         assert np.array_equal(ds.read(1, window=Window(100, 200, 300, 50)), t.z[200:250, 100:400])
         assert ds.transform.c == t.origin[0] and ds.transform.f == t.origin[1]
