@@ -253,12 +253,20 @@ def _gdal_env():
     return rasterio.Env(**gdal_env())
 
 
+# rio-tiler's modules import each other in a cycle: two threads importing it at once (the first
+# tile requests of a fresh server) can see a partially initialised rio_tiler.io, so the first
+# import is made under a lock; later ones find it in sys.modules.
+_IMPORT = threading.Lock()
+
+
 def _open(path: str, tms):
     import warnings
 
     import rasterio
-    from rio_tiler.errors import NoOverviewWarning
-    from rio_tiler.io import Reader
+
+    with _IMPORT:
+        from rio_tiler.errors import NoOverviewWarning
+        from rio_tiler.io import Reader
 
     with warnings.catch_warnings():
         # A small prepared COG legitimately has no overviews.
