@@ -57,10 +57,12 @@ def _local(args) -> int:
     from .settings import Settings
     from .storage import plans as store
     from .storage.db import make_engine, migrate, session_factory, startup_lock
+    from .terrain import published, tilestore
     from .terrain.sources import roots_from_env
 
     settings = Settings.from_env()
     settings.data_dir.mkdir(parents=True, exist_ok=True)
+    published.configure(settings.data_dir, tilestore.parse(settings.tile_store), check=True)  # as the server does
     engine = make_engine(settings.database_url)
     with startup_lock(settings.database_url):
         migrate(settings.database_url)

@@ -19,6 +19,7 @@ class Settings:
     frontend_dir: Path | None = None  # the built web app (frontend/dist); None: API only
     login_window_s: float = 60.0      # failed logins count against the rate limit this long
     terrain_roots: str | None = None  # WITS_TERRAIN_ROOTS: where registration may read (default data_dir/import)
+    tile_store: str | None = None     # WITS_TILE_STORE: s3://bucket[/prefix] for prepared tiles and uploads; None: local
 
     @classmethod
     def from_env(cls, env=None) -> "Settings":
@@ -37,8 +38,11 @@ class Settings:
         if not 0 < window < 86400:
             raise InputError("WITS_LOGIN_WINDOW_S must be a number of seconds in (0, 86400)",
                              field="WITS_LOGIN_WINDOW_S")
+        from .terrain.tilestore import parse as parse_store  # refuses anything but s3://bucket[/prefix]
+
+        store = parse_store(env.get("WITS_TILE_STORE"))
         frontend = env.get("WITS_FRONTEND_DIR") or (Path(__file__).resolve().parents[2] / "frontend" / "dist")
         return cls(data_dir=data_dir, database_url=url, host=env.get("WITS_HOST", "127.0.0.1"), port=port,
                    bootstrap_token=env.get("WITS_BOOTSTRAP_TOKEN") or None, max_upload_mb=max_mb,
                    frontend_dir=Path(frontend), login_window_s=window,
-                   terrain_roots=env.get("WITS_TERRAIN_ROOTS") or None)
+                   terrain_roots=env.get("WITS_TERRAIN_ROOTS") or None, tile_store=store.url if store else None)

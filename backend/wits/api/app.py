@@ -16,6 +16,7 @@ from ..plans.terrains import TerrainCache
 from ..plans.uploads import sweep_incoming
 from .images import ImageCache
 from ..settings import Settings
+from ..terrain import published, tilestore
 from ..storage import make_engine, migrate, session_factory, startup_lock
 from ..storage.db import POOL_CONNECTIONS
 from ..storage.notify import Listener
@@ -35,6 +36,8 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     settings = settings or Settings.from_env()
     settings.data_dir.mkdir(parents=True, exist_ok=True)
     sweep_incoming(settings.data_dir)  # what a crash left of half-received uploads
+    # Prepared tiles and uploads in object storage (WITS_TILE_STORE); a bucket that cannot be used stops the start.
+    published.configure(settings.data_dir, tilestore.parse(settings.tile_store), check=True)
     engine = make_engine(settings.database_url)
     sessions = session_factory(engine)
     # Replicas starting together on a fresh database would race to create the schema and the admin.

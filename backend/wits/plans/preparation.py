@@ -19,7 +19,8 @@ from types import SimpleNamespace
 
 from ..errors import NotFoundError, WitsError
 from ..storage import plans as store
-from ..terrain.prepare import prepare_terrain, prepared_dir, sweep_partial
+from ..terrain.prepare import sweep_partial
+from ..terrain.published import prepare_version
 from .terrains import describe, load, ortho_path
 
 log = logging.getLogger("wits.preparation")
@@ -81,8 +82,8 @@ def prepare_record(sessions, data_dir, terrain_id: int, progress=None) -> str:
     try:
         with version_lock(data_dir, record.version):
             terrain = load(record, data_dir)
-            prepare_terrain(terrain, prepared_dir(data_dir, record.version), ortho=ortho_path(record, data_dir),
-                            progress=report)
+            # With a tile store, a version another replica published is used, not prepared again.
+            prepare_version(terrain, data_dir, record.version, ortho=ortho_path(record, data_dir), progress=report)
     except WitsError as exc:
         _set(sessions, terrain_id, status="failed", error=clean_error(str(exc), data_dir))
         return "failed"

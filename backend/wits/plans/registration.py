@@ -17,6 +17,7 @@ from ..terrain import Terrain
 from ..terrain.io import BIG_CELLS, MAX_CELLS
 from ..terrain.ortho import check_ortho
 from ..terrain.prepare import content_version
+from ..terrain.published import keep_files
 from ..terrain.sources import resolve
 from .terrains import describe
 from .versions import record_version
@@ -112,6 +113,7 @@ def register_terrain(db, data_dir, roots, *, name: str, dem: str, ortho: str | N
         files = Path(data_dir) / "terrains"
         dem_file = _copy(dem_src, files)
         ortho_file = _copy(ortho_src, files) if ortho_src else None
+        keep_files(data_dir, dem_file, ortho_file)  # with WITS_TILE_STORE, where other replicas read it
     sources = {key: {"gdal_path": s.gdal_path, "fingerprint": s.fingerprint, "name": s.name}
                for key, s in (("dem", dem_src), ("ortho", ortho_src)) if s is not None}
     params = {"dem": dem, "ortho": ortho, "copy": bool(copy), "sources": {} if copy else sources}

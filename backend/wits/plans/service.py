@@ -9,7 +9,8 @@ from ..rovers import resolve
 from ..storage import plans as store
 from ..storage.models import utcnow
 from ..terrain import Terrain
-from ..terrain.prepare import prepare_terrain, prepared_dir, read_meta
+from ..terrain.prepare import read_meta
+from ..terrain.published import local_prepared, prepare_version
 from .schema import Hazard, HazardIn, Plan, PlanCreate, PlanSettings, PlanUpdate, TerrainOut, TilesInfo, WaypointsIn
 from .terrains import describe
 from .versions import record_version
@@ -54,7 +55,7 @@ def create_synthetic_terrain(db, data, user, data_dir=None) -> object:
     version = record_version("synthetic", params, None, None)
     status = "preparing"
     if data_dir is not None:
-        prepare_terrain(terrain, prepared_dir(data_dir, version))
+        prepare_version(terrain, data_dir, version)
         status = "ready"
     return store.add_terrain(db, name=data.name, kind="synthetic", params=params, info=describe(terrain),
                              created_by=user.id if user else None, status=status,
@@ -84,7 +85,7 @@ def _meta(data_dir, version: str) -> dict | None:
     key = (str(data_dir), version)
     if key not in _META:
         try:
-            _META[key] = read_meta(prepared_dir(data_dir, version))
+            _META[key] = read_meta(local_prepared(data_dir, version))
         except WitsError:
             return None
     return _META[key]

@@ -6,7 +6,8 @@ from collections import OrderedDict
 from pathlib import Path
 
 from ..terrain import Terrain
-from ..terrain.prepare import prepared_dir
+from ..errors import WitsError
+from ..terrain.published import local_prepared, stored_file
 
 
 class TerrainCache:
@@ -38,7 +39,7 @@ def _source(record, data_dir: Path, key: str) -> str | None:
     """GDAL path of a record's DEM (``key="dem"``) or ortho: a stored file, else the registered source."""
     stored = record.dem_file if key == "dem" else record.ortho_file
     if stored:
-        return str(Path(data_dir) / "terrains" / stored)
+        return stored_file(data_dir, stored)  # in the tile store when another replica received it
     source = ((record.params or {}).get("sources") or {}).get(key)
     return source["gdal_path"] if source else None
 
@@ -63,8 +64,11 @@ def load(record, data_dir: Path) -> Terrain:
                                cache_dir=Path(data_dir) / "cache")
     version = getattr(record, "version", None)
     if version and getattr(record, "status", None) == "ready":
-        folder = prepared_dir(data_dir, version) / "pyramid"
-        if folder.is_dir():
+        try:
+            folder = local_prepared(data_dir, version) / "pyramid"
+        except WitsError:  # the tile store cannot be read now: the pyramid is built instead
+            folder = None
+        if folder is not None and folder.is_dir():
             terrain.pyramid().load(folder)
     return terrain
 

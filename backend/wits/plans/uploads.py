@@ -11,6 +11,7 @@ from pathlib import Path
 
 from ..errors import InputError, TerrainError
 from ..terrain import Terrain
+from ..terrain.published import keep_files
 
 ALLOWED = {".tif", ".tiff", ".img", ".cub", ".jp2", ".png", ".jpg", ".jpeg"}
 CHUNK = 1 << 20
@@ -132,4 +133,5 @@ def accept_upload(data_dir: Path, dem, dem_name: str, ortho=None, ortho_name: st
             if not (files / name).exists():
                 os.replace(path, files / name)  # same file system: whole or absent, never half-written
             kept.append(name)
+        keep_files(data_dir, *kept)  # with WITS_TILE_STORE, into the store too: other replicas open it there
         return terrain, kept[0], kept[1]
