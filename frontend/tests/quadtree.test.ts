@@ -119,13 +119,27 @@ describe("cover", () => {
 
   it("falls back to the loaded ancestor where a leaf is missing, never mixing it with its descendants", () => {
     const missing = sel.leaves[sel.leaves.length - 1]; // a finest one
-    const drawn = cover(G, sel, (k) => k !== key(missing));
+    const below = (k: string) => { // the missing leaf or one of its descendants
+      const [z, x, y] = k.split("/").map(Number);
+      return z >= missing.z && x >> (z - missing.z) === missing.x && y >> (z - missing.z) === missing.y;
+    };
+    const drawn = cover(G, sel, (k) => !below(k));
     const keys = new Set(drawn.map(key));
     expect(keys.has(key(missing))).toBe(false);
     expect(keys.has(`${missing.z - 1}/${missing.x >> 1}/${missing.y >> 1}`)).toBe(true);
     for (const c of drawn) {
       for (let z = c.z - 1, x = c.x >> 1, y = c.y >> 1; z >= 0; z--, x >>= 1, y >>= 1) expect(keys.has(`${z}/${x}/${y}`)).toBe(false);
     }
+  });
+
+  it("lets loaded children stand in for a missing leaf rather than a coarser ancestor", () => {
+    const leaf = sel.leaves[0]; // a coarse one, far from the camera
+    const kids = children(G, leaf).map(key);
+    const drawn = cover(G, sel, (k) => k !== key(leaf) && (kids.includes(k) || sel.leaves.some((c) => key(c) === k)));
+    const keys = new Set(drawn.map(key));
+    expect(keys.has(key(leaf))).toBe(false);
+    for (const k of kids) expect(keys.has(k)).toBe(true);
+    expect(drawn.length).toBe(sel.leaves.length - 1 + kids.length);
   });
 
   it("draws nothing until the root is loaded, if nothing below is", () => {

@@ -7,13 +7,16 @@ import { heightTile, imageTile, TileMatrixSet, TilesInfo } from "../../api/heigh
 import { chunkArrays, heightTileOf, imageTileOf, tileHeight } from "./chunkGeometry";
 import { Camera, Chunk, chunkBounds, cover, key, matrixSize, Options, select, Selection, TileGrid } from "./quadtree";
 
-export const QUADS = 32; // quads on a chunk's side: 2 · 32² + skirts ≈ 2300 triangles a chunk
-export const MAX_CHUNKS = 160; // drawn at once: ≈ 370 000 triangles at most, beside the rover's few
+// A software renderer (SwiftShader) pays per vertex and per draw: 16 quads a side (2 · 16² + 128
+// skirt triangles) fit the screen-space error more tightly than 32, for fewer triangles in all
+// (measured: 43 000 against 74 000 triangles for the same view, 19 against 11 fps).
+export const QUADS = 16;
+export const MAX_CHUNKS = 200; // drawn at once: 128 000 terrain triangles at most
 const RESIDENT = 2 * MAX_CHUNKS; // meshes kept for when the camera comes back
 const HEIGHT_TILES = 96; // height tiles kept (264 kB each)
 const IN_FLIGHT = 6; // requests at once: the browser's connections to one host
 const RETRIES = 3; // loads of a chunk before it is left out
-const THRESHOLD = 3; // pixels of projected vertex spacing before a chunk splits
+const THRESHOLD = 8; // pixels of projected vertex spacing before a chunk splits: the texture carries the detail between
 
 /** The quadtree's grid from the TileMatrixSet, the terrain's bounds and its height range. */
 export function gridOf(tiles: TilesInfo, tms: TileMatrixSet, bounds: [number, number, number, number],
@@ -175,8 +178,10 @@ export class ChunkedTerrain {
     const texture = new THREE.Texture(bitmap);
     texture.flipY = false; // an ImageBitmap is never flipped; the UVs count v from the north
     texture.colorSpace = THREE.NoColorSpace;
-    // Mipmaps: a distant chunk shows several texels a pixel, which would shimmer while orbiting.
-    texture.minFilter = THREE.LinearMipmapNearestFilter;
+    // No mipmaps: the selection keeps texels near screen pixels, and a software renderer's
+    // mipmap generation and sampling cost more than the little shimmer they save.
+    texture.minFilter = THREE.LinearFilter;
+    texture.generateMipmaps = false;
     texture.needsUpdate = true;
     // Unlit: the ortho, or the hillshade synthesized from the DEM, carries its own shading.
     this.skins.set(k, { texture, material: new THREE.MeshBasicMaterial({ map: texture }), users: 0 });

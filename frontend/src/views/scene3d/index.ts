@@ -211,7 +211,10 @@ export function mountScene3d(root: HTMLElement, api: Api, store: Store, playback
       renderer.render(scene, camera);
       frames++;
       wrap.dataset.frames = String(frames);
-      if (chunked) wrap.dataset.triangles = String(renderer.info.render.triangles); // drawn in this frame
+      if (chunked) {
+        wrap.dataset.triangles = String(renderer.info.render.triangles); // drawn in this frame
+        wrap.dataset.complete = String(chunked.complete); // every chunk wanted is drawn
+      }
       const drawn = chunked ? chunked.complete : texture?.image;
       if (coarse && drawn && (!view.simulation?.samples || rover?.root.visible) && wrap.dataset.ready !== "true") {
         wrap.dataset.ready = "true";

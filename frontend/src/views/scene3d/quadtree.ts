@@ -165,11 +165,23 @@ export function select(g: TileGrid, cam: Camera, o: Options): Selection {
 }
 
 /**
- * The chunks to draw now: each wanted leaf once it is loaded; where some descendant of a split chunk
- * is still missing, the split chunk itself when it is loaded (never a mix of a chunk and its
- * descendants, which would overlap). Null when nothing under ``c`` can be drawn yet.
+ * The chunks to draw now: each wanted leaf once it is loaded, or else its loaded children or
+ * grandchildren (left from a closer look: more detail than needed, but no hole); where a split
+ * chunk's descendants cannot all be drawn, the split chunk itself when it is loaded (never a chunk
+ * together with its descendants, which would overlap). Nothing where none of that is loaded.
  */
 export function cover(g: TileGrid, sel: Selection, loaded: (k: string) => boolean): Chunk[] {
+  const finer = (c: Chunk, depth: number): Chunk[] | null => {
+    if (loaded(key(c))) return [c];
+    if (depth === 0) return null;
+    const parts: Chunk[] = [];
+    for (const kid of children(g, c)) {
+      const part = finer(kid, depth - 1);
+      if (!part) return null;
+      parts.push(...part);
+    }
+    return parts;
+  };
   const walk = (c: Chunk): Chunk[] | null => {
     const k = key(c);
     if (sel.internal.has(k)) {
@@ -181,8 +193,9 @@ export function cover(g: TileGrid, sel: Selection, loaded: (k: string) => boolea
         parts.push(...part);
       }
       if (whole) return parts;
+      return loaded(k) ? [c] : null;
     }
-    return loaded(k) ? [c] : null;
+    return finer(c, 2);
   };
   const [w0, h0] = matrixSize(g, g.minzoom);
   const out: Chunk[] = [];
