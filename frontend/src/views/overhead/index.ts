@@ -5,6 +5,7 @@
 // and never calls another view; dispose() takes the map down.
 import "ol/ol.css";
 import type Layer from "ol/layer/Layer";
+import TileSource from "ol/source/Tile";
 import { containsCoordinate } from "ol/extent";
 import type { Api } from "../../api/client";
 import type { Panel } from "../../panels/panel";
@@ -36,8 +37,28 @@ export function mountOverhead(root: HTMLElement, api: Api, store: Store, history
   const map = createMap(target, projection, finestResolution(terrain));
   const layers = new OverheadLayers();
   for (const l of layers.layers) map.addLayer(l);
+  // Counters for tests and benchmarks (benchmarks/bench_mission_web.py): frames drawn (`data-frames`), complete
+  // renders with every tile loaded (`data-render-complete`), image tiles in flight and loaded
+  // (`data-tiles-loading`, `data-tiles-loaded`) and the view's metres per pixel (`data-resolution`).
+  let frames = 0, completes = 0, loading = 0, loaded = 0;
+  Object.assign(wrap.dataset, { frames: "0", renderComplete: "0", tilesLoading: "0", tilesLoaded: "0" });
+  map.on("postrender", () => { wrap.dataset.frames = String(++frames); });
+  map.on("rendercomplete", () => { wrap.dataset.renderComplete = String(++completes); });
+  map.on("moveend", () => { wrap.dataset.resolution = String(map.getView().getResolution()); });
+  function countTiles(layer: Layer) {
+    const source = layer.getSource();
+    if (!(source instanceof TileSource)) return;
+    const show = () => { wrap.dataset.tilesLoading = String(loading); wrap.dataset.tilesLoaded = String(loaded); };
+    source.on("tileloadstart", () => { loading++; show(); });
+    source.on(["tileloadend", "tileloaderror"], () => { loading = Math.max(0, loading - 1); loaded++; show(); });
+  }
   let base: Layer | null = null;
-  const setBase = (layer: Layer) => { if (disposed) return; base = layer; map.getLayers().insertAt(0, layer); };
+  const setBase = (layer: Layer) => {
+    if (disposed) return;
+    base = layer;
+    countTiles(layer);
+    map.getLayers().insertAt(0, layer);
+  };
   let disposed = false;
   if (tiles) {
     tiledLayer(api, terrain, tiles, projection).then(setBase,
@@ -68,6 +89,7 @@ export function mountOverhead(root: HTMLElement, api: Api, store: Store, history
     }
   });
   map.on("postrender", () => { if (recolourPending) { recolourPending = false; markRecoloured(); } });
+
 
   let drawnSimulation: unknown = null;
   const sync = () => {
