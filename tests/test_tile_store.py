@@ -109,9 +109,17 @@ def test_a_second_replica_serves_what_the_first_prepared_without_a_shared_volume
                 assert from_b == _all_tiles(a, t)  # equal byte for byte, so pixel for pixel
                 assert _objects(client, t["version"]) == before  # B prepared nothing again
                 local = tmp_path / "b" / "tiles" / t["version"]
-                assert not list(local.glob("*.tif"))  # B's cache: meta.json and the pyramid only
+                assert not list(local.glob("*.tif")) and not (local / "pyramid").exists()  # B's cache: meta.json
                 assert read_meta(local)["dem"] == f"/vsis3/{TILES}/replicas/{t['version']}/dem.tif"
                 assert not list((tmp_path / "a" / "tiles" / t["version"]).glob("*.tif"))  # A's scratch COGs dropped
+            # A point query loads the terrain: B downloads the pyramid levels then, equal to A's.
+            assert b.get(f"/api/terrains/{synthetic['id']}/height", params={"x": 10, "y": 10}).status_code == 200
+            levels = sorted((tmp_path / "b" / "tiles" / synthetic["version"] / "pyramid").glob("level_*.npy"))
+            assert levels and [p.name for p in levels] == sorted(
+                p.name for p in (tmp_path / "a" / "tiles" / synthetic["version"] / "pyramid").glob("*.npy"))
+            for p in levels:
+                np.testing.assert_array_equal(np.load(p), np.load(tmp_path / "a" / "tiles" / synthetic["version"]
+                                                                  / "pyramid" / p.name))
             up = ready[1]
             assert "ortho" in up["tiles"]["layers"] and "ortho.tif" in _objects(client, up["version"])
             assert not (tmp_path / "b" / "terrains").exists()  # B opens the upload from the store

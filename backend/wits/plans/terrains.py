@@ -65,7 +65,7 @@ def load(record, data_dir: Path) -> Terrain:
     version = getattr(record, "version", None)
     if version and getattr(record, "status", None) == "ready":
         try:
-            folder = local_prepared(data_dir, version) / "pyramid"
+            folder = local_prepared(data_dir, version, pyramid=True) / "pyramid"
         except WitsError:  # the tile store cannot be read now: the pyramid is built instead
             folder = None
         if folder is not None and folder.is_dir():

@@ -15,6 +15,7 @@ Without ``WITS_TILE_STORE`` this is :func:`wits.terrain.prepare.prepare_terrain`
 """
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import threading
@@ -61,11 +62,11 @@ def _part(parent: Path, name: str) -> Path:
     return parent / f".{name}.{os.getpid()}.{threading.get_ident()}.part"
 
 
-def _fetch(store: TileStore, data_dir, version: str, seed: Path | None = None) -> bool:
+def _fetch(store: TileStore, data_dir, version: str, seed: Path | None = None, levels: bool = True) -> bool:
     """Make the local cache of a published version; False if the store has no whole version.
 
     ``seed``: a scratch folder just published from, whose pyramid levels are moved instead of
-    downloaded again.
+    downloaded again. ``levels=False``: ``meta.json`` only (the levels come when a terrain is loaded).
     """
     folder = prepared_dir(data_dir, version)
     tmp = _part(folder.parent, version)
@@ -74,7 +75,7 @@ def _fetch(store: TileStore, data_dir, version: str, seed: Path | None = None) -
     try:
         if seed is not None and (seed / "pyramid").is_dir():
             os.replace(seed / "pyramid", tmp / "pyramid")
-        if store.fetch(version, tmp) is None:
+        if store.fetch(version, tmp, levels=levels) is None:
             return False
         try:
             os.rename(tmp, folder)
@@ -106,7 +107,7 @@ def prepare_version(terrain, data_dir, version: str, *, ortho=None, progress=Non
     if store is None:
         return prepare_terrain(terrain() if callable(terrain) else terrain, folder, ortho=ortho, progress=progress)
     with _lock(data_dir, version):
-        if (folder / "meta.json").exists() or _fetch(store, data_dir, version):
+        if (folder / "meta.json").exists() or _fetch(store, data_dir, version, levels=False):
             return read_meta(folder)  # published by another replica: not prepared again
         scratch = _part(folder.parent, "scratch")
         try:
@@ -121,23 +122,27 @@ def prepare_version(terrain, data_dir, version: str, *, ortho=None, progress=Non
     return read_meta(folder)
 
 
-def local_prepared(data_dir, version: str) -> Path:
+def local_prepared(data_dir, version: str, *, pyramid: bool = False) -> Path:
     """``prepared_dir(data_dir, version)``, first fetched from the tile store if it is not here yet.
 
-    Raises :class:`wits.NotReadyError` (field ``version``) when the store cannot be read; a version
-    the store does not have either is left to :func:`~wits.terrain.prepare.read_meta` to refuse.
+    ``meta.json`` is enough for tiles (listing terrains downloads no pyramid); ``pyramid=True`` (a
+    terrain being loaded) downloads the levels too. Raises :class:`wits.NotReadyError` (field
+    ``version``) when the store cannot be read; a version the store does not have either is left to
+    :func:`~wits.terrain.prepare.read_meta` to refuse.
     """
     folder = prepared_dir(data_dir, version)
     store = store_of(data_dir)
-    if store is None or (folder / "meta.json").exists():
+    if store is None or (folder / "meta.json").exists() and not pyramid:
         return folder
     with _lock(data_dir, version):
-        if not (folder / "meta.json").exists():
-            try:
-                _fetch(store, data_dir, version)
-            except WitsError as exc:
-                raise NotReadyError(f"the files of version {version} cannot be fetched: {exc.message}",
-                                    field="version") from None
+        try:
+            if not (folder / "meta.json").exists():
+                _fetch(store, data_dir, version, levels=pyramid)
+            elif pyramid and read_meta(folder).get("store"):  # a cache made from the store: levels may be missing
+                store.fetch_levels(version, folder, json.loads((folder / "meta.json").read_text()))
+        except WitsError as exc:
+            raise NotReadyError(f"the files of version {version} cannot be fetched: {exc.message}",
+                                field="version") from None
     return folder
 
 

@@ -187,12 +187,12 @@ class TileStore:
         except Exception as exc:  # noqa: BLE001
             raise self._fail("store meta.json", exc) from None
 
-    def fetch(self, version: str, dest) -> dict | None:
-        """Download a published version's ``meta.json`` and pyramid levels into ``dest``; None if unpublished.
+    def fetch(self, version: str, dest, *, levels: bool = True) -> dict | None:
+        """Download a published version's ``meta.json`` (and pyramid levels) into ``dest``; None if unpublished.
 
         The ``meta.json`` written to ``dest`` references the COGs in the store (``/vsis3/...``), so
         :func:`wits.terrain.prepare.read_meta` of ``dest`` gives what the tile readers open, and the
-        pyramid levels are local files to memory-map.
+        pyramid levels (``levels=False``: later, by :meth:`fetch_levels`) are local files to memory-map.
         """
         from botocore.exceptions import ClientError
 
@@ -206,6 +206,18 @@ class TileStore:
         except Exception as exc:  # noqa: BLE001
             raise self._fail(f"give version {version}", exc) from None
         meta = json.loads(body)
+        if levels:
+            self.fetch_levels(version, dest, meta)
+        for key in ("dem", "hillshade", "ortho"):
+            if meta.get(key) and not meta.get(f"{key}_referenced"):
+                meta[key], meta[f"{key}_referenced"] = self.gdal_path(version, meta[key]), True
+        meta["store"] = self.url
+        (dest / "meta.json").write_text(json.dumps(meta, indent=1))
+        return meta
+
+    def fetch_levels(self, version: str, dest, meta: dict) -> None:
+        """Download the pyramid levels ``meta`` names into ``dest`` (each via a ``.part`` name; present ones kept)."""
+        dest = Path(dest)
         for level in meta.get("pyramid", []):
             if not _LEVEL.match(str(level)):  # a store's meta.json names only its own level files
                 raise TerrainError(f"{self.url}{version}/meta.json names {str(level)[:80]!r}", field="tile_store")
@@ -218,9 +230,3 @@ class TileStore:
             except Exception as exc:  # noqa: BLE001
                 raise self._fail(f"give {version}/{level}", exc) from None
             os.replace(str(target) + ".part", target)
-        for key in ("dem", "hillshade", "ortho"):
-            if meta.get(key) and not meta.get(f"{key}_referenced"):
-                meta[key], meta[f"{key}_referenced"] = self.gdal_path(version, meta[key]), True
-        meta["store"] = self.url
-        (dest / "meta.json").write_text(json.dumps(meta, indent=1))
-        return meta
