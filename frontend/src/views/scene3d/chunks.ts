@@ -30,6 +30,20 @@ export function gridOf(tiles: TilesInfo, tms: TileMatrixSet, bounds: [number, nu
   };
 }
 
+const frustum = new THREE.Frustum(), viewProjection = new THREE.Matrix4();
+
+/** The quadtree's camera: eye and frustum planes in terrain coordinates (the world is shifted by -origin). */
+export function terrainCamera(camera: THREE.PerspectiveCamera, origin: THREE.Vector3, viewportHeight: number): Camera {
+  camera.updateMatrixWorld();
+  viewProjection.multiplyMatrices(camera.projectionMatrix, camera.matrixWorldInverse);
+  frustum.setFromProjectionMatrix(viewProjection);
+  const planes = frustum.planes.map((p) => [p.normal.x, p.normal.y, p.normal.z,
+    p.constant - p.normal.dot(origin)] as [number, number, number, number]);
+  const eye = camera.position;
+  return { eye: [eye.x + origin.x, eye.y + origin.y, eye.z + origin.z], fovY: THREE.MathUtils.degToRad(camera.fov),
+    viewportHeight, planes };
+}
+
 interface Resident { mesh: THREE.Mesh; image: string; triangles: number }
 interface Skin { texture: THREE.Texture; material: THREE.MeshBasicMaterial; users: number }
 
@@ -44,6 +58,8 @@ export class ChunkedTerrain {
   private drawn: Chunk[] = [];
   private alive = true;
   readonly layer: string;
+  /** Counts the height tiles at height_zoom loaded: what is draped on the ground follows them. */
+  finestHeights = 0;
   private roots: string[] = [];
 
   /** ``changed`` is called when a chunk arrives (the view renders on demand). */
@@ -165,6 +181,7 @@ export class ChunkedTerrain {
     if (have) { this.heights.delete(k); this.heights.set(k, have); return have; }
     const samples = await heightTile(this.tiles, t.z, t.x, t.y);
     this.heights.set(k, samples);
+    if (t.z === this.grid.heightZoom) this.finestHeights++;
     while (this.heights.size > HEIGHT_TILES) this.heights.delete(this.heights.keys().next().value!);
     return samples;
   }

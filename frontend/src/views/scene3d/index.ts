@@ -11,7 +11,7 @@ import type { Playback } from "../../state/playback";
 import { heightAt } from "../../state/heights";
 import { poseAt } from "../../state/samples";
 import type { PlanView, Store } from "../../state/store";
-import { ChunkedTerrain, gridOf } from "./chunks";
+import { ChunkedTerrain, gridOf, terrainCamera } from "./chunks";
 import { disposeTree, hazardGroup, pathRibbon } from "./overlays";
 import { RoverModel } from "./rover";
 import { Bounds, TerrainLod, thin } from "./terrain";
@@ -115,6 +115,7 @@ export function mountScene3d(root: HTMLElement, api: Api, store: Store, playback
   function followCamera(): void {
     if (chunked) {
       updateChunks(chunked);
+      redrape(chunked);
       return;
     }
     if (!lod) return;
@@ -122,19 +123,24 @@ export function mountScene3d(root: HTMLElement, api: Api, store: Store, playback
     if (lod.update(t.x + origin.x, t.y + origin.y, camera.position.distanceTo(t))) wrap.dataset.triangles = String(lod.triangles);
   }
 
-  const frustum = new THREE.Frustum(), viewProjection = new THREE.Matrix4();
+  // Re-drape the path and hazards as full-resolution height tiles arrive, at most once a second
+  // (the draping walks every sample; the tiles come in bursts).
+  let drapedOn = 0, drapedAt = 0, drapeLater = 0;
+  function redrape(c: ChunkedTerrain): void {
+    if (c.finestHeights === drapedOn || !coarse) return;
+    const wait = drapedAt + 1000 - performance.now();
+    if (wait > 0) {
+      if (!drapeLater) drapeLater = window.setTimeout(() => { drapeLater = 0; requestRender(); }, wait);
+      return;
+    }
+    drapedOn = c.finestHeights; drapedAt = performance.now();
+    sync(true);
+  }
+
   function updateChunks(c: ChunkedTerrain): void {
-    camera.updateMatrixWorld();
-    viewProjection.multiplyMatrices(camera.projectionMatrix, camera.matrixWorldInverse);
-    frustum.setFromProjectionMatrix(viewProjection);
-    // The planes in terrain coordinates: the world is the terrain shifted by -origin.
-    const planes = frustum.planes.map((p) => [p.normal.x, p.normal.y, p.normal.z,
-      p.constant - p.normal.dot(origin)] as [number, number, number, number]);
-    const eye = camera.position;
     const r = rover?.root.visible ? rover.root.position : null;
     const focus = r && rover ? [{ x: r.x + origin.x, y: r.y + origin.y, r: rover.span / 2 + 0.5 }] : [];
-    c.update({ eye: [eye.x + origin.x, eye.y + origin.y, eye.z + origin.z], fovY: THREE.MathUtils.degToRad(camera.fov),
-      viewportHeight: renderer.domElement.height, planes }, focus);
+    c.update(terrainCamera(camera, origin, renderer.domElement.height), focus);
     const under = r ? c.drawnAt(r.x + origin.x, r.y + origin.y) : null;
     wrap.dataset.chunks = String(c.stats.chunks);
     wrap.dataset.finestZoomUnderRover = under ? String(Math.min(under.z, c.grid.heightZoom)) : "";
@@ -275,6 +281,7 @@ export function mountScene3d(root: HTMLElement, api: Api, store: Store, playback
   return {
     dispose: () => {
       alive = false;
+      clearTimeout(drapeLater);
       unsubscribeStore();
       unsubscribeClock();
       observer.disconnect();
