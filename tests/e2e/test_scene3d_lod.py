@@ -1,7 +1,8 @@
 """The chunked 3D terrain on a terrain far larger than one mesh: a 4096 × 4096 DEM at 0.25 m in a Mars
 CRS (projected coordinates of 10⁶ m, so the world shift matters), uploaded through the API. At every
 playback position the chunk under the rover is drawn at height_zoom, with the DEM's own cells as
-vertices, and the terrain stays within its triangle and chunk budget."""
+vertices, and the terrain stays within its triangle and chunk budget. With an ortho finer than the
+DEM, the rover's ground drapes the ortho's own finest tiles."""
 import sys
 import time
 from pathlib import Path
@@ -44,26 +45,38 @@ def dem(path: Path) -> None:
 def server(tmp_path_factory):
     root = tmp_path_factory.mktemp("e2e-scene3d-lod")
     s = server_with_users(root, ana="scientist")
-    path = root / "big.tif"
-    dem(path)
-    with s.client() as c, open(path, "rb") as f:
-        r = c.post("/api/terrains", data={"name": "Big DEM"}, files={"dem": ("big.tif", f, "image/tiff")}, timeout=300)
-        assert r.status_code == 201, r.text
-        terrain = r.json()
-        deadline = time.monotonic() + 300
-        while terrain["status"] == "preparing" and time.monotonic() < deadline:
-            time.sleep(1)
-            terrain = c.get(f"/api/terrains/{terrain['id']}").json()
-        assert terrain["status"] == "ready", terrain
-        plan = c.post("/api/plans", json={"name": "Long way", "terrain_id": terrain["id"], "rover": "m2020"}).json()
+    dem(root / "big.tif")
+    with s.client() as c:
+        s.terrain = upload(c, root, "Big DEM", {"dem": root / "big.tif"})
         # A drive through the middle of the terrain, 500 m from its edges.
-        points = [(WEST + 480, NORTH - 520), (WEST + 520, NORTH - 520), (WEST + 540, NORTH - 490)]
-        r = c.put(f"/api/plans/{plan['id']}/waypoints",
-                  json={"waypoints": [{"x": x, "y": y} for x, y in points], "revision": plan["revision"]})
-        assert r.status_code == 200, r.text
-    s.terrain = terrain
+        plan_on(c, s.terrain, "Long way", [(WEST + 480, NORTH - 520), (WEST + 520, NORTH - 520), (WEST + 540, NORTH - 490)])
     yield s
     s.stop()
+
+
+def upload(c, root: Path, name: str, files: dict) -> dict:
+    """Upload ``files`` (form field → path) and wait until the terrain is prepared."""
+    handles = {k: (v.name, open(v, "rb"), "image/tiff") for k, v in files.items()}
+    try:
+        r = c.post("/api/terrains", data={"name": name}, files=handles, timeout=300)
+    finally:
+        for _, f, _ in handles.values():
+            f.close()
+    assert r.status_code == 201, r.text
+    terrain = r.json()
+    deadline = time.monotonic() + 300
+    while terrain["status"] == "preparing" and time.monotonic() < deadline:
+        time.sleep(1)
+        terrain = c.get(f"/api/terrains/{terrain['id']}").json()
+    assert terrain["status"] == "ready", terrain
+    return terrain
+
+
+def plan_on(c, terrain: dict, name: str, points) -> None:
+    plan = c.post("/api/plans", json={"name": name, "terrain_id": terrain["id"], "rover": "m2020"}).json()
+    r = c.put(f"/api/plans/{plan['id']}/waypoints",
+              json={"waypoints": [{"x": x, "y": y} for x, y in points], "revision": plan["revision"]})
+    assert r.status_code == 200, r.text
 
 
 @pytest.fixture
@@ -120,3 +133,49 @@ def test_zoomed_out_the_terrain_is_coarser_and_the_rover_keeps_its_finest_ground
     far = settle(page, zoom)
     assert int(far["triangles"]) < int(near["triangles"]), (near, far)
     assert int(far["chunkZoomUnderRover"]) >= zoom + BELOW, far
+
+
+ORTHO_CELLS, ORTHO_CELL = 1024, 0.5  # a 512 m DEM at 0.5 m under a 0.125 m ortho: maxzoom = height_zoom + 2
+
+
+def test_with_an_ortho_the_rovers_ground_drapes_the_orthos_finest_tiles(tmp_path, browser):
+    transform = Affine(ORTHO_CELL, 0, WEST, 0, -ORTHO_CELL, NORTH)
+    y, x = np.mgrid[0:ORTHO_CELLS, 0:ORTHO_CELLS].astype(np.float32) * ORTHO_CELL
+    with rasterio.open(tmp_path / "dem.tif", "w", driver="GTiff", width=ORTHO_CELLS, height=ORTHO_CELLS, count=1,
+                       dtype="float32", crs=MARS, transform=transform) as f:
+        f.write((2 * np.sin(x / 40) * np.cos(y / 60)).astype(np.float32), 1)
+    n = ORTHO_CELLS * 4
+    grey = ((np.add.outer(np.arange(n) // 8, np.arange(n) // 8) % 2) * 120 + 60).astype(np.uint8)  # 1 m checks
+    with rasterio.open(tmp_path / "ortho.tif", "w", driver="GTiff", width=n, height=n, count=1, dtype="uint8", crs=MARS,
+                       transform=Affine(ORTHO_CELL / 4, 0, WEST, 0, -ORTHO_CELL / 4, NORTH), tiled=True,
+                       blockxsize=512, blockysize=512, compress="deflate") as f:
+        f.write(grey, 1)
+    (tmp_path / "data").mkdir()
+    s = server_with_users(tmp_path / "data", ana="scientist")
+    try:
+        start = (WEST + 200, NORTH - 300)
+        with s.client() as c:
+            terrain = upload(c, tmp_path, "DEM and ortho", {"dem": tmp_path / "dem.tif", "ortho": tmp_path / "ortho.tif"})
+            plan_on(c, terrain, "Ortho drive", [start, (start[0] + 30, start[1])])
+        tiles = terrain["tiles"]
+        assert "ortho" in tiles["layers"] and tiles["maxzoom"] == tiles["height_zoom"] + 2, tiles
+        page = browser.new_page(viewport={"width": 1400, "height": 1000})
+        requested = []
+        page.on("request", lambda r: requested.append(r.url))
+        open_plan(page, s, "ana", "Ortho drive")
+        expect(page.get_by_role("slider", name="Playback position")).not_to_have_attribute("max", "0", timeout=90_000)
+        page.get_by_role("slider", name="Playback position").fill("1")
+        settle(page, tiles["height_zoom"])
+        # The ortho tile of maxzoom under the rover (1 m east of the start), 256 × 0.125 = 32 m a side.
+        z, span = tiles["maxzoom"], 256 * ORTHO_CELL / 4
+        tx, ty = int((start[0] + 1 - WEST) // span), int((NORTH - start[1]) // span)
+        assert any(u.endswith(f"/ortho/{z}/{tx}/{ty}.jpg") or u.endswith(f"/ortho/{z}/{tx}/{ty}.png") for u in requested), \
+            [u for u in requested if "/ortho/" in u][-10:]
+        assert not [u for u in requested if "/hillshade/" in u]
+        screenshot(page.get_by_test_id("scene-3d"), "scene-3d-lod-ortho")
+        page.get_by_role("button", name="Follow camera").click()  # close to the rover: 1 m checks, crisp, no seams
+        page.wait_for_timeout(300)
+        settle(page, tiles["height_zoom"])
+        screenshot(page.get_by_test_id("scene-3d"), "scene-3d-lod-ortho-near")
+    finally:
+        s.stop()
