@@ -53,6 +53,9 @@ export class ChunkedTerrain {
   private heights = new Map<string, Float32Array>(); // likewise
   private skins = new Map<string, Skin>(); // image tiles as textures, shared by the chunks they cover
   private loading = new Set<string>();
+  // Tiles being fetched, so the chunks on one tile (the 256 finest chunks on a height_zoom tile, the
+  // ones below maxzoom on an image tile) fetch it once.
+  private fetching = new Map<string, Promise<unknown>>();
   private failed = new Map<string, { tries: number; until: number }>(); // retried a few times, later
   private selection: Selection | null = null;
   private drawn: Chunk[] = [];
@@ -152,6 +155,8 @@ export class ChunkedTerrain {
       this.resident.set(k, { mesh, image, triangles: a.triangles });
       this.failed.delete(k);
     } catch {
+      const image = key(imageTileOf(this.grid, c)), skin = this.skins.get(image);
+      if (skin && skin.users === 0) { drop(skin); this.skins.delete(image); } // no chunk took it up
       // Its parent keeps standing in for it; a failure may pass (a busy server), so try again later.
       const tries = (this.failed.get(k)?.tries ?? 0) + 1, delay = 1000 * 2 ** tries;
       this.failed.set(k, { tries, until: performance.now() + delay });
@@ -175,11 +180,22 @@ export class ChunkedTerrain {
     return f !== undefined && (f.tries >= RETRIES || performance.now() < f.until);
   }
 
+  /** Fetch once: the same promise for every caller while it runs. */
+  private once<T>(k: string, run: () => Promise<T>): Promise<T> {
+    let p = this.fetching.get(k) as Promise<T> | undefined;
+    if (!p) {
+      p = run().finally(() => this.fetching.delete(k));
+      this.fetching.set(k, p);
+    }
+    return p;
+  }
+
   private async heightsOf(t: Chunk): Promise<Float32Array> {
     const k = key(t);
     const have = this.heights.get(k);
     if (have) { this.heights.delete(k); this.heights.set(k, have); return have; }
-    const samples = await heightTile(this.tiles, t.z, t.x, t.y);
+    const samples = await this.once(`h ${k}`, () => heightTile(this.tiles, t.z, t.x, t.y));
+    if (this.heights.has(k)) return samples; // another chunk on this tile stored it
     this.heights.set(k, samples);
     if (t.z === this.grid.heightZoom) this.finestHeights++;
     while (this.heights.size > HEIGHT_TILES) this.heights.delete(this.heights.keys().next().value!);
@@ -190,8 +206,8 @@ export class ChunkedTerrain {
   private async skin(t: Chunk): Promise<string> {
     const k = key(t);
     if (this.skins.has(k)) return k;
-    const bitmap = await imageTile(this.tiles, this.layer, t.z, t.x, t.y);
-    if (this.skins.has(k)) { bitmap.close(); return k; } // another chunk loaded it meanwhile
+    const bitmap = await this.once(`i ${k}`, () => imageTile(this.tiles, this.layer, t.z, t.x, t.y));
+    if (this.skins.has(k)) return k; // another chunk on this tile made the texture
     const texture = new THREE.Texture(bitmap);
     texture.flipY = false; // an ImageBitmap is never flipped; the UVs count v from the north
     texture.colorSpace = THREE.NoColorSpace;
