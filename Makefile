@@ -58,6 +58,8 @@ bench: setup $(FRONTEND_BUILD)
 	$(PY) benchmarks/bench_detect.py
 	$(PY) benchmarks/bench_route.py
 	$(PY) benchmarks/bench_web.py
+	$(PY) benchmarks/bench_mission.py
+	$(PY) benchmarks/bench_mission_web.py
 
 # Regenerate the lock file from the ranges in backend/pyproject.toml.
 lock:
