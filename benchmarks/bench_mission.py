@@ -48,7 +48,7 @@ def gdal_cog_baseline(ortho: Path, out: Path) -> float:
 
     out.unlink(missing_ok=True)
     t0 = time.perf_counter()
-    with rasterio.Env(GDAL_NUM_THREADS="ALL_CPUS", GDAL_CACHEMAX=512):
+    with rasterio.Env(GDAL_NUM_THREADS="ALL_CPUS", GDAL_CACHEMAX=512 << 20):
         rasterio.shutil.copy(ortho, out, driver="COG", COMPRESS="JPEG", QUALITY=85, BLOCKSIZE=512,
                              BIGTIFF="YES")
     seconds = time.perf_counter() - t0

@@ -146,7 +146,7 @@ def _write_ortho(dem: Path, path: Path, log) -> None:
     log(f"  generated the ortho pixels in {time.perf_counter() - t0:.0f} s")
     t1 = time.perf_counter()
     part = path.with_suffix(".part.tif")
-    with rasterio.Env(GDAL_NUM_THREADS="ALL_CPUS", GDAL_CACHEMAX=512):
+    with rasterio.Env(GDAL_NUM_THREADS="ALL_CPUS", GDAL_CACHEMAX=512 << 20):
         rasterio.shutil.copy(plain, part, driver="COG", COMPRESS="JPEG", QUALITY=85, BLOCKSIZE=512,
                              BIGTIFF="YES", OVERVIEW_RESAMPLING="AVERAGE")
     plain.unlink()

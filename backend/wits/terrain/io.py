@@ -52,7 +52,7 @@ def open_dem(path, *, band: int | None = None, cache_dir=None, memory_map: bool 
     for candidate in ([str(path)] if virtual else _candidates(p)):
         try:
             # A small GDAL block cache: a streamed DEM must not end up held in it.
-            with rasterio.Env(CPL_DEBUG=False, GDAL_CACHEMAX=64), rasterio.open(candidate) as ds:
+            with rasterio.Env(CPL_DEBUG=False, GDAL_CACHEMAX=64 << 20), rasterio.open(candidate) as ds:
                 return _read(ds, p, band, cache_dir, memory_map, ident)
         except TerrainError:
             raise

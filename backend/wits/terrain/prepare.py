@@ -26,6 +26,9 @@ from .ortho import prepare_ortho
 FORMAT = 1  # bump when the prepared files change meaning: every terrain then gets a new version
 _VERSION = re.compile(r"^[0-9a-f]{16}$")
 _DEM_ROWS = 1024  # rows per block when copying the DEM to its staging GeoTIFF (2 blocks of 512)
+# GDAL's block cache while preparing. rasterio hands an integer to GDAL as bytes (a bare 512 would
+# be 512 bytes, no cache at all); preparation runs inside the server, so it stays modest.
+CACHE_BYTES = 128 << 20
 
 
 def content_version(parts: dict) -> str:
@@ -218,7 +221,7 @@ def prepare_terrain(terrain, out_dir, *, ortho=None, progress: Callable[[float],
     try:
         import rasterio
 
-        with rasterio.Env(GDAL_NUM_THREADS="ALL_CPUS", GDAL_CACHEMAX=512, GDAL_TIFF_INTERNAL_MASK=True):
+        with rasterio.Env(GDAL_NUM_THREADS="ALL_CPUS", GDAL_CACHEMAX=CACHE_BYTES, GDAL_TIFF_INTERNAL_MASK=True):
             _write_dem(terrain, tmp, crs_wkt, lambda f: steps.step("dem", f))
             steps.step("dem", 1.0)
             write_hillshade(terrain, tmp / "hillshade.tif.part", crs_wkt, lambda f: steps.step("hillshade", f))

@@ -248,20 +248,42 @@ def configure_gdal(env=None) -> None:
 
     Called once at process start (``wits`` CLI), so code that opens ``/vsis3/`` paths without its
     own ``rasterio.Env`` (registration, preparation, tile reads) reaches the configured store and
-    never a default AWS endpoint. Does nothing when the environment configures no object store.
+    never a default AWS endpoint; and bounds GDAL's block cache (:func:`gdal_cache_mb`).
 
     Examples
     --------
-    >>> configure_gdal({})  # no AWS_* variables: GDAL left as it is
+    >>> configure_gdal({})  # no AWS_* variables: only GDAL's block cache is set (256 MB)
     """
     from rasterio.env import set_gdal_config
 
+    # GDAL's block cache is process-wide and defaults to 5 % of the machine's memory (1.2 GB on
+    # 24 GB): tile reads of a server would fill it. An integer is bytes to rasterio.
+    set_gdal_config("GDAL_CACHEMAX", gdal_cache_mb(env) << 20)
     opts = gdal_env(env)
     session = opts.pop("session", None)
     if session is None and "AWS_S3_ENDPOINT" not in opts and "AWS_NO_SIGN_REQUEST" not in opts:
         return
     for key, value in {**opts, **(session.get_credential_options() if session else {})}.items():
         set_gdal_config(key, value)
+
+
+def gdal_cache_mb(env=None) -> int:
+    """GDAL's block cache for a wits process in MB: ``WITS_GDAL_CACHE_MB``, default 256.
+
+    Examples
+    --------
+    >>> gdal_cache_mb({}), gdal_cache_mb({"WITS_GDAL_CACHE_MB": "64"})
+    (256, 64)
+    """
+    env = os.environ if env is None else env
+    text = env.get("WITS_GDAL_CACHE_MB") or "256"
+    try:
+        mb = int(text)
+    except ValueError:
+        mb = 0
+    if not 16 <= mb <= 65536:
+        raise InputError(f"must be a whole number of MB in [16, 65536], got {text!r}", field="WITS_GDAL_CACHE_MB")
+    return mb
 
 
 class StaticCredentials(Session):
