@@ -8,15 +8,21 @@ import { chunkArrays, heightTileOf, imageTileOf, tileHeight } from "./chunkGeome
 import { Camera, Chunk, chunkBounds, cover, key, matrixSize, Options, select, Selection, TileGrid } from "./quadtree";
 
 // A software renderer (SwiftShader) pays per vertex and per draw: 16 quads a side (2 · 16² + 128
-// skirt triangles) fit the screen-space error more tightly than 32, for fewer triangles in all
-// (measured: 43 000 against 74 000 triangles for the same view, 19 against 11 fps).
+// skirt triangles) fit the screen-space error more tightly than 32 for fewer triangles in all
+// (43 000 against 74 000 for the same view, 19 against 11 fps), and 8 needs too many draws
+// (187 chunks, 12 fps).
 export const QUADS = 16;
 export const MAX_CHUNKS = 200; // drawn at once: 128 000 terrain triangles at most
 const RESIDENT = 2 * MAX_CHUNKS; // meshes kept for when the camera comes back
 const HEIGHT_TILES = 96; // height tiles kept (264 kB each)
 const IN_FLIGHT = 6; // requests at once: the browser's connections to one host
 const RETRIES = 3; // loads of a chunk before it is left out
-const THRESHOLD = 8; // pixels of projected vertex spacing before a chunk splits: the texture carries the detail between
+// Pixels of projected vertex spacing before a chunk splits (Cesium's default error of 2 px is about
+// 8 px of spacing). The texture carries the detail between vertices, the rover's ground is at DEM
+// cells regardless, and a software renderer pays per draw: on the 4096² e2e DEM at mid-path,
+// 16 px drew 37 chunks / 27 000 triangles at 28-29 fps, 12 px 43 / 31 000 at 17-24, 8 px
+// 64 / 43 000 at 13-14 (SwiftShader, 512 × 450 canvas, this 2-core machine at load 5-6).
+const THRESHOLD = 16;
 
 /** The quadtree's grid from the TileMatrixSet, the terrain's bounds and its height range. */
 export function gridOf(tiles: TilesInfo, tms: TileMatrixSet, bounds: [number, number, number, number],
