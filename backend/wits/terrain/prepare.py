@@ -27,8 +27,9 @@ FORMAT = 1  # bump when the prepared files change meaning: every terrain then ge
 _VERSION = re.compile(r"^[0-9a-f]{16}$")
 _DEM_ROWS = 1024  # rows per block when copying the DEM to its staging GeoTIFF (2 blocks of 512)
 # GDAL's block cache while preparing. rasterio hands an integer to GDAL as bytes (a bare 512 would
-# be 512 bytes, no cache at all); preparation runs inside the server, so it stays modest.
-CACHE_BYTES = 128 << 20
+# be 512 bytes, no cache at all); preparation runs inside the server, so it stays modest (64 MB:
+# a 4096² DEM in 11 s, against 20 s with no cache and no faster with 128 MB).
+CACHE_BYTES = 64 << 20
 
 
 def content_version(parts: dict) -> str:
