@@ -57,6 +57,10 @@ def s3(tmp_path_factory):
     srv.start()
     endpoint = f"http://127.0.0.1:{port}"
     try:
+        # moto keeps its accounts in the process, not in the server: a module using this fixture
+        # after another would find the other's user and bucket, so every server starts empty.
+        urllib.request.urlopen(urllib.request.Request(endpoint + "/moto-api/reset", method="POST"),
+                               timeout=10).read()
         anon = dict(endpoint_url=endpoint, region_name="us-east-1", aws_access_key_id="setup",
                     aws_secret_access_key="setup")
         iam = boto3.client("iam", **anon)

@@ -98,7 +98,7 @@ def register_terrain(db, data_dir, roots, *, name: str, dem: str, ortho: str | N
     Examples
     --------
     >>> record = register_terrain(db, data_dir, roots, name="Gale", dem="/srv/dems/gale.tif")  # doctest: +SKIP
-    >>> record.kind, record.status
+    >>> record.kind, record.status  # doctest: +SKIP
     ('file', 'preparing')
     """
     dem_src, ortho_src = inputs(dem, ortho, roots)

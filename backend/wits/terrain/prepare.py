@@ -39,10 +39,9 @@ def content_version(parts: dict) -> str:
 
     Examples
     --------
-    >>> content_version({"kind": "synthetic", "seed": 1, "size_m": 100.0, "cell_size": 0.1})
-    '...'  # doctest: +SKIP
-    >>> len(content_version({"a": 1}))
-    16
+    >>> v = content_version({"kind": "synthetic", "seed": 1, "size_m": 100.0, "cell_size": 0.1})
+    >>> len(v), v == content_version({"cell_size": 0.1, "size_m": 100.0, "seed": 1, "kind": "synthetic"})
+    (16, True)
     """
     text = json.dumps({"format": FORMAT, **parts}, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()[:16]
