@@ -37,7 +37,7 @@ def test_suggested_hazards_are_accepted_as_auto_or_rejected(browser, server):
     page, plan = open_fresh(browser, server, "Detect drive", [(20, 20), (80, 20)])
     panel = page.get_by_role("region", name="Suggested hazards")
     panel.get_by_role("button", name="Detect hazards").click()
-    expect(panel.get_by_role("status")).to_contain_text(re.compile(r"^\d+ suggested"))
+    expect(panel.get_by_role("status")).to_contain_text(re.compile(r"^\d+ suggested"), timeout=30_000)  # a cold server may compile detection first
     items = panel.get_by_role("list", name="Suggestions").get_by_role("listitem")
     n = items.count()
     assert n > 0  # the synthetic terrain has rocks and crater rims
