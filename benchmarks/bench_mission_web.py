@@ -49,6 +49,7 @@ sys.path.insert(0, str(HERE.parent / "tests" / "e2e"))
 import mission_data  # noqa: E402
 from bench_mission import register  # noqa: E402
 from bench_web import check, make_plan, open_fresh  # noqa: E402
+from page_orbit import orbit_in_page  # noqa: E402
 from browser import launch  # noqa: E402
 from playwright.sync_api import expect, sync_playwright  # noqa: E402
 from server import Server  # noqa: E402
@@ -253,34 +254,8 @@ def pan(page, seconds=PAN_S, amp=100, speed=300, drift=80, fy=0.75, keep=False):
 
 
 def orbit(page) -> list:
-    """bench_web.py's orbit of the 3D view (without reopening the plan): fps, median gap, canvas."""
-    return page.evaluate("""(seconds) => new Promise((done) => {
-      const scene = document.querySelector("[data-testid=scene-3d]");
-      const canvas = scene.querySelector("canvas");
-      const box = canvas.getBoundingClientRect();
-      const cx = box.left + box.width / 2, cy = box.top + Math.min(box.height, innerHeight - box.top) / 2;
-      const at = [], triangles = [];
-      new MutationObserver(() => { at.push(performance.now()); triangles.push(Number(scene.dataset.triangles)); })
-        .observe(scene, { attributeFilter: ["data-frames"] });
-      const fire = (type, x) => canvas.dispatchEvent(new PointerEvent(type, { bubbles: true, pointerId: 1,
-        pointerType: "mouse", isPrimary: true, button: 0, buttons: type === "pointerup" ? 0 : 1, clientX: x, clientY: cy }));
-      fire("pointerdown", cx);
-      const t0 = performance.now();
-      let i = 0;
-      const step = () => {
-        if (performance.now() - t0 > seconds * 1000) {
-          fire("pointerup", cx);
-          const gaps = at.slice(1).map((t, k) => t - at[k]).sort((a, b) => a - b);
-          done([(at.length - 1) / (at[at.length - 1] - at[0]) * 1000, gaps[gaps.length >> 1],
-            `${Math.round(box.width)}x${Math.round(box.height)}`, Math.max(0, ...triangles.filter(Number.isFinite))]);
-          return;
-        }
-        i++;
-        fire("pointermove", cx + 80 * Math.sin(i / 15));
-        requestAnimationFrame(step);
-      };
-      requestAnimationFrame(step);
-    })""", ORBIT_S)
+    """bench_web.py's orbit of the 3D view (without reopening the plan): fps, median gap, canvas, triangles."""
+    return orbit_in_page(page, ORBIT_S)
 
 
 def scene_stats(page) -> dict:

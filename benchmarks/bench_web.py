@@ -38,6 +38,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "e2e"))
 
 from browser import launch  # noqa: E402
 from playwright.sync_api import expect, sync_playwright  # noqa: E402
+from page_orbit import orbit_in_page  # noqa: E402
 from ui import log_in, server_with_users  # noqa: E402
 
 VIEWPORT = {"width": 1600, "height": 1000}
@@ -194,32 +195,7 @@ def orbit(page, url, pid):
     would measure the test driver, not the app's rendering."""
     open_fresh(page, url, pid)
     page.wait_for_timeout(500)  # let the loading frames settle
-    return page.evaluate("""(seconds) => new Promise((done) => {
-      const scene = document.querySelector("[data-testid=scene-3d]");
-      const canvas = scene.querySelector("canvas");
-      const box = canvas.getBoundingClientRect();
-      const cx = box.left + box.width / 2, cy = box.top + Math.min(box.height, innerHeight - box.top) / 2;
-      const at = [];
-      new MutationObserver(() => at.push(performance.now())).observe(scene, { attributeFilter: ["data-frames"] });
-      const fire = (type, x) => canvas.dispatchEvent(new PointerEvent(type, { bubbles: true, pointerId: 1,
-        pointerType: "mouse", isPrimary: true, button: 0, buttons: type === "pointerup" ? 0 : 1, clientX: x, clientY: cy }));
-      fire("pointerdown", cx);
-      const t0 = performance.now();
-      let i = 0;
-      const step = () => {
-        if (performance.now() - t0 > seconds * 1000) {
-          fire("pointerup", cx);
-          const gaps = at.slice(1).map((t, k) => t - at[k]).sort((a, b) => a - b);
-          done([(at.length - 1) / (at[at.length - 1] - at[0]) * 1000, gaps[gaps.length >> 1],
-            `${Math.round(box.width)}x${Math.round(box.height)}`]);
-          return;
-        }
-        i++;
-        fire("pointermove", cx + 80 * Math.sin(i / 15));
-        requestAnimationFrame(step);
-      };
-      requestAnimationFrame(step);
-    })""", ORBIT_S)
+    return orbit_in_page(page, ORBIT_S)[:3]
 
 
 def main():
