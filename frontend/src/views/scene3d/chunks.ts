@@ -65,6 +65,7 @@ export class ChunkedTerrain {
   private failed = new Map<string, { tries: number; until: number }>(); // retried a few times, later
   private selection: Selection | null = null;
   private drawn: Chunk[] = [];
+  private merged = new Map<string, THREE.Mesh>(); // the drawn chunks of one image tile as one mesh, by their names
   private alive = true;
   readonly layer: string;
   /** Counts the height tiles at height_zoom loaded: what is draped on the ground follows them. */
@@ -93,10 +94,10 @@ export class ChunkedTerrain {
       && this.selection.leaves.every((c) => this.resident.has(key(c)) || this.gaveUp(key(c)));
   }
 
-  get stats(): { chunks: number; triangles: number } {
+  get stats(): { chunks: number; triangles: number; meshes: number } {
     let triangles = 0;
     for (const c of this.drawn) triangles += this.resident.get(key(c))?.triangles ?? 0;
-    return { chunks: this.drawn.length, triangles };
+    return { chunks: this.drawn.length, triangles, meshes: this.group.children.length };
   }
 
   /** The drawn chunk under terrain (x, y), if any. */
@@ -119,6 +120,7 @@ export class ChunkedTerrain {
   dispose(): void {
     this.alive = false;
     for (const r of this.resident.values()) r.mesh.geometry.dispose();
+    for (const m of this.merged.values()) m.geometry.dispose();
     for (const s of this.skins.values()) drop(s);
     this.resident.clear(); this.skins.clear(); this.heights.clear();
   }
@@ -237,9 +239,26 @@ export class ChunkedTerrain {
       this.resident.delete(k); this.resident.set(k, r);
     }
     if (same) return false;
-    this.group.clear();
-    for (const c of next) this.group.add(this.resident.get(key(c))!.mesh);
     this.drawn = next;
+    this.group.clear();
+    // One mesh per image tile: the chunks draping the same texture (the finer ones below maxzoom,
+    // on the rover's ground most of all) drawn in one call, since a software renderer pays per draw.
+    const byImage = new Map<string, Resident[]>();
+    for (const c of next) {
+      const r = this.resident.get(key(c))!;
+      const list = byImage.get(r.image);
+      if (list) list.push(r); else byImage.set(r.image, [r]);
+    }
+    const merged = new Map<string, THREE.Mesh>();
+    for (const list of byImage.values()) {
+      if (list.length === 1) { this.group.add(list[0].mesh); continue; }
+      const sig = list.map((r) => r.mesh.name).join(" ");
+      const mesh = this.merged.get(sig) ?? mergeMeshes(list.map((r) => r.mesh));
+      merged.set(sig, mesh);
+      this.group.add(mesh);
+    }
+    for (const [sig, mesh] of this.merged) if (!merged.has(sig)) mesh.geometry.dispose();
+    this.merged = merged;
     return true;
   }
 
@@ -256,6 +275,40 @@ export class ChunkedTerrain {
       if (--skin.users === 0) { drop(skin); this.skins.delete(r.image); }
     }
   }
+}
+
+/** Chunk meshes of one material as one mesh, placed at the first (vertices stay near it: float32 keeps millimetres). */
+function mergeMeshes(meshes: THREE.Mesh[]): THREE.Mesh {
+  const base = meshes[0].position;
+  let vertices = 0, indices = 0;
+  for (const m of meshes) { vertices += m.geometry.attributes.position.count; indices += m.geometry.index!.count; }
+  const positions = new Float32Array(vertices * 3), uvs = new Float32Array(vertices * 2);
+  const index = vertices > 65535 ? new Uint32Array(indices) : new Uint16Array(indices);
+  let v = 0, i = 0;
+  for (const m of meshes) {
+    const g = m.geometry, p = g.attributes.position.array as Float32Array, n = g.attributes.position.count;
+    const dx = m.position.x - base.x, dy = m.position.y - base.y, dz = m.position.z - base.z;
+    for (let k = 0; k < n; k++) {
+      positions[3 * (v + k)] = p[3 * k] + dx;
+      positions[3 * (v + k) + 1] = p[3 * k + 1] + dy;
+      positions[3 * (v + k) + 2] = p[3 * k + 2] + dz;
+    }
+    uvs.set(g.attributes.uv.array as Float32Array, 2 * v);
+    const src = g.index!.array;
+    for (let k = 0; k < src.length; k++) index[i + k] = src[k] + v;
+    v += n; i += src.length;
+  }
+  const geometry = new THREE.BufferGeometry();
+  geometry.setAttribute("position", new THREE.BufferAttribute(positions, 3));
+  geometry.setAttribute("uv", new THREE.BufferAttribute(uvs, 2));
+  geometry.setIndex(new THREE.BufferAttribute(index, 1));
+  geometry.computeBoundingSphere();
+  const mesh = new THREE.Mesh(geometry, meshes[0].material);
+  mesh.name = `chunks ${meshes.map((m) => m.name.slice(6)).join(" ")}`;
+  mesh.position.copy(base);
+  mesh.updateMatrix();
+  mesh.matrixAutoUpdate = false;
+  return mesh;
 }
 
 function drop(s: Skin): void {

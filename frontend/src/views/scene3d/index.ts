@@ -142,7 +142,9 @@ export function mountScene3d(root: HTMLElement, api: Api, store: Store, playback
     const focus = r && rover ? [{ x: r.x + origin.x, y: r.y + origin.y, r: rover.span / 2 + 0.5 }] : [];
     c.update(terrainCamera(camera, origin, renderer.domElement.height), focus);
     const under = r ? c.drawnAt(r.x + origin.x, r.y + origin.y) : null;
-    wrap.dataset.chunks = String(c.stats.chunks);
+    const st = c.stats;
+    wrap.dataset.chunks = String(st.chunks);
+    wrap.dataset.terrainMeshes = String(st.meshes);
     wrap.dataset.finestZoomUnderRover = under ? String(Math.min(under.z, c.grid.heightZoom)) : "";
     wrap.dataset.chunkZoomUnderRover = under ? String(under.z) : "";
   }
