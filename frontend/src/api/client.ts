@@ -50,6 +50,21 @@ export interface TileMatrixSet {
     matrixWidth: number; matrixHeight: number; cornerOfOrigin?: string }[];
 }
 
+// One request per TileMatrixSet URL, shared by the overhead and the 3D views (the URL carries the
+// terrain's content version, so its answer never changes); a failed one is asked again next time.
+const tileMatrixSets = new Map<string, Promise<unknown>>();
+
+/** ``load()`` once per TileMatrixSet ``url`` (api/ only: client.ts and heightTiles.ts). */
+export function oneTileMatrixSet<T>(url: string, load: () => Promise<T>): Promise<T> {
+  let answer = tileMatrixSets.get(url) as Promise<T> | undefined;
+  if (!answer) {
+    answer = load();
+    tileMatrixSets.set(url, answer);
+    answer.catch(() => { if (tileMatrixSets.get(url) === answer) tileMatrixSets.delete(url); });
+  }
+  return answer;
+}
+
 export interface Session {
   username: string;
   role: string;
@@ -163,8 +178,8 @@ export class Api {
     this.request<Omit<Simulation, "revision">>("POST", "/api/simulate", body);
   imageUrl = (terrainId: number, maxSize = 2048) => `/api/terrains/${terrainId}/image?max_size=${maxSize}`;
 
-  /** The terrain's TileMatrixSet (the URL comes from `TilesInfo.tms`). */
-  tileMatrixSet = (url: string) => this.request<TileMatrixSet>("GET", url);
+  /** The terrain's TileMatrixSet (the URL comes from `TilesInfo.tms`); asked once per URL. */
+  tileMatrixSet = (url: string) => oneTileMatrixSet(url, () => this.request<TileMatrixSet>("GET", url));
 
   /** The full-resolution height at (x, y) (DESIGN §2 bilinear), null off the terrain or on nodata. */
   height = async (terrainId: number, x: number, y: number): Promise<number | null> =>

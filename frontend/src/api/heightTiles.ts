@@ -1,7 +1,7 @@
 // Tiles of a prepared terrain (docs/tiles.md): its TileMatrixSet, height tiles (258² float32 with a
 // one-pixel border) and image tiles. The 3D terrain loads hundreds of these, so every request can be
 // aborted when the camera has moved on; tile answers are immutable, so the browser caches them.
-import { ApiError, TerrainOut } from "./client";
+import { ApiError, oneTileMatrixSet, TerrainOut } from "./client";
 
 /** `TerrainOut.tiles` of docs/tiles.md (null until the terrain is ready). */
 export interface TilesInfo {
@@ -50,8 +50,9 @@ async function get(url: string, signal?: AbortSignal): Promise<Response> {
   return response;
 }
 
-export async function tileMatrixSet(tiles: TilesInfo): Promise<TileMatrixSet> {
-  return (await get(tiles.tms)).json() as Promise<TileMatrixSet>;
+/** The terrain's TileMatrixSet: one request per URL, shared with `Api.tileMatrixSet`. */
+export function tileMatrixSet(tiles: TilesInfo): Promise<TileMatrixSet> {
+  return oneTileMatrixSet(tiles.tms, async () => (await get(tiles.tms)).json() as Promise<TileMatrixSet>);
 }
 
 /** A height tile: (tile_size + 2)² little-endian float32 samples, row 0 north, NaN = nodata. */

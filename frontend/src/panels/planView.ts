@@ -23,9 +23,14 @@ export async function mountPlanView(root: HTMLElement, api: Api, store: Store, p
   performance.clearMarks("wits:plan-open-start");
   performance.mark("wits:plan-open-start");
   const plan = await api.plan(planId);
-  const [terrain, hazards, waypoints] = await Promise.all([api.terrain(plan.terrain_id), api.hazards(planId),
+  // The terrain's TileMatrixSet comes as soon as the terrain is known, beside the hazards and
+  // waypoints, so the overhead view builds its tile layer when it mounts (one request: the 3D view
+  // gets the same answer through api/). Without it the overhead view shows the single image.
+  const terrainAndTms = api.terrain(plan.terrain_id).then(async (terrain) =>
+    [terrain, terrain.tiles ? await api.tileMatrixSet(terrain.tiles.tms).catch(() => null) : null] as const);
+  const [[terrain, tms], hazards, waypoints] = await Promise.all([terrainAndTms, api.hazards(planId),
     api.waypoints(planId)]);
-  store.set({ view: { plan, terrain, hazards, waypoints: waypoints.waypoints, simulation: null, heights: null,
+  store.set({ view: { plan, terrain, tms, hazards, waypoints: waypoints.waypoints, simulation: null, heights: null,
     revision: plan.revision, mode: "pan", editing: null, rover: null, suggestions: [], proposal: null } });
   void refresh(api, store);
   void api.heights(terrain.id, terrain.info.shape as [number, number]).then((heights) => store.view({ heights }));

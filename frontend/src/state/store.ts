@@ -1,11 +1,13 @@
 // One state store for the app; views subscribe and re-render from it, never from each other.
-import type { Hazard, Heights, Plan, Proposal, RoverGeometry, Simulation, Suggestion, TerrainOut } from "../api/client";
+import type { Hazard, Heights, Plan, Proposal, RoverGeometry, Simulation, Suggestion, TerrainOut, TileMatrixSet } from "../api/client";
 
 export type Mode = "pan" | "hazard" | "waypoint";
 
 export interface PlanView {
   plan: Plan;
   terrain: TerrainOut;
+  // The terrain's TileMatrixSet, fetched with the plan (null: the terrain has no tiles, or it failed).
+  tms: TileMatrixSet | null;
   hazards: Hazard[];
   waypoints: { x: number; y: number }[];
   simulation: Simulation | null;

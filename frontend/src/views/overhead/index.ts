@@ -52,18 +52,13 @@ export function mountOverhead(root: HTMLElement, api: Api, store: Store, history
     source.on("tileloadstart", () => { loading++; show(); });
     source.on(["tileloadend", "tileloaderror"], () => { loading = Math.max(0, loading - 1); loaded++; show(); });
   }
-  let base: Layer | null = null;
-  const setBase = (layer: Layer) => {
-    if (disposed) return;
-    base = layer;
-    countTiles(layer);
-    map.getLayers().insertAt(0, layer);
-  };
-  let disposed = false;
-  if (tiles) {
-    tiledLayer(api, terrain, tiles, projection).then(setBase,
-      () => setBase(staticLayer(api, terrain, projection))); // no tile matrix set: the single image still shows
-  } else setBase(staticLayer(api, terrain, projection));
+  // The imagery from the first frame: the tiles on the TileMatrixSet that came with the plan, else
+  // (no tiles yet, or no tile matrix set) the single image.
+  let grid: Layer | null = null;
+  try { grid = tiles && view.tms ? tiledLayer(terrain, tiles, view.tms, projection) : null; } catch { grid = null; }
+  const base: Layer = grid ?? staticLayer(api, terrain, projection);
+  countTiles(base);
+  map.getLayers().insertAt(0, base);
 
   // Until the user pans or zooms, the terrain stays fitted into the view, whatever its size.
   let userMoved = false, fitting = false;
@@ -83,7 +78,7 @@ export function mountOverhead(root: HTMLElement, api: Api, store: Store, history
   // the edit's recolouring measure in the frame that draws it.
   let recolourPending = false;
   map.on("rendercomplete", () => {
-    if (wrap.dataset.ready !== "true" && base && (view.simulation || view.waypoints.length < 2)) {
+    if (wrap.dataset.ready !== "true" && (view.simulation || view.waypoints.length < 2)) {
       wrap.dataset.ready = "true";
       performance.measure("wits:plan-open", "wits:plan-open-start");
     }
@@ -110,7 +105,6 @@ export function mountOverhead(root: HTMLElement, api: Api, store: Store, history
   sync();
   return {
     dispose: () => {
-      disposed = true;
       unsubscribe();
       unsubscribeClock();
       observer.disconnect();

@@ -2,14 +2,14 @@
 // as 256² tiles of the terrain's own TileMatrixSet once the terrain is prepared (docs/tiles.md), or
 // the single overhead image of at most 2048 pixels over the bounds while it has no tiles. OpenLayers
 // loads the tile images by URL itself (same origin: the session cookie goes with them, and the
-// canvas stays readable); the TileMatrixSet JSON comes through api/.
+// canvas stays readable); the TileMatrixSet JSON comes through api/ with the plan (the store's `tms`).
 import ImageLayer from "ol/layer/Image";
 import TileLayer from "ol/layer/Tile";
 import type Projection from "ol/proj/Projection";
 import ImageStatic from "ol/source/ImageStatic";
 import TileImage from "ol/source/TileImage";
 import TileGrid from "ol/tilegrid/TileGrid";
-import type { Api, TerrainOut, TilesInfo } from "../../api/client";
+import type { Api, TerrainOut, TileMatrixSet, TilesInfo } from "../../api/client";
 import { terrainBounds } from "./map";
 import { gridOptions, tileUrl } from "./tileGrid";
 
@@ -27,9 +27,9 @@ export function staticLayer(api: Api, t: TerrainOut, projection: Projection): Im
   });
 }
 
-/** The image tiles: the ortho where the terrain has one, else the hillshade. */
-export async function tiledLayer(api: Api, t: TerrainOut, tiles: TilesInfo, projection: Projection): Promise<TileLayer<TileImage>> {
-  const grid = gridOptions(await api.tileMatrixSet(tiles.tms));
+/** The image tiles on the terrain's TileMatrixSet: the ortho where the terrain has one, else the hillshade. */
+export function tiledLayer(t: TerrainOut, tiles: TilesInfo, tms: TileMatrixSet, projection: Projection): TileLayer<TileImage> {
+  const grid = gridOptions(tms);
   const layer = tiles.layers.includes("ortho") ? "ortho" : "hillshade";
   const format = tiles.formats[layer] ?? "png";
   const source = new TileImage({
