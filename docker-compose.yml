@@ -74,6 +74,8 @@ services:
       WITS_MAX_UPLOAD_MB: ${WITS_MAX_UPLOAD_MB:-2048}
     volumes:
       - ./deploy/nginx/wits.conf.template:/etc/nginx/templates/default.conf.template:ro
+      # The tile cache (proxy_cache_path in the template; at most 5 GB): losing it costs only a refill.
+      - proxy-cache:/var/cache/nginx/wits-tiles
     # Loopback unless WITS_BIND says otherwise (put TLS in front before opening it up).
     ports:
       - "${WITS_BIND:-127.0.0.1}:${WITS_PUBLIC_PORT:-8080}:80"
@@ -144,6 +146,7 @@ volumes:
   pg-data:
   wits-data:
   minio-data:
+  proxy-cache:
 
 networks:
   backend:

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from wits.api.routers import events, health
+from wits.api.routers import auth, events, health, tiles
 
 ROOT = Path(__file__).resolve().parents[1]
 TEMPLATE = ROOT / "deploy" / "nginx" / "wits.conf.template"
@@ -58,7 +58,8 @@ def test_services_volumes_and_health(spec):
     assert re.fullmatch(r"postgres:1[67](\.\d+)?(-\w+)?", pg["image"])
     assert "pg-data:/var/lib/postgresql/data" in pg["volumes"]
     assert "wits-data:/data" in app["volumes"]
-    assert set(spec["volumes"]) == {"pg-data", "wits-data", "minio-data"}
+    assert set(spec["volumes"]) == {"pg-data", "wits-data", "minio-data", "proxy-cache"}
+    assert "proxy-cache:/var/cache/nginx/wits-tiles" in proxy["volumes"]
     for name, service in services.items():
         assert service["healthcheck"]["test"], name
         assert service.get("restart") == ("no" if name == "minio-setup" else "unless-stopped"), name
@@ -128,6 +129,41 @@ def test_the_proxy_config_matches_the_app(spec):
     for block in re.findall(r"location [^@{]*\{([^}]*)\}", conf):
         for header in ("Host $http_host", "X-Forwarded-For", "X-Forwarded-Proto $scheme", "X-Real-IP"):
             assert f"proxy_set_header {header}" in block
+
+
+def test_the_tile_cache_covers_the_tiles_and_asks_the_app_who_calls(spec):
+    conf = TEMPLATE.read_text()
+    blocks = dict(re.findall(r"location (~ \S+|= \S+) \{([^}]*)\}", conf))
+    cached = [(where, block) for where, block in blocks.items() if "proxy_cache wits_tiles;" in block]
+    assert len(cached) == 1
+    where, block = cached[0]
+    pattern = where.removeprefix("~ ")
+    # Every route under the pattern is a versioned (immutable) answer of the tiles router, and only those.
+    versioned = [r.path for r in tiles.router.routes if "/v/{version}/" in r.path]
+    assert len(versioned) == 3
+    for path in versioned:
+        assert re.search(pattern, path.replace("{terrain_id}", "3").replace("{version}", "0123456789abcdef"))
+    for other in ("/api/terrains/3", "/api/terrains/3/height", "/api/terrains/register", "/api/terrains/3/v"):
+        assert not re.search(pattern, other)
+    assert "private, max-age=31536000, immutable" == tiles.IMMUTABLE
+    assert "proxy_ignore_headers Cache-Control Expires;" in block  # the app says private; Set-Cookie is obeyed
+    assert "proxy_cache_key $request_uri;" in block  # no credentials in the key: one copy for all
+    assert re.search(r"proxy_cache_valid 200 \d+d;", block) and "proxy_cache_valid any" not in block
+    assert "add_header X-Cache-Status $upstream_cache_status always;" in block
+    assert "error_page 401 = @unauthenticated;" in block and "@unavailable" in block
+    # proxy_cache_path: bounded, in the directory the compose volume is mounted on.
+    assert re.search(r"proxy_cache_path /var/cache/nginx/wits-tiles .*keys_zone=wits_tiles:\S+ max_size=\d+g", conf)
+    assert conf.count("proxy_cache wits_tiles;") == 1
+    # Each cached answer is first authenticated by the app: a GET route that needs a current user.
+    sub = re.search(r"auth_request (\S+);", block).group(1)
+    auth_block = blocks[f"= {sub}"]
+    assert "internal;" in auth_block and "proxy_method GET;" in auth_block
+    target = re.search(r"proxy_pass http://wits(\S+);", auth_block).group(1)
+    route = next(r for r in auth.router.routes if r.path == target)
+    assert route.methods == {"GET"} and "user" in route.endpoint.__code__.co_varnames
+    # Its answer is not cached (a revoked token is refused at once), nor the credentials stored.
+    assert "proxy_cache off;" in auth_block
+    assert "proxy_set_header Authorization" not in auth_block and "proxy_set_header Cookie" not in auth_block
 
 
 def test_the_image_builds_the_app_and_serves_it():
