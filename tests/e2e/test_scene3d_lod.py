@@ -94,11 +94,19 @@ def stats(page) -> dict[str, str]:
     return page.evaluate(f"() => ({{...{SCENE}.dataset}})")
 
 
-def settle(page, zoom: int) -> dict[str, str]:
-    """Wait until the rover's ground is at ``zoom`` and every chunk the view wants has been drawn."""
-    page.wait_for_function(f"() => {SCENE}.dataset.finestZoomUnderRover === '{zoom}' && {SCENE}.dataset.complete === 'true'",
-                           timeout=60_000)
-    return stats(page)
+def settle(page, zoom: int, after_frame: int = -1) -> dict[str, str]:
+    """The view's stats once the rover's ground is at ``zoom`` and every chunk the view wants is drawn,
+    in a frame drawn after ``after_frame``.
+
+    The stats are read in the same evaluation as the condition: read apart, a playback move between
+    the two could be seen half-done (the chunks of the new position still loading); and a frame after
+    the move is required, or the previous position's settled state would answer at once.
+    """
+    handle = page.wait_for_function(
+        f"""([zoom, after]) => {{ const d = {SCENE}.dataset;
+            return Number(d.frames) > after && d.finestZoomUnderRover === zoom && d.complete === 'true'
+                ? {{...d}} : false; }}""", arg=[str(zoom), after_frame], timeout=60_000)
+    return handle.json_value()
 
 
 def test_the_ground_under_the_rover_is_drawn_at_the_dems_cell_size(server, page):
@@ -108,8 +116,9 @@ def test_the_ground_under_the_rover_is_drawn_at_the_dems_cell_size(server, page)
     expect(slider).not_to_have_attribute("max", "0", timeout=90_000)
     length = float(slider.get_attribute("max"))
     for s in (1.0, length / 2, length - 1):
+        before = int(stats(page)["frames"])
         slider.fill(str(s))
-        now = settle(page, zoom)
+        now = settle(page, zoom, before)
         assert now["finestZoomUnderRover"] == str(zoom), (s, now)
         # DEM cells as vertices there (the chunk spans 16 of them), not just a tile of that zoom.
         assert int(now["chunkZoomUnderRover"]) >= zoom + BELOW, now
@@ -129,8 +138,7 @@ def test_zoomed_out_the_terrain_is_coarser_and_the_rover_keeps_its_finest_ground
     for _ in range(12):
         page.mouse.wheel(0, 600)  # zoom out, away from the terrain
         page.wait_for_timeout(50)
-    page.wait_for_function(f"() => Number({SCENE}.dataset.frames) > {int(near['frames'])}")
-    far = settle(page, zoom)
+    far = settle(page, zoom, int(near["frames"]))
     assert int(far["triangles"]) < int(near["triangles"]), (near, far)
     assert int(far["chunkZoomUnderRover"]) >= zoom + BELOW, far
 
