@@ -192,3 +192,12 @@ def test_the_docs_page_allows_its_one_inline_script_by_hash_only(servers):
     digest = base64.b64encode(hashlib.sha256(inline.encode()).digest()).decode()
     assert policy["script-src"] == ["'self'", "https://cdn.jsdelivr.net", f"'sha256-{digest}'"]
     assert policy["frame-ancestors"] == ["'none'"]
+
+
+def test_no_secret_starts_with_a_dash_so_command_lines_take_it_as_a_value():
+    """A token like ``-sM_x…`` made ``wits plan import --token -sM_x…`` fail in argparse (1 in 64 tokens)."""
+    from wits.accounts import new_secret
+    drawn = [new_secret() for _ in range(5000)] + [new_secret(12) for _ in range(5000)]
+    assert all(s[0].isalnum() for s in drawn)
+    assert len({s for s in drawn}) == len(drawn)
+    assert {len(new_secret()) for _ in range(100)} == {43}

@@ -27,8 +27,22 @@ _AT_ONCE = threading.BoundedSemaphore(4)
 
 
 def new_secret(nbytes: int = 32) -> str:
-    """A URL-safe random secret (API token, session id, generated password)."""
-    return secrets.token_urlsafe(nbytes)
+    """A URL-safe random secret (API token, session id, generated password) that starts with a letter or digit.
+
+    A secret starting with ``-`` would be read as an option by every command line that takes it
+    (``wits plan import --token -sM_x`` fails in argparse), so such draws are discarded; that costs
+    less than one bit of the ``8 * nbytes`` bits of entropy.
+
+    Examples
+    --------
+    >>> s = new_secret()
+    >>> len(s), s[0].isalnum()
+    (43, True)
+    """
+    while True:
+        secret = secrets.token_urlsafe(nbytes)
+        if secret[0].isalnum():
+            return secret
 
 
 def hash_password(password: str) -> str:
