@@ -1,21 +1,19 @@
-"""Where the shared test data lives (../shared/data beside the repository), and what to do without it.
+"""The real test files (tests/data: the Gale crater DEM and orthoimage, the same DEM as PDS3 / ISIS3 /
+PDS4, ISIS3 fixtures; see the NOTICE files there), so that a clone tests everything.
 
-The app runs without it, so a developer without the data skips those tests; under CI (``CI`` set)
-a missing file fails the run instead, so a green CI always means the real-data tests ran.
+The app itself never needs them; a test that names a file which is not there fails, it never skips.
 """
-import os
 from pathlib import Path
 
 import pytest
 
-SHARED = Path(__file__).resolve().parents[2] / "shared" / "data"
+DATA = Path(__file__).resolve().parent / "data"
+GALE = DATA / "gale"
+FORMATS = DATA / "formats"
 
 
 def need(path: Path) -> Path:
-    """``path`` if it exists; otherwise skip the test (fail it under CI)."""
+    """``path``, or a failed test naming the missing file."""
     if not Path(path).exists():
-        message = f"shared test data missing: {path}"
-        if os.environ.get("CI"):
-            pytest.fail(message)
-        pytest.skip(message)
+        pytest.fail(f"test data missing: {path} (tests/data is part of the repository)")
     return Path(path)

@@ -12,11 +12,12 @@ from rasterio.io import MemoryFile
 from rasterio.windows import Window
 
 import wits
+import shared
 from server import Server
 from wits.terrain.prepare import read_meta
 from wits.terrain.tiling import tile_matrix_set
 
-GALE = Path("/work/shared/data/gale")
+GALE = shared.GALE
 SYNTH = {"name": "tiles", "seed": 5, "size_m": 60.0, "cell_size": 0.1}  # 600² cells: zooms 0..2
 
 

@@ -6,7 +6,7 @@ import pytest
 
 import wits
 from server import Server
-from shared import SHARED, need
+from shared import DATA, need
 
 
 @pytest.fixture(scope="module")
@@ -17,7 +17,7 @@ def server(tmp_path_factory):
 
 
 def test_a_dem_with_its_ortho_uploads_and_simulates(server):
-    dem, ortho = need(SHARED / "gale" / "gale_dem_1m.tif"), need(SHARED / "gale" / "gale_ortho_0.5m.tif")
+    dem, ortho = need(DATA / "gale" / "gale_dem_1m.tif"), need(DATA / "gale" / "gale_ortho_0.5m.tif")
     with server.client() as c, open(dem, "rb") as d, open(ortho, "rb") as o:
         r = c.post("/api/terrains", data={"name": "Gale"}, files={"dem": ("gale.tif", d), "ortho": ("o.tif", o)})
         assert r.status_code == 201, r.text

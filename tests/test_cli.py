@@ -9,7 +9,7 @@ import pytest
 
 import wits
 
-from shared import SHARED, need
+from shared import DATA, need
 
 
 def wits_cli(*args):
@@ -18,7 +18,7 @@ def wits_cli(*args):
 
 @pytest.fixture
 def gale():
-    return need(SHARED / "formats" / "gale_dem_isis3.cub")
+    return need(DATA / "formats" / "gale_dem_isis3.cub")
 
 
 def test_info_prints_the_metadata(gale):

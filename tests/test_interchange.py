@@ -241,9 +241,9 @@ def test_the_kml_longitudes_match_gdal_away_from_the_central_meridian(utm):
 
 
 def test_a_mars_kml_is_in_degrees_on_the_mars_2000_sphere():
-    from shared import SHARED, need
+    from shared import DATA, need
 
-    gale = wits.Terrain.open(need(SHARED / "gale" / "gale_dem_1m.tif"))  # equidistant cylindrical, lon_0 = 0
+    gale = wits.Terrain.open(need(DATA / "gale" / "gale_dem_1m.tif"))  # equidistant cylindrical, lon_0 = 0
     x0, y0, x1, y1 = gale.bounds
     ends = [(x0 + 30, y0 + 30), (x1 - 30, y1 - 30)]
     result = wits.simulate(gale, "m2020", ends, step=1.0)

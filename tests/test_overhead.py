@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import rasterio
-from shared import need
+from shared import DATA, need
 from affine import Affine
 from rasterio.crs import CRS
 from rasterio.errors import NotGeoreferencedWarning
@@ -22,7 +22,7 @@ from wits.terrain.overhead import register_ortho, synthesize_overhead
 # Warnings are errors here: a flat or all-NaN DEM must not divide by zero, quietly or not.
 pytestmark = pytest.mark.filterwarnings("error")
 
-GALE = Path(__file__).resolve().parents[2] / "shared" / "data" / "gale"
+GALE = DATA / "gale"
 UTM33, UTM34 = "EPSG:32633", "EPSG:32634"
 
 

@@ -18,13 +18,13 @@ from rasterio.warp import Resampling, calculate_default_transform, reproject
 from rasterio.windows import Window
 
 from server import Server
-from shared import SHARED, need
+from shared import DATA, need
 from utm_dem import write_utm_dem
 from wits import Terrain
 
-GALE_ORTHO = SHARED / "gale" / "gale_ortho_0.5m.tif"
-DEMS = {"geotiff": SHARED / "gale" / "gale_dem_1m.tif", "pds3": SHARED / "formats" / "gale_dem_pds3.IMG",
-        "isis3": SHARED / "formats" / "gale_dem_isis3.cub"}
+GALE_ORTHO = DATA / "gale" / "gale_ortho_0.5m.tif"
+DEMS = {"geotiff": DATA / "gale" / "gale_dem_1m.tif", "pds3": DATA / "formats" / "gale_dem_pds3.IMG",
+        "isis3": DATA / "formats" / "gale_dem_isis3.cub"}
 MARS_SINU = "+proj=sinu +lon_0=137.4 +R=3396190 +units=m +no_defs"  # not the DEMs' CRS
 
 

@@ -83,9 +83,9 @@ def test_overhead_view_is_synthesized_without_an_ortho_and_capped_by_the_pyramid
 
 
 def test_open_with_an_ortho_drapes_it_and_refuses_a_bad_one(tmp_path):
-    from shared import SHARED, need
+    from shared import DATA, need
 
-    shared = need(SHARED / "gale")
+    shared = need(DATA / "gale")
     t = wits.Terrain.open(shared / "gale_dem_1m.tif", ortho=shared / "gale_ortho_0.5m.tif")
     image = t.overhead_image()
     assert image.shape == (674, 696, 4)  # the ortho's own 0.5 m over the DEM's extent

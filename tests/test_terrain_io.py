@@ -13,9 +13,9 @@ from affine import Affine  # noqa: E402
 import wits  # noqa: E402
 from wits.rover.flags import OFF_TERRAIN  # noqa: E402
 
-from shared import SHARED, need  # noqa: E402
-GALE = SHARED / "gale" / "gale_dem_1m.tif"
-FORMATS = SHARED / "formats"
+from shared import DATA, need  # noqa: E402
+GALE = DATA / "gale" / "gale_dem_1m.tif"
+FORMATS = DATA / "formats"
 
 
 def from_origin(west, north, dx, dy) -> Affine:  # rasterio's own one warns about Affine's `*`

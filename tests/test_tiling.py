@@ -11,11 +11,12 @@ from rasterio.io import MemoryFile
 from rasterio.transform import from_origin
 from rasterio.windows import Window
 
+import shared
 from wits.errors import InputError, NotFoundError, TerrainError
 from wits.terrain.tiles import ReaderPool, check_tile, height_tile, image_tile
 from wits.terrain.tiling import LOCAL_CRS_WKT, tile_matrix_set, zoom_levels
 
-GALE = "/work/shared/data/gale/gale_dem_1m.tif"
+GALE = str(shared.GALE / "gale_dem_1m.tif")
 MOON = "+proj=eqc +lat_ts=0 +lon_0=0 +R=1737400 +units=m +no_defs"
 WEST, NORTH = 1000.0, 5000.0
 H, W = 768, 1024  # 3 × 4 tiles of 256 at 1 m: overviews of exactly 2× and 4×
@@ -256,7 +257,7 @@ def test_the_tms_crs_is_the_prepared_cogs_for_every_format(tmp_path, name):
     """rio-tiler warps unless the dataset's CRS equals the TMS's: a COG written with the terrain's CRS must."""
     import wits
 
-    terrain = wits.Terrain.open(f"/work/shared/data/formats/{name}")
+    terrain = wits.Terrain.open(shared.FORMATS / name)
     tms = tile_matrix_set(terrain.bounds, terrain.crs, terrain.cell_size)
     path = cog(tmp_path / "c.tif", np.zeros((1, 8, 8), "float32"), terrain.cell_size, crs=terrain.crs)
     with rasterio.open(path) as src:
