@@ -14,7 +14,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from ..errors import NotFoundError, WitsError
-from ..plans.schema import PlanSettings, Waypoint
+from ..traverse.settings import PlanSettings, Waypoint
 from ..rover.geometry import RoverGeometry
 from ..rovers import resolve
 from .geo import same_crs

@@ -7,27 +7,10 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ..rover.geometry import RoverGeometry
+from ..traverse.settings import PlanSettings, StrictIn as _In, Waypoint
 
 
 NO_NUL = r"^[^\x00]*$"  # no stored text holds a NUL (PostgreSQL's cannot; storage/values.py)
-
-
-class _In(BaseModel):
-    # strict: a JSON value of the documented type only (no false for 0, no "3" for 3).
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, strict=True)
-
-
-class PlanSettings(_In):
-    step: float = Field(0.05, gt=0, le=10, description="largest sampling interval along a leg [m]")
-    safe_distance: float = Field(1.0, ge=-100, le=1000)
-    collision_distance: float = Field(0.3, ge=-100, le=1000)
-    mode: Literal["small_angle", "exact"] = "small_angle"
-
-    @model_validator(mode="after")
-    def _ordered(self):
-        if self.safe_distance <= self.collision_distance:
-            raise ValueError("safe_distance must be greater than collision_distance")
-        return self
 
 
 class PlanCreate(_In):
@@ -77,11 +60,6 @@ class Hazard(BaseModel):
     author: str
     created_at: datetime
     updated_at: datetime
-
-
-class Waypoint(_In):
-    x: float = Field(ge=-1e9, le=1e9)
-    y: float = Field(ge=-1e9, le=1e9)
 
 
 class WaypointsIn(_In):

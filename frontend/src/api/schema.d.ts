@@ -1118,7 +1118,10 @@ export interface components {
             /** Terrain Id */
             terrain_id: number;
         };
-        /** PlanSettings */
+        /**
+         * PlanSettings
+         * @description How the drive is sampled and classified (docs/design.md §6).
+         */
         PlanSettings: {
             /**
              * Collision Distance
@@ -1434,7 +1437,10 @@ export interface components {
             /** Username */
             username: string;
         };
-        /** Waypoint */
+        /**
+         * Waypoint
+         * @description A point the drive passes through, in the terrain's frame [m].
+         */
         Waypoint: {
             /** X */
             x: number;

@@ -1,0 +1,50 @@
+"""The inputs that say how a drive is checked: its waypoints and its settings (step, distances, pose mode).
+
+They sit with the traverse because they are its parameters (:func:`wits.traverse.simulate` takes
+exactly these), and below both the stored plans (:mod:`wits.plans`) and the plan files
+(:mod:`wits.interchange`), which share them.
+
+Examples
+--------
+>>> PlanSettings(safe_distance=2.0).collision_distance
+0.3
+>>> PlanSettings(safe_distance=0.2)
+Traceback (most recent call last):
+...
+pydantic_core._pydantic_core.ValidationError: 1 validation error for PlanSettings
+...
+"""
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+
+class StrictIn(BaseModel):
+    """A model of client input: unknown fields refused, no NaN or infinity, no coercion."""
+
+    # strict: a JSON value of the documented type only (no false for 0, no "3" for 3).
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, strict=True)
+
+
+class PlanSettings(StrictIn):
+    """How the drive is sampled and classified (docs/design.md §6)."""
+
+    step: float = Field(0.05, gt=0, le=10, description="largest sampling interval along a leg [m]")
+    safe_distance: float = Field(1.0, ge=-100, le=1000)
+    collision_distance: float = Field(0.3, ge=-100, le=1000)
+    mode: Literal["small_angle", "exact"] = "small_angle"
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        if self.safe_distance <= self.collision_distance:
+            raise ValueError("safe_distance must be greater than collision_distance")
+        return self
+
+
+class Waypoint(StrictIn):
+    """A point the drive passes through, in the terrain's frame [m]."""
+
+    x: float = Field(ge=-1e9, le=1e9)
+    y: float = Field(ge=-1e9, le=1e9)
