@@ -114,7 +114,9 @@ class Terrain:
         """
         from .io import open_dem
 
-        terrain = open_dem(path, band=band, cache_dir=cache_dir, memory_map=memory_map)
+        dem = open_dem(path, band=band, cache_dir=cache_dir, memory_map=memory_map)
+        terrain = cls(z=dem.z, origin=dem.origin, resolution=dem.resolution, crs=dem.crs, metadata=dem.metadata)
+        terrain._derived["stats"] = dem.stats
         if ortho is not None:
             from .overhead import register_ortho
 

@@ -15,6 +15,7 @@ import re
 import shutil
 import threading
 from pathlib import Path, PurePosixPath
+from typing import NamedTuple
 
 import numpy as np
 
@@ -28,8 +29,20 @@ SENTINEL = 1e30                  # float32 special values (ISIS NULL/LRS/HRS, -3
 HEIGHT_BAND = re.compile(r"height|elev|dem|dtm|altitude|^z$|topo", re.IGNORECASE)
 
 
-def open_dem(path, *, band: int | None = None, cache_dir=None, memory_map: bool | None = None):
-    """Open a DEM file as a :class:`~wits.terrain.Terrain` (see ``Terrain.open``).
+class DemRaster(NamedTuple):
+    """What :func:`open_dem` read: the heights and their georeferencing, from which ``Terrain.open`` builds
+    the :class:`~wits.terrain.Terrain` (this module never imports the grid, so the grid may import it)."""
+
+    z: np.ndarray
+    origin: tuple[float, float]
+    resolution: tuple[float, float]
+    crs: str | None
+    metadata: dict
+    stats: dict
+
+
+def open_dem(path, *, band: int | None = None, cache_dir=None, memory_map: bool | None = None) -> DemRaster:
+    """Read a DEM file's heights and georeferencing (see ``Terrain.open``, which wraps it).
 
     ``path`` is a local path or a GDAL virtual path such as ``/vsis3/bucket/key`` (read under
     the caller's ``rasterio.Env(**wits.terrain.sources.gdal_env())``).
@@ -101,7 +114,7 @@ def _gdal_message(exc: Exception) -> str:
     return re.sub(r"\s+", " ", text)[:200]
 
 
-def _read(ds, p: Path, band: int | None, cache_dir, memory_map: bool | None, ident: str):
+def _read(ds, p: Path, band: int | None, cache_dir, memory_map: bool | None, ident: str) -> DemRaster:
     from rasterio.enums import Resampling
     from rasterio.errors import RasterioError
     from rasterio.vrt import WarpedVRT
@@ -154,11 +167,7 @@ def _read(ds, p: Path, band: int | None, cache_dir, memory_map: bool | None, ide
     crs_wkt = src.crs.to_wkt() if src.crs is not None else None
     if src is not ds:
         src.close()
-    from .grid import Terrain
-
-    terrain = Terrain(z=z, origin=(t.c, t.f), resolution=(t.a, -t.e), crs=crs_wkt, metadata=metadata)
-    terrain._derived["stats"] = stats
-    return terrain
+    return DemRaster(z=z, origin=(t.c, t.f), resolution=(t.a, -t.e), crs=crs_wkt, metadata=metadata, stats=stats)
 
 
 def _check_size(rows: int, cols: int, name: str) -> None:
