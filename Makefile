@@ -40,6 +40,7 @@ schemas: setup
 
 test: setup $(FRONTEND_BUILD)
 	$(PY) scripts/gen_schemas.py --check
+	$(VENV)/bin/lint-imports --no-cache  # the import layers of .importlinter
 	cd frontend && npm run --silent test
 	@# Compile the solvers once (numba caches them) so that no server under test waits for the compiler.
 	$(PY) -c "from wits.warmup import warm_up; warm_up()"

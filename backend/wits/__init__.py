@@ -19,7 +19,7 @@ from .route import RepairResult, repair_route
 from .detect import Suggestion, detect_hazards
 from .client import Client  # after the numerics: the client reuses their models
 
-__version__ = "0.1.0"
+from .version import __version__  # noqa: E402
 
 __all__ = ["Terrain", "rovers", "solve_poses", "Poses", "PoseFlag", "simulate", "Hazard", "SimulationResult",
            "repair_route", "RepairResult",

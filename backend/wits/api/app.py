@@ -7,7 +7,7 @@ from contextlib import asynccontextmanager
 from fastapi import FastAPI
 from fastapi.staticfiles import StaticFiles
 
-from .. import __version__
+from ..version import __version__
 from ..bootstrap import first_start
 from ..warmup import warm_up
 from ..plans.simulation import ResultCache

@@ -10,7 +10,7 @@ from collections.abc import Callable
 from datetime import datetime, timezone
 from pathlib import Path
 
-from .. import __version__
+from ..version import __version__
 from .. import interchange as fmt
 from ..errors import InputError
 from ..storage import plans as store

@@ -1,6 +1,6 @@
 from fastapi import APIRouter
 
-from ... import __version__
+from ...version import __version__
 
 router = APIRouter(tags=["health"])
 
