@@ -1,12 +1,9 @@
 """Fixtures the browser tests share."""
-import sys
-from pathlib import Path
 
 import pytest
 from playwright.sync_api import sync_playwright
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from browser import launch  # noqa: E402
+from browser import launch
 
 
 @pytest.fixture

@@ -2,17 +2,13 @@
 plots, path check and live events all work, and the browser reports no violation; an injected inline
 script is refused (so the policy is really enforced, and the listener really listens)."""
 import re
-import sys
 from pathlib import Path
 
 import pytest
 from playwright.sync_api import expect, sync_playwright
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from browser import launch  # noqa: E402
-
-from ui import make_plan, open_plan, server_with_users  # noqa: E402
+from browser import launch
+from ui import make_plan, open_plan, server_with_users
 
 LISTEN = """
 window.__violations = [];

@@ -1,15 +1,11 @@
 """The web app in a real browser: log in, see the plans, create one, log out."""
 import re
-import sys
 from pathlib import Path
 
 import pytest
 from playwright.sync_api import expect
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-from ui import log_in, server_with_users  # noqa: E402
+from ui import log_in, server_with_users
 
 
 @pytest.fixture(scope="module")

@@ -1,17 +1,13 @@
 """Editing on the map in a real browser: dragging a waypoint (recoloured during the drag, one undo
 step), inserting a waypoint on a segment, dragging a hazard's radius, and an edit on a stale revision."""
 import re
-import sys
-from pathlib import Path
 
 import pytest
 from playwright.sync_api import expect
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-import ui  # noqa: E402
-from ui import server_with_users  # noqa: E402
+import ui
+from ui import server_with_users
 
 
 @pytest.fixture(scope="module")
@@ -119,7 +115,6 @@ def test_an_edit_on_a_stale_revision_is_explained_and_the_plan_reloaded(browser,
 
 
 def test_a_turn_in_place_into_a_hazard_is_listed_in_the_path_check(browser, server):
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
     import wits
     from test_turns import spot_only_the_turn_reaches
 

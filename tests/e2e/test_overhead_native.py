@@ -5,18 +5,13 @@ The square must be there, sharp and 16 screen pixels wide, which only the image 
 resolution can show: the single overhead image of the seed had 2048 pixels for 4096 ortho pixels.
 A hazard placed on it gets the rock's height from the full-resolution point query."""
 import re
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
 from playwright.sync_api import expect
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-from ui import open_plan, screenshot, server_with_users  # noqa: E402
+from ui import open_plan, screenshot, server_with_users
 
 CELL = 0.4             # DEM cell size (m)
 CELLS = 1024           # DEM cells a side: 409.6 m

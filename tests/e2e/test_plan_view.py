@@ -1,15 +1,10 @@
 """The plan view in a real browser: the hazard window, waypoint clicks, the coloured path."""
-import sys
-from pathlib import Path
 
 import pytest
 from playwright.sync_api import expect, sync_playwright
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from browser import launch  # noqa: E402
-
-from ui import PASSWORD, open_plan, server_with_users  # noqa: E402
+from browser import launch
+from ui import PASSWORD, open_plan, server_with_users
 
 
 @pytest.fixture(scope="module")

@@ -2,17 +2,14 @@
 import csv
 import io
 import re
-import sys
 from pathlib import Path
 
 import pytest
 from playwright.sync_api import expect
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-import ui  # noqa: E402
-from ui import screenshot, server_with_users  # noqa: E402
+import ui
+from ui import screenshot, server_with_users
 
 
 @pytest.fixture(scope="module")

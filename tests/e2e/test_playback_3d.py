@@ -1,16 +1,11 @@
 """Playback in a real browser: one clock moves the slider, the Pose readout, the plots' cursor, the
 overhead marker and the rover in the 3D view; the path check and the plots seek it."""
 import re
-import sys
-from pathlib import Path
 
 import pytest
 from playwright.sync_api import expect
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-from ui import make_plan, open_plan, screenshot, server_with_users  # noqa: E402
+from ui import make_plan, open_plan, screenshot, server_with_users
 
 # A drive across the default synthetic terrain whose first leg crosses a hazard.
 WAYPOINTS = [(20, 30), (60, 30), (80, 60)]

@@ -3,7 +3,6 @@ CRS (projected coordinates of 10⁶ m, so the world shift matters), uploaded thr
 playback position the chunk under the rover is drawn at height_zoom, with the DEM's own cells as
 vertices, and the terrain stays within its triangle and chunk budget. With an ortho finer than the
 DEM, the rover's ground drapes the ortho's own finest tiles."""
-import sys
 import time
 from pathlib import Path
 
@@ -13,10 +12,8 @@ import rasterio
 from playwright.sync_api import expect
 from rasterio.transform import Affine
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from ui import open_plan, screenshot, server_with_users  # noqa: E402
+from ui import open_plan, screenshot, server_with_users
 
 CELLS, CELL = 4096, 0.25
 WEST, NORTH = 1_234_000.0, -250_000.0  # a Mars equirectangular CRS far from its origin

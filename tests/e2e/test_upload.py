@@ -1,16 +1,12 @@
 """Uploading a DEM from the new-plan form: progress while it sends, the plan on it, errors at their field."""
 import re
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 from playwright.sync_api import expect
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-from ui import log_in, server_with_users  # noqa: E402
+from ui import log_in, server_with_users
 
 # Records every change of the bar's `value` and `hidden` attributes with its old value, so the
 # whole sequence of states can be rebuilt afterwards: a loopback upload is over long before a
