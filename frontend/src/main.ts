@@ -1,23 +1,34 @@
+// The app's root: the session and the route decide which page is mounted (login, the plan list,
+// or a plan); each page gets the app context and is disposed when the route changes.
 import "./styles.css";
 import { Api } from "./api/client";
+import { mountPlanView } from "./app/planView";
 import { mountLogin } from "./panels/login";
-import { Panel } from "./panels/panel";
+import { mountPlanImport } from "./panels/planImport";
 import { mountPlanList } from "./panels/planList";
-import { mountPlanView } from "./panels/planView";
+import type { AppContext } from "./state/context";
 import { Store } from "./state/store";
+import type { Panel } from "./ui/dom";
 
-const api = new Api();
-const store = new Store();
+const ctx: AppContext = { api: new Api(), store: new Store() };
+const { api, store } = ctx;
 const app = document.getElementById("app")!;
 const who = document.getElementById("who")!;
 let current: Panel | null = null;
+
+/** The plan list and, below it, the plan import; an imported plan shows up in the list at once. */
+function mountPlans(root: HTMLElement): Panel {
+  const list = mountPlanList(root, ctx);
+  const importer = mountPlanImport(root, ctx, () => list.refresh());
+  return { dispose: () => { importer.dispose(); list.dispose(); } };
+}
 
 function show(): void {
   current?.dispose();
   const session = store.get().session;
   who.replaceChildren();
   if (!session) {
-    current = mountLogin(app, api, store);
+    current = mountLogin(app, ctx);
     return;
   }
   const logout = document.createElement("button");
@@ -29,10 +40,10 @@ function show(): void {
   who.append(`${session.username} (${session.role}) `, logout);
   const route = store.get().route;
   if (route.name === "plan") {
-    const pending = mountPlanView(app, api, store, route.id);
+    const pending = mountPlanView(app, ctx, route.id);
     current = { dispose: () => void pending.then((panel) => panel.dispose()) };
   } else {
-    current = mountPlanList(app, api);
+    current = mountPlans(app);
   }
 }
 

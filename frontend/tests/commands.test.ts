@@ -1,6 +1,7 @@
 import { describe, expect, it, vi } from "vitest";
 import type { Api, Hazard, Plan, Simulation } from "../src/api/client";
-import { type Command, History, refresh } from "../src/state/commands";
+import { type Command, History } from "../src/state/history";
+import { refresh } from "../src/state/planWrites";
 import { type PlanView, Store } from "../src/state/store";
 
 /** A promise settled from outside, to make a step slow on purpose. */

@@ -1,6 +1,6 @@
 import { describe, expect, it } from "vitest";
 import type { RoverGeometry, Simulation } from "../src/api/client";
-import { type PlotSpec, plotSpecs } from "../src/views/plotData";
+import { type PlotSpec, plotSpecs } from "../src/views/plots/plotData";
 import m2020json from "./fixtures/m2020.json";
 
 // The real m2020 preset (wits.rovers.get("m2020").model_dump()): limits tilt 30°, rocker 7°,

@@ -112,6 +112,11 @@ export class Api {
     return data as T;
   }
 
+  /** A change to a plan, based on ``revision`` (If-Match): a stale one is refused with 409, never merged. */
+  private write<T>(method: string, path: string, revision: number, body?: unknown): Promise<T> {
+    return this.request<T>(method, path, body, { "if-match": `"${revision}"` });
+  }
+
   async session(): Promise<Session | null> {
     try {
       const s = await this.request<Session>("GET", "/api/auth/session");
@@ -147,17 +152,16 @@ export class Api {
   waypoints = (planId: number) =>
     this.request<{ waypoints: { x: number; y: number }[]; revision: number }>("GET", `/api/plans/${planId}/waypoints`);
   simulation = (planId: number) => this.request<Simulation>("GET", `/api/plans/${planId}/simulation`);
-  addHazard = (planId: number, h: HazardIn) =>
-    this.request<{ hazard: Hazard; revision: number }>("POST", `/api/plans/${planId}/hazards`, h);
+  addHazard = (planId: number, h: HazardIn, revision: number) =>
+    this.write<{ hazard: Hazard; revision: number }>("POST", `/api/plans/${planId}/hazards`, revision, h);
   updateHazard = (planId: number, id: number, h: HazardIn, revision: number) =>
-    this.request<{ hazard: Hazard; revision: number }>("PUT", `/api/plans/${planId}/hazards/${id}`, { ...h, revision });
+    this.write<{ hazard: Hazard; revision: number }>("PUT", `/api/plans/${planId}/hazards/${id}`, revision, h);
   deleteHazard = (planId: number, id: number, revision: number) =>
-    this.request<{ revision: number }>("DELETE", `/api/plans/${planId}/hazards/${id}`, undefined,
-      { "if-match": `"${revision}"` });
+    this.write<{ revision: number }>("DELETE", `/api/plans/${planId}/hazards/${id}`, revision);
   setWaypoints = (planId: number, waypoints: { x: number; y: number }[], revision: number) =>
-    this.request<{ revision: number }>("PUT", `/api/plans/${planId}/waypoints`, { waypoints, revision });
+    this.write<{ revision: number }>("PUT", `/api/plans/${planId}/waypoints`, revision, { waypoints });
   updatePlan = (planId: number, patch: { settings?: Plan["settings"]; rover?: string }, revision: number) =>
-    this.request<Plan>("PATCH", `/api/plans/${planId}`, { ...patch, revision });
+    this.write<Plan>("PATCH", `/api/plans/${planId}`, revision, patch);
   detect = (planId: number, thresholds: Record<string, number> = {}) =>
     this.request<{ suggestions: Suggestion[]; thresholds: Record<string, number> }>("POST",
       `/api/plans/${planId}/detect`, thresholds);
@@ -169,8 +173,8 @@ export class Api {
   importPoints = (planId: number, what: "hazards" | "waypoints", file: File, revision: number) => {
     const form = new FormData();
     form.append("file", file, file.name);
-    return this.request<{ revision: number; count: number }>(what === "hazards" ? "POST" : "PUT",
-      `/api/plans/${planId}/${what}/import`, form, { "if-match": `"${revision}"` });
+    return this.write<{ revision: number; count: number }>(what === "hazards" ? "POST" : "PUT",
+      `/api/plans/${planId}/${what}/import`, revision, form);
   };
 
   /** The stateless simulation of a path that is not saved (e.g. while a waypoint is dragged). */

@@ -1,11 +1,13 @@
 // The seed's hazard window: centre, height, radius and comment; Save, Cancel, Delete.
-import { Api, ApiError, Hazard, HazardIn } from "../api/client";
-import { addHazard, deleteHazard, editHazard, History } from "../state/commands";
+import { ApiError, HazardIn } from "../api/client";
+import { addHazard, deleteHazard, editHazard, hazardIn } from "../state/commands";
+import type { PlanContext } from "../state/context";
 import { heightAt, heightAtPoint } from "../state/heights";
-import type { PlanView, Store } from "../state/store";
-import { el, field, Panel, readNumbers } from "./panel";
+import type { PlanView } from "../state/store";
+import { el, field, Panel, readNumbers } from "../ui/dom";
 
-export function mountHazardDialog(root: HTMLElement, api: Api, store: Store, history: History): Panel {
+export function mountHazardDialog(root: HTMLElement, ctx: PlanContext): Panel {
+  const { api, store, history } = ctx;
   const inputs = {
     x: el("input", { type: "number", step: "any" }),
     y: el("input", { type: "number", step: "any" }),
@@ -49,8 +51,7 @@ export function mountHazardDialog(root: HTMLElement, api: Api, store: Store, his
     if (!value || !editing) return;
     try {
       const h = editing.hazard;
-      await history.run(h ? editHazard(api, store, h.id, value, asInput(h))
-        : addHazard(api, store, value));
+      await history.run(h ? editHazard(ctx, h.id, value, hazardIn(h)) : addHazard(ctx, value));
       const accepted = editing.suggestion;
       if (accepted) store.view({ suggestions: store.get().view!.suggestions.filter((s) => s !== accepted) });
       close();
@@ -62,7 +63,7 @@ export function mountHazardDialog(root: HTMLElement, api: Api, store: Store, his
   cancel.addEventListener("click", close);
   remove.addEventListener("click", async () => {
     const h = store.get().view?.editing?.hazard;
-    if (h) await history.run(deleteHazard(api, store, h.id, asInput(h)));
+    if (h) await history.run(deleteHazard(ctx, h.id, hazardIn(h)));
     close();
   });
   dialog.addEventListener("close", () => { if (store.get().view?.editing) close(); });
@@ -106,8 +107,4 @@ export function mountHazardDialog(root: HTMLElement, api: Api, store: Store, his
     inputs.radius.focus();
   });
   return { dispose: () => { unsubscribe(); dialog.remove(); } };
-}
-
-function asInput(h: Hazard): HazardIn {
-  return { x: h.x, y: h.y, z: h.z, radius: h.radius, comment: h.comment, source: h.source === "auto" ? "auto" : "manual" };
 }

@@ -1,10 +1,10 @@
 // "Import and export": download the plan and its parts in the formats other tools read, and add
 // hazards or replace waypoints from a CSV or GeoJSON file. A refused file lists every bad row with
 // its line number, and nothing of it is imported.
-import { Api, ApiError } from "../api/client";
-import { History, importHazards, importWaypoints } from "../state/commands";
-import type { Store } from "../state/store";
-import { el, field, Panel } from "./panel";
+import { ApiError } from "../api/client";
+import { importHazards, importWaypoints } from "../state/commands";
+import type { PlanContext } from "../state/context";
+import { badRows, el, field, Panel } from "../ui/dom";
 
 const EXPORTS = [
   ["plan.json", "Plan (JSON)"], ["hazards.geojson", "Hazards (GeoJSON)"], ["hazards.csv", "Hazards (CSV)"],
@@ -12,7 +12,8 @@ const EXPORTS = [
   ["path.geojson", "Path with classes (GeoJSON)"], ["path.kml", "Path with classes (KML)"],
 ] as const;
 
-export function mountInterchange(root: HTMLElement, api: Api, store: Store, history: History): Panel {
+export function mountInterchange(root: HTMLElement, ctx: PlanContext): Panel {
+  const { api, store, history } = ctx;
   const planId = store.get().view!.plan.id;
   const links = el("ul", { class: "exports", "aria-label": "Downloads" }, ...EXPORTS.map(([name, label]) =>
     el("li", {}, el("a", { href: api.exportUrl(planId, name), download: `plan-${planId}-${name}` }, label))));
@@ -33,13 +34,13 @@ export function mountInterchange(root: HTMLElement, api: Api, store: Store, hist
     status.textContent = "";
     rows.replaceChildren();
     const done = (count: number) => { status.textContent = `${count} ${what} imported from ${file.name}.`; };
-    const command = what === "hazards" ? importHazards(api, store, file, done) : importWaypoints(api, store, file, done);
+    const command = what === "hazards" ? importHazards(ctx, file, done) : importWaypoints(ctx, file, done);
     try {
       await history.run(command);
     } catch (e) {
       f.error.textContent = e instanceof ApiError ? e.message : "the server cannot be reached";
       if (e instanceof ApiError) {
-        rows.replaceChildren(...e.rows.map((r) => el("li", {}, `line ${r.line}${r.field ? ` (${r.field})` : ""}: ${r.message}`)));
+        rows.replaceChildren(...badRows(e.rows));
       }
     } finally {
       input.value = ""; // the same file can be chosen again after fixing it

@@ -1,9 +1,9 @@
-import { Api, ApiError } from "../api/client";
-import { Store } from "../state/store";
-import { el, field, Panel } from "./panel";
+import { ApiError } from "../api/client";
+import type { AppContext } from "../state/context";
+import { el, field, Panel } from "../ui/dom";
 
 /** The login form; on success it puts the session in the store. */
-export function mountLogin(root: HTMLElement, api: Api, store: Store): Panel {
+export function mountLogin(root: HTMLElement, { api, store }: AppContext): Panel {
   const user = el("input", { type: "text", autocomplete: "username", required: "" });
   const password = el("input", { type: "password", autocomplete: "current-password", required: "" });
   const userField = field("User name", user);

@@ -1,10 +1,9 @@
 // The "Path check" region: totals per class, the risky and collision spans with their nearest
 // hazard, and the pose-limit violations; a row moves playback to that place on the path.
 import type { Simulation } from "../api/client";
-import type { Playback } from "../state/playback";
-import type { Store } from "../state/store";
-import { CLASS_COLOURS } from "../views/overhead";
-import { el, Panel } from "./panel";
+import type { PlanContext } from "../state/context";
+import { CLASS_COLOURS } from "../ui/colours";
+import { el, Panel } from "../ui/dom";
 
 const FLAG_NAMES: Record<string, string> = {
   off_terrain: "off the terrain", unreachable: "unreachable", tilt: "tilt", rocker: "rocker", bogie: "bogie",
@@ -23,7 +22,9 @@ function nearestHazard(sim: Simulation, start: number, end: number): string {
   return h ? `${h.comment || "hazard"} (margin ${bestMargin.toFixed(2)} m)` : "";
 }
 
-export function mountPathCheck(root: HTMLElement, store: Store, playback: Playback, problem: HTMLElement): Panel {
+export function mountPathCheck(root: HTMLElement, { store, playback }: PlanContext): Panel {
+  // Why the last edit was not saved (state/store.ts ``problem``), next to what it would have changed.
+  const problem = el("p", { role: "alert", class: "problem" });
   const totals = el("p", {});
   const legend = el("ul", { class: "legend", "aria-label": "Legend" },
     ...(["safe", "risky", "collision"] as const).map((c) =>
@@ -63,7 +64,12 @@ export function mountPathCheck(root: HTMLElement, store: Store, playback: Playba
     violations.replaceChildren(...sim.violations.map((v) =>
       row(`${FLAG_NAMES[v.flag] ?? v.flag} ${v.start_s.toFixed(1)}–${v.end_s.toFixed(1)} m`, (v.start_s + v.end_s) / 2)));
   };
-  render(store.get().view?.simulation ?? null);
-  const unsubscribe = store.subscribe((state) => render(state.view?.simulation ?? null));
+  const update = () => {
+    const view = store.get().view;
+    if (problem.textContent !== (view?.problem ?? "")) problem.textContent = view?.problem ?? "";
+    render(view?.simulation ?? null);
+  };
+  update();
+  const unsubscribe = store.subscribe(update);
   return { dispose: () => { unsubscribe(); section.remove(); } };
 }

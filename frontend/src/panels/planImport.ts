@@ -1,9 +1,10 @@
 // "Import a plan": a plan file exported from this or another wits server (plan.json) becomes a new
 // plan on the same terrain. A refused file lists every bad entry with its line number.
-import { Api, ApiError, Plan } from "../api/client";
-import { el, field, Panel } from "./panel";
+import { ApiError, Plan } from "../api/client";
+import type { AppContext } from "../state/context";
+import { badRows, el, field, Panel } from "../ui/dom";
 
-export function mountPlanImport(root: HTMLElement, api: Api, onImported: (plan: Plan) => void): Panel {
+export function mountPlanImport(root: HTMLElement, { api }: AppContext, onImported: (plan: Plan) => void): Panel {
   const file = el("input", { type: "file", accept: ".json,application/json" });
   const f = field("Plan file (JSON)", file);
   const status = el("p", { role: "status" });
@@ -31,7 +32,7 @@ export function mountPlanImport(root: HTMLElement, api: Api, onImported: (plan: 
     } catch (e) {
       f.error.textContent = e instanceof ApiError ? e.message : "the server cannot be reached";
       if (e instanceof ApiError) {
-        rows.replaceChildren(...e.rows.map((r) => el("li", {}, `line ${r.line}${r.field ? ` (${r.field})` : ""}: ${r.message}`)));
+        rows.replaceChildren(...badRows(e.rows));
       }
     } finally {
       file.value = "";

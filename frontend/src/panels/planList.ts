@@ -1,7 +1,7 @@
-import { Api, ApiError, Plan, TerrainOut } from "../api/client";
+import { ApiError, Plan, TerrainOut } from "../api/client";
 import { uploadTerrain } from "../api/upload";
-import { el, field, Panel } from "./panel";
-import { mountPlanImport } from "./planImport";
+import type { AppContext } from "../state/context";
+import { el, field, Panel } from "../ui/dom";
 
 // Hints for the file pickers only; the server decides what it can open and says why not.
 const DEM_TYPES = ".tif,.tiff,.img,.cub";
@@ -16,8 +16,11 @@ function choice(group: string, value: string, label: string, checked: boolean): 
   return { row: el("label", { class: "choice" }, input, ` ${label}`), input };
 }
 
-/** The plans the user can see, and a form to create one on a synthetic or an uploaded terrain. */
-export function mountPlanList(root: HTMLElement, api: Api): Panel {
+/**
+ * The plans the user can see, and a form to create one on a synthetic or an uploaded terrain;
+ * ``refresh`` lists them again (after a plan was imported elsewhere on the page).
+ */
+export function mountPlanList(root: HTMLElement, { api }: AppContext): Panel & { refresh(): void } {
   const list = el("ul", { class: "plans", "aria-label": "Plans" });
   const name = el("input", { type: "text", required: "", maxlength: "200" });
   const seed = el("input", { type: "number", min: "0", step: "1", value: "1" });
@@ -41,7 +44,6 @@ export function mountPlanList(root: HTMLElement, api: Api): Panel {
     terrainKind, seedField.row, demField.row, orthoField.row, progress, roverField.row, create);
   const section = el("section", { "aria-label": "Plan list", class: "card" }, el("h2", {}, "Plans"), list);
   root.replaceChildren(section, form);
-  const importer = mountPlanImport(root, api, () => void refresh());
   let alive = true;
   // The terrain from an upload whose plan could not be created (say, a refused plan name): trying
   // again with the same files reuses it instead of uploading, and storing, the same DEM twice.
@@ -157,8 +159,8 @@ export function mountPlanList(root: HTMLElement, api: Api): Panel {
     }
   });
   return {
+    refresh: () => void refresh(),
     dispose: () => {
-      importer.dispose();
       alive = false;
       window.clearTimeout(polling);
       section.remove();

@@ -1,11 +1,10 @@
 // Playback controls: Play/Pause, the "Playback position" slider and the speed. They drive the one
 // playback clock; the clock's length follows the plan's simulated path.
-import type { Playback } from "../state/playback";
+import type { PlanContext } from "../state/context";
 import { SPEEDS } from "../state/playback";
-import type { Store } from "../state/store";
-import { el, Panel } from "./panel";
+import { el, Panel } from "../ui/dom";
 
-export function mountPlaybackBar(root: HTMLElement, store: Store, playback: Playback): Panel {
+export function mountPlaybackBar(root: HTMLElement, { store, playback }: PlanContext): Panel {
   const play = el("button", { type: "button" }, "Play");
   const pause = el("button", { type: "button", class: "secondary" }, "Pause");
   const slider = el("input", { type: "range", min: "0", max: "0", step: "0.01", value: "0",

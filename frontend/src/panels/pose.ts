@@ -1,15 +1,14 @@
 // The "Pose" region: the rover's pose at the playback position, as numbers.
-import type { Playback } from "../state/playback";
+import type { PlanContext } from "../state/context";
 import { poseAt } from "../state/samples";
-import type { Store } from "../state/store";
-import { el, Panel } from "./panel";
+import { el, Panel } from "../ui/dom";
 
 const ROWS = [
   ["distance", "Distance"], ["pitch", "Pitch"], ["roll", "Roll"], ["tilt", "Tilt"], ["rockerLeft", "Rocker L"],
   ["rockerRight", "Rocker R"], ["bogieLeft", "Bogie L"], ["bogieRight", "Bogie R"], ["clearance", "Clearance"],
 ] as const;
 
-export function mountPose(root: HTMLElement, store: Store, playback: Playback): Panel {
+export function mountPose(root: HTMLElement, { store, playback }: PlanContext): Panel {
   const values = new Map<string, HTMLElement>();
   const list = el("dl", { class: "pose" }, ...ROWS.flatMap(([key, label]) => {
     const dd = el("dd", { "data-key": key }, "—");

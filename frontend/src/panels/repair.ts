@@ -1,11 +1,12 @@
 // "Route repair": ask for a safe route between the same start and goal; it is drawn as a ghost
 // path and becomes the plan's waypoints only when accepted (one undoable command).
-import { Api, ApiError } from "../api/client";
-import { editWaypoints, History } from "../state/commands";
-import type { Store } from "../state/store";
-import { el, Panel } from "./panel";
+import { ApiError } from "../api/client";
+import { editWaypoints } from "../state/commands";
+import type { PlanContext } from "../state/context";
+import { el, Panel } from "../ui/dom";
 
-export function mountRepair(root: HTMLElement, api: Api, store: Store, history: History): Panel {
+export function mountRepair(root: HTMLElement, ctx: PlanContext): Panel {
+  const { api, store, history } = ctx;
   const keep = el("input", { type: "checkbox", id: "repair-keep" });
   const propose = el("button", { type: "button" }, "Propose a safe route");
   const accept = el("button", { type: "button" }, "Accept route");
@@ -35,7 +36,7 @@ export function mountRepair(root: HTMLElement, api: Api, store: Store, history: 
     const proposal = store.get().view?.proposal;
     if (!proposal?.ok) return;
     store.view({ proposal: null });
-    void history.run(editWaypoints(api, store, () => proposal.waypoints));
+    void history.run(editWaypoints(ctx, () => proposal.waypoints));
   });
   discard.addEventListener("click", () => store.view({ proposal: null }));
 

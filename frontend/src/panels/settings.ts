@@ -1,10 +1,11 @@
 // The plan's settings: safe and collision distance, step, rover preset, solver mode.
-import { Api, ApiError } from "../api/client";
-import { editSettings, History } from "../state/commands";
-import type { Store } from "../state/store";
-import { el, field, Panel, readNumbers } from "./panel";
+import { ApiError } from "../api/client";
+import { editSettings } from "../state/commands";
+import type { PlanContext } from "../state/context";
+import { el, field, Panel, readNumbers } from "../ui/dom";
 
-export function mountSettings(root: HTMLElement, api: Api, store: Store, history: History): Panel {
+export function mountSettings(root: HTMLElement, ctx: PlanContext): Panel {
+  const { api, store, history } = ctx;
   const inputs = {
     safe_distance: el("input", { type: "number", step: "any" }),
     collision_distance: el("input", { type: "number", step: "any" }),
@@ -52,7 +53,7 @@ export function mountSettings(root: HTMLElement, api: Api, store: Store, history
     }
     if (!ok) return;
     try {
-      await history.run(editSettings(api, store, {
+      await history.run(editSettings(ctx, {
         settings: { ...numbers, mode: mode.value as "small_angle" | "exact" }, rover: rover.value }));
     } catch (e) {
       const key = e instanceof ApiError && e.field ? (e.field.split(".").pop() as keyof typeof fields) : "step";

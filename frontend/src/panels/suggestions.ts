@@ -1,15 +1,16 @@
 // "Suggested hazards": the terrain's own hazard suggestions (steps, slopes, rough ground, rocks),
 // shown dashed on the map until a person accepts (as an ordinary hazard marked auto), edits or
 // rejects each one. The thresholds start from the rover's limits and can be changed here.
-import { Api, ApiError, Suggestion } from "../api/client";
-import { addHazard, History } from "../state/commands";
-import type { Store } from "../state/store";
-import { el, field, Panel } from "./panel";
+import { ApiError, Suggestion } from "../api/client";
+import { addHazard } from "../state/commands";
+import type { PlanContext } from "../state/context";
+import { el, field, Panel } from "../ui/dom";
 
 const THRESHOLDS = [["step_m", "Step (m)"], ["slope_deg", "Slope (°)"], ["roughness_m", "Roughness (m)"],
   ["rock_fraction", "Rock (× wheel Ø)"]] as const;
 
-export function mountSuggestions(root: HTMLElement, api: Api, store: Store, history: History): Panel {
+export function mountSuggestions(root: HTMLElement, ctx: PlanContext): Panel {
+  const { api, store, history } = ctx;
   const inputs = Object.fromEntries(THRESHOLDS.map(([key]) =>
     [key, el("input", { type: "number", step: "any", min: "0" })])) as Record<string, HTMLInputElement>;
   const fields = THRESHOLDS.map(([key, label]) => ({ key, ...field(label, inputs[key]) }));
@@ -53,7 +54,7 @@ export function mountSuggestions(root: HTMLElement, api: Api, store: Store, hist
   });
 
   const accept = async (s: Suggestion) => {
-    await history.run(addHazard(api, store, { x: s.x, y: s.y, z: s.z, radius: s.radius, comment: s.comment, source: "auto" }));
+    await history.run(addHazard(ctx, { x: s.x, y: s.y, z: s.z, radius: s.radius, comment: s.comment, source: "auto" }));
     store.view({ suggestions: store.get().view!.suggestions.filter((t) => t !== s) });
   };
   const reject = (s: Suggestion) => store.view({ suggestions: store.get().view!.suggestions.filter((t) => t !== s) });

@@ -1,10 +1,10 @@
 // The "Waypoints" panel: the ordered list with editable coordinates; edits go through commands.
-import type { Api } from "../api/client";
-import { editWaypoints, History } from "../state/commands";
-import type { Store } from "../state/store";
-import { el, Panel } from "./panel";
+import { editWaypoints } from "../state/commands";
+import type { PlanContext } from "../state/context";
+import { el, Panel } from "../ui/dom";
 
-export function mountWaypoints(root: HTMLElement, api: Api, store: Store, history: History): Panel {
+export function mountWaypoints(root: HTMLElement, ctx: PlanContext): Panel {
+  const { store, history } = ctx;
   const list = el("ol", { class: "waypoints" });
   const section = el("section", { "aria-label": "Waypoints", class: "card" }, el("h3", {}, "Waypoints"), list);
   root.append(section);
@@ -20,7 +20,7 @@ export function mountWaypoints(root: HTMLElement, api: Api, store: Store, histor
         return;
       }
       input.removeAttribute("aria-invalid");
-      void history.run(editWaypoints(api, store, (current) =>
+      void history.run(editWaypoints(ctx, (current) =>
         current.map((w, k) => (k === i ? { ...w, [axis]: v } : w))));
     });
     return input;
@@ -33,7 +33,7 @@ export function mountWaypoints(root: HTMLElement, api: Api, store: Store, histor
     list.replaceChildren(...waypoints.map((w, i) => {
       const remove = el("button", { type: "button", class: "secondary", "aria-label": `Delete waypoint ${i + 1}` }, "×");
       remove.addEventListener("click", () =>
-        void history.run(editWaypoints(api, store, (current) => current.filter((_, k) => k !== i))));
+        void history.run(editWaypoints(ctx, (current) => current.filter((_, k) => k !== i))));
       return el("li", {}, coordinate(i, "x", w.x), coordinate(i, "y", w.y), remove);
     }));
   };

@@ -19,6 +19,7 @@ export interface PlanView {
   rover: RoverGeometry | null; // the plan's rover geometry, once loaded
   suggestions: Suggestion[]; // hazards the terrain suggests, shown dashed until accepted or rejected
   proposal: Proposal | null; // a repaired route, shown as a ghost path until accepted or discarded
+  problem: string; // why the last edit was not saved ("" once an edit is saved again)
 }
 
 export interface AppState {

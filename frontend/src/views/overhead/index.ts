@@ -7,23 +7,18 @@ import "ol/ol.css";
 import type Layer from "ol/layer/Layer";
 import TileSource from "ol/source/Tile";
 import { containsCoordinate } from "ol/extent";
-import type { Api } from "../../api/client";
-import type { Panel } from "../../panels/panel";
-import { el } from "../../panels/panel";
-import type { History } from "../../state/commands";
+import type { PlanContext } from "../../state/context";
 import { markRecoloured } from "../../state/perf";
-import type { Playback } from "../../state/playback";
 import { pointAt } from "../../state/samples";
-import type { Store } from "../../state/store";
+import { el, Panel } from "../../ui/dom";
 import { addEditing } from "./interactions";
 import { OverheadLayers } from "./layers";
 import { createMap, fitTerrain, terrainProjection } from "./map";
 import { mountReadout } from "./readout";
 import { finestResolution, staticLayer, tiledLayer } from "./tiles";
 
-export { CLASS_COLOURS } from "./styles";
-
-export function mountOverhead(root: HTMLElement, api: Api, store: Store, history: History, playback: Playback): Panel {
+export function mountOverhead(root: HTMLElement, ctx: PlanContext): Panel {
+  const { api, store, playback } = ctx;
   let view = store.get().view!;
   const terrain = view.terrain;
   const tiles = terrain.tiles;
@@ -70,7 +65,7 @@ export function mountOverhead(root: HTMLElement, api: Api, store: Store, history
   map.updateSize();
   fit();
 
-  const editing = addEditing(map, layers, api, store, history);
+  const editing = addEditing(map, layers, ctx);
   const disposeReadout = mountReadout(map, readout, layers, api, store);
 
   // Ready once the imagery and the data are drawn: the first complete frame with the base layer

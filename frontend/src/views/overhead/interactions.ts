@@ -19,26 +19,24 @@ import Modify from "ol/interaction/Modify";
 import Select from "ol/interaction/Select";
 import Translate from "ol/interaction/Translate";
 import Style from "ol/style/Style";
-import type { Api, Hazard, HazardIn } from "../../api/client";
-import type { History } from "../../state/commands";
-import { editHazard, editWaypoints } from "../../state/commands";
+import type { Hazard, HazardIn } from "../../api/client";
+import { editHazard, editWaypoints, hazardIn } from "../../state/commands";
+import type { PlanContext } from "../../state/context";
 import { moveTo } from "../../state/geometry";
 import { Previewer } from "../../state/preview";
-import type { Mode, Store } from "../../state/store";
+import type { Mode } from "../../state/store";
 import type { OverheadLayers } from "./layers";
 import { insertHintStyle } from "./styles";
 
 type XY = { x: number; y: number };
 
-export const hazardIn = (h: Hazard): HazardIn => ({ x: h.x, y: h.y, z: h.z, radius: h.radius, comment: h.comment,
-  source: h.source === "auto" ? "auto" : "manual" });
-
 const sameList = (a: XY[], b: XY[]) => a.length === b.length && a.every((p, i) => p.x === b[i].x && p.y === b[i].y);
 const lineXY = (f: Feature<LineString>) => f.getGeometry()!.getCoordinates().map(([x, y]) => ({ x, y }));
 
 /** Add the interactions to ``map``; the returned function switches them with the store's mode. */
-export function addEditing(map: Map, layers: OverheadLayers, api: Api, store: Store, history: History): {
+export function addEditing(map: Map, layers: OverheadLayers, ctx: PlanContext): {
   setMode: (mode: Mode) => void; dispose: () => void } {
+  const { api, store, history } = ctx;
   const previewer = new Previewer(api, store);
   const view = () => store.get().view!;
   const draft = (waypoints: XY[], hazards: Hazard[]) => previewer.show({ waypoints, hazards: hazards.map(hazardIn) });
@@ -48,7 +46,7 @@ export function addEditing(map: Map, layers: OverheadLayers, api: Api, store: St
   draw.on("drawend", (e) => {
     const [x, y] = (e.feature.getGeometry() as Point).getCoordinates();
     if (view().mode === "hazard") store.view({ editing: { hazard: null, x, y } });
-    else void history.run(editWaypoints(api, store, (list) => [...list, { x, y }]));
+    else void history.run(editWaypoints(ctx, (list) => [...list, { x, y }]));
   });
 
   const select = new Select({ layers: [layers.hazardLayer, layers.suggestionLayer], condition: click, style: null, hitTolerance: 4 });
@@ -88,7 +86,7 @@ export function addEditing(map: Map, layers: OverheadLayers, api: Api, store: St
     const next = { ...moved.before, ...rimNow(e.features.item(0) as Feature<Circle>) };
     const b = moved.before;
     if (next.x === b.x && next.y === b.y && next.radius === b.radius) return;
-    void history.run(editHazard(api, store, moved.id, next, b));
+    void history.run(editHazard(ctx, moved.id, next, b));
   });
 
   const insert = new Modify({ features: new Collection([layers.route]), pixelTolerance: 8, style: insertHintStyle });
@@ -105,7 +103,7 @@ export function addEditing(map: Map, layers: OverheadLayers, api: Api, store: St
     previewer.stop();
     const before = routeBefore, final = lineXY(layers.route);
     routeBefore = null;
-    if (before && !sameList(before, final)) void history.run(editWaypoints(api, store, () => final, before));
+    if (before && !sameList(before, final)) void history.run(editWaypoints(ctx, () => final, before));
   });
 
   const translate = new Translate({ layers: [layers.waypointLayer], hitTolerance: 4 });
@@ -124,7 +122,7 @@ export function addEditing(map: Map, layers: OverheadLayers, api: Api, store: St
     dragged = null;
     if (!d) return;
     const final = moveTo(d.before, d.index, dropAt(e.features.item(0)));
-    if (!sameList(final, d.before)) void history.run(editWaypoints(api, store, () => final, d.before));
+    if (!sameList(final, d.before)) void history.run(editWaypoints(ctx, () => final, d.before));
   });
 
   // Added in this order, handled in the reverse one: a press on a waypoint is a drag of it before

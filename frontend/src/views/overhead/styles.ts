@@ -4,9 +4,8 @@ import type { FeatureLike } from "ol/Feature";
 import { Fill, RegularShape, Stroke, Style, Text } from "ol/style";
 import CircleStyle from "ol/style/Circle";
 import type { State } from "ol/render";
+import { CLASS_COLOURS, type PathClass } from "../../ui/colours";
 
-export const CLASS_COLOURS = { safe: "#2ecc40", risky: "#ffdc00", collision: "#ff2a2a" } as const;
-export type PathClass = keyof typeof CLASS_COLOURS;
 const HAZARD = "#ffdc00";
 const GHOST = "#7fdbff";
 

@@ -4,13 +4,13 @@
 // camera that keeps the rover in the middle. Renders only when something moved.
 import * as THREE from "three";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
-import type { Api, Heights, RoverGeometry } from "../../api/client";
+import type { Heights, RoverGeometry } from "../../api/client";
 import { tileMatrixSet, tilesOf } from "../../api/heightTiles";
-import { el, Panel } from "../../panels/panel";
-import type { Playback } from "../../state/playback";
+import type { PlanContext } from "../../state/context";
 import { heightAt } from "../../state/heights";
 import { poseAt } from "../../state/samples";
-import type { PlanView, Store } from "../../state/store";
+import type { PlanView } from "../../state/store";
+import { el, Panel } from "../../ui/dom";
 import { ChunkedTerrain, gridOf, terrainCamera } from "./chunks";
 import { disposeTree, hazardGroup, pathRibbon } from "./overlays";
 import { RoverModel } from "./rover";
@@ -19,7 +19,7 @@ import { Bounds, TerrainLod, thin } from "./terrain";
 const COARSE_SIDE = 96; // cells on the larger side of the whole-terrain mesh
 const PATCH_CELLS = 96; // cells on a side of the detailed patch near the camera
 
-export function mountScene3d(root: HTMLElement, api: Api, store: Store, playback: Playback): Panel {
+export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanContext): Panel {
   const follow = el("button", { type: "button", "aria-pressed": "false", class: "secondary" }, "Follow camera");
   const wrap = el("div", { class: "scene3d", "data-testid": "scene-3d", "data-ready": "false", "data-frames": "0" },
     follow);

@@ -2,10 +2,10 @@
 // yellow discs at their centre height with a stem down to the ground.
 import * as THREE from "three";
 import type { Simulation } from "../../api/client";
+import { CLASS_COLOURS, rgb } from "../../ui/colours";
 
-const CLASS_RGB: Record<string, [number, number, number]> = {
-  safe: [0.18, 0.8, 0.25], risky: [1, 0.86, 0], collision: [1, 0.16, 0.16],
-};
+const CLASS_RGB: Record<string, [number, number, number]> = Object.fromEntries(
+  Object.entries(CLASS_COLOURS).map(([k, hex]) => [k, rgb(hex)]));
 const LIFT = 0.06; // metres above the ground, so the ribbon does not flicker into the mesh
 
 /** A flat ribbon along the samples, ``width`` metres wide, draped on ``heights``. */

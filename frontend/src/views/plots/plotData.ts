@@ -1,5 +1,5 @@
 // The columns the angle plots show, with the rover's limits as constant lines (pure: tested alone).
-import type { RoverGeometry, Simulation } from "../api/client";
+import type { RoverGeometry, Simulation } from "../../api/client";
 
 export interface SeriesSpec { label: string; colour: string; dash?: number[]; values: (number | null)[] }
 // ``yMax``: the top of the y axis, when the data can run far above the interesting range.

@@ -1,4 +1,7 @@
-// Every view and panel mounts into an element and can be disposed.
+// The DOM helpers every view and panel builds with. They live here, not in a panel, so that views
+// and panels depend on ui/ and never on each other.
+
+/** What every mount returns: the view or panel takes itself and its subscriptions down. */
 export interface Panel {
   dispose(): void;
 }
@@ -38,4 +41,9 @@ export function readNumbers<K extends string>(inputs: Record<K, HTMLInputElement
     }
   }
   return ok ? out : null;
+}
+
+/** The rows of a refused file (line, field, message), as list items. */
+export function badRows(rows: { line: number; message: string; field?: string }[]): HTMLElement[] {
+  return rows.map((r) => el("li", {}, `line ${r.line}${r.field ? ` (${r.field})` : ""}: ${r.message}`));
 }

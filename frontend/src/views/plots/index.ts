@@ -3,12 +3,11 @@
 // playback clock, and a click that seeks there.
 import uPlot from "uplot";
 import "uplot/dist/uPlot.min.css";
-import { el, Panel } from "../panels/panel";
-import type { Playback } from "../state/playback";
-import type { Store } from "../state/store";
+import type { PlanContext } from "../../state/context";
+import { el, Panel } from "../../ui/dom";
 import { PlotSpec, plotSpecs } from "./plotData";
 
-export function mountPlots(root: HTMLElement, store: Store, playback: Playback): Panel {
+export function mountPlots(root: HTMLElement, { store, playback }: PlanContext): Panel {
   const holder = el("div", { class: "plots-holder" });
   const empty = el("p", {}, "The plots appear once the path has two waypoints.");
   const section = el("section", { "aria-label": "Angle plots", class: "card plots", "data-ready": "false" },

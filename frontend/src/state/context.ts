@@ -1,0 +1,18 @@
+// What every view and panel is given when it mounts, instead of each taking its own list of
+// arguments: the server, the store, and for an open plan its undo history and playback clock.
+import type { Api } from "../api/client";
+import type { History } from "./history";
+import type { Playback } from "./playback";
+import type { Store } from "./store";
+
+/** The app outside a plan (login, the plan list): the server and the store. */
+export interface AppContext {
+  api: Api;
+  store: Store;
+}
+
+/** An open plan: every edit goes through ``history``, every "where is the rover" follows ``playback``. */
+export interface PlanContext extends AppContext {
+  history: History;
+  playback: Playback;
+}

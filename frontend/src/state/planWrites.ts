@@ -1,0 +1,53 @@
+// The one way a change reaches the server: based on the open plan's revision (sent as If-Match by
+// api/), taking the revision it answers, then fetching again only what the change can have altered.
+// The simulation always follows (any change moves it); the hazard list only when hazards changed,
+// the waypoints and the plan never (the writer knows them, or the answer carries them).
+import type { Api } from "../api/client";
+import type { AppContext } from "./context";
+import type { PlanView, Store } from "./store";
+
+/** What a change altered besides the simulation, so that only that is fetched again. */
+export interface Changed {
+  hazards: boolean;
+}
+
+export const HAZARDS: Changed = { hazards: true };
+export const NOT_HAZARDS: Changed = { hazards: false };
+/** One of several writes in a row: the caller refreshes once, after the last. */
+export const LATER = null;
+
+/**
+ * Send one change: ``send`` gets the plan id and the revision it is based on; ``shown`` is what the
+ * store shows once it is saved (e.g. the new waypoints, or the plan the server answers).
+ */
+export async function write<T extends { revision: number }>({ api, store }: AppContext, changed: Changed | null,
+  send: (planId: number, revision: number) => Promise<T>, shown: (answer: T) => Partial<PlanView> = () => ({})): Promise<T> {
+  const view = store.get().view;
+  if (!view) throw new Error("no plan is open");
+  const answer = await send(view.plan.id, view.revision);
+  store.view({ ...shown(answer), revision: answer.revision });
+  if (changed) await refresh(api, store, changed);
+  return answer;
+}
+
+/** Fetch what a change affects: the plan's simulation at the new revision, and its hazards if asked. */
+export async function refresh(api: Api, store: Store, changed: Changed = HAZARDS): Promise<void> {
+  const view = store.get().view;
+  if (!view) return;
+  const id = view.plan.id;
+  const [hazards, simulation] = await Promise.all([changed.hazards ? api.hazards(id) : null, api.simulation(id)]);
+  // A slow answer about an older revision must not roll the view back.
+  const now = store.get().view;
+  if (!now || simulation.revision < now.revision) return;
+  store.view({ ...(hazards ? { hazards } : {}), simulation, revision: simulation.revision });
+}
+
+/** After a refused edit (e.g. made on a stale revision): load the whole plan as it is now. */
+export async function reload(api: Api, store: Store): Promise<void> {
+  const view = store.get().view;
+  if (!view) return;
+  const [plan, waypoints] = await Promise.all([api.plan(view.plan.id), api.waypoints(view.plan.id)]);
+  const now = store.get().view;
+  if (now && waypoints.revision >= now.revision) store.view({ plan, waypoints: waypoints.waypoints });
+  await refresh(api, store, HAZARDS);
+}
