@@ -21,14 +21,21 @@ TYPES = ROOT / "frontend" / "src" / "api" / "schema.d.ts"
 
 
 def models():
+    from wits.accounts import schema as accounts
+    from wits.detect import Suggestion, Thresholds
     from wits.interchange import PlanDocument
-    from wits.plans import detection, schema
+    from wits.plans import detection, payloads, repair, schema, simulation
     from wits.rover.geometry import RoverGeometry
 
     return [RoverGeometry, schema.PlanSettings, schema.PlanCreate, schema.PlanUpdate, schema.Plan, schema.HazardIn,
             schema.Hazard, schema.Waypoint, schema.WaypointsIn, schema.Change, schema.SyntheticTerrainIn,
-            schema.TerrainOut, schema.SimulateIn, schema.ImportResult, PlanDocument,
-            detection.DetectIn, detection.DetectOut]
+            schema.TerrainOut, schema.TileMatrixSet, schema.SimulateIn, schema.ImportResult, PlanDocument,
+            detection.DetectIn, detection.DetectOut, Suggestion, Thresholds, repair.RepairIn, repair.Proposal,
+            simulation.Simulation, simulation.SimulationSamples, simulation.Segment, simulation.Violation,
+            simulation.Turn, simulation.SimulationSummary, payloads.HazardWrite, payloads.Deleted,
+            payloads.PlanDeleted, payloads.Waypoints, payloads.Member, payloads.MemberRemoved, payloads.PlanEvent,
+            accounts.Session, accounts.LoggedOut, accounts.User, accounts.Token, accounts.NewToken,
+            accounts.IssuedToken, accounts.Revoked]
 
 
 def openapi() -> dict:

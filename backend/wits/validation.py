@@ -11,6 +11,7 @@ from .errors import InputError
 # Beyond this no planetary coordinate or height makes sense (Mars' circumference is
 # 2.1e7 m); refusing it keeps squared distances far from float overflow.
 MAX_COORDINATE = 1e9
+NO_NUL = r"^[^\x00]*$"  # the pattern of every stored text: none holds a NUL (PostgreSQL's cannot; storage/values.py)
 
 
 def finite_array(value, field: str, *, shape: tuple | None = None, ndim: int | None = None,

@@ -10,9 +10,8 @@ from fastapi.staticfiles import StaticFiles
 from ..version import __version__
 from ..bootstrap import first_start
 from ..warmup import warm_up
-from ..plans.simulation import ResultCache
 from ..plans.preparation import Preparer
-from ..plans.terrains import TerrainCache
+from ..plans.running import PlanRunner
 from ..plans.uploads import sweep_incoming
 from .images import ImageCache
 from ..settings import Settings
@@ -65,10 +64,9 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     app.state.settings = settings
     app.state.engine = engine
     app.state.sessions = sessions
-    app.state.terrains = TerrainCache(settings.data_dir)
+    app.state.runner = PlanRunner(settings.data_dir)  # the terrain and simulation caches (api/deps.py Runner)
     app.state.preparer = Preparer(sessions, settings.data_dir)
     app.state.images = ImageCache()
-    app.state.results = ResultCache()
     app.state.wakeups = wakeups
     errors.install(app)
     document_errors(app)

@@ -1,4 +1,5 @@
-"""Named dependencies: the database session, the current user, role checks, the plan, the revision."""
+"""Named dependencies: the database session, live notices, the current user, role checks, the plan, its
+terrain, the plan runner, the revision."""
 from __future__ import annotations
 
 import re
@@ -9,12 +10,38 @@ from sqlalchemy.orm import Session
 
 from ..accounts import at_least
 from ..errors import AuthError, ForbiddenError, InputError
+from ..plans.running import PlanRunner
 from ..storage import accounts as users
 from ..storage import plans as store
 from ..storage.models import PlanRecord, User
+from ..terrain import Terrain
 
 
-def get_db(request: Request):
+class LiveNotices:
+    """The plans whose live subscribers a request wakes, once its transaction has committed.
+
+    A route hands it the event its write logged (``notify.after_commit(event)``); the
+    database session dependency wakes the plan's sockets in this process only after a
+    successful commit, so nobody is woken for a write that was rolled back.
+    """
+
+    def __init__(self):
+        self.plan_ids: list[int] = []
+
+    def after_commit(self, event) -> None:
+        """Wake the subscribers of ``event.plan_id`` once the request's transaction commits."""
+        self.plan_ids.append(event.plan_id)
+
+
+def live_notices() -> LiveNotices:
+    return LiveNotices()
+
+
+# One per request: the route and get_db share it (FastAPI caches a dependency within a request).
+Notify = Annotated[LiveNotices, Depends(live_notices)]
+
+
+def get_db(request: Request, notify: Notify):
     db = request.app.state.sessions()
     try:
         yield db
@@ -24,9 +51,8 @@ def get_db(request: Request):
         raise
     finally:
         db.close()
-    event = getattr(request.state, "event", None)
-    if event is not None:  # committed: wake this process's live subscribers of the plan
-        request.app.state.wakeups.notify(event.plan_id)
+    for plan_id in notify.plan_ids:  # committed: wake this process's live subscribers of the plan
+        request.app.state.wakeups.notify(plan_id)
 
 
 # scope="function": commit before the response is sent, so a client never sees a write that may still fail.
@@ -82,11 +108,16 @@ def effective_role(db, plan: PlanRecord, user: User) -> str:
     return granted if granted and not at_least(user.role, granted) else user.role
 
 
+def load_plan(db: DbSession, plan_id: Annotated[int, Path(ge=1)]) -> PlanRecord:
+    """The plan of the path, unchecked: only through :func:`plan_access` (once per request, cached)."""
+    return store.get_plan(db, plan_id)
+
+
 def plan_access(needed: str):
     """A dependency giving the plan of the path, if the user's role on it carries ``needed``."""
 
-    def check(db: DbSession, plan_id: Annotated[int, Path(ge=1)], user: CurrentUser) -> PlanRecord:
-        plan = store.get_plan(db, plan_id)
+    # The user first: no credentials is a 401 before an unknown plan is a 404.
+    def check(db: DbSession, user: CurrentUser, plan: Annotated[PlanRecord, Depends(load_plan)]) -> PlanRecord:
         role = effective_role(db, plan, user)
         if not at_least(role, needed):
             raise ForbiddenError(f"this needs the {needed} role on plan {plan.id}; you are a {role}")
@@ -117,9 +148,24 @@ def if_match(if_match: Annotated[str, Header(json_schema_extra={"pattern": REVIS
 IfMatch = Annotated[int | None, Depends(if_match)]
 
 
-def terrain_for(request: Request, db, terrain_id: int):
-    """The :class:`~wits.Terrain` of a stored terrain record, from the app's terrain cache."""
-    return request.app.state.terrains.get(store.get_terrain(db, terrain_id))
+def plan_runner(request: Request) -> PlanRunner:
+    """The application's :class:`~wits.plans.running.PlanRunner` (terrain and simulation caches)."""
+    return request.app.state.runner
+
+
+Runner = Annotated[PlanRunner, Depends(plan_runner)]
+
+
+def plan_terrain(plan: Annotated[PlanRecord, Depends(load_plan)], db: DbSession, runner: Runner) -> Terrain:
+    """The :class:`~wits.Terrain` the plan of the path stands on.
+
+    Declare it after the plan's access dependency (``ScientistPlan``, ...): dependencies are solved
+    in order, so a refused caller is refused before the terrain is loaded.
+    """
+    return runner.terrain(db, plan.terrain_id)
+
+
+PlanTerrain = Annotated[Terrain, Depends(plan_terrain)]
 
 
 def based_on(header: int | None, body_revision: int | None) -> int | None:

@@ -11,6 +11,8 @@ import asyncio
 import threading
 from collections import defaultdict
 
+from ..plans.payloads import PlanEvent
+
 POLL_S = 0.25
 # On PostgreSQL every process hears every commit by NOTIFY, so the poll is only a safety net (the
 # listener reconnecting): at 0.25 s, 25 idle streams cost a process a tenth of a CPU in queries.
@@ -42,8 +44,8 @@ class Wakeups:
 
 
 def event_json(event) -> dict:
-    return {"event_id": event.id, "plan_id": event.plan_id, "revision": event.revision, "kind": event.kind,
-            "payload": event.payload, "author": event.author, "created_at": event.created_at.isoformat()}
+    """A stored event as the socket sends it: a :class:`~wits.plans.payloads.PlanEvent`."""
+    return PlanEvent.of(event).model_dump(mode="json")
 
 
 async def wait(event: asyncio.Event, receiver: asyncio.Task, poll_s: float = POLL_S) -> None:

@@ -12,7 +12,11 @@ from typing import Any
 from fastapi import FastAPI
 from pydantic import BaseModel, Field
 
+from ..plans.payloads import PlanEvent
+
 REF = "#/components/schemas/{model}"
+# Sent over the WebSocket, which OpenAPI cannot describe: documented as components (and so typed in TypeScript).
+STREAMED = (PlanEvent,)
 
 
 class ErrorDetail(BaseModel):
@@ -73,6 +77,10 @@ def _add(document: dict) -> None:
     error_schema = ErrorOut.model_json_schema(ref_template=REF)
     schemas.update(error_schema.pop("$defs", {}))
     schemas["ErrorOut"] = error_schema
+    for model in STREAMED:
+        schema = model.model_json_schema(ref_template=REF, mode="serialization")
+        schemas.update(schema.pop("$defs", {}))
+        schemas[model.__name__] = schema
     content = {"application/json": {"schema": {"$ref": REF.format(model="ErrorOut")}}}
     shared = components.setdefault("responses", {})
     for status, why in WHY.items():

@@ -1,112 +1,34 @@
-"""Typed results of the client that the server's pydantic models (wits.plans.schema) do not cover.
+"""The client's results: the server's own pydantic models, and two numpy views of its answers.
 
-Plans, hazards, terrains and rovers come back as the server's own models
-(:class:`~wits.plans.schema.Plan`, ...); here are the rest: the simulation
-with numpy column arrays, a height grid, accounts, events, and the
-``(thing, revision)`` pairs that writes answer.
+Plans, hazards, terrains, rovers, accounts, events, detections, proposals and the write
+answers are the API's models (:mod:`wits.plans.schema`, :mod:`wits.plans.payloads`,
+:mod:`wits.accounts.schema`, ...), re-exported here under the names scripts use. Two
+answers are given numpy form: the simulation (validated against the API's
+:class:`~wits.plans.simulation.Simulation`, then its columns as arrays, shaped like
+:class:`wits.SimulationResult`) and a height grid (binary, not JSON).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from datetime import datetime
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict
+from pydantic import ValidationError
 
-from ..plans.schema import Hazard, Waypoint
+from ..accounts.schema import Token, User
+from ..detect import Suggestion
+from ..errors import ServerError
+from ..plans.detection import DetectOut as Detection
+from ..plans.payloads import HazardWrite, Member, PlanEvent as Event, Waypoints
+from ..plans.repair import Proposal
+from ..plans.simulation import Simulation as SimulationPayload
 from ..terrain import Terrain
 from ..traverse import Hazard as HazardZone
 from ..traverse.simulate import Columns
 
-
-class User(BaseModel):
-    username: str
-    role: str
-
-
-class Token(BaseModel):
-    id: int
-    name: str
-    created_at: datetime
-    revoked: bool
-
-
-class Member(BaseModel):
-    username: str
-    role: str
-
-
-class Event(BaseModel):
-    """One change to a plan, as the live stream sends it."""
-
-    event_id: int
-    plan_id: int
-    revision: int
-    kind: str
-    payload: dict
-    author: str | None
-    created_at: datetime
-
-
-class Suggestion(BaseModel):
-    """A hazard the terrain suggests (``POST /api/plans/{id}/detect``); stored only when added as a hazard."""
-
-    model_config = ConfigDict(extra="allow")
-    x: float
-    y: float
-    z: float | None
-    radius: float
-    comment: str
-    kind: str
-    value: float
-
-
-class Detection(BaseModel):
-    """The suggestions of one detection run, most severe first, and the thresholds it used."""
-
-    model_config = ConfigDict(extra="allow")
-    suggestions: list[Suggestion]
-    thresholds: dict
-
-
-class Proposal(BaseModel):
-    """A repaired route (``POST /api/plans/{id}/repair``): nothing changes until its waypoints are set.
-
-    ``ok`` with ``waypoints`` whose simulation is all safe; else ``blocked_at`` and a ``message``.
-    """
-
-    model_config = ConfigDict(extra="allow")
-    ok: bool
-    waypoints: list[Waypoint]
-    message: str = ""
-    length_m: float | None = None
-    original_length_m: float | None = None
-    summary: dict | None = None
-    blocked_at: Waypoint | None = None
-    revision: int | None = None  # the plan revision it was made for: base the accepting write on it
-
-
-class HazardWrite(NamedTuple):
-    """What adding or changing a hazard answers: the hazard, and the plan's new revision."""
-
-    hazard: Hazard
-    revision: int
-
-
-class Waypoints(NamedTuple):
-    """A plan's waypoints and the revision they belong to (base your next write on it)."""
-
-    waypoints: list[Waypoint]
-    revision: int
-
-    @classmethod
-    def from_json(cls, body: dict) -> Waypoints:
-        return cls([Waypoint.model_validate(w) for w in body["waypoints"]], int(body["revision"]))
-
-    def array(self) -> np.ndarray:
-        """The waypoints as an (n, 2) float array of (x, y)."""
-        return np.array([(w.x, w.y) for w in self.waypoints], dtype=float).reshape(-1, 2)
+# The server's own models, under the names scripts know (one class each for the API and the client).
+__all__ = ["Detection", "Event", "HazardWrite", "HeightGrid", "Member", "Proposal", "Simulation", "Suggestion",
+           "Token", "User", "Waypoints", "column"]
 
 
 def column(name: str, values: list) -> np.ndarray:
@@ -155,17 +77,22 @@ class Simulation:
 
     @classmethod
     def from_json(cls, body: dict[str, Any]) -> Simulation:
-        """Parse the DESIGN §8 simulation JSON.
+        """Parse the DESIGN §8 simulation JSON, checked against the API's model (its columns by :func:`column`).
 
         Examples
         --------
         >>> sim = Simulation.from_json({"samples": {"s": [0.0, 0.5], "hazard_class": ["safe", "risky"]},
         ...     "segments": [{"start_s": 0.0, "end_s": 0.25, "class": "safe"},
         ...                  {"start_s": 0.25, "end_s": 0.5, "class": "risky"}],
-        ...     "violations": [], "summary": {"length_m": 0.5}, "hazards": []})
+        ...     "violations": [], "summary": None, "hazards": [], "turns": []})
         >>> sim.samples.s.tolist(), sim.segments[1], len(sim.samples)
         ([0.0, 0.5], (0.25, 0.5, 'risky'), 2)
         """
+        # The columns are checked as they become arrays; the model checks the rest (no 10^6 floats through it).
+        try:
+            SimulationPayload.model_validate({**body, "samples": None})
+        except ValidationError as exc:
+            raise ServerError(f"the answer is not the API's simulation: {exc.errors()[0]['msg']}") from None
         samples = Columns({k: column(k, v) for k, v in (body.get("samples") or {}).items()})
         return cls(samples=samples,
                    segments=[(float(g["start_s"]), float(g["end_s"]), g["class"]) for g in body.get("segments", [])],

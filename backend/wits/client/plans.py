@@ -96,7 +96,7 @@ class PlanMethods:
         body = {"x": x, "y": y, "z": z, "radius": radius, "comment": comment, "source": source}
         rev = None if revision is None else based_on(self._t, plan_id, revision)
         answer = self._t.json("POST", f"/api/plans/{int(plan_id)}/hazards", json=body, revision=rev)
-        return HazardWrite(Hazard.model_validate(answer["hazard"]), int(answer["revision"]))
+        return HazardWrite.model_validate(answer)
 
     def update_hazard(self, plan_id: int, hazard_id: int, *, revision: Revision, x: float | None = None,
                       y: float | None = None, radius: float | None = None, z: float | None = None,
@@ -114,7 +114,7 @@ class PlanMethods:
                 "comment": old.comment if comment is None else comment}
         rev = based_on(self._t, plan_id, revision)
         answer = self._t.json("PUT", f"/api/plans/{int(plan_id)}/hazards/{int(hazard_id)}", json=body, revision=rev)
-        return HazardWrite(Hazard.model_validate(answer["hazard"]), int(answer["revision"]))
+        return HazardWrite.model_validate(answer)
 
     def delete_hazard(self, plan_id: int, hazard_id: int, *, revision: Revision) -> int:
         """Scientist: delete a hazard; returns the plan's new revision."""
@@ -125,7 +125,7 @@ class PlanMethods:
     def waypoints(self, plan_id: int) -> Waypoints:
         """The plan's waypoints and the revision they were read at."""
         body = self._t.json("GET", f"/api/plans/{int(plan_id)}/waypoints")
-        return Waypoints.from_json(body)
+        return Waypoints.model_validate(body)
 
     def set_waypoints(self, plan_id: int, waypoints, *, revision: Revision) -> Change:
         """Scientist: replace the waypoints (``[(x, y), ...]``, an (n, 2) array, dicts or models)."""

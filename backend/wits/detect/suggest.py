@@ -1,9 +1,10 @@
 """Flagged cells to suggested hazards: one circle per connected region (big regions in rover-sized pieces)."""
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from typing import Literal
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict
 from scipy.ndimage import label
 
 from ..traverse import Hazard
@@ -19,9 +20,11 @@ EIGHT_CONNECTED = np.ones((3, 3), dtype=bool)
 CHUNK = 1 << 20  # flagged cells handled at once: bounds the temporaries on a big DEM
 
 
-@dataclass(frozen=True)
-class Suggestion:
+class Suggestion(BaseModel):
     """A suggested hazard: a circle around a region of hazardous cells, and why.
+
+    Also the ``suggestions`` of ``POST /api/plans/{id}/detect`` and of ``wits.Client.detect``
+    (one model for the engine, the API and the client).
 
     ``z`` is the terrain height at the centre (None on nodata); ``kind`` is
     the dominant reason (``"rock"``, ``"step"``, ``"slope"`` or ``"rough"``,
@@ -36,12 +39,14 @@ class Suggestion:
     ('rock 0.31 m', 'rock')
     """
 
+    model_config = ConfigDict(frozen=True)
+
     x: float
     y: float
     z: float | None
     radius: float
     comment: str
-    kind: str
+    kind: Literal["rock", "step", "slope", "rough"]
     value: float
 
     def hazard(self) -> Hazard:
@@ -49,7 +54,7 @@ class Suggestion:
         return Hazard(x=self.x, y=self.y, z=self.z, radius=self.radius, comment=self.comment)
 
     def as_dict(self) -> dict:
-        return asdict(self)
+        return self.model_dump()
 
 
 def suggest(mask: np.ndarray, values: dict[str, np.ndarray], thresholds, origin, resolution, terrain

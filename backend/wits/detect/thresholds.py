@@ -2,7 +2,8 @@
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+
+from pydantic import BaseModel, ConfigDict
 
 from ..errors import InputError
 from ..validation import positive_float
@@ -16,9 +17,8 @@ MAX_WINDOW_M = 100.0  # far beyond any rover; keeps the halo of a block bounded
 MAX_ROCK_FRACTION = 10.0
 
 
-@dataclass(frozen=True)
-class Thresholds:
-    """What makes a cell a hazard: exceeding any one of these.
+class Thresholds(BaseModel):
+    """What makes a cell a hazard: exceeding any one of these (also the ``thresholds`` a detection answers).
 
     ``step_m``: height range under a wheel-sized square (``wheel_window_m``);
     ``slope_deg``: slope of the plane fitted over a rover-sized square
@@ -32,6 +32,8 @@ class Thresholds:
     >>> t.step_m, t.slope_deg, t.rock_m
     (0.525, 30.0, 0.2625)
     """
+
+    model_config = ConfigDict(frozen=True)
 
     step_m: float
     slope_deg: float
@@ -73,7 +75,14 @@ class Thresholds:
                    rock_m=float(fraction * wheel_d))
 
     def as_dict(self) -> dict:
-        return asdict(self)
+        return self.model_dump()
+
+    def __getitem__(self, name: str) -> float:
+        """``thresholds["slope_deg"]``: readable by name too, as the dict the client once returned."""
+        try:
+            return getattr(self, name)
+        except AttributeError:
+            raise KeyError(name) from None
 
 
 def window_cells(length_m: float, cell: float) -> int:

@@ -4,16 +4,16 @@ Accepting a suggestion is an ordinary ``POST /api/plans/{id}/hazards`` with ``"s
 """
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated
 
 from pydantic import BaseModel, Field
 
-from ..detect import Thresholds, detect_hazards
+from ..detect import Suggestion, Thresholds, detect_hazards
 from ..detect.hazards import cell_rect
 from ..rovers import resolve
+from ..traverse.settings import StrictIn
 from ..validation import MAX_COORDINATE
-from .schema import _In
-from .service import rover_of
+from .inputs import rover_of
 
 # The most severe first; beyond this many a map says more than circles would.
 MAX_SUGGESTIONS = 5000
@@ -21,7 +21,7 @@ MAX_SUGGESTIONS = 5000
 Coordinate = Annotated[float, Field(ge=-MAX_COORDINATE, le=MAX_COORDINATE)]
 
 
-class DetectIn(_In):
+class DetectIn(StrictIn):
     """Thresholds of ``POST /api/plans/{id}/detect``; each one left out comes from the plan's rover."""
 
     step_m: float | None = Field(None, gt=0, le=100, description="height range under a wheel-sized square [m]")
@@ -33,45 +33,25 @@ class DetectIn(_In):
                                             description="[x_min, y_min, x_max, y_max] inside the terrain")
 
 
-class HazardSuggestion(BaseModel):
-    """A suggested hazard (not stored); ``kind`` is the dominant reason, ``value`` its size (m, or ° for slope)."""
-
-    x: float
-    y: float
-    z: float | None
-    radius: float
-    comment: str
-    kind: Literal["rock", "step", "slope", "rough"]
-    value: float
-
-
-class DetectionThresholds(BaseModel):
-    """The thresholds used: the request's, or the rover's defaults."""
-
-    step_m: float
-    slope_deg: float
-    roughness_m: float
-    rock_fraction: float
-    window_m: float
-    wheel_window_m: float
-    rock_m: float
+HazardSuggestion = Suggestion  # its former name here
 
 
 class DetectOut(BaseModel):
-    suggestions: list[HazardSuggestion]
-    thresholds: DetectionThresholds
+    """The suggestions of one detection run, most severe first, and the thresholds it used."""
+
+    suggestions: list[Suggestion]
+    thresholds: Thresholds = Field(description="the request's, or the rover's defaults")
     cells: int = Field(description="DEM cells examined")
     total: int = Field(description="suggestions found; at most 5000, the most severe, are returned")
     truncated: bool
 
 
-def detect_for_plan(plan, terrain, data: DetectIn | None) -> dict:
-    """Suggestions for the plan's terrain and rover, with the thresholds they used (a :class:`DetectOut`)."""
+def detect_for_plan(plan, terrain, data: DetectIn | None) -> DetectOut:
+    """Suggestions for the plan's terrain and rover, with the thresholds they used."""
     data = data or DetectIn()
     rover = rover_of(plan)
     limits = data.model_dump(exclude={"region"})
     found = detect_hazards(terrain, rover, region=data.region, **limits)
     r0, r1, c0, c1 = cell_rect(terrain, data.region)
-    return {"suggestions": [s.as_dict() for s in found[:MAX_SUGGESTIONS]],
-            "thresholds": Thresholds.for_rover(resolve(rover), **limits).as_dict(),
-            "cells": (r1 - r0) * (c1 - c0), "total": len(found), "truncated": len(found) > MAX_SUGGESTIONS}
+    return DetectOut(suggestions=found[:MAX_SUGGESTIONS], thresholds=Thresholds.for_rover(resolve(rover), **limits),
+                     cells=(r1 - r0) * (c1 - c0), total=len(found), truncated=len(found) > MAX_SUGGESTIONS)

@@ -8,9 +8,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ..rover.geometry import RoverGeometry
 from ..traverse.settings import PlanSettings, StrictIn as _In, Waypoint
-
-
-NO_NUL = r"^[^\x00]*$"  # no stored text holds a NUL (PostgreSQL's cannot; storage/values.py)
+from ..validation import NO_NUL
 
 
 class PlanCreate(_In):
@@ -101,6 +99,32 @@ class TilesInfo(BaseModel):
     heights: str
 
 
+class TileMatrix(BaseModel):
+    """One zoom level of a :class:`TileMatrixSet` (OGC Two Dimensional Tile Matrix Set, JSON encoding)."""
+
+    model_config = ConfigDict(extra="allow")
+    id: str
+    scaleDenominator: float
+    cellSize: float
+    cornerOfOrigin: Literal["topLeft", "bottomLeft"] = "topLeft"
+    pointOfOrigin: tuple[float, float]
+    tileWidth: int
+    tileHeight: int
+    matrixWidth: int
+    matrixHeight: int
+
+
+class TileMatrixSet(BaseModel):
+    """A terrain's tile grid in its own CRS (``GET /api/terrains/{id}/v/{version}/tilematrixset``)."""
+
+    model_config = ConfigDict(extra="allow")
+    id: str
+    title: str | None = None
+    crs: dict = Field(description="the CRS: {uri} or {wkt: PROJJSON}")
+    orderedAxes: list[str] | None = None
+    tileMatrices: list[TileMatrix]
+
+
 class TerrainOut(BaseModel):
     id: int
     name: str
@@ -126,17 +150,16 @@ class RegisterTerrainIn(_In):
     copy_files: bool = Field(False, alias="copy", description="copy the files into the data directory")
 
 
-class SimulateIn(_In):
-    """The stateless ``POST /api/simulate``: the same inputs as ``wits.simulate``."""
+class SimulateIn(PlanSettings):
+    """The stateless ``POST /api/simulate``: the same inputs as ``wits.simulate``.
+
+    The settings (step, distances, mode) are a :class:`PlanSettings`, with its checks.
+    """
 
     terrain_id: int
     rover: str | RoverGeometry = "m2020"
     waypoints: list[Waypoint] = Field(min_length=2, max_length=10_000)
     hazards: list[HazardIn] = Field(default_factory=list, max_length=100_000)
-    step: float = Field(0.05, gt=0, le=10)
-    safe_distance: float = 1.0
-    collision_distance: float = 0.3
-    mode: Literal["small_angle", "exact"] = "small_angle"
 
 
 class ImportResult(BaseModel):

@@ -11,6 +11,7 @@ from ..storage.models import utcnow
 from ..terrain import Terrain
 from ..terrain.prepare import read_meta
 from ..terrain.published import local_prepared, prepare_version
+from .inputs import rover_of
 from .schema import Hazard, HazardIn, Plan, PlanCreate, PlanSettings, PlanUpdate, TerrainOut, TilesInfo, WaypointsIn
 from .terrains import describe
 from .versions import record_version
@@ -22,10 +23,6 @@ def rover_field(rover) -> dict:
         resolve(rover)  # unknown keys fail here, naming the field
         return {"key": rover}
     return {"geometry": rover.model_dump()}
-
-
-def rover_of(record) -> str | dict:
-    return record.rover.get("key") or record.rover["geometry"]
 
 
 def plan_out(record) -> Plan:

@@ -1,16 +1,159 @@
-"""Simulation results as JSON-ready column arrays (DESIGN §8), cached per plan revision."""
+"""The simulation payload (DESIGN §8): its pydantic models and the result as JSON column arrays.
+
+One model per part, used by the API (response schema), by :class:`wits.Client` (it validates
+the answer against them) and, generated, by the TypeScript. The server does not build the
+models for an answer: ~10^5 samples × 20 columns would cost more to validate than to simulate,
+so :func:`to_json` shapes the result and the models describe it (tests check that they agree).
+"""
 from __future__ import annotations
 
-import threading
-from collections import OrderedDict
+from typing import Literal
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
 
-from ..traverse import Hazard, SimulationResult, simulate
+from ..traverse import SimulationResult
+
+HazardClass = Literal["safe", "risky", "collision"]
+PoseFlagName = Literal["off_terrain", "unreachable", "tilt", "rocker", "bogie", "clearance", "wheel_step"]
+Column = list[float | None]  # null: no value there (no pose; for margin_m: no hazard at all, +inf)
+
+
+class _Out(BaseModel):
+    # The wire names are the contract; a Python keyword ("class") travels under its alias.
+    model_config = ConfigDict(populate_by_name=True, serialize_by_alias=True)
+
+
+class SimulationSamples(_Out):
+    """One column per quantity, one value per path sample (DESIGN §7 ``result.samples``)."""
+
+    s: list[float] = Field(description="distance along the path [m]")
+    x: list[float]
+    y: list[float]
+    heading_deg: list[float]
+    z: Column
+    pitch_deg: Column
+    roll_deg: Column
+    tilt_deg: Column
+    rocker_left_deg: Column
+    rocker_right_deg: Column
+    bogie_left_deg: Column
+    bogie_right_deg: Column
+    clearance_m: Column
+    wheel_step_m: Column
+    wheel_z: list[Column] = Field(description="axle heights, 6 per sample in DESIGN §3 wheel order")
+    flags: list[int] = Field(description="pose flag bits (wits.rover.flags.PoseFlag)")
+    margin_m: Column = Field(description="distance to the nearest hazard zone; null with no hazard at all")
+    hazard_class: list[HazardClass]
+    nearest_hazard: list[int] = Field(description="index into hazards of the nearest zone (-1: none)")
+    leg: list[int] = Field(description="index of the leg (waypoint to waypoint) the sample lies on")
+
+
+class Segment(_Out):
+    """A span of the path with one class."""
+
+    start_s: float
+    end_s: float
+    class_: HazardClass = Field(alias="class")
+
+
+class Violation(_Out):
+    """A span of the path where one pose flag is raised."""
+
+    start_s: float
+    end_s: float
+    flag: PoseFlagName
+
+
+class FlagCounts(_Out):
+    """Samples raising each pose flag."""
+
+    off_terrain: int
+    unreachable: int
+    tilt: int
+    rocker: int
+    bogie: int
+    clearance: int
+    wheel_step: int
+
+
+class TurnCounts(_Out):
+    count: int
+    risky: int
+    collision: int
+    violations: int = Field(description="turns raising a pose flag")
+
+
+class SimulationSummary(_Out):
+    """The totals of a simulation."""
+
+    length_m: float
+    safe_m: float
+    risky_m: float
+    collision_m: float
+    samples: int
+    violations: int = Field(description="samples with a pose-limit violation or no pose")
+    flag_counts: FlagCounts
+    worst_class: HazardClass = Field(description="the worst class anywhere, turns in place included")
+    turns: TurnCounts
+
+
+class Turn(_Out):
+    """A turn in place at a waypoint: the swept footprint's class and the pose flags of the sweep."""
+
+    waypoint: int
+    s: float
+    x: float
+    y: float
+    from_heading_deg: float
+    to_heading_deg: float
+    angle_deg: float
+    margin_m: float | None = Field(description="null with no hazard at all")
+    class_: HazardClass = Field(alias="class")
+    nearest_hazard: int
+    flags: list[PoseFlagName]
+
+
+class SimulatedHazard(_Out):
+    """A hazard zone as the simulation used it (``z`` the terrain height where none was given)."""
+
+    x: float
+    y: float
+    radius: float
+    z: float | None
+    comment: str
+
+
+class Simulation(_Out):
+    """``GET /api/plans/{id}/simulation`` and ``POST /api/simulate``.
+
+    ``revision`` is the plan revision simulated (absent for ``POST /api/simulate``); a plan
+    without a route has ``samples`` and ``summary`` null and a ``message`` saying why.
+    """
+
+    samples: SimulationSamples | None
+    segments: list[Segment]
+    violations: list[Violation]
+    summary: SimulationSummary | None
+    hazards: list[SimulatedHazard]
+    turns: list[Turn]
+    revision: int | None = None
+    message: str | None = Field(None, description="why there is no simulation (then samples is null)")
 
 
 def to_json(result: SimulationResult) -> dict:
-    """Columns as lists; NaN and infinities (no pose, no hazard) become null."""
+    """A :class:`SimulationResult` as a :class:`Simulation`-shaped dict of plain lists.
+
+    Floats are rounded to 6 decimals; NaN and infinities (no pose, no hazard) become None.
+
+    Examples
+    --------
+    >>> import wits
+    >>> t = wits.Terrain.synthetic(seed=1, size_m=20, cell_size=0.2)
+    >>> body = to_json(wits.simulate(t, "m2020", [(5, 5), (15, 5)], step=0.5))
+    >>> Simulation.model_validate(body).segments[0].class_, body["samples"]["margin_m"][0]
+    ('safe', None)
+    """
     samples = {}
     for name, column in result.samples.items():
         a = np.asarray(column)
@@ -29,44 +172,7 @@ def to_json(result: SimulationResult) -> dict:
     }
 
 
-class ResultCache:
-    """The last simulations, keyed by (plan id, revision): a revision never changes."""
-
-    def __init__(self, size: int = 32):
-        self.size = size
-        self._items: OrderedDict[tuple[int, int], dict] = OrderedDict()
-        self._lock = threading.Lock()
-
-    def get(self, key):
-        with self._lock:
-            if key in self._items:
-                self._items.move_to_end(key)
-                return self._items[key]
-        return None
-
-    def put(self, key, value) -> None:
-        with self._lock:
-            self._items[key] = value
-            while len(self._items) > self.size:
-                self._items.popitem(last=False)
-
-
-def simulate_plan(plan, terrain) -> dict:
-    """The plan's simulation as JSON, or an empty one naming what is missing."""
-    if len(plan.waypoints) < 2:
-        return {"revision": plan.revision, "samples": None, "segments": [], "violations": [], "summary": None,
-                "hazards": [], "turns": [], "message": "the plan needs at least two waypoints"}
-    rover = plan.rover.get("key") or plan.rover["geometry"]
-    hazards = [Hazard(x=h.x, y=h.y, z=h.z, radius=h.radius, comment=h.comment) for h in plan.hazards]
-    s = plan.settings
-    result = simulate(terrain, rover, [(w["x"], w["y"]) for w in plan.waypoints], hazards, step=s["step"],
-                      safe_distance=s["safe_distance"], collision_distance=s["collision_distance"], mode=s["mode"])
-    return {"revision": plan.revision, **to_json(result)}
-
-
-def simulate_request(data, terrain) -> dict:
-    """The stateless ``POST /api/simulate`` (a :class:`~wits.plans.schema.SimulateIn`) as JSON."""
-    hazards = [Hazard(x=h.x, y=h.y, z=h.z, radius=h.radius, comment=h.comment) for h in data.hazards]
-    result = simulate(terrain, data.rover, [(w.x, w.y) for w in data.waypoints], hazards, step=data.step,
-                      safe_distance=data.safe_distance, collision_distance=data.collision_distance, mode=data.mode)
-    return to_json(result)
+def no_route(revision: int) -> dict:
+    """The simulation of a plan with fewer than two waypoints: none, and why."""
+    return {"revision": revision, "samples": None, "segments": [], "violations": [], "summary": None,
+            "hazards": [], "turns": [], "message": "the plan needs at least two waypoints"}

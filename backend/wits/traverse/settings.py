@@ -20,6 +20,33 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from ..errors import InputError
+from ..validation import finite_float
+
+
+def check_distances(safe_distance, collision_distance) -> tuple[float, float]:
+    """Both finite and ``safe_distance > collision_distance``: the one place this rule is checked.
+
+    Negative values are allowed: a negative collision distance tolerates the
+    footprint overlapping a zone by that much (zones drawn generously).
+    Raises :class:`wits.InputError` naming the wrong distance.
+
+    Examples
+    --------
+    >>> check_distances(1, 0.3)
+    (1.0, 0.3)
+    >>> check_distances(0.3, 0.3)
+    Traceback (most recent call last):
+    ...
+    wits.errors.InputError: safe_distance: must be greater than collision_distance (0.3), got 0.3
+    """
+    safe = finite_float(safe_distance, "safe_distance")
+    collision = finite_float(collision_distance, "collision_distance")
+    if safe <= collision:
+        raise InputError(f"must be greater than collision_distance ({collision:g}), got {safe:g}",
+                         field="safe_distance")
+    return safe, collision
+
 
 class StrictIn(BaseModel):
     """A model of client input: unknown fields refused, no NaN or infinity, no coercion."""
@@ -38,8 +65,7 @@ class PlanSettings(StrictIn):
 
     @model_validator(mode="after")
     def _ordered(self):
-        if self.safe_distance <= self.collision_distance:
-            raise ValueError("safe_distance must be greater than collision_distance")
+        check_distances(self.safe_distance, self.collision_distance)  # an InputError is a ValueError: a 422
         return self
 
 

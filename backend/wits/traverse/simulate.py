@@ -10,9 +10,9 @@ from ..rover.flags import NO_POSE, VIOLATIONS, PoseFlag
 from ..rover.poses import MODES, solve_poses
 from ..rovers import resolve
 from ..terrain.grid import Terrain
-from ..validation import finite_float
 from .hazards import Hazard, HazardIndex, as_hazards
 from .path import sample_path
+from .settings import check_distances
 from .spans import masked_spans, merge_spans, sample_bounds
 from .turns import check_turns
 
@@ -62,20 +62,6 @@ def classify(margin, safe_distance: float, collision_distance: float) -> np.ndar
     margin = np.asarray(margin)
     code = np.where(margin > safe_distance, 0, np.where(margin > collision_distance, 1, 2))
     return CLASSES[code]
-
-
-def check_distances(safe_distance, collision_distance) -> tuple[float, float]:
-    """Both finite and ``safe_distance > collision_distance``.
-
-    Negative values are allowed: a negative collision distance tolerates the
-    footprint overlapping a zone by that much (zones drawn generously).
-    """
-    safe = finite_float(safe_distance, "safe_distance")
-    collision = finite_float(collision_distance, "collision_distance")
-    if safe <= collision:
-        raise InputError(f"must be greater than collision_distance ({collision:g}), got {safe:g}",
-                         field="safe_distance")
-    return safe, collision
 
 
 def simulate(terrain: Terrain, rover, waypoints, hazards=(), step: float = 0.05, safe_distance: float = 1.0,

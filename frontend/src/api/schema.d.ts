@@ -810,6 +810,16 @@ export interface components {
             revision: number;
         };
         /**
+         * Deleted
+         * @description What deleting a hazard answers: its id, and the plan's new revision.
+         */
+        Deleted: {
+            /** Deleted */
+            deleted: number;
+            /** Revision */
+            revision: number;
+        };
+        /**
          * DetectIn
          * @description Thresholds of ``POST /api/plans/{id}/detect``; each one left out comes from the plan's rover.
          */
@@ -845,7 +855,10 @@ export interface components {
              */
             window_m?: number | null;
         };
-        /** DetectOut */
+        /**
+         * DetectOut
+         * @description The suggestions of one detection run, most severe first, and the thresholds it used.
+         */
         DetectOut: {
             /**
              * Cells
@@ -853,8 +866,9 @@ export interface components {
              */
             cells: number;
             /** Suggestions */
-            suggestions: components["schemas"]["HazardSuggestion"][];
-            thresholds: components["schemas"]["DetectionThresholds"];
+            suggestions: components["schemas"]["Suggestion"][];
+            /** @description the request's, or the rover's defaults */
+            thresholds: components["schemas"]["Thresholds"];
             /**
              * Total
              * @description suggestions found; at most 5000, the most severe, are returned
@@ -862,26 +876,6 @@ export interface components {
             total: number;
             /** Truncated */
             truncated: boolean;
-        };
-        /**
-         * DetectionThresholds
-         * @description The thresholds used: the request's, or the rover's defaults.
-         */
-        DetectionThresholds: {
-            /** Rock Fraction */
-            rock_fraction: number;
-            /** Rock M */
-            rock_m: number;
-            /** Roughness M */
-            roughness_m: number;
-            /** Slope Deg */
-            slope_deg: number;
-            /** Step M */
-            step_m: number;
-            /** Wheel Window M */
-            wheel_window_m: number;
-            /** Window M */
-            window_m: number;
         };
         /** ErrorDetail */
         ErrorDetail: {
@@ -925,6 +919,26 @@ export interface components {
          */
         ErrorOut: {
             error: components["schemas"]["ErrorDetail"];
+        };
+        /**
+         * FlagCounts
+         * @description Samples raising each pose flag.
+         */
+        FlagCounts: {
+            /** Bogie */
+            bogie: number;
+            /** Clearance */
+            clearance: number;
+            /** Off Terrain */
+            off_terrain: number;
+            /** Rocker */
+            rocker: number;
+            /** Tilt */
+            tilt: number;
+            /** Unreachable */
+            unreachable: number;
+            /** Wheel Step */
+            wheel_step: number;
         };
         /** Hazard */
         Hazard: {
@@ -980,27 +994,30 @@ export interface components {
             z?: number | null;
         };
         /**
-         * HazardSuggestion
-         * @description A suggested hazard (not stored); ``kind`` is the dominant reason, ``value`` its size (m, or ° for slope).
+         * HazardWrite
+         * @description What adding or changing a hazard answers: the hazard, and the plan's new revision.
+         *
+         *     Examples
+         *     --------
+         *     >>> from datetime import datetime, timezone
+         *     >>> now = datetime(2026, 1, 1, tzinfo=timezone.utc)
+         *     >>> h = Hazard(id=1, x=1, y=2, z=None, radius=1, comment="", source="manual", author="a", created_at=now,
+         *     ...            updated_at=now)
+         *     >>> hazard, revision = HazardWrite(hazard=h, revision=7)
+         *     >>> hazard.id, revision
+         *     (1, 7)
          */
-        HazardSuggestion: {
-            /** Comment */
-            comment: string;
-            /**
-             * Kind
-             * @enum {string}
-             */
-            kind: "rock" | "step" | "slope" | "rough";
-            /** Radius */
-            radius: number;
-            /** Value */
-            value: number;
-            /** X */
-            x: number;
-            /** Y */
-            y: number;
-            /** Z */
-            z: number | null;
+        HazardWrite: {
+            hazard: components["schemas"]["Hazard"];
+            /** Revision */
+            revision: number;
+        };
+        /** Health */
+        Health: {
+            /** Status */
+            status: string;
+            /** Version */
+            version: string;
         };
         /**
          * HeightOut
@@ -1044,6 +1061,16 @@ export interface components {
             /** Revision */
             revision: number;
         };
+        /**
+         * IssuedToken
+         * @description An API token an admin made for another user.
+         */
+        IssuedToken: {
+            /** Token */
+            token: string;
+            /** Username */
+            username: string;
+        };
         /** Limits */
         Limits: {
             /** Bogie Deg */
@@ -1057,10 +1084,28 @@ export interface components {
             /** Tilt Deg */
             tilt_deg: number;
         };
+        /** LoggedOut */
+        LoggedOut: {
+            /** Logged Out */
+            logged_out: boolean;
+        };
         /** LoginIn */
         LoginIn: {
             /** Password */
             password: string;
+            /** Username */
+            username: string;
+        };
+        /**
+         * Member
+         * @description A role granted to a user on one plan, on top of their global role.
+         */
+        Member: {
+            /**
+             * Role
+             * @enum {string}
+             */
+            role: "viewer" | "scientist" | "planner";
             /** Username */
             username: string;
         };
@@ -1071,6 +1116,22 @@ export interface components {
              * @enum {string}
              */
             role: "viewer" | "scientist" | "planner";
+        };
+        /** MemberRemoved */
+        MemberRemoved: {
+            /**
+             * Removed
+             * @description the user name whose role on the plan was removed
+             */
+            removed: string;
+        };
+        /**
+         * NewToken
+         * @description A new API token: the secret, shown this once (only its hash is stored).
+         */
+        NewToken: {
+            /** Token */
+            token: string;
         };
         /** PivotXZ */
         PivotXZ: {
@@ -1119,6 +1180,105 @@ export interface components {
             terrain_id: number;
         };
         /**
+         * PlanDeleted
+         * @description What deleting a plan answers: its id (the plan and its revisions are gone).
+         */
+        PlanDeleted: {
+            /** Deleted */
+            deleted: number;
+        };
+        /**
+         * PlanDocument
+         * @description The plan file: name, terrain reference, rover, settings, hazards and waypoints.
+         */
+        PlanDocument: {
+            /**
+             * Format
+             * @default wits-plan
+             * @constant
+             */
+            format: "wits-plan";
+            /** Hazards */
+            hazards?: components["schemas"]["PlanHazard"][];
+            /** Name */
+            name: string;
+            /**
+             * Rover
+             * @default m2020
+             */
+            rover: string | components["schemas"]["RoverGeometry"];
+            settings?: components["schemas"]["PlanSettings"];
+            /**
+             * Source
+             * @description where the plan was exported from (informative)
+             */
+            source?: {
+                [key: string]: unknown;
+            } | null;
+            terrain: components["schemas"]["TerrainReference"];
+            /**
+             * Version
+             * @default 1
+             * @constant
+             */
+            version: 1;
+            /** Waypoints */
+            waypoints?: components["schemas"]["Waypoint"][];
+        };
+        /**
+         * PlanEvent
+         * @description One change to a plan, as the live stream (``WS /api/plans/{id}/events``) sends it.
+         */
+        PlanEvent: {
+            /** Author */
+            author: string | null;
+            /** Created At */
+            created_at: string;
+            /** Event Id */
+            event_id: number;
+            /**
+             * Kind
+             * @enum {string}
+             */
+            kind: "plan_created" | "plan_updated" | "hazard_added" | "hazard_updated" | "hazard_deleted" | "hazards_imported" | "waypoints_set";
+            /**
+             * Payload
+             * @description what changed: the hazard, the waypoints, the plan's changed fields, ...
+             */
+            payload: {
+                [key: string]: unknown;
+            };
+            /** Plan Id */
+            plan_id: number;
+            /**
+             * Revision
+             * @description the plan's revision after the change
+             */
+            revision: number;
+        };
+        /** PlanHazard */
+        PlanHazard: {
+            /**
+             * Comment
+             * @default
+             */
+            comment: string;
+            /** Radius */
+            radius: number;
+            /**
+             * Source
+             * @default manual
+             * @enum {string}
+             */
+            source: "manual" | "auto";
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+            /** Z */
+            z?: number | null;
+        };
+        /**
          * PlanSettings
          * @description How the drive is sampled and classified (docs/design.md §6).
          */
@@ -1157,6 +1317,46 @@ export interface components {
             settings?: components["schemas"]["PlanSettings"] | null;
         };
         /**
+         * Proposal
+         * @description A proposed path (``ok``) or where and why there is none (``ok`` false: an answer, not an error).
+         *
+         *     Accept it with ``PUT /api/plans/{id}/waypoints`` at ``revision``: a plan changed since refuses it.
+         */
+        Proposal: {
+            /** @description where the route is blocked, when not ok */
+            blocked_at?: components["schemas"]["Waypoint"] | null;
+            /**
+             * Length M
+             * @description length of the proposed path
+             */
+            length_m?: number | null;
+            /**
+             * Message
+             * @description why there is no path ('' when ok)
+             * @default
+             */
+            message: string;
+            /** Ok */
+            ok: boolean;
+            /**
+             * Original Length M
+             * @description length of the plan's path
+             */
+            original_length_m: number;
+            /**
+             * Revision
+             * @description the plan revision the proposal was made for
+             */
+            revision: number;
+            /** @description the simulation summary of the proposed path */
+            summary?: components["schemas"]["SimulationSummary"] | null;
+            /**
+             * Waypoints
+             * @description the proposed path, start and goal included; [] when not ok
+             */
+            waypoints: components["schemas"]["Waypoint"][];
+        };
+        /**
          * RegisterTerrainIn
          * @description ``POST /api/terrains/register``: files already on the server (under WITS_TERRAIN_ROOTS) or in S3.
          */
@@ -1192,48 +1392,13 @@ export interface components {
              */
             keep_waypoints: boolean;
         };
-        /**
-         * RepairOut
-         * @description A proposed path (``ok``) or where and why there is none (``ok`` false: an answer, not an error).
-         */
-        RepairOut: {
-            /** @description where the route is blocked, when not ok */
-            blocked_at?: components["schemas"]["Waypoint"] | null;
+        /** Revoked */
+        Revoked: {
             /**
-             * Length M
-             * @description length of the proposed path
+             * Revoked
+             * @description the id of the token revoked
              */
-            length_m?: number | null;
-            /**
-             * Message
-             * @description why there is no path ('' when ok)
-             * @default
-             */
-            message: string;
-            /** Ok */
-            ok: boolean;
-            /**
-             * Original Length M
-             * @description length of the plan's path
-             */
-            original_length_m: number;
-            /**
-             * Revision
-             * @description the plan revision the proposal was made for
-             */
-            revision: number;
-            /**
-             * Summary
-             * @description the simulation summary of the proposed path
-             */
-            summary?: {
-                [key: string]: unknown;
-            } | null;
-            /**
-             * Waypoints
-             * @description the proposed path, start and goal included; [] when not ok
-             */
-            waypoints: components["schemas"]["Waypoint"][];
+            revoked: number;
         };
         /**
          * RoverGeometry
@@ -1274,8 +1439,42 @@ export interface components {
             wheels: components["schemas"]["Wheels"];
         };
         /**
+         * Segment
+         * @description A span of the path with one class.
+         */
+        Segment: {
+            /**
+             * Class
+             * @enum {string}
+             */
+            class: "safe" | "risky" | "collision";
+            /** End S */
+            end_s: number;
+            /** Start S */
+            start_s: number;
+        };
+        /**
+         * Session
+         * @description Who is logged in, and the session's CSRF token (send it as ``X-CSRF-Token`` on every change).
+         *
+         *     ``csrf_token`` is null when the caller is authenticated by an API token, not a session.
+         */
+        Session: {
+            /** Csrf Token */
+            csrf_token: string | null;
+            /**
+             * Role
+             * @enum {string}
+             */
+            role: "viewer" | "scientist" | "planner" | "admin";
+            /** Username */
+            username: string;
+        };
+        /**
          * SimulateIn
          * @description The stateless ``POST /api/simulate``: the same inputs as ``wits.simulate``.
+         *
+         *     The settings (step, distances, mode) are a :class:`PlanSettings`, with its checks.
          */
         SimulateIn: {
             /**
@@ -1303,6 +1502,7 @@ export interface components {
             safe_distance: number;
             /**
              * Step
+             * @description largest sampling interval along a leg [m]
              * @default 0.05
              */
             step: number;
@@ -1310,6 +1510,179 @@ export interface components {
             terrain_id: number;
             /** Waypoints */
             waypoints: components["schemas"]["Waypoint"][];
+        };
+        /**
+         * SimulatedHazard
+         * @description A hazard zone as the simulation used it (``z`` the terrain height where none was given).
+         */
+        SimulatedHazard: {
+            /** Comment */
+            comment: string;
+            /** Radius */
+            radius: number;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+            /** Z */
+            z: number | null;
+        };
+        /**
+         * Simulation
+         * @description ``GET /api/plans/{id}/simulation`` and ``POST /api/simulate``.
+         *
+         *     ``revision`` is the plan revision simulated (absent for ``POST /api/simulate``); a plan
+         *     without a route has ``samples`` and ``summary`` null and a ``message`` saying why.
+         */
+        Simulation: {
+            /** Hazards */
+            hazards: components["schemas"]["SimulatedHazard"][];
+            /**
+             * Message
+             * @description why there is no simulation (then samples is null)
+             */
+            message?: string | null;
+            /** Revision */
+            revision?: number | null;
+            samples: components["schemas"]["SimulationSamples"] | null;
+            /** Segments */
+            segments: components["schemas"]["Segment"][];
+            summary: components["schemas"]["SimulationSummary"] | null;
+            /** Turns */
+            turns: components["schemas"]["Turn"][];
+            /** Violations */
+            violations: components["schemas"]["Violation"][];
+        };
+        /**
+         * SimulationSamples
+         * @description One column per quantity, one value per path sample (DESIGN §7 ``result.samples``).
+         */
+        SimulationSamples: {
+            /** Bogie Left Deg */
+            bogie_left_deg: (number | null)[];
+            /** Bogie Right Deg */
+            bogie_right_deg: (number | null)[];
+            /** Clearance M */
+            clearance_m: (number | null)[];
+            /**
+             * Flags
+             * @description pose flag bits (wits.rover.flags.PoseFlag)
+             */
+            flags: number[];
+            /** Hazard Class */
+            hazard_class: ("safe" | "risky" | "collision")[];
+            /** Heading Deg */
+            heading_deg: number[];
+            /**
+             * Leg
+             * @description index of the leg (waypoint to waypoint) the sample lies on
+             */
+            leg: number[];
+            /**
+             * Margin M
+             * @description distance to the nearest hazard zone; null with no hazard at all
+             */
+            margin_m: (number | null)[];
+            /**
+             * Nearest Hazard
+             * @description index into hazards of the nearest zone (-1: none)
+             */
+            nearest_hazard: number[];
+            /** Pitch Deg */
+            pitch_deg: (number | null)[];
+            /** Rocker Left Deg */
+            rocker_left_deg: (number | null)[];
+            /** Rocker Right Deg */
+            rocker_right_deg: (number | null)[];
+            /** Roll Deg */
+            roll_deg: (number | null)[];
+            /**
+             * S
+             * @description distance along the path [m]
+             */
+            s: number[];
+            /** Tilt Deg */
+            tilt_deg: (number | null)[];
+            /** Wheel Step M */
+            wheel_step_m: (number | null)[];
+            /**
+             * Wheel Z
+             * @description axle heights, 6 per sample in DESIGN §3 wheel order
+             */
+            wheel_z: (number | null)[][];
+            /** X */
+            x: number[];
+            /** Y */
+            y: number[];
+            /** Z */
+            z: (number | null)[];
+        };
+        /**
+         * SimulationSummary
+         * @description The totals of a simulation.
+         */
+        SimulationSummary: {
+            /** Collision M */
+            collision_m: number;
+            flag_counts: components["schemas"]["FlagCounts"];
+            /** Length M */
+            length_m: number;
+            /** Risky M */
+            risky_m: number;
+            /** Safe M */
+            safe_m: number;
+            /** Samples */
+            samples: number;
+            turns: components["schemas"]["TurnCounts"];
+            /**
+             * Violations
+             * @description samples with a pose-limit violation or no pose
+             */
+            violations: number;
+            /**
+             * Worst Class
+             * @description the worst class anywhere, turns in place included
+             * @enum {string}
+             */
+            worst_class: "safe" | "risky" | "collision";
+        };
+        /**
+         * Suggestion
+         * @description A suggested hazard: a circle around a region of hazardous cells, and why.
+         *
+         *     Also the ``suggestions`` of ``POST /api/plans/{id}/detect`` and of ``wits.Client.detect``
+         *     (one model for the engine, the API and the client).
+         *
+         *     ``z`` is the terrain height at the centre (None on nodata); ``kind`` is
+         *     the dominant reason (``"rock"``, ``"step"``, ``"slope"`` or ``"rough"``,
+         *     the one exceeding its threshold by the largest factor) and ``value`` its
+         *     largest value in the region (metres, or degrees for a slope); ``comment``
+         *     names every reason that region exceeds, dominant first.
+         *
+         *     Examples
+         *     --------
+         *     >>> s = Suggestion(x=3.0, y=4.0, z=0.5, radius=0.4, comment="rock 0.31 m", kind="rock", value=0.31)
+         *     >>> s.hazard().comment, s.as_dict()["kind"]
+         *     ('rock 0.31 m', 'rock')
+         */
+        Suggestion: {
+            /** Comment */
+            comment: string;
+            /**
+             * Kind
+             * @enum {string}
+             */
+            kind: "rock" | "step" | "slope" | "rough";
+            /** Radius */
+            radius: number;
+            /** Value */
+            value: number;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+            /** Z */
+            z: number | null;
         };
         /** SyntheticTerrainIn */
         SyntheticTerrainIn: {
@@ -1382,6 +1755,119 @@ export interface components {
             version: string;
         };
         /**
+         * TerrainReference
+         * @description Which terrain a plan is on; all but ``id`` are checked against it when present.
+         */
+        TerrainReference: {
+            /** Bounds */
+            bounds?: number[] | null;
+            /** Crs */
+            crs?: string | null;
+            /** Dem Sha256 */
+            dem_sha256?: string | null;
+            /** Id */
+            id: number;
+            /** Kind */
+            kind?: string | null;
+            /**
+             * Name
+             * @default
+             */
+            name: string;
+            /** Params */
+            params?: {
+                [key: string]: unknown;
+            } | null;
+        };
+        /**
+         * Thresholds
+         * @description What makes a cell a hazard: exceeding any one of these (also the ``thresholds`` a detection answers).
+         *
+         *     ``step_m``: height range under a wheel-sized square (``wheel_window_m``);
+         *     ``slope_deg``: slope of the plane fitted over a rover-sized square
+         *     (``window_m``); ``roughness_m``: RMS residual of that fit; a rock is a
+         *     cell more than ``rock_m = rock_fraction * wheel diameter`` above it.
+         *
+         *     Examples
+         *     --------
+         *     >>> import wits
+         *     >>> t = Thresholds.for_rover(wits.rovers.get("m2020"))
+         *     >>> t.step_m, t.slope_deg, t.rock_m
+         *     (0.525, 30.0, 0.2625)
+         */
+        Thresholds: {
+            /** Rock Fraction */
+            rock_fraction: number;
+            /** Rock M */
+            rock_m: number;
+            /** Roughness M */
+            roughness_m: number;
+            /** Slope Deg */
+            slope_deg: number;
+            /** Step M */
+            step_m: number;
+            /** Wheel Window M */
+            wheel_window_m: number;
+            /** Window M */
+            window_m: number;
+        };
+        /**
+         * TileMatrix
+         * @description One zoom level of a :class:`TileMatrixSet` (OGC Two Dimensional Tile Matrix Set, JSON encoding).
+         */
+        TileMatrix: {
+            /** Cellsize */
+            cellSize: number;
+            /**
+             * Corneroforigin
+             * @default topLeft
+             * @enum {string}
+             */
+            cornerOfOrigin: "topLeft" | "bottomLeft";
+            /** Id */
+            id: string;
+            /** Matrixheight */
+            matrixHeight: number;
+            /** Matrixwidth */
+            matrixWidth: number;
+            /** Pointoforigin */
+            pointOfOrigin: [
+                number,
+                number
+            ];
+            /** Scaledenominator */
+            scaleDenominator: number;
+            /** Tileheight */
+            tileHeight: number;
+            /** Tilewidth */
+            tileWidth: number;
+        } & {
+            [key: string]: unknown;
+        };
+        /**
+         * TileMatrixSet
+         * @description A terrain's tile grid in its own CRS (``GET /api/terrains/{id}/v/{version}/tilematrixset``).
+         */
+        TileMatrixSet: {
+            /**
+             * Crs
+             * @description the CRS: {uri} or {wkt: PROJJSON}
+             */
+            crs: {
+                [key: string]: unknown;
+            };
+            /** Id */
+            id: string;
+            /** Orderedaxes */
+            orderedAxes?: string[] | null;
+            /** Tilematrices */
+            tileMatrices: components["schemas"]["TileMatrix"][];
+            /** Title */
+            title?: string | null;
+        } & {
+            [key: string]: unknown;
+        };
+        /**
          * TilesInfo
          * @description Where a ready terrain's tiles are (docs/tiles.md); the URLs carry its content version.
          */
@@ -1410,6 +1896,23 @@ export interface components {
             /** Tms */
             tms: string;
         };
+        /**
+         * Token
+         * @description An API token as listed: never its secret.
+         */
+        Token: {
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /** Id */
+            id: number;
+            /** Name */
+            name: string;
+            /** Revoked */
+            revoked: boolean;
+        };
         /** TokenIn */
         TokenIn: {
             /**
@@ -1417,6 +1920,67 @@ export interface components {
              * @default
              */
             name: string;
+        };
+        /**
+         * Turn
+         * @description A turn in place at a waypoint: the swept footprint's class and the pose flags of the sweep.
+         */
+        Turn: {
+            /** Angle Deg */
+            angle_deg: number;
+            /**
+             * Class
+             * @enum {string}
+             */
+            class: "safe" | "risky" | "collision";
+            /** Flags */
+            flags: ("off_terrain" | "unreachable" | "tilt" | "rocker" | "bogie" | "clearance" | "wheel_step")[];
+            /** From Heading Deg */
+            from_heading_deg: number;
+            /**
+             * Margin M
+             * @description null with no hazard at all
+             */
+            margin_m: number | null;
+            /** Nearest Hazard */
+            nearest_hazard: number;
+            /** S */
+            s: number;
+            /** To Heading Deg */
+            to_heading_deg: number;
+            /** Waypoint */
+            waypoint: number;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        };
+        /** TurnCounts */
+        TurnCounts: {
+            /** Collision */
+            collision: number;
+            /** Count */
+            count: number;
+            /** Risky */
+            risky: number;
+            /**
+             * Violations
+             * @description turns raising a pose flag
+             */
+            violations: number;
+        };
+        /**
+         * User
+         * @description An account: its name and global role.
+         */
+        User: {
+            /**
+             * Role
+             * @enum {string}
+             */
+            role: "viewer" | "scientist" | "planner" | "admin";
+            /** Username */
+            username: string;
         };
         /** UserIn */
         UserIn: {
@@ -1430,12 +1994,20 @@ export interface components {
             /** Username */
             username: string;
         };
-        /** UserOut */
-        UserOut: {
-            /** Role */
-            role: string;
-            /** Username */
-            username: string;
+        /**
+         * Violation
+         * @description A span of the path where one pose flag is raised.
+         */
+        Violation: {
+            /** End S */
+            end_s: number;
+            /**
+             * Flag
+             * @enum {string}
+             */
+            flag: "off_terrain" | "unreachable" | "tilt" | "rocker" | "bogie" | "clearance" | "wheel_step";
+            /** Start S */
+            start_s: number;
         };
         /**
          * Waypoint
@@ -1446,6 +2018,22 @@ export interface components {
             x: number;
             /** Y */
             y: number;
+        };
+        /**
+         * Waypoints
+         * @description A plan's waypoints and the revision they belong to (base your next write on it).
+         *
+         *     Examples
+         *     --------
+         *     >>> wp = Waypoints(waypoints=[Waypoint(x=1, y=2), Waypoint(x=3, y=4)], revision=5)
+         *     >>> wp.array().tolist(), list(wp)[1]
+         *     ([[1.0, 2.0], [3.0, 4.0]], 5)
+         */
+        Waypoints: {
+            /** Revision */
+            revision: number;
+            /** Waypoints */
+            waypoints: components["schemas"]["Waypoint"][];
         };
         /** WaypointsIn */
         WaypointsIn: {
@@ -1561,9 +2149,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": {
-                        [key: string]: unknown;
-                    };
+                    "application/json": components["schemas"]["Session"];
                 };
             };
             400: components["responses"]["BadRequest"];
@@ -1598,9 +2184,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": {
-                        [key: string]: unknown;
-                    };
+                    "application/json": components["schemas"]["LoggedOut"];
                 };
             };
             401: components["responses"]["Unauthorized"];
@@ -1623,9 +2207,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": {
-                        [key: string]: unknown;
-                    };
+                    "application/json": components["schemas"]["Session"];
                 };
             };
             401: components["responses"]["Unauthorized"];
@@ -1648,9 +2230,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": {
-                        [key: string]: unknown;
-                    };
+                    "application/json": components["schemas"]["Health"];
                 };
             };
         };
@@ -1670,7 +2250,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["UserOut"];
+                    "application/json": components["schemas"]["User"];
                 };
             };
             401: components["responses"]["Unauthorized"];
@@ -1693,9 +2273,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": {
-                        [key: string]: unknown;
-                    }[];
+                    "application/json": components["schemas"]["Token"][];
                 };
             };
             401: components["responses"]["Unauthorized"];
@@ -1722,9 +2300,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": {
-                        [key: string]: unknown;
-                    };
+                    "application/json": components["schemas"]["NewToken"];
                 };
             };
             400: components["responses"]["BadRequest"];
@@ -1752,9 +2328,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": {
-                        [key: string]: unknown;
-                    };
+                    "application/json": components["schemas"]["Revoked"];
                 };
             };
             401: components["responses"]["Unauthorized"];
@@ -1891,9 +2465,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": {
-                        [key: string]: unknown;
-                    };
+                    "application/json": components["schemas"]["PlanDeleted"];
                 };
             };
             401: components["responses"]["Unauthorized"];
@@ -2017,7 +2589,7 @@ export interface operations {
                 };
                 content: {
                     "application/geo+json": unknown;
-                    "application/json": unknown;
+                    "application/json": components["schemas"]["PlanDocument"];
                     "application/vnd.google-earth.kml+xml": unknown;
                     "text/csv; charset=utf-8": unknown;
                 };
@@ -2077,9 +2649,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": {
-                        [key: string]: unknown;
-                    };
+                    "application/json": components["schemas"]["HazardWrite"];
                 };
             };
             400: components["responses"]["BadRequest"];
@@ -2179,9 +2749,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": {
-                        [key: string]: unknown;
-                    };
+                    "application/json": components["schemas"]["HazardWrite"];
                 };
             };
             400: components["responses"]["BadRequest"];
@@ -2214,9 +2782,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": {
-                        [key: string]: unknown;
-                    };
+                    "application/json": components["schemas"]["Deleted"];
                 };
             };
             401: components["responses"]["Unauthorized"];
@@ -2244,9 +2810,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": {
-                        [key: string]: unknown;
-                    }[];
+                    "application/json": components["schemas"]["Member"][];
                 };
             };
             401: components["responses"]["Unauthorized"];
@@ -2277,9 +2841,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": {
-                        [key: string]: unknown;
-                    };
+                    "application/json": components["schemas"]["Member"];
                 };
             };
             400: components["responses"]["BadRequest"];
@@ -2308,9 +2870,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": {
-                        [key: string]: unknown;
-                    };
+                    "application/json": components["schemas"]["MemberRemoved"];
                 };
             };
             401: components["responses"]["Unauthorized"];
@@ -2340,7 +2900,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["RepairOut"];
+                    "application/json": components["schemas"]["Proposal"];
                 };
             };
             400: components["responses"]["BadRequest"];
@@ -2368,9 +2928,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": {
-                        [key: string]: unknown;
-                    };
+                    "application/json": components["schemas"]["Simulation"];
                 };
             };
             401: components["responses"]["Unauthorized"];
@@ -2396,9 +2954,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": {
-                        [key: string]: unknown;
-                    };
+                    "application/json": components["schemas"]["Waypoints"];
                 };
             };
             401: components["responses"]["Unauthorized"];
@@ -2547,9 +3103,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": {
-                        [key: string]: unknown;
-                    };
+                    "application/json": components["schemas"]["Simulation"];
                 };
             };
             400: components["responses"]["BadRequest"];
@@ -2898,9 +3452,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": {
-                        [key: string]: unknown;
-                    };
+                    "application/json": components["schemas"]["TileMatrixSet"];
                 };
             };
             /** @description not modified (If-None-Match named this ETag) */
@@ -2994,7 +3546,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["UserOut"];
+                    "application/json": components["schemas"]["User"];
                 };
             };
             400: components["responses"]["BadRequest"];
@@ -3026,9 +3578,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": {
-                        [key: string]: unknown;
-                    };
+                    "application/json": components["schemas"]["IssuedToken"];
                 };
             };
             400: components["responses"]["BadRequest"];

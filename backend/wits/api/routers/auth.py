@@ -1,6 +1,6 @@
 from fastapi import APIRouter, Request, Response
-from pydantic import BaseModel, ConfigDict, Field
 
+from ...accounts.schema import LoggedOut, LoginIn, Session
 from ...accounts.throttle import LoginLimits
 from ...errors import AuthError, RateLimitedError
 from ...storage import accounts as users
@@ -10,18 +10,12 @@ from ..deps import SESSION_COOKIE, CurrentUser, DbSession
 router = APIRouter(prefix="/api/auth", tags=["accounts"])
 
 
-class LoginIn(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-    username: str = Field(min_length=1, max_length=64)
-    password: str = Field(min_length=1, max_length=200)
-
-
 _LIMITED = {429: {"description": "too many failed logins for this user name or from this address; "
                                   "the Retry-After header says when to try again"}}
 
 
 @router.post("/login", responses=_LIMITED)
-def login(data: LoginIn, db: DbSession, request: Request, response: Response) -> dict:
+def login(data: LoginIn, db: DbSession, request: Request, response: Response) -> Session:
     """Browser login: sets an HttpOnly, SameSite=Strict session cookie; returns the CSRF token.
 
     Failed logins are limited per user name and per client address (docs/security.md)."""
@@ -38,21 +32,21 @@ def login(data: LoginIn, db: DbSession, request: Request, response: Response) ->
     secret, csrf = users.open_session(db, user)
     response.set_cookie(SESSION_COOKIE, secret, httponly=True, samesite="strict", path="/",
                         secure=request.url.scheme == "https", max_age=users.SESSION_HOURS * 3600)
-    return {"username": user.username, "role": user.role, "csrf_token": csrf}
+    return Session(username=user.username, role=user.role, csrf_token=csrf)
 
 
 @router.post("/logout")
-def logout(request: Request, db: DbSession, response: Response) -> dict:
+def logout(request: Request, db: DbSession, response: Response) -> LoggedOut:
     cookie = request.cookies.get(SESSION_COOKIE)
     if cookie:
         users.close_session(db, cookie)
     response.delete_cookie(SESSION_COOKIE, path="/")
-    return {"logged_out": True}
+    return LoggedOut(logged_out=True)
 
 
 @router.get("/session")
-def session(user: CurrentUser, request: Request, db: DbSession) -> dict:
+def session(user: CurrentUser, request: Request, db: DbSession) -> Session:
     """Who is logged in, and the session's CSRF token (for a reloaded page)."""
     cookie = request.cookies.get(SESSION_COOKIE)
     record = users.session_for(db, cookie) if cookie else None
-    return {"username": user.username, "role": user.role, "csrf_token": record.csrf_token if record else None}
+    return Session(username=user.username, role=user.role, csrf_token=record.csrf_token if record else None)

@@ -1,9 +1,10 @@
-from fastapi import APIRouter, Request
+from fastapi import APIRouter
 
 from ...plans import service
+from ...plans.payloads import Deleted, HazardWrite
 from ...plans.schema import Hazard, HazardIn
 from ...storage import plans as store
-from ..deps import CurrentUser, DbSession, IfMatch, PlanDep, ScientistPlan, based_on, terrain_for
+from ..deps import CurrentUser, DbSession, IfMatch, Notify, PlanDep, PlanTerrain, ScientistPlan, based_on
 
 router = APIRouter(prefix="/api/plans/{plan_id}/hazards", tags=["hazards"])
 
@@ -14,12 +15,11 @@ def list_hazards(plan: PlanDep) -> list[Hazard]:
 
 
 @router.post("", status_code=201)
-def add_hazard(plan: ScientistPlan, data: HazardIn, db: DbSession, user: CurrentUser, header: IfMatch,
-               request: Request) -> dict:
-    terrain = terrain_for(request, db, plan.terrain_id)
+def add_hazard(plan: ScientistPlan, terrain: PlanTerrain, data: HazardIn, db: DbSession, user: CurrentUser,
+               header: IfMatch, notify: Notify) -> HazardWrite:
     hazard, event = service.add_hazard(db, plan, terrain, data, based_on(header, data.revision), user)
-    request.state.event = event
-    return {"hazard": service.hazard_out(hazard), "revision": plan.revision}
+    notify.after_commit(event)
+    return HazardWrite(hazard=service.hazard_out(hazard), revision=plan.revision)
 
 
 @router.get("/{hazard_id:int}")  # int: .../hazards/import is not a hazard id
@@ -28,17 +28,16 @@ def get_hazard(plan: PlanDep, hazard_id: int, db: DbSession) -> Hazard:
 
 
 @router.put("/{hazard_id:int}")
-def update_hazard(plan: ScientistPlan, hazard_id: int, data: HazardIn, db: DbSession, user: CurrentUser,
-                  header: IfMatch, request: Request) -> dict:
-    terrain = terrain_for(request, db, plan.terrain_id)
+def update_hazard(plan: ScientistPlan, terrain: PlanTerrain, hazard_id: int, data: HazardIn, db: DbSession,
+                  user: CurrentUser, header: IfMatch, notify: Notify) -> HazardWrite:
     hazard, event = service.update_hazard(db, plan, terrain, hazard_id, data, based_on(header, data.revision),
                                           user)
-    request.state.event = event
-    return {"hazard": service.hazard_out(hazard), "revision": plan.revision}
+    notify.after_commit(event)
+    return HazardWrite(hazard=service.hazard_out(hazard), revision=plan.revision)
 
 
 @router.delete("/{hazard_id:int}")
 def delete_hazard(plan: ScientistPlan, hazard_id: int, db: DbSession, user: CurrentUser, header: IfMatch,
-                  request: Request) -> dict:
-    request.state.event = service.delete_hazard(db, plan, hazard_id, header, user)
-    return {"deleted": hazard_id, "revision": plan.revision}
+                  notify: Notify) -> Deleted:
+    notify.after_commit(service.delete_hazard(db, plan, hazard_id, header, user))
+    return Deleted(deleted=hazard_id, revision=plan.revision)

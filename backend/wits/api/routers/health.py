@@ -1,11 +1,17 @@
 from fastapi import APIRouter
+from pydantic import BaseModel
 
-from ...version import __version__
+from ... import __version__
 
 router = APIRouter(tags=["health"])
 
 
+class Health(BaseModel):
+    status: str
+    version: str
+
+
 @router.get("/api/health")
-def health() -> dict:
+def health() -> Health:
     """Liveness; the only endpoint that needs no authentication."""
-    return {"status": "ok", "version": __version__}
+    return Health(status="ok", version=__version__)

@@ -3,27 +3,29 @@ from typing import Annotated, Literal
 from fastapi import APIRouter, Depends, File, Form, Request, Response, UploadFile
 
 from ...errors import InputError
+from ...interchange import PlanDocument
 from ...interchange.rows import MAX_FILE_BYTES
 from ...plans import interchange, service
 from ...plans.schema import ImportResult, Plan
 from ...storage import plans as store
-from ..deps import CurrentUser, DbSession, IfMatch, PlanDep, Planner, ScientistPlan, based_on, terrain_for
-from .simulation import plan_simulation
+from ..deps import CurrentUser, DbSession, IfMatch, Notify, PlanDep, Planner, PlanTerrain, Runner, ScientistPlan, \
+    based_on
 
 router = APIRouter(tags=["interchange"])
 
 ExportName = Literal["plan.json", "hazards.geojson", "hazards.csv", "waypoints.geojson", "waypoints.csv",
                      "poses.csv", "path.geojson", "path.kml"]
-_FILES = {200: {"content": {media: {} for media in sorted(set(interchange.EXPORTS.values()))}}}
+# plan.json is the one JSON file: its schema is the plan document's.
+_FILES = {200: {"model": PlanDocument, "content": {media: {} for media in sorted(set(interchange.EXPORTS.values()))}}}
 _PLAN_FILE = {"requestBody": {"required": True, "content": {"application/json": {"schema": {
     "type": "object", "description": "a plan file as exported (shared-schemas/PlanDocument.schema.json)"}}}}}
 
 
 @router.get("/api/plans/{plan_id}/export/{name}", response_class=Response, responses=_FILES)
-def export(plan: PlanDep, name: ExportName, db: DbSession, request: Request) -> Response:
+def export(plan: PlanDep, name: ExportName, db: DbSession, runner: Runner) -> Response:
     """The plan as a file: plan.json (round-trips through import), hazards and waypoints as GeoJSON or CSV
     (terrain CRS), the simulated poses as CSV, the classified path as GeoJSON or KML (longitude/latitude)."""
-    simulation = plan_simulation(plan, db, request) if name in interchange.NEEDS_SIMULATION else None
+    simulation = runner.simulation(db, plan).data if name in interchange.NEEDS_SIMULATION else None
     content, media = interchange.export_file(name, plan, store.get_terrain(db, plan.terrain_id), simulation)
     return Response(content, media_type=media,
                     headers={"Content-Disposition": f'attachment; filename="plan-{plan.id}-{name}"'})
@@ -34,9 +36,9 @@ async def _raw_body(request: Request) -> bytes:
 
 
 @router.post("/api/plans/import", status_code=201, openapi_extra=_PLAN_FILE)
-def import_plan(data: Annotated[bytes, Depends(_raw_body)], db: DbSession, user: Planner, request: Request) -> Plan:
+def import_plan(data: Annotated[bytes, Depends(_raw_body)], db: DbSession, user: Planner, runner: Runner) -> Plan:
     """A new plan from a plan file (the body, as exported), on the terrain it names; bad rows: 422 ``bad_rows``."""
-    plan = interchange.import_plan(db, data, lambda terrain_id: terrain_for(request, db, terrain_id), user)
+    plan = interchange.import_plan(db, data, lambda terrain_id: runner.terrain(db, terrain_id), user)
     return service.plan_out(plan)
 
 
@@ -48,24 +50,22 @@ def _read(upload: UploadFile) -> bytes:
 
 
 @router.post("/api/plans/{plan_id}/hazards/import")
-def import_hazards(plan: ScientistPlan, file: Annotated[UploadFile, File()], db: DbSession, user: CurrentUser,
-                   header: IfMatch, request: Request,
+def import_hazards(plan: ScientistPlan, terrain: PlanTerrain, file: Annotated[UploadFile, File()], db: DbSession,
+                   user: CurrentUser, header: IfMatch, notify: Notify,
                    revision: Annotated[int, Form()] = None) -> ImportResult:  # int: a form field is never null
     """Add every hazard of a CSV or GeoJSON file (multipart field ``file``) in one revision, or none of them."""
-    terrain = terrain_for(request, db, plan.terrain_id)
     count, event = interchange.import_hazards(db, plan, terrain, _read(file), file.filename, file.content_type,
                                               based_on(header, revision), user)
-    request.state.event = event
+    notify.after_commit(event)
     return ImportResult(revision=plan.revision, plan_id=plan.id, count=count)
 
 
 @router.put("/api/plans/{plan_id}/waypoints/import")
-def import_waypoints(plan: ScientistPlan, file: Annotated[UploadFile, File()], db: DbSession, user: CurrentUser,
-                     header: IfMatch, request: Request,
+def import_waypoints(plan: ScientistPlan, terrain: PlanTerrain, file: Annotated[UploadFile, File()],
+                     db: DbSession, user: CurrentUser, header: IfMatch, notify: Notify,
                      revision: Annotated[int, Form()] = None) -> ImportResult:
     """Replace the waypoints by those of a CSV or GeoJSON file (multipart field ``file``)."""
-    terrain = terrain_for(request, db, plan.terrain_id)
     count, event = interchange.import_waypoints(db, plan, terrain, _read(file), file.filename, file.content_type,
                                                 based_on(header, revision), user)
-    request.state.event = event
+    notify.after_commit(event)
     return ImportResult(revision=plan.revision, plan_id=plan.id, count=count)

@@ -1,12 +1,12 @@
-from fastapi import APIRouter, Body, Request
+from fastapi import APIRouter, Body
 
-from ...plans.repair import RepairIn, RepairOut, repair_plan
-from ..deps import DbSession, ScientistPlan, terrain_for
+from ...plans.repair import Proposal, RepairIn
+from ..deps import DbSession, Runner, ScientistPlan
 
 router = APIRouter(tags=["repair"])
 
 
 @router.post("/api/plans/{plan_id}/repair")
-def repair(plan: ScientistPlan, db: DbSession, request: Request, data: RepairIn | None = Body(None)) -> RepairOut:
+def repair(plan: ScientistPlan, db: DbSession, runner: Runner, data: RepairIn | None = Body(None)) -> Proposal:
     """Propose a safe path between the plan's start and goal; nothing is stored (accept it with PUT waypoints)."""
-    return repair_plan(plan, terrain_for(request, db, plan.terrain_id), data)
+    return runner.repair(db, plan, data)

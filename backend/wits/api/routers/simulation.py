@@ -1,38 +1,38 @@
-from fastapi import APIRouter, Request
+from fastapi import APIRouter
 from fastapi.responses import JSONResponse, Response
 
 from ...plans.export import plan_geojson
-from ...plans.simulation import simulate_plan, simulate_request
 from ...plans.schema import SimulateIn
+from ...plans.simulation import Simulation
 from ...storage import plans as store
-from ..deps import DbSession, PlanDep, Viewer, terrain_for
+from ..deps import DbSession, PlanDep, Runner, Viewer
 
 router = APIRouter(tags=["simulation"])
 
+_GEOJSON = {200: {"content": {"application/geo+json": {"schema": {
+    "type": "object", "description": "a GeoJSON FeatureCollection: hazards, waypoints, path, classified spans"}}}}}
 
-@router.get("/api/plans/{plan_id}/export.geojson", response_class=Response,
-            responses={200: {"content": {"application/geo+json": {"schema": {"type": "object"}}}}})
-def export_geojson(plan: PlanDep, db: DbSession, request: Request) -> JSONResponse:
+
+def _json(body: bytes) -> Response:
+    # Encoded once per revision by the runner: ~10^5 samples are not validated or encoded per request.
+    return Response(body, media_type="application/json")
+
+
+@router.get("/api/plans/{plan_id}/export.geojson", response_class=Response, responses=_GEOJSON)
+def export_geojson(plan: PlanDep, db: DbSession, runner: Runner) -> JSONResponse:
     """Hazards, waypoints, the path and its safe/risky/collision spans, in the terrain's CRS."""
-    simulation = plan_simulation(plan, db, request)
-    body = plan_geojson(plan, store.get_terrain(db, plan.terrain_id), simulation)
+    body = plan_geojson(plan, store.get_terrain(db, plan.terrain_id), runner.simulation(db, plan).data)
     return JSONResponse(body, media_type="application/geo+json",
                         headers={"Content-Disposition": f'attachment; filename="plan-{plan.id}.geojson"'})
 
 
-@router.get("/api/plans/{plan_id}/simulation")
-def plan_simulation(plan: PlanDep, db: DbSession, request: Request) -> dict:
+@router.get("/api/plans/{plan_id}/simulation", response_model=Simulation)
+def plan_simulation(plan: PlanDep, db: DbSession, runner: Runner) -> Response:
     """The plan's simulation at its current revision (computed once per revision)."""
-    key = (plan.id, plan.revision)
-    cached = request.app.state.results.get(key)
-    if cached is None:
-        terrain = terrain_for(request, db, plan.terrain_id)
-        cached = simulate_plan(plan, terrain)
-        request.app.state.results.put(key, cached)
-    return cached
+    return _json(runner.simulation(db, plan).body)
 
 
-@router.post("/api/simulate")
-def simulate_stateless(data: SimulateIn, db: DbSession, request: Request, _user: Viewer) -> dict:
+@router.post("/api/simulate", response_model=Simulation)
+def simulate_stateless(data: SimulateIn, db: DbSession, runner: Runner, _user: Viewer) -> Response:
     """``wits.simulate`` over HTTP, on a stored terrain; nothing is saved."""
-    return simulate_request(data, terrain_for(request, db, data.terrain_id))
+    return _json(runner.simulate(db, data).body)

@@ -14,7 +14,7 @@ from ...plans.schema import NO_NUL, RegisterTerrainIn, SyntheticTerrainIn, Terra
 from ...storage import plans as store
 from ...storage.models import User
 from ...terrain.sources import roots_from_env
-from ..deps import DbSession, Planner, Viewer, require, terrain_for
+from ..deps import DbSession, Planner, Runner, Viewer, require
 from ..images import png
 
 router = APIRouter(prefix="/api/terrains", tags=["terrains"])
@@ -87,7 +87,7 @@ def get_terrain(terrain_id: int, request: Request, db: DbSession, _user: Viewer)
 
 @router.get("/{terrain_id}/heights", response_class=Response,
             responses={200: {"content": {"application/octet-stream": {}}}})
-def heights(terrain_id: int, request: Request, db: DbSession, _user: Viewer,
+def heights(terrain_id: int, request: Request, db: DbSession, runner: Runner, _user: Viewer,
             level: Annotated[int, Query(ge=0, le=20)] = -1) -> Response:
     """Little-endian float32 heights of one pyramid level (default: the coarsest), row 0 north; NaN = none."""
     record = store.get_terrain(db, terrain_id)
@@ -95,7 +95,7 @@ def heights(terrain_id: int, request: Request, db: DbSession, _user: Viewer,
     cache = {"ETag": etag, "Cache-Control": "private, max-age=3600"}  # a terrain never changes
     if request.headers.get("if-none-match") == etag:
         return Response(status_code=304, headers=cache)
-    terrain = request.app.state.terrains.get(record)
+    terrain = runner.terrain_of(record)
     pyramid = terrain.pyramid()
     k = pyramid.n_levels - 1 if level == -1 else level
     if k >= pyramid.n_levels:
@@ -109,7 +109,7 @@ def heights(terrain_id: int, request: Request, db: DbSession, _user: Viewer,
 
 
 @router.get("/{terrain_id}/image", response_class=Response, responses={200: {"content": {"image/png": {}}}})
-def image(terrain_id: int, request: Request, db: DbSession, _user: Viewer,
+def image(terrain_id: int, request: Request, db: DbSession, runner: Runner, _user: Viewer,
           max_size: Annotated[int, Query(ge=16, le=4096)] = 2048) -> Response:
     """The overhead view as PNG: the ortho if the terrain has one, else synthesized from the DEM.
 
@@ -121,5 +121,5 @@ def image(terrain_id: int, request: Request, db: DbSession, _user: Viewer,
     if request.headers.get("if-none-match") == etag:
         return Response(status_code=304, headers=headers)
     data = request.app.state.images.get(etag, lambda: png(
-        request.app.state.terrains.get(record).overhead_image(max_size=max_size)))
+        runner.terrain_of(record).overhead_image(max_size=max_size)))
     return Response(data, media_type="image/png", headers=headers)

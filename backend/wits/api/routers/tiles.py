@@ -13,12 +13,13 @@ from fastapi import APIRouter, Path, Query, Request, Response
 
 from ...errors import NotFoundError, NotReadyError
 from ...plans.points import HeightOut, HeightsIn, HeightsOut, heights_at
+from ...plans.schema import TileMatrixSet
 from ...storage import plans as store
 from ...terrain import tiles
 from ...terrain.prepare import read_meta
 from ...terrain.published import local_prepared
 from ...terrain.tiling import tile_matrix_set
-from ..deps import DbSession, Viewer
+from ..deps import DbSession, Runner, Viewer
 
 router = APIRouter(prefix="/api/terrains", tags=["tiles"])
 
@@ -61,8 +62,8 @@ def _cached(request: Request, etag: str, make, media_type: str, **headers) -> Re
     return Response(ENCODED.get(etag, make), media_type=media_type, headers={**cache, **headers})
 
 
-@router.get("/{terrain_id}/v/{version}/tilematrixset", responses=CACHED)
-def tilematrixset(terrain_id: int, version: str, request: Request, db: DbSession, _user: Viewer) -> dict:
+@router.get("/{terrain_id}/v/{version}/tilematrixset", response_model=TileMatrixSet, responses=CACHED)
+def tilematrixset(terrain_id: int, version: str, request: Request, db: DbSession, _user: Viewer) -> Response:
     """The terrain's OGC TileMatrixSet (JSON), in its own CRS."""
     _meta, tms = _version(request, db, terrain_id, version)
     return _cached(request, f'"{version}-tms"', lambda: tms.model_dump_json(exclude_none=True).encode(),
@@ -106,16 +107,16 @@ def image_tile(terrain_id: int, version: str, layer: str, z: TileIndex, x: TileI
 
 
 @router.get("/{terrain_id}/height", responses=NOT_READY)
-def height(terrain_id: int, request: Request, db: DbSession, _user: Viewer,
+def height(terrain_id: int, db: DbSession, runner: Runner, _user: Viewer,
            x: Annotated[float, Query(allow_inf_nan=False)], y: Annotated[float, Query(allow_inf_nan=False)]
            ) -> HeightOut:
     """The full-resolution bilinear height at (x, y) (DESIGN §2); ``z`` null off the terrain or on nodata."""
-    terrain = request.app.state.terrains.get(_ready(store.get_terrain(db, terrain_id)))
+    terrain = runner.terrain_of(_ready(store.get_terrain(db, terrain_id)))
     return HeightOut(x=x, y=y, z=heights_at(terrain, [x], [y])[0])
 
 
 @router.post("/{terrain_id}/height", responses=NOT_READY)
-def heights(terrain_id: int, data: HeightsIn, request: Request, db: DbSession, _user: Viewer) -> HeightsOut:
+def heights(terrain_id: int, data: HeightsIn, db: DbSession, runner: Runner, _user: Viewer) -> HeightsOut:
     """Full-resolution bilinear heights of up to 100,000 points, in order."""
-    terrain = request.app.state.terrains.get(_ready(store.get_terrain(db, terrain_id)))
+    terrain = runner.terrain_of(_ready(store.get_terrain(db, terrain_id)))
     return HeightsOut(z=heights_at(terrain, data.x, data.y))

@@ -1,0 +1,127 @@
+"""Running the engine on stored plans: the terrain behind a record and the simulation per revision.
+
+One :class:`PlanRunner` per application (``api/app.py`` makes it) holds the two caches: the
+loaded terrains and the last simulations, keyed by (plan id, revision), since a revision never
+changes. A simulation is kept as its JSON-ready dict and, once asked for, its encoded bytes,
+so a repeated ``GET …/simulation`` of a big plan sends bytes instead of encoding them again.
+"""
+from __future__ import annotations
+
+import threading
+from collections import OrderedDict
+from pathlib import Path
+
+from pydantic_core import to_json
+
+from ..route import repair_route
+from ..storage import plans as store
+from ..terrain import Terrain
+from ..traverse import Hazard, simulate
+from ..traverse.settings import PlanSettings
+from .detection import DetectIn, DetectOut, detect_for_plan
+from .inputs import inputs_of
+from .repair import Proposal, RepairIn, proposal
+from .schema import SimulateIn
+from .simulation import no_route
+from .simulation import to_json as simulation_json
+from .terrains import TerrainCache
+
+SETTINGS = set(PlanSettings.model_fields)  # the part of a SimulateIn that is a PlanSettings
+
+
+class SimulationRun:
+    """One simulation: ``data`` the :class:`~wits.plans.simulation.Simulation`-shaped dict, ``body`` its JSON."""
+
+    def __init__(self, data: dict):
+        self.data = data
+        self._body: bytes | None = None
+
+    @property
+    def body(self) -> bytes:
+        # Infinities and NaN outside the columns (a turn's margin with no hazard) become null, as in the schema.
+        if self._body is None:
+            self._body = to_json(self.data)
+        return self._body
+
+
+class ResultCache:
+    """The last ``size`` simulations, keyed by (plan id, revision)."""
+
+    def __init__(self, size: int = 32):
+        self.size = size
+        self._items: OrderedDict[tuple[int, int], SimulationRun] = OrderedDict()
+        self._lock = threading.Lock()
+
+    def get(self, key) -> SimulationRun | None:
+        with self._lock:
+            if key in self._items:
+                self._items.move_to_end(key)
+                return self._items[key]
+        return None
+
+    def put(self, key, value: SimulationRun) -> None:
+        with self._lock:
+            self._items[key] = value
+            while len(self._items) > self.size:
+                self._items.popitem(last=False)
+
+
+class PlanRunner:
+    """The engine on stored plans and terrains; ``db`` is a storage session.
+
+    Examples
+    --------
+    >>> runner = PlanRunner(settings.data_dir)                      # doctest: +SKIP
+    >>> runner.simulation(db, plan).data["summary"]["worst_class"]  # doctest: +SKIP
+    'safe'
+    """
+
+    def __init__(self, data_dir: Path, terrains: int = 4, results: int = 32):
+        self.terrains = TerrainCache(data_dir, size=terrains)
+        self.results = ResultCache(results)
+
+    def terrain_of(self, record) -> Terrain:
+        """The :class:`~wits.Terrain` of a stored terrain record."""
+        return self.terrains.get(record)
+
+    def terrain(self, db, terrain_id: int) -> Terrain:
+        """The :class:`~wits.Terrain` of a stored terrain; an unknown id is a NotFoundError naming it."""
+        return self.terrains.get(store.get_terrain(db, terrain_id))
+
+    def simulation(self, db, plan) -> SimulationRun:
+        """The plan's simulation at its current revision, computed once per revision."""
+        key = (plan.id, plan.revision)
+        run = self.results.get(key)
+        if run is None:
+            if len(plan.waypoints) < 2:
+                run = SimulationRun(no_route(plan.revision))
+            else:
+                inputs = inputs_of(plan)
+                result = simulate(self.terrain(db, plan.terrain_id), inputs.rover, inputs.waypoints, inputs.hazards,
+                                  **inputs.engine_kwargs())
+                run = SimulationRun({"revision": plan.revision, **simulation_json(result)})
+            self.results.put(key, run)
+        return run
+
+    def simulate(self, db, data: SimulateIn) -> SimulationRun:
+        """The stateless ``POST /api/simulate``: ``wits.simulate`` on a stored terrain, nothing kept."""
+        hazards = [Hazard(x=h.x, y=h.y, z=h.z, radius=h.radius, comment=h.comment) for h in data.hazards]
+        result = simulate(self.terrain(db, data.terrain_id), data.rover, [(w.x, w.y) for w in data.waypoints],
+                          hazards, **data.model_dump(include=SETTINGS))
+        return SimulationRun(simulation_json(result))
+
+    def detect(self, db, plan, data: DetectIn | None) -> DetectOut:
+        """Suggested hazards on the plan's terrain for its rover (nothing is stored)."""
+        return detect_for_plan(plan, self.terrain(db, plan.terrain_id), data)
+
+    def repair(self, db, plan, data: RepairIn | None) -> Proposal:
+        """A safe path between the plan's start and goal, with its rover, hazards and settings (not stored).
+
+        A plan with fewer than two waypoints is a :class:`wits.InputError` naming ``waypoints``.
+        """
+        data = data or RepairIn()
+        inputs = inputs_of(plan)
+        fix = repair_route(self.terrain(db, plan.terrain_id), inputs.rover, inputs.waypoints, inputs.hazards,
+                           keep_waypoints=data.keep_waypoints, **inputs.engine_kwargs())
+        return proposal(fix, plan.revision)
+
