@@ -1,0 +1,212 @@
+"""Every JSON answer of the API is a declared model, the client's classes are those models, and real
+answers of a real server are what the models say (no key missing, none extra)."""
+import json
+import tempfile
+import typing
+from pathlib import Path
+
+import pytest
+from fastapi.routing import APIRoute
+from websockets.sync.client import connect
+
+import wits.client
+from server import serve
+from wits.accounts import schema as accounts
+from wits.api import create_app
+from wits.detect import Suggestion, Thresholds
+from wits.plans import detection, payloads, repair, schema, simulation
+from wits.settings import Settings
+
+# Non-JSON media types that are documented as such (files, images, binary heights).
+JSON = "application/json"
+
+
+@pytest.fixture(scope="module")
+def app():
+    with tempfile.TemporaryDirectory() as tmp:
+        settings = Settings(data_dir=Path(tmp), database_url=f"sqlite:///{tmp}/schema.db")
+        app = create_app(settings, announce=lambda _message: None)
+        yield app
+        app.state.engine.dispose()
+
+
+def _resolve(doc: dict, schema: dict) -> dict:
+    while "$ref" in schema:
+        schema = doc["components"]["schemas"][schema["$ref"].rsplit("/", 1)[1]]
+    return schema
+
+
+def untyped(doc: dict, schema: dict | None) -> str | None:
+    """Why a response schema is not a model (None when it is one, or a list of one)."""
+    if not schema:
+        return "no schema"
+    if schema.get("type") == "array":
+        return untyped(doc, schema.get("items"))
+    if "$ref" not in schema:
+        return f"not a named model: {json.dumps(schema)[:120]}"
+    target = _resolve(doc, schema)
+    if target.get("type") != "object" or not target.get("properties"):
+        return f"{schema['$ref']} is a bare object"
+    return None
+
+
+def test_every_2xx_json_answer_in_the_openapi_document_is_a_named_model(app):
+    doc = app.openapi()
+    bad, checked = [], 0
+    for path, operations in doc["paths"].items():
+        for method, operation in operations.items():
+            for status, response in operation["responses"].items():
+                if not status.startswith("2"):
+                    continue
+                content = response.get("content")
+                if content is None:
+                    bad.append(f"{method.upper()} {path} {status}: no content documented")
+                    continue
+                if JSON in content:
+                    checked += 1
+                    why = untyped(doc, content[JSON].get("schema"))
+                    if why:
+                        bad.append(f"{method.upper()} {path} {status}: {why}")
+    assert checked >= 40 and not bad, "\n".join(bad)
+
+
+def test_the_live_event_is_documented_as_a_component(app):
+    assert untyped(app.openapi(), {"$ref": "#/components/schemas/PlanEvent"}) is None
+
+
+def _routes(routes):
+    for route in routes:
+        if isinstance(route, APIRoute):
+            yield route
+        elif hasattr(route, "original_router"):  # an included router (FastAPI keeps them as they were given)
+            yield from _routes(route.original_router.routes)
+
+
+def _route(app, method: str, path: str) -> APIRoute:
+    return next(r for r in _routes(app.routes) if r.path == path and method in r.methods)
+
+
+CLIENT_MODELS = [  # (what the client calls it, the API route whose answer it is)
+    ("User", "GET", "/api/me"), ("Token", "GET", "/api/me/tokens"), ("Member", "GET", "/api/plans/{plan_id}/members"),
+    ("HazardWrite", "POST", "/api/plans/{plan_id}/hazards"), ("Waypoints", "GET", "/api/plans/{plan_id}/waypoints"),
+    ("Detection", "POST", "/api/plans/{plan_id}/detect"), ("Proposal", "POST", "/api/plans/{plan_id}/repair"),
+]
+
+
+@pytest.mark.parametrize("name, method, path", CLIENT_MODELS)
+def test_the_clients_models_are_the_apis_own_classes(app, name, method, path):
+    answer = _route(app, method, path).response_model
+    answer = typing.get_args(answer)[0] if typing.get_origin(answer) is list else answer
+    assert getattr(wits.client, name) is answer
+
+
+def test_the_clients_other_models_are_the_apis_too(app):
+    assert wits.client.Event is payloads.PlanEvent and wits.client.Suggestion is Suggestion
+    assert wits.client.Detection.model_fields["thresholds"].annotation is Thresholds
+    # The numpy view of a simulation is checked against the API's model before it is built.
+    assert wits.client.models.SimulationPayload is simulation.Simulation
+    assert _route(app, "GET", "/api/plans/{plan_id}/simulation").response_model is simulation.Simulation
+
+
+# -- real answers of a real server -------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def server(request, tmp_path_factory):
+    yield from serve(request, tmp_path_factory, "wits-models")
+
+
+@pytest.fixture(scope="module")
+def terrain(admin):
+    return admin.post("/api/terrains/synthetic", json={"seed": 3, "size_m": 40, "cell_size": 0.1}).json()
+
+
+@pytest.fixture
+def plan(admin, terrain):
+    """A fresh plan with a rock and a route around a corner past it."""
+    plan = admin.post("/api/plans", json={"name": "models", "terrain_id": terrain["id"]}).json()
+    admin.post(f"/api/plans/{plan['id']}/hazards", json={"x": 20, "y": 21, "radius": 1, "comment": "rock"})
+    route = [{"x": 5, "y": 20}, {"x": 35, "y": 20}, {"x": 35, "y": 8}]
+    admin.put(f"/api/plans/{plan['id']}/waypoints", json={"waypoints": route, "revision": plan["revision"] + 1})
+    return admin.get(f"/api/plans/{plan['id']}").json()
+
+
+def same(model, body):
+    """``body`` validates against ``model`` and is exactly what the model dumps again (no key lost or added)."""
+    parsed = model.model_validate(body)
+    assert parsed.model_dump(mode="json", exclude_unset=True) == body
+    return parsed
+
+
+def test_write_answers_are_their_models(admin, plan):
+    pid = plan["id"]
+    added = same(payloads.HazardWrite, admin.post(f"/api/plans/{pid}/hazards",
+                                                  json={"x": 20, "y": 21, "radius": 1, "comment": "rock"}).json())
+    hazard, revision = added
+    moved = same(payloads.HazardWrite, admin.put(f"/api/plans/{pid}/hazards/{hazard.id}",
+                                                 json={"x": 21, "y": 21, "radius": 1, "revision": revision}).json())
+    route = {"waypoints": [{"x": 5, "y": 20}, {"x": 30, "y": 25}], "revision": moved.revision}
+    change = same(schema.Change, admin.put(f"/api/plans/{pid}/waypoints", json=route).json())
+    same(payloads.Waypoints, admin.get(f"/api/plans/{pid}/waypoints").json())
+    extra = admin.post(f"/api/plans/{pid}/hazards", json={"x": 10, "y": 30, "radius": 0.5}).json()
+    gone = same(payloads.Deleted, admin.delete(f"/api/plans/{pid}/hazards/{extra['hazard']['id']}",
+                                               headers={"If-Match": str(extra["revision"])}).json())
+    assert gone.revision == change.revision + 2
+
+
+def test_the_simulations_are_their_model(admin, plan):
+    body = admin.get(f"/api/plans/{plan['id']}/simulation").json()
+    sim = same(simulation.Simulation, body)
+    assert sim.samples is not None and len(sim.samples.s) == sim.summary.samples
+    assert {g.class_ for g in sim.segments} >= {"safe", "risky"} and sim.turns and sim.revision == plan["revision"]
+    stateless = admin.post("/api/simulate", json={"terrain_id": plan["terrain_id"],
+                                                  "waypoints": [{"x": 5, "y": 20}, {"x": 35, "y": 20}]}).json()
+    assert "revision" not in stateless and same(simulation.Simulation, stateless).summary.worst_class == "safe"
+    fresh = admin.post("/api/plans", json={"name": "empty", "terrain_id": plan["terrain_id"]}).json()
+    empty = same(simulation.Simulation, admin.get(f"/api/plans/{fresh['id']}/simulation").json())
+    assert empty.samples is None and "two waypoints" in empty.message
+
+
+def test_suggestions_and_proposals_are_their_models(admin, plan):
+    found = same(detection.DetectOut, admin.post(f"/api/plans/{plan['id']}/detect", json={}).json())
+    assert found.suggestions and isinstance(found.suggestions[0], Suggestion)
+    proposal = same(repair.Proposal, admin.post(f"/api/plans/{plan['id']}/repair", json={}).json())
+    assert proposal.ok and proposal.summary.worst_class == "safe"
+
+
+def test_sessions_users_and_tokens_are_their_models(server, admin):
+    same(accounts.User, admin.post("/api/users", json={"username": "mia", "password": "0123456789ab",
+                                                       "role": "scientist"}).json())
+    same(accounts.IssuedToken, admin.post("/api/users/mia/tokens", json={"name": "x"}).json())
+    same(accounts.NewToken, admin.post("/api/me/tokens", json={"name": "y"}).json())
+    tokens = [same(accounts.Token, t) for t in admin.get("/api/me/tokens").json()]
+    same(accounts.Revoked, admin.delete(f"/api/me/tokens/{tokens[-1].id}").json())
+    with server.client(token=None) as browser:
+        login = same(accounts.Session, browser.post("/api/auth/login", json={"username": "mia",
+                                                                             "password": "0123456789ab"}).json())
+        assert same(accounts.Session, browser.get("/api/auth/session").json()) == login
+        same(accounts.LoggedOut, browser.post("/api/auth/logout", headers={"X-CSRF-Token": login.csrf_token}).json())
+    assert same(accounts.Session, admin.get("/api/auth/session").json()).csrf_token is None  # a token, no session
+
+
+def test_members_and_plan_deletes_are_their_models(admin, plan):
+    admin.post("/api/users", json={"username": "ned", "password": "0123456789ab", "role": "viewer"})
+    same(payloads.Member, admin.put(f"/api/plans/{plan['id']}/members/ned", json={"role": "planner"}).json())
+    assert [same(payloads.Member, m) for m in admin.get(f"/api/plans/{plan['id']}/members").json()]
+    same(payloads.MemberRemoved, admin.delete(f"/api/plans/{plan['id']}/members/ned").json())
+    doomed = admin.post("/api/plans", json={"name": "doomed", "terrain_id": plan["terrain_id"]}).json()
+    same(payloads.PlanDeleted, admin.delete(f"/api/plans/{doomed['id']}",
+                                            headers={"If-Match": str(doomed["revision"])}).json())
+
+
+def test_live_events_are_their_model(server, admin, plan):
+    url = server.url.replace("http", "ws") + f"/api/plans/{plan['id']}/events?after=0"
+    with connect(url, additional_headers={"Authorization": f"Bearer {server.token}"}, open_timeout=10) as ws:
+        events = [same(payloads.PlanEvent, json.loads(ws.recv(timeout=5))) for _ in range(3)]
+    assert [e.kind for e in events] == ["plan_created", "hazard_added", "waypoints_set"]
+
+
+def test_the_tile_matrix_set_is_its_model(admin, plan):
+    terrain = admin.get(f"/api/terrains/{plan['terrain_id']}").json()
+    body = admin.get(terrain["tiles"]["tms"]).json()
+    assert schema.TileMatrixSet.model_validate(body).tileMatrices[0].tileWidth == 256
