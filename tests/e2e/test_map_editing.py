@@ -7,7 +7,7 @@ from playwright.sync_api import expect
 
 
 import ui
-from ui import server_with_users
+from ui import eventually, server_with_users
 
 
 @pytest.fixture(scope="module")
@@ -38,12 +38,19 @@ def api_hazards(server, plan_id):
         return c.get(f"/api/plans/{plan_id}/hazards").json()
 
 
-def drag(page, start, end, steps=15):
+NEXT_FRAME = "() => new Promise(done => requestAnimationFrame(() => done()))"
+
+
+def drag(page, start, end, steps=15, after_step=None):
+    """Drag with the mouse from ``start`` to ``end`` in ``steps`` moves, each in an animation frame of
+    its own, calling ``after_step(k)`` after move k (the button is still down)."""
     page.mouse.move(*start)
     page.mouse.down()
     for k in range(1, steps + 1):
         page.mouse.move(start[0] + (end[0] - start[0]) * k / steps, start[1] + (end[1] - start[1]) * k / steps)
-        page.wait_for_timeout(40)
+        page.evaluate(NEXT_FRAME)
+        if after_step:
+            after_step(k)
     page.mouse.up()
 
 
@@ -52,21 +59,24 @@ def test_dragging_a_waypoint_recolours_during_the_drag_and_undoes_in_one_step(br
     check = page.get_by_role("region", name="Path check")
     expect(check.get_by_role("button", name=re.compile(r"^collision"))).to_have_count(0)  # clear of the rock
     page.evaluate("performance.clearMeasures('wits:edit-recoloured')")
-    drag(page, world_to_screen(page, 50, 20), world_to_screen(page, 50, 45))
-    # The path was recoloured from the draft while the mouse was still down.
-    during = page.evaluate("performance.getEntriesByName('wits:edit-recoloured').length")
-    assert during >= 2
+
+    def recoloured(k):  # the path is recoloured from the draft while the mouse is still down: once by
+        if k in (3, 6):  # the 3rd move, again by the 6th (if the app recoloured only on release, this fails)
+            page.wait_for_function("() => performance.getEntriesByName('wits:edit-recoloured').length >= "
+                                   f"{k // 3}")
+
+    drag(page, world_to_screen(page, 50, 20), world_to_screen(page, 50, 45), after_step=recoloured)
     expect(page.get_by_role("button", name="Undo")).to_be_enabled()
     # The waypoint now sits in the rock: the end of one leg and the start of the next collide.
     expect(check.get_by_role("button", name=re.compile(r"^collision"))).to_have_count(1)
-    moved = api_waypoints(server, plan["id"])
+    moved = eventually(lambda: api_waypoints(server, plan["id"]), lambda w: abs(w[1][1] - 45) < 0.5)
     assert len(moved) == 3 and abs(moved[1][0] - 50) < 0.5 and abs(moved[1][1] - 45) < 0.5
     with server.client() as c:
         revisions = c.get(f"/api/plans/{plan['id']}").json()["revision"] - plan["revision"]
     assert revisions == 1  # the drag was saved once, on release
     page.get_by_role("button", name="Undo").click()
     expect(check.get_by_role("button", name=re.compile(r"^collision"))).to_have_count(0)
-    back = api_waypoints(server, plan["id"])
+    back = eventually(lambda: api_waypoints(server, plan["id"]), lambda w: abs(w[1][1] - 20) < 1e-6)
     assert abs(back[1][1] - 20) < 1e-6  # one undo goes back past the whole drag
 
 
@@ -75,12 +85,13 @@ def test_a_click_on_a_segment_inserts_a_waypoint_there(browser, server):
     page.get_by_role("button", name="Add waypoints").click()
     page.mouse.click(*world_to_screen(page, 40, 20.1))  # on the first leg: inserted, not appended
     expect(page.get_by_label("Waypoint 4 X (m)")).to_be_visible()
-    got = api_waypoints(server, plan["id"])
+    got = eventually(lambda: api_waypoints(server, plan["id"]), lambda w: len(w) == 4)
     assert len(got) == 4 and abs(got[1][0] - 40) < 0.5 and abs(got[1][1] - 20) < 0.01
     assert got[3] == (80, 80)
     page.mouse.click(*world_to_screen(page, 30, 70))  # away from the path: appended
     expect(page.get_by_label("Waypoint 5 X (m)")).to_be_visible()
-    assert abs(api_waypoints(server, plan["id"])[4][0] - 30) < 0.5
+    got = eventually(lambda: api_waypoints(server, plan["id"]), lambda w: len(w) == 5)
+    assert abs(got[4][0] - 30) < 0.5
 
 
 def test_dragging_a_hazard_rim_changes_its_radius(browser, server):
@@ -89,11 +100,11 @@ def test_dragging_a_hazard_rim_changes_its_radius(browser, server):
     expect(check.get_by_role("button", name=re.compile(r"^collision"))).to_have_count(0)
     drag(page, world_to_screen(page, 54, 30), world_to_screen(page, 62, 30))  # rim from 4 m to 12 m
     expect(check.get_by_role("button", name=re.compile(r"^collision"))).to_have_count(1)
-    radius = api_hazards(server, plan["id"])[0]["radius"]
+    radius = eventually(lambda: api_hazards(server, plan["id"]), lambda h: h[0]["radius"] != 4.0)[0]["radius"]
     assert abs(radius - 12) < 0.5
     page.get_by_role("button", name="Undo").click()
     expect(check.get_by_role("button", name=re.compile(r"^collision"))).to_have_count(0)
-    assert api_hazards(server, plan["id"])[0]["radius"] == 4.0
+    assert eventually(lambda: api_hazards(server, plan["id"]), lambda h: h[0]["radius"] == 4.0)[0]["radius"] == 4.0
 
 
 def test_an_edit_on_a_stale_revision_is_explained_and_the_plan_reloaded(browser, server):

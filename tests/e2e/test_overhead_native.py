@@ -119,6 +119,20 @@ def bright_run(values):
     return hi - lo + 1
 
 
+def wheel_in(page, view, resolution, steps=12):
+    """Zoom in with the wheel, one notch at a time, each until the view's move has ended (its
+    ``data-resolution`` changed), until it shows ``resolution`` m per pixel (within 5 %), at most
+    ``steps`` notches. A notch that does not move the view fails (after the wait's timeout)."""
+    expect(view).to_have_attribute("data-resolution", re.compile(r"\d"))
+    for _ in range(steps):
+        before = view.get_attribute("data-resolution")
+        if float(before) <= resolution * 1.05:
+            return
+        page.mouse.wheel(0, -400)
+        page.wait_for_function("before => document.querySelector('[data-testid=overhead-view]').dataset.resolution"
+                               " !== before", arg=before)
+
+
 def test_zoomed_to_native_resolution_the_square_shows_and_a_hazard_on_it_has_the_rocks_height(server, terrain, browser):
     page = browser.new_page(viewport={"width": 1300, "height": 900})
     queries = []
@@ -133,10 +147,7 @@ def test_zoomed_to_native_resolution_the_square_shows_and_a_hazard_on_it_has_the
     # Whole terrain: 409.6 m in a few hundred pixels, the square (0.4 m) is well below one pixel.
     assert bright_run(row_of_pixels(page, box, sx, sy)) == 0
     page.mouse.move(sx, sy)
-    for _ in range(12):  # the wheel zooms about the pointer, so the square stays under it
-        page.mouse.wheel(0, -400)
-        page.wait_for_timeout(300)
-    page.wait_for_timeout(500)
+    wheel_in(page, view, CELL / K / 4)  # the wheel zooms about the pointer, so the square stays under it
     sx, sy, res = screen_of(page, box, x, y)
     assert res == pytest.approx(CELL / K / 4, rel=0.05)  # the deepest zoom: 4 screen pixels per ortho pixel
     deadline = time.monotonic() + 20

@@ -95,6 +95,21 @@ def test_hazard_window_then_waypoints_give_a_coloured_path(page):
     expect(check).to_contain_text(re.compile(r"collision [1-9]"))
 
 
+# Sets window.__lateAnswerRead once the app has read the body of the answer marked x-test-late and
+# run what it does with it: the flag is set in a task after the body's promise settled, so every
+# continuation the app chained on it (microtasks) has run by then.
+MARK_LATE_ANSWER_READ = """
+for (const method of ["text", "json"]) {
+  const read = Response.prototype[method];
+  Response.prototype[method] = function () {
+    const body = read.call(this);
+    if (this.headers.get("x-test-late")) body.finally(() => setTimeout(() => { window.__lateAnswerRead = true; }, 0));
+    return body;
+  };
+}
+"""
+
+
 def test_a_late_answer_about_an_older_revision_does_not_roll_the_plan_back(server):
     """Regression: the plan's first simulation arriving after an edit reset the revision, so the
     next edit was refused as stale. Here the first answer is held back until after an edit."""
@@ -115,6 +130,7 @@ def test_a_late_answer_about_an_older_revision_does_not_roll_the_plan_back(serve
             held.append((route, route.fetch()))  # the answer about the first revision, kept for later
 
         page.route(re.compile(r".*/api/plans/\d+/simulation$"), hold_first)
+        page.add_init_script(MARK_LATE_ANSWER_READ)
         open_plan(page, server, "ana", "Late answers")
         page.get_by_role("button", name="Add hazard").click()
         page.mouse.click(*world_to_screen(page, 40, 70))
@@ -122,8 +138,8 @@ def test_a_late_answer_about_an_older_revision_does_not_roll_the_plan_back(serve
         expect(page.get_by_role("dialog", name="Hazard")).to_be_hidden()
         expect(page.get_by_role("region", name="Path check")).to_contain_text("click at least two waypoints")
         route, response = held[0]
-        route.fulfill(response=response)  # the older answer arrives only now
-        page.wait_for_timeout(500)
+        route.fulfill(response=response, headers={**response.headers, "x-test-late": "1"})  # the older answer, only now
+        page.wait_for_function("() => window.__lateAnswerRead === true")  # and the app has taken it in
         page.get_by_role("button", name="Add waypoints").click()
         page.mouse.click(*world_to_screen(page, 30, 80))
         page.mouse.click(*world_to_screen(page, 60, 80))

@@ -69,7 +69,10 @@ def test_play_moves_every_view_and_pause_stops(page):
     page.wait_for_function("() => Number(document.querySelector('input[aria-label=\"Playback position\"]').value) > 10")
     page.get_by_role("button", name="Pause").click()
     paused = position(page)
-    page.wait_for_timeout(400)
+    # The clock advances on animation frames: after 15 more frames (~250 ms at 60 Hz, 5 m at 20×) a
+    # running clock would have moved the slider.
+    page.evaluate("() => new Promise(done => { let n = 0; const f = () => ++n >= 15 ? done() : requestAnimationFrame(f); "
+                  "requestAnimationFrame(f); })")
     assert position(page) == paused  # the clock stopped
     now = pose(page)
     assert now["Distance"] == f"{paused:.2f} m"

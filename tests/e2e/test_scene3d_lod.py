@@ -63,7 +63,7 @@ def upload(c, root: Path, name: str, files: dict) -> dict:
     terrain = r.json()
     deadline = time.monotonic() + 300
     while terrain["status"] == "preparing" and time.monotonic() < deadline:
-        time.sleep(1)
+        time.sleep(0.2)
         terrain = c.get(f"/api/terrains/{terrain['id']}").json()
     assert terrain["status"] == "ready", terrain
     return terrain
@@ -133,8 +133,8 @@ def test_zoomed_out_the_terrain_is_coarser_and_the_rover_keeps_its_finest_ground
     canvas = page.get_by_role("img", name="3D view of the terrain, path and rover")
     canvas.hover()
     for _ in range(12):
-        page.mouse.wheel(0, 600)  # zoom out, away from the terrain
-        page.wait_for_timeout(50)
+        page.mouse.wheel(0, 600)  # zoom out, away from the terrain: one notch per animation frame
+        page.evaluate("() => new Promise(done => requestAnimationFrame(() => done()))")
     far = settle(page, zoom, int(near["frames"]))
     assert int(far["triangles"]) < int(near["triangles"]), (near, far)
     assert int(far["chunkZoomUnderRover"]) >= zoom + BELOW, far
@@ -178,9 +178,9 @@ def test_with_an_ortho_the_rovers_ground_drapes_the_orthos_finest_tiles(tmp_path
             [u for u in requested if "/ortho/" in u][-10:]
         assert not [u for u in requested if "/hillshade/" in u]
         screenshot(page.get_by_test_id("scene-3d"), "scene-3d-lod-ortho")
+        before = int(stats(page)["frames"])
         page.get_by_role("button", name="Follow camera").click()  # close to the rover: 1 m checks, crisp, no seams
-        page.wait_for_timeout(300)
-        settle(page, tiles["height_zoom"])
+        settle(page, tiles["height_zoom"], before)
         screenshot(page.get_by_test_id("scene-3d"), "scene-3d-lod-ortho-near")
     finally:
         s.stop()

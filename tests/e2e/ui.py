@@ -69,3 +69,17 @@ def open_fresh(browser, server, user, name, waypoints, hazards=(), viewport=(130
     # A fresh server may still be compiling the solver for its first simulation.
     expect(page.get_by_role("region", name="Path check")).to_contain_text(re.compile(r"\d+\.\d m: safe"), timeout=90_000)
     return page, plan
+
+
+def eventually(read, done, timeout=30.0):
+    """``read()`` once ``done(value)`` holds, polled every 0.1 s, or its last value after ``timeout``
+    (for the caller's assertion to fail on). For what the server has stored after a change in the
+    page: the page may show the change before its write has been answered."""
+    import time
+
+    deadline = time.monotonic() + timeout
+    while True:
+        value = read()
+        if done(value) or time.monotonic() > deadline:
+            return value
+        time.sleep(0.1)
