@@ -1,4 +1,5 @@
-// The editing gestures as OpenLayers interactions, each ending in one command of state/commands.ts:
+// The editing gestures (gestures.ts) fed by OpenLayers interactions, each ending in one command of
+// state/commands.ts:
 // - Add hazard: Draw (a point) opens the Hazard window at the click;
 // - Add waypoints: Draw appends; Modify on the waypoint polyline inserts on a segment (and drags
 //   the new waypoint on if the button stays down), Alt+click on a waypoint deletes it;
@@ -14,64 +15,66 @@ import { click } from "ol/events/condition";
 import type Circle from "ol/geom/Circle";
 import type LineString from "ol/geom/LineString";
 import type Point from "ol/geom/Point";
+import type Interaction from "ol/interaction/Interaction";
 import Draw from "ol/interaction/Draw";
 import Modify from "ol/interaction/Modify";
 import Select from "ol/interaction/Select";
 import Translate from "ol/interaction/Translate";
 import Style from "ol/style/Style";
-import type { Hazard, HazardIn } from "../../api/client";
+import type { Hazard } from "../../api/client";
 import { editHazard, editWaypoints, hazardIn } from "../../state/commands";
 import type { PlanContext } from "../../state/context";
-import { moveTo } from "../../state/geometry";
 import { Previewer } from "../../state/preview";
 import type { Mode } from "../../state/store";
+import { clickAction, type GestureName, isActive, RimDrag, RouteEdit, WaypointDrag, windowFor } from "./gestures";
 import type { OverheadLayers } from "./layers";
 import { insertHintStyle } from "./styles";
 
 type XY = { x: number; y: number };
-
-const sameList = (a: XY[], b: XY[]) => a.length === b.length && a.every((p, i) => p.x === b[i].x && p.y === b[i].y);
 const lineXY = (f: Feature<LineString>) => f.getGeometry()!.getCoordinates().map(([x, y]) => ({ x, y }));
+const pointXY = (f: Feature) => { const [x, y] = (f.getGeometry() as Point).getCoordinates(); return { x, y }; };
+const circleOf = (f: Feature<Circle>) => {
+  const g = f.getGeometry()!;
+  const [x, y] = g.getCenter();
+  return { x, y, radius: g.getRadius() };
+};
 
-/** Add the interactions to ``map``; the returned function switches them with the store's mode. */
+/** Add the interactions to ``map``; ``setMode`` switches them with the store's mode. */
 export function addEditing(map: Map, layers: OverheadLayers, ctx: PlanContext): {
   setMode: (mode: Mode) => void; dispose: () => void } {
   const { api, store, history } = ctx;
   const previewer = new Previewer(api, store);
   const view = () => store.get().view!;
   const draft = (waypoints: XY[], hazards: Hazard[]) => previewer.show({ waypoints, hazards: hazards.map(hazardIn) });
+  const saveWaypoints = (edit: { before: XY[]; after: XY[] } | null) => {
+    if (edit) void history.run(editWaypoints(ctx, () => edit.after, edit.before));
+  };
 
   // A click in Add hazard or Add waypoints mode; nothing is drawn: the store shows the result.
   const draw = new Draw({ type: "Point", style: new Style({}), stopClick: true });
   draw.on("drawend", (e) => {
     const [x, y] = (e.feature.getGeometry() as Point).getCoordinates();
-    if (view().mode === "hazard") store.view({ editing: { hazard: null, x, y } });
-    else void history.run(editWaypoints(ctx, (list) => [...list, { x, y }]));
+    const action = clickAction(view().mode, { x, y });
+    if ("openHazardAt" in action) store.view({ editing: { hazard: null, ...action.openHazardAt } });
+    else void history.run(editWaypoints(ctx, (list) => [...list, action.append]));
   });
 
   const select = new Select({ layers: [layers.hazardLayer, layers.suggestionLayer], condition: click, style: null, hitTolerance: 4 });
   select.on("select", (e) => {
     const f = e.selected[0];
     select.getFeatures().clear();
-    const hazard = f?.get("hazard") as Hazard | undefined, suggestion = f?.get("suggestion");
-    if (hazard) store.view({ editing: { hazard, x: hazard.x, y: hazard.y } });
-    else if (suggestion) store.view({ editing: { hazard: null, x: suggestion.x, y: suggestion.y, suggestion } });
+    const editing = windowFor(f?.get("hazard"), f?.get("suggestion"));
+    if (editing) store.view({ editing });
   });
 
   const rims = new Modify({ source: layers.hazards, pixelTolerance: 8, style: insertHintStyle, deleteCondition: () => false });
-  let rimBefore: { id: number; before: HazardIn } | null = null;
-  const rimNow = (f: Feature<Circle>) => {
-    const g = f.getGeometry()!;
-    const [x, y] = g.getCenter();
-    return { x, y, radius: Math.max(0.05, g.getRadius()) };
-  };
+  const rim = new RimDrag();
   rims.on("modifystart", (e) => {
     const f = e.features.item(0) as Feature<Circle>;
-    const h = f.get("hazard") as Hazard;
-    rimBefore = { id: h.id, before: hazardIn(h) };
+    rim.start(f.get("hazard") as Hazard);
     const follow = () => {
-      if (!rimBefore) return;
-      const hazards = view().hazards.map((k) => (k.id === h.id ? { ...k, ...rimNow(f) } : k));
+      const hazards = rim.move(view().hazards, circleOf(f));
+      if (!hazards) return;
       store.view({ hazards });
       draft(view().waypoints, hazards);
     };
@@ -80,59 +83,44 @@ export function addEditing(map: Map, layers: OverheadLayers, ctx: PlanContext): 
   });
   rims.on("modifyend", (e) => {
     previewer.stop();
-    const moved = rimBefore;
-    rimBefore = null;
-    if (!moved) return;
-    const next = { ...moved.before, ...rimNow(e.features.item(0) as Feature<Circle>) };
-    const b = moved.before;
-    if (next.x === b.x && next.y === b.y && next.radius === b.radius) return;
-    void history.run(editHazard(ctx, moved.id, next, b));
+    const edit = rim.end(circleOf(e.features.item(0) as Feature<Circle>));
+    if (edit) void history.run(editHazard(ctx, edit.id, edit.after, edit.before));
   });
 
   const insert = new Modify({ features: new Collection([layers.route]), pixelTolerance: 8, style: insertHintStyle });
-  let routeBefore: XY[] | null = null;
+  const route = new RouteEdit();
   const followRoute = () => {
-    if (!routeBefore) return;
-    const waypoints = lineXY(layers.route);
+    const waypoints = route.move(lineXY(layers.route));
+    if (!waypoints) return;
     store.view({ waypoints });
     draft(waypoints, view().hazards);
   };
   layers.route.getGeometry()!.on("change", followRoute);
-  insert.on("modifystart", () => { routeBefore = view().waypoints; });
-  insert.on("modifyend", () => {
-    previewer.stop();
-    const before = routeBefore, final = lineXY(layers.route);
-    routeBefore = null;
-    if (before && !sameList(before, final)) void history.run(editWaypoints(ctx, () => final, before));
-  });
+  insert.on("modifystart", () => route.start(view().waypoints));
+  insert.on("modifyend", () => { previewer.stop(); saveWaypoints(route.end(lineXY(layers.route))); });
 
   const translate = new Translate({ layers: [layers.waypointLayer], hitTolerance: 4 });
-  let dragged: { index: number; before: XY[] } | null = null;
-  const dropAt = (f: Feature) => { const [x, y] = (f.getGeometry() as Point).getCoordinates(); return { x, y }; };
-  translate.on("translatestart", (e) => { dragged = { index: e.features.item(0).get("index"), before: view().waypoints }; });
+  const waypoint = new WaypointDrag();
+  translate.on("translatestart", (e) => waypoint.start(view().waypoints, e.features.item(0).get("index")));
   translate.on("translating", (e) => {
-    if (!dragged) return;
-    const waypoints = moveTo(dragged.before, dragged.index, dropAt(e.features.item(0)));
+    const waypoints = waypoint.move(pointXY(e.features.item(0)));
+    if (!waypoints) return;
     store.view({ waypoints });
     draft(waypoints, view().hazards);
   });
-  translate.on("translateend", (e) => {
-    previewer.stop();
-    const d = dragged;
-    dragged = null;
-    if (!d) return;
-    const final = moveTo(d.before, d.index, dropAt(e.features.item(0)));
-    if (!sameList(final, d.before)) void history.run(editWaypoints(ctx, () => final, d.before));
-  });
+  translate.on("translateend", (e) => { previewer.stop(); saveWaypoints(waypoint.end(pointXY(e.features.item(0)))); });
 
   // Added in this order, handled in the reverse one: a press on a waypoint is a drag of it before
   // it can be an insertion, a rim drag or a new point, and a click that did nothing else selects.
-  const all = [draw, select, rims, insert, translate];
-  for (const i of all) map.addInteraction(i);
-  const activeIn: [Draw | Select | Modify | Translate, Mode[]][] = [
-    [draw, ["hazard", "waypoint"]], [select, ["pan"]], [rims, ["pan"]], [insert, ["waypoint"]], [translate, ["pan", "waypoint"]]];
+  const all: [GestureName, Interaction][] = [["click", draw], ["select", select], ["rims", rims], ["insert", insert],
+    ["translate", translate]];
+  for (const [, i] of all) map.addInteraction(i);
   return {
-    setMode: (mode) => { for (const [i, modes] of activeIn) i.setActive(modes.includes(mode)); },
-    dispose: () => { previewer.stop(); layers.route.getGeometry()!.un("change", followRoute); for (const i of all) map.removeInteraction(i); },
+    setMode: (mode) => { for (const [name, i] of all) i.setActive(isActive(name, mode)); },
+    dispose: () => {
+      previewer.stop();
+      layers.route.getGeometry()!.un("change", followRoute);
+      for (const [, i] of all) map.removeInteraction(i);
+    },
   };
 }

@@ -13,6 +13,7 @@ import type { StyleLike } from "ol/style/Style";
 import type { Hazard, Suggestion } from "../../api/client";
 import { angleAt, pointAt } from "../../state/samples";
 import type { PlanView } from "../../state/store";
+import { type Drawn, drawnOf, type Redraw, redrawFor } from "./redraw";
 import { pathSpans, turnClasses } from "./spans";
 import { blockedStyle, ghostStyle, hazardStyle, markerStyle, pathStyle, suggestionStyle, waypointStyle } from "./styles";
 
@@ -39,28 +40,27 @@ export class OverheadLayers {
   readonly layers = [this.hazardLayer, this.suggestionLayer, vectorLayer(this.path, pathStyle),
     vectorLayer(this.proposal, (f) => (f.getGeometry()?.getType() === "Point" ? blockedStyle : ghostStyle)),
     this.waypointLayer, vectorLayer(this.marker, markerStyle)];
-  private shown: { suggestions?: unknown; simulation?: unknown; proposal?: unknown; waypoints?: unknown } = {};
+  private drawn: Drawn | null = null;
 
-  sync(view: PlanView): void {
-    this.syncHazards(view.hazards);
-    if (view.suggestions !== this.shown.suggestions) {
-      this.shown.suggestions = view.suggestions;
+  /** Redraw what changed in ``view`` since the last sync (redraw.ts decides), and say what it was. */
+  sync(view: PlanView): Redraw {
+    const redraw = redrawFor(this.drawn, view);
+    this.drawn = drawnOf(view);
+    if (redraw.hazards) this.syncHazards(view.hazards);
+    if (redraw.suggestions) {
       this.suggestions.clear();
       this.suggestions.addFeatures(view.suggestions.map((s: Suggestion) =>
         new Feature({ geometry: new Circle([s.x, s.y], s.radius), suggestion: s })));
     }
-    if (view.proposal !== this.shown.proposal) {
-      this.shown.proposal = view.proposal;
+    if (redraw.proposal) {
       this.proposal.clear();
       const p = view.proposal;
       if (p?.ok && p.waypoints.length > 1) this.proposal.addFeature(new Feature(new LineString(p.waypoints.map((w) => [w.x, w.y]))));
       else if (p?.blocked_at) this.proposal.addFeature(new Feature(new Point([p.blocked_at.x, p.blocked_at.y])));
     }
-    const simulationChanged = view.simulation !== this.shown.simulation;
-    if (simulationChanged || view.waypoints !== this.shown.waypoints) this.syncPath(view);
-    if (simulationChanged || view.waypoints !== this.shown.waypoints) this.syncWaypoints(view);
-    this.shown.simulation = view.simulation;
-    this.shown.waypoints = view.waypoints;
+    if (redraw.path) this.syncPath(view);
+    if (redraw.waypoints) this.syncWaypoints(view);
+    return redraw;
   }
 
   /** The rover's marker at distance ``s`` along the simulated path (none before a simulation). */

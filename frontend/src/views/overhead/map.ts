@@ -9,6 +9,7 @@ import ScaleLine from "ol/control/ScaleLine";
 import { defaults as defaultInteractions } from "ol/interaction/defaults";
 import Projection from "ol/proj/Projection";
 import type { TerrainOut } from "../../api/client";
+import { FitUntilMoved } from "./viewport";
 
 export type Extent = [number, number, number, number];
 
@@ -62,4 +63,16 @@ export function fitTerrain(map: Map): void {
   const view = map.getView();
   if (!size || !size[0] || !size[1]) return;
   view.fit(view.getProjection().getExtent(), { size, padding: [0, 0, 0, 0] });
+}
+
+/** Keep the map sized to its element, and the terrain fitted until the user moves the view. */
+export function keepFitted(map: Map, target: HTMLElement): () => void {
+  const policy = new FitUntilMoved();
+  const fit = () => policy.fit(() => fitTerrain(map));
+  map.getView().on(["change:center", "change:resolution"], () => policy.moved());
+  const observer = new ResizeObserver(() => { map.updateSize(); fit(); });
+  observer.observe(target);
+  map.updateSize();
+  fit();
+  return () => observer.disconnect();
 }

@@ -4,15 +4,14 @@
 // tooltip names the hazard or suggestion under the pointer, and the cursor says what a press grabs.
 import type Map from "ol/Map";
 import { unByKey } from "ol/Observable";
-import type { Api } from "../../api/client";
 import { heightAt, PointHeights } from "../../state/heights";
-import type { Store } from "../../state/store";
+import type { PlanContext } from "../../state/context";
 import type { OverheadLayers } from "./layers";
 
 const format = (x: number, y: number, z: number | null | undefined) =>
   `x ${x.toFixed(2)} m, y ${y.toFixed(2)} m, z ${z === undefined ? "…" : z === null ? "—" : `${z.toFixed(2)} m`}`;
 
-export function mountReadout(map: Map, readout: HTMLElement, layers: OverheadLayers, api: Api, store: Store): () => void {
+export function mountReadout(map: Map, readout: HTMLElement, layers: OverheadLayers, { api, store }: PlanContext): () => void {
   const target = map.getTargetElement() as HTMLElement;
   const terrainId = store.get().view!.terrain.id;
   const grid = (x: number, y: number) => heightAt(store.get().view?.heights ?? null, x, y);

@@ -4,6 +4,7 @@
 // loads the tile images by URL itself (same origin: the session cookie goes with them, and the
 // canvas stays readable); the TileMatrixSet JSON comes through api/ with the plan (the store's `tms`).
 import ImageLayer from "ol/layer/Image";
+import type Layer from "ol/layer/Layer";
 import TileLayer from "ol/layer/Tile";
 import type Projection from "ol/proj/Projection";
 import ImageStatic from "ol/source/ImageStatic";
@@ -40,4 +41,15 @@ export function tiledLayer(t: TerrainOut, tiles: TilesInfo, tms: TileMatrixSet, 
   });
   // Below the finest zoom OpenLayers magnifies the finest tiles (overzoom) rather than asking for more.
   return new TileLayer({ source, preload: 1 });
+}
+
+/** The imagery from the first frame: the tiles on the TileMatrixSet that came with the plan, else
+ * (no tiles yet, no tile matrix set, or one OpenLayers cannot use) the single image. */
+export function baseLayer(api: Api, t: TerrainOut, tms: TileMatrixSet | null, projection: Projection): Layer {
+  try {
+    if (t.tiles && tms) return tiledLayer(t, t.tiles, tms, projection);
+  } catch {
+    // fall through to the single image
+  }
+  return staticLayer(api, t, projection);
 }

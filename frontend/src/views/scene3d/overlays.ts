@@ -3,6 +3,7 @@
 import * as THREE from "three";
 import type { Simulation } from "../../api/client";
 import { CLASS_COLOURS, rgb } from "../../ui/colours";
+import { type Built, rebuildFor } from "./changes";
 
 const CLASS_RGB: Record<string, [number, number, number]> = Object.fromEntries(
   Object.entries(CLASS_COLOURS).map(([k, hex]) => [k, rgb(hex)]));
@@ -93,4 +94,30 @@ export function disposeTree(object: THREE.Object3D): void {
       for (const m of Array.isArray(o.material) ? o.material : [o.material]) m.dispose();
     }
   });
+}
+
+/** The path ribbon and the hazards in the scene, rebuilt only when what they show (or the ground) changed. */
+export class Drapes {
+  path: THREE.Mesh | null = null;
+  hazards: THREE.Group | null = null;
+  private built: Built | null = null;
+
+  constructor(private scene: THREE.Scene, private origin: THREE.Vector3, private ribbonWidth: number) {}
+
+  /** Bring the overlays to ``view`` on ``ground``; ``redrape``: the ground changed. True when anything was rebuilt. */
+  sync(view: Built, ground: Ground, redrape: boolean): boolean {
+    const rebuild = rebuildFor(this.built, view, redrape);
+    this.built = { simulation: view.simulation, hazards: view.hazards };
+    if (rebuild.path) {
+      if (this.path) { this.scene.remove(this.path); disposeTree(this.path); this.path = null; }
+      this.path = view.simulation ? pathRibbon(view.simulation, ground, this.origin, this.ribbonWidth) : null;
+      if (this.path) this.scene.add(this.path);
+    }
+    if (rebuild.hazards) {
+      if (this.hazards) { this.scene.remove(this.hazards); disposeTree(this.hazards); }
+      this.hazards = hazardGroup(view.hazards, ground, this.origin);
+      this.scene.add(this.hazards);
+    }
+    return rebuild.path || rebuild.hazards;
+  }
 }

@@ -1,0 +1,112 @@
+// The 3D view's terrain: once the terrain's tiles exist, the chunked level of detail from its
+// TileMatrixSet (chunks.ts); until then two meshes from the pyramid (terrain.ts) with the single
+// overhead image. Either way the pyramid's coarsest level is loaded too: the ground under what is
+// draped where nothing finer is.
+import * as THREE from "three";
+import type { Api, Heights, TerrainOut } from "../../api/client";
+import { tileMatrixSet, type TilesInfo, tilesOf } from "../../api/heightTiles";
+import { heightAt } from "../../state/heights";
+import { drapeHeight } from "./changes";
+import { ChunkedTerrain, gridOf, terrainCamera } from "./chunks";
+import { type Bounds, TerrainLod, thin } from "./terrain";
+
+const COARSE_SIDE = 96; // cells on the larger side of the whole-terrain mesh
+const PATCH_CELLS = 96; // cells on a side of the detailed patch near the camera
+
+/** A disc the chunks refine first: the rover's footprint. */
+export type Focus = { x: number; y: number; r: number }[];
+
+export interface GroundEvents {
+  changed(): void; // something new to draw
+  coarseLoaded(): void; // what is draped can be draped now
+  failed(): void; // the heights cannot be loaded
+}
+
+export class SceneGround {
+  coarse: Heights | null = null;
+  chunked: ChunkedTerrain | null = null;
+  readonly tiles: TilesInfo | null;
+  private lod: TerrainLod | null = null;
+  private texture: THREE.Texture | null = null;
+  private alive = true;
+
+  constructor(api: Api, terrain: TerrainOut, private origin: THREE.Vector3, scene: THREE.Scene,
+    private planHeights: () => Heights | null, on: GroundEvents) {
+    const bounds = terrain.info.bounds as Bounds;
+    const zr = (terrain.info as { z_range?: [number, number] }).z_range;
+    const tiles = this.tiles = tilesOf(terrain);
+    if (tiles) {
+      void tileMatrixSet(tiles).then((tms) => {
+        if (!this.alive) return;
+        this.chunked = new ChunkedTerrain(tiles, gridOf(tiles, tms, bounds, zr ?? [0, 0]), origin, on.changed);
+        scene.add(this.chunked.group);
+        on.changed();
+      }, on.failed);
+    } else {
+      const texture = this.texture = new THREE.TextureLoader().load(api.imageUrl(terrain.id), () => on.changed());
+      texture.colorSpace = THREE.NoColorSpace;
+      texture.anisotropy = 1;
+      texture.generateMipmaps = false; texture.minFilter = THREE.LinearFilter;
+    }
+    // The pyramid's coarsest level (at most 256 cells a side), thinned to COARSE_SIDE. Without
+    // tiles it is also the whole-terrain mesh, and the plan's finest heights the patch near the camera.
+    void api.heightsLevel(terrain.id).then((c) => {
+      if (!this.alive) return;
+      this.coarse = thin(c, COARSE_SIDE);
+      if (!tiles) {
+        // Unlit: the overhead image (an ortho, or the hillshade synthesized from the DEM) carries
+        // its own shading, and a software renderer saves the lighting work per vertex and pixel.
+        const ground = new THREE.MeshBasicMaterial({ map: this.texture });
+        this.lod = new TerrainLod(this.coarse, bounds, origin, ground, PATCH_CELLS);
+        const fine = planHeights();
+        if (fine) this.lod.setFine(fine);
+        scene.add(this.lod.group);
+      }
+      on.coarseLoaded();
+    }, on.failed);
+  }
+
+  /** The ground what is draped lies on at (x, y). */
+  heightAt(x: number, y: number): number | null {
+    const coarse = this.coarse ? heightAt(this.coarse, x, y) : null;
+    const fine = this.chunked?.heightAt(x, y) ?? heightAt(this.planHeights(), x, y);
+    return drapeHeight(this.tiles !== null, coarse, fine);
+  }
+
+  /** The plan's finer heights arrived: the patch near the camera uses them. */
+  setFine(heights: Heights): void {
+    this.lod?.setFine(heights);
+  }
+
+  /**
+   * Let the detail follow the camera (and the rover's ``focus``, for the chunks); the stats for
+   * the view's element (docs/webapp.md), or null when nothing changed that they show.
+   */
+  follow(camera: THREE.PerspectiveCamera, target: THREE.Vector3, viewportHeight: number, focus: Focus,
+    rover: { x: number; y: number } | null): Record<string, string> | null {
+    const c = this.chunked, o = this.origin;
+    if (c) {
+      c.update(terrainCamera(camera, o, viewportHeight), focus);
+      const under = rover ? c.drawnAt(rover.x, rover.y) : null;
+      return { chunks: String(c.stats.chunks), terrainMeshes: String(c.stats.meshes),
+        finestZoomUnderRover: under ? String(Math.min(under.z, c.grid.heightZoom)) : "",
+        chunkZoomUnderRover: under ? String(under.z) : "" };
+    }
+    if (this.lod?.update(target.x + o.x, target.y + o.y, camera.position.distanceTo(target))) {
+      return { triangles: String(this.lod.triangles) };
+    }
+    return null;
+  }
+
+  /** The terrain is drawn whole: every chunk wanted, or the overhead image loaded. */
+  get drawn(): boolean {
+    return this.chunked ? this.chunked.complete : Boolean(this.texture?.image);
+  }
+
+  dispose(): void {
+    this.alive = false;
+    this.texture?.dispose();
+    this.lod?.dispose();
+    this.chunked?.dispose();
+  }
+}

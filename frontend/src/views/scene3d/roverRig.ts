@@ -1,0 +1,81 @@
+// The rover in the scene and the follow camera: the model is rebuilt only for another geometry,
+// posed at the playback position, and when following, the camera is carried along with it so that
+// the user can still orbit around the rover.
+import type * as THREE from "three";
+import type { RoverGeometry } from "../../api/client";
+import type { Pose } from "../../state/samples";
+import { behindRover } from "./changes";
+import type { Focus } from "./ground";
+import { RoverModel } from "./rover";
+import type { Stage } from "./stage";
+
+export class RoverRig {
+  model: RoverModel | null = null;
+  following = false;
+  private geometry: RoverGeometry | null = null;
+
+  constructor(private stage: Stage, private origin: THREE.Vector3) {}
+
+  /** Show the rover of geometry ``g``; true when the model was (re)built. */
+  load(g: RoverGeometry | null): boolean {
+    if (g === this.geometry || !g) return false;
+    this.geometry = g;
+    this.removeModel();
+    this.model = new RoverModel(g);
+    this.stage.scene.add(this.model.root);
+    return true;
+  }
+
+  /** Pose the rover (hidden without a pose) and, when following, move the camera by as much. */
+  place(pose: Pose | null): void {
+    const m = this.model;
+    if (!m) return;
+    const before = m.root.position.clone();
+    m.setPose(pose, this.origin);
+    if (!this.following || !pose) return;
+    const { camera, controls } = this.stage;
+    camera.position.add(m.root.position.clone().sub(before));
+    controls.target.copy(m.root.position);
+    controls.update();
+  }
+
+  /** Turn the follow camera on or off; on, it starts behind the rover, looking at it. */
+  toggleFollow(): boolean {
+    this.following = !this.following;
+    const m = this.model;
+    if (this.following && m?.root.visible) {
+      const { camera, controls } = this.stage;
+      camera.position.set(...behindRover(m.root.position, m.root.rotation.z, m.span));
+      controls.target.copy(m.root.position);
+      controls.update();
+    }
+    return this.following;
+  }
+
+  /** Where the rover stands, in terrain coordinates (null while it is not shown). */
+  get at(): { x: number; y: number } | null {
+    const m = this.model;
+    return m?.root.visible ? { x: m.root.position.x + this.origin.x, y: m.root.position.y + this.origin.y } : null;
+  }
+
+  /** The chunks under the rover's footprint are refined first: a disc of half its span + 0.5 m. */
+  get focus(): Focus {
+    const at = this.at;
+    return at && this.model ? [{ ...at, r: this.model.span / 2 + 0.5 }] : [];
+  }
+
+  get shown(): boolean {
+    return Boolean(this.model?.root.visible);
+  }
+
+  dispose(): void {
+    this.removeModel();
+  }
+
+  private removeModel(): void {
+    if (!this.model) return;
+    this.stage.scene.remove(this.model.root);
+    this.model.dispose();
+    this.model = null;
+  }
+}

@@ -1,0 +1,51 @@
+// The 3D view's renderer, scene, lights, camera and orbit controls, set up for a software
+// renderer (one pixel per CSS pixel, no antialiasing), or null where the browser has no WebGL.
+import * as THREE from "three";
+import { OrbitControls } from "three/addons/controls/OrbitControls.js";
+
+export interface Stage {
+  renderer: THREE.WebGLRenderer;
+  scene: THREE.Scene;
+  camera: THREE.PerspectiveCamera;
+  controls: OrbitControls;
+}
+
+/** The stage, its canvas first in ``wrap``; ``size`` (metres) places the camera over the terrain. */
+export function createStage(wrap: HTMLElement, size: number): Stage | null {
+  let renderer: THREE.WebGLRenderer;
+  try {
+    renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
+  } catch {
+    return null;
+  }
+  renderer.setPixelRatio(1); // software rendering: pixels are the cost
+  renderer.outputColorSpace = THREE.LinearSRGBColorSpace;
+  renderer.domElement.setAttribute("aria-label", "3D view of the terrain, path and rover");
+  renderer.domElement.setAttribute("role", "img");
+  wrap.prepend(renderer.domElement);
+  const scene = new THREE.Scene();
+  scene.background = new THREE.Color(0x1a1310);
+  scene.add(new THREE.HemisphereLight(0xfff2e6, 0x3a2a20, 1.6));
+  const sun = new THREE.DirectionalLight(0xffffff, 1.8);
+  sun.position.set(-1, 1, 2);
+  scene.add(sun);
+  const camera = new THREE.PerspectiveCamera(50, 1, 0.05, 1e5);
+  camera.up.set(0, 0, 1); // the world is z-up (DESIGN §3)
+  const controls = new OrbitControls(camera, renderer.domElement);
+  controls.enableDamping = false;
+  camera.position.set(0, -size * 0.75, size * 0.55);
+  controls.target.set(0, 0, 0);
+  controls.update();
+  renderer.domElement.tabIndex = 0;
+  controls.listenToKeyEvents(renderer.domElement); // arrow keys pan, as in the overhead view
+  return { renderer, scene, camera, controls };
+}
+
+/** Size the canvas to ``wrap`` (at least 160 px a side) and the camera's aspect to it. */
+export function fitStage({ renderer, camera }: Stage, wrap: HTMLElement): void {
+  const r = wrap.getBoundingClientRect();
+  const w = Math.max(160, Math.floor(r.width)), h = Math.max(160, Math.floor(r.height));
+  renderer.setSize(w, h);
+  camera.aspect = w / h;
+  camera.updateProjectionMatrix();
+}
