@@ -1,6 +1,7 @@
 """A real wits server in a child process on a free loopback port, with its own data directory."""
 from __future__ import annotations
 
+import glob
 import os
 import socket
 import subprocess
@@ -16,32 +17,99 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def listening_inodes(port: int) -> set[str]:
+    """The socket inodes listening on 127.0.0.1:``port`` (from /proc/net/tcp)."""
+    wanted = f"0100007F:{port:04X}"
+    found = set()
+    with open("/proc/net/tcp") as f:
+        for line in f.readlines()[1:]:
+            fields = line.split()
+            if fields[1] == wanted and fields[3] == "0A":  # local address, state LISTEN
+                found.add(fields[9])
+    return found
+
+
+def listens(pid: int, port: int) -> bool:
+    """Whether process ``pid`` itself holds the listening socket on ``port`` (not some other server
+    that took the port between :func:`free_port` and our child's bind, e.g. one of another pytest worker)."""
+    inodes = {f"socket:[{i}]" for i in listening_inodes(port)}
+    for fd in glob.glob(f"/proc/{pid}/fd/*"):
+        try:
+            if os.readlink(fd) in inodes:
+                return True
+        except OSError:
+            pass
+    return False
+
+
 class Server:
-    def __init__(self, data_dir, token: str = "test-admin-token", database_url: str | None = None, **extra_env):
-        self.port = free_port()
-        self.url = f"http://127.0.0.1:{self.port}"
+    """``python -m wits.cli serve`` on a free port. ``Server(...)`` returns once it answers
+    /api/health; ``Server(..., wait=False)`` returns at once (start several, then :meth:`wait` each:
+    they then start concurrently)."""
+
+    ATTEMPTS = 4  # a port taken between free_port() and the bind: another port, a new child
+
+    def __init__(self, data_dir, token: str = "test-admin-token", database_url: str | None = None, wait: bool = True,
+                 **extra_env):
         self.token = token
         self.data_dir = data_dir
         self.database_url = database_url
-        env = {**os.environ, "WITS_DATA_DIR": str(data_dir), "WITS_BOOTSTRAP_TOKEN": token,
+        self.extra_env = extra_env
+        self.log = open(os.path.join(str(data_dir), "server.log"), "a")
+        self.attempt = 0
+        self._spawn()
+        if wait:
+            self.wait()
+
+    def _spawn(self) -> None:
+        self.attempt += 1
+        self.port = free_port()
+        self.url = f"http://127.0.0.1:{self.port}"
+        env = {**os.environ, "WITS_DATA_DIR": str(self.data_dir), "WITS_BOOTSTRAP_TOKEN": self.token,
                "WITS_HOST": "127.0.0.1", "WITS_PORT": str(self.port)}
-        if database_url:
-            env["WITS_DATABASE_URL"] = database_url
-        env.update(extra_env)
-        self.log = open(os.path.join(str(data_dir), "server.log"), "w")
+        if self.database_url:
+            env["WITS_DATABASE_URL"] = self.database_url
+        env.update(self.extra_env)
+        self.log_start = self.log.tell()
         self.proc = subprocess.Popen([sys.executable, "-m", "wits.cli", "serve"], env=env, stdout=self.log,
                                      stderr=subprocess.STDOUT)
-        deadline = time.monotonic() + 60
+
+    def _output(self) -> str:
+        self.log.flush()
+        with open(self.log.name) as f:
+            f.seek(self.log_start)
+            return f.read()
+
+    def wait(self, timeout: float = 90) -> "Server":
+        """Until the child answers /api/health on its port (and is the one listening there)."""
+        deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             if self.proc.poll() is not None:
-                raise RuntimeError(f"server exited: {open(self.log.name).read()}")
+                out = self._output()
+                if "address already in use" in out.lower() and self.attempt < self.ATTEMPTS:
+                    self._spawn()
+                    continue
+                self.log.close()
+                raise RuntimeError(f"server exited: {out}")
             try:
                 if httpx.get(self.url + "/api/health", timeout=1).status_code == 200:
-                    return
+                    if listens(self.proc.pid, self.port):
+                        return self
+                    # Someone else answers on our port: ours will fail to bind (and exit) or is about to.
+                    if self.attempt < self.ATTEMPTS:
+                        self._kill()
+                        self._spawn()
+                        continue
+                    raise RuntimeError(f"another process listens on port {self.port}")
             except httpx.HTTPError:
-                time.sleep(0.2)
+                pass
+            time.sleep(0.1)
         self.stop()
-        raise RuntimeError("server did not start within 60 s")
+        raise RuntimeError(f"server did not start within {timeout:.0f} s: {self._output()}")
+
+    def _kill(self) -> None:
+        self.proc.kill()
+        self.proc.wait()
 
     def client(self, token: str | None = "admin") -> httpx.Client:
         headers = {}
