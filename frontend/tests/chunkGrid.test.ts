@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import type { TilesInfo } from "../src/api/heightTiles";
+import type { TileMatrixSet, TilesInfo } from "../src/api/heightTiles";
 import { gridOf } from "../src/views/scene3d/chunks";
 import { chunkBounds, finestZoom, matrixSize } from "../src/views/scene3d/quadtree";
 
@@ -13,7 +13,8 @@ const matrix = (z: number, cell: number, n: number) => ({
   id: String(z), cellSize: cell, pointOfOrigin: [0, 100] as [number, number], tileWidth: 256, tileHeight: 256,
   matrixWidth: n, matrixHeight: n,
 });
-const TMS = { tileMatrices: [matrix(0, 0.4, 1), matrix(1, 0.2, 2), matrix(2, 0.1, 4)] };
+// Only the fields the grid reads: a TileMatrixSet in the schema has more (crs, scaleDenominator, ...).
+const TMS = { tileMatrices: [matrix(0, 0.4, 1), matrix(1, 0.2, 2), matrix(2, 0.1, 4)] } as unknown as TileMatrixSet;
 
 describe("the quadtree's grid from a TileMatrixSet", () => {
   const g = gridOf(TILES, TMS, [0, 0, 100, 100], [-1.5, 1.4]);

@@ -187,7 +187,7 @@ describe("History", () => {
 const PLAN_ID = 7;
 
 function simulation(revision: number): Simulation {
-  return { revision, samples: null, segments: [], violations: [], hazards: [], summary: null };
+  return { revision, samples: null, segments: [], violations: [], hazards: [], turns: [], summary: null };
 }
 
 function hazard(id: number): Hazard {

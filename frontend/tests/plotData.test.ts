@@ -32,7 +32,7 @@ function simulation(columns: Record<string, (number | null)[] | undefined> = {})
     violations: [],
     hazards: [],
     summary: { length_m: 1, safe_m: 1, risky_m: 0, collision_m: 0, violations: 0 },
-  };
+  } as unknown as Simulation; // only the fields the plots read
 }
 
 /** The series of a plot by label. */

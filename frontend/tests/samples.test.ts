@@ -134,7 +134,8 @@ describe("pointAt", () => {
 
 describe("poseAt", () => {
   // Three samples 1 m apart; the middle one has flags tilt|bogie (4|16), the last one every flag.
-  const columns = (): Columns => ({
+  // Mutable, so that a test can blank a column.
+  const columns = (): Record<string, unknown[]> & { s: number[] } => ({
     s: [0, 1, 2],
     x: [0, 1, 2],
     y: [5, 5, 5],

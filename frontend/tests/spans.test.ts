@@ -15,7 +15,7 @@ function simulation(): Simulation {
       class: "risky", nearest_hazard: 0, flags: [] },
     { waypoint: 2, s: 8, x: 108, y: 5, from_heading_deg: 0, to_heading_deg: 90, angle_deg: 90, margin_m: 3,
       class: "safe", nearest_hazard: 0, flags: [] }],
-  };
+  } as unknown as Simulation; // only the fields the spans read
 }
 
 describe("pathSpans", () => {

@@ -7,7 +7,9 @@ import { gridOptions, tileUrl } from "../src/views/overhead/tileGrid";
 const matrix = (id: number, cellSize: number, w: number, h: number) => ({
   id: String(id), cellSize, cornerOfOrigin: "topLeft", pointOfOrigin: [1000, 2050] as [number, number],
   tileWidth: 256, tileHeight: 256, matrixWidth: w, matrixHeight: h });
-const TMS: TileMatrixSet = { orderedAxes: ["E", "N"], tileMatrices: [matrix(2, 0.125, 4, 2), matrix(0, 0.5, 1, 1), matrix(1, 0.25, 2, 1)] };
+// Only the fields the grid reads: a TileMatrixSet in the schema has more (crs, scaleDenominator, ...).
+const tms = (t: object) => t as TileMatrixSet;
+const TMS = tms({ orderedAxes: ["E", "N"], tileMatrices: [matrix(2, 0.125, 4, 2), matrix(0, 0.5, 1, 1), matrix(1, 0.25, 2, 1)] });
 
 describe("gridOptions", () => {
   it("takes the origin, the resolutions by zoom and the tile size from the matrices", () => {
@@ -19,13 +21,13 @@ describe("gridOptions", () => {
   });
 
   it("puts x first when the CRS lists the northing first", () => {
-    const northFirst = { orderedAxes: ["N", "E"], tileMatrices: [{ ...matrix(0, 1, 1, 1), pointOfOrigin: [2050, 1000] as [number, number] }] };
+    const northFirst = tms({ orderedAxes: ["N", "E"], tileMatrices: [{ ...matrix(0, 1, 1, 1), pointOfOrigin: [2050, 1000] as [number, number] }] });
     expect(gridOptions(northFirst).origin).toEqual([1000, 2050]);
   });
 
   it("refuses a set that does not start top left, or has no matrices", () => {
-    expect(() => gridOptions({ tileMatrices: [{ ...matrix(0, 1, 1, 1), cornerOfOrigin: "bottomLeft" }] })).toThrow(/top left/);
-    expect(() => gridOptions({ tileMatrices: [] })).toThrow(/no matrices/);
+    expect(() => gridOptions(tms({ tileMatrices: [{ ...matrix(0, 1, 1, 1), cornerOfOrigin: "bottomLeft" }] }))).toThrow(/top left/);
+    expect(() => gridOptions(tms({ tileMatrices: [] }))).toThrow(/no matrices/);
   });
 });
 

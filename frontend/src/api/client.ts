@@ -1,53 +1,36 @@
 // The only module that calls fetch. Types come from the generated OpenAPI schema.
 import type { components } from "./schema";
 
-export type Plan = components["schemas"]["Plan"];
-export type TerrainOut = components["schemas"]["TerrainOut"];
-export type RoverGeometry = components["schemas"]["RoverGeometry"];
-export type Hazard = components["schemas"]["Hazard"];
-export type HazardIn = components["schemas"]["HazardIn"];
+type Schemas = components["schemas"];
 
-export interface Simulation {
-  revision: number;
-  samples: Record<string, (number | string | null)[]> | null;
-  segments: { start_s: number; end_s: number; class: "safe" | "risky" | "collision" }[];
-  violations: { start_s: number; end_s: number; flag: string }[];
-  hazards: { x: number; y: number; radius: number; comment: string }[];
-  // Turns in place at the waypoints: the swept footprint's class and the pose flags of the sweep.
-  turns?: { waypoint: number; s: number; x: number; y: number; from_heading_deg: number; to_heading_deg: number;
-    angle_deg: number; margin_m: number; class: "safe" | "risky" | "collision"; nearest_hazard: number; flags: string[] }[];
-  summary: { length_m: number; safe_m: number; risky_m: number; collision_m: number; violations: number } | null;
-}
-
+export type Plan = Schemas["Plan"];
+export type PlanSettings = Schemas["PlanSettings"];
+export type TerrainOut = Schemas["TerrainOut"];
+export type RoverGeometry = Schemas["RoverGeometry"];
+export type Hazard = Schemas["Hazard"];
+export type HazardIn = Schemas["HazardIn"];
+export type Waypoint = Schemas["Waypoint"];
+/** The simulation of a plan (its revision) or of a draft (POST /api/simulate: no revision). */
+export type Simulation = Schemas["Simulation"];
+export type SimulationSamples = Schemas["SimulationSamples"];
 /** A hazard the terrain suggests (POST /api/plans/{id}/detect); not stored until accepted. */
-export interface Suggestion { x: number; y: number; z: number | null; radius: number; comment: string; kind: string; value: number }
-
+export type Suggestion = Schemas["Suggestion"];
+export type Thresholds = Schemas["Thresholds"];
 /** A repaired route (POST /api/plans/{id}/repair); nothing changes until it is accepted. */
-export interface Proposal {
-  ok: boolean;
-  waypoints: { x: number; y: number }[];
-  length_m?: number;
-  original_length_m?: number;
-  summary?: Simulation["summary"];
-  blocked_at?: { x: number; y: number } | null;
-  message: string;
-}
+export type Proposal = Schemas["Proposal"];
+export type Session = Schemas["Session"];
+export type TilesInfo = Schemas["TilesInfo"];
+/** An OGC TileMatrixSet (JSON, morecantile): the tile grids of the overhead and 3D views. */
+export type TileMatrixSet = Schemas["TileMatrixSet"];
+export type TileMatrix = Schemas["TileMatrix"];
 
+/** Float32 heights of a pyramid level (a binary answer, its shape in headers: not in the schema). */
 export interface Heights {
   z: Float32Array;
   rows: number;
   cols: number;
   cell: [number, number];
   origin: [number, number];
-}
-
-export type TilesInfo = components["schemas"]["TilesInfo"];
-
-/** The part of an OGC TileMatrixSet (JSON, morecantile) the overhead view's tile grid is built from. */
-export interface TileMatrixSet {
-  orderedAxes?: string[];
-  tileMatrices: { id: string; cellSize: number; pointOfOrigin: [number, number]; tileWidth: number; tileHeight: number;
-    matrixWidth: number; matrixHeight: number; cornerOfOrigin?: string }[];
 }
 
 // One request per TileMatrixSet URL, shared by the overhead and the 3D views (the URL carries the
@@ -63,12 +46,6 @@ export function oneTileMatrixSet<T>(url: string, load: () => Promise<T>): Promis
     answer.catch(() => { if (tileMatrixSets.get(url) === answer) tileMatrixSets.delete(url); });
   }
   return answer;
-}
-
-export interface Session {
-  username: string;
-  role: string;
-  csrf_token: string | null;
 }
 
 /** A refused request, carrying the server's `{error: {code, message, field}}`. */
@@ -150,20 +127,20 @@ export class Api {
   terrain = (id: number) => this.request<TerrainOut>("GET", `/api/terrains/${id}`);
   hazards = (planId: number) => this.request<Hazard[]>("GET", `/api/plans/${planId}/hazards`);
   waypoints = (planId: number) =>
-    this.request<{ waypoints: { x: number; y: number }[]; revision: number }>("GET", `/api/plans/${planId}/waypoints`);
+    this.request<Schemas["Waypoints"]>("GET", `/api/plans/${planId}/waypoints`);
   simulation = (planId: number) => this.request<Simulation>("GET", `/api/plans/${planId}/simulation`);
   addHazard = (planId: number, h: HazardIn, revision: number) =>
-    this.write<{ hazard: Hazard; revision: number }>("POST", `/api/plans/${planId}/hazards`, revision, h);
+    this.write<Schemas["HazardWrite"]>("POST", `/api/plans/${planId}/hazards`, revision, h);
   updateHazard = (planId: number, id: number, h: HazardIn, revision: number) =>
-    this.write<{ hazard: Hazard; revision: number }>("PUT", `/api/plans/${planId}/hazards/${id}`, revision, h);
+    this.write<Schemas["HazardWrite"]>("PUT", `/api/plans/${planId}/hazards/${id}`, revision, h);
   deleteHazard = (planId: number, id: number, revision: number) =>
-    this.write<{ revision: number }>("DELETE", `/api/plans/${planId}/hazards/${id}`, revision);
-  setWaypoints = (planId: number, waypoints: { x: number; y: number }[], revision: number) =>
-    this.write<{ revision: number }>("PUT", `/api/plans/${planId}/waypoints`, revision, { waypoints });
-  updatePlan = (planId: number, patch: { settings?: Plan["settings"]; rover?: string }, revision: number) =>
+    this.write<Schemas["Deleted"]>("DELETE", `/api/plans/${planId}/hazards/${id}`, revision);
+  setWaypoints = (planId: number, waypoints: Waypoint[], revision: number) =>
+    this.write<Schemas["Change"]>("PUT", `/api/plans/${planId}/waypoints`, revision, { waypoints });
+  updatePlan = (planId: number, patch: { settings?: PlanSettings; rover?: string }, revision: number) =>
     this.write<Plan>("PATCH", `/api/plans/${planId}`, revision, patch);
   detect = (planId: number, thresholds: Record<string, number> = {}) =>
-    this.request<{ suggestions: Suggestion[]; thresholds: Record<string, number> }>("POST",
+    this.request<Schemas["DetectOut"]>("POST",
       `/api/plans/${planId}/detect`, thresholds);
   repair = (planId: number, keepWaypoints: boolean) =>
     this.request<Proposal>("POST", `/api/plans/${planId}/repair`, { keep_waypoints: keepWaypoints });
@@ -173,13 +150,12 @@ export class Api {
   importPoints = (planId: number, what: "hazards" | "waypoints", file: File, revision: number) => {
     const form = new FormData();
     form.append("file", file, file.name);
-    return this.write<{ revision: number; count: number }>(what === "hazards" ? "POST" : "PUT",
+    return this.write<Schemas["ImportResult"]>(what === "hazards" ? "POST" : "PUT",
       `/api/plans/${planId}/${what}/import`, revision, form);
   };
 
   /** The stateless simulation of a path that is not saved (e.g. while a waypoint is dragged). */
-  simulate = (body: components["schemas"]["SimulateIn"]) =>
-    this.request<Omit<Simulation, "revision">>("POST", "/api/simulate", body);
+  simulate = (body: Schemas["SimulateIn"]) => this.request<Simulation>("POST", "/api/simulate", body);
   imageUrl = (terrainId: number, maxSize = 2048) => `/api/terrains/${terrainId}/image?max_size=${maxSize}`;
 
   /** The terrain's TileMatrixSet (the URL comes from `TilesInfo.tms`); asked once per URL. */
@@ -187,7 +163,7 @@ export class Api {
 
   /** The full-resolution height at (x, y) (DESIGN §2 bilinear), null off the terrain or on nodata. */
   height = async (terrainId: number, x: number, y: number): Promise<number | null> =>
-    (await this.request<{ z: number | null }>("GET", `/api/terrains/${terrainId}/height?x=${x}&y=${y}`)).z;
+    (await this.request<Schemas["HeightOut"]>("GET", `/api/terrains/${terrainId}/height?x=${x}&y=${y}`)).z;
 
   rover = (key: string) => this.request<RoverGeometry>("GET", `/api/rovers/${encodeURIComponent(key)}`);
 

@@ -1,38 +1,13 @@
 // Tiles of a prepared terrain (docs/tiles.md): its TileMatrixSet, height tiles (258² float32 with a
 // one-pixel border) and image tiles. The 3D terrain loads hundreds of these, so every request can be
 // aborted when the camera has moved on; tile answers are immutable, so the browser caches them.
-import { ApiError, oneTileMatrixSet, TerrainOut } from "./client";
+import { ApiError, oneTileMatrixSet, type TerrainOut, type TileMatrixSet, type TilesInfo } from "./client";
 
-/** `TerrainOut.tiles` of docs/tiles.md (null until the terrain is ready). */
-export interface TilesInfo {
-  tile_size: number;
-  minzoom: number;
-  maxzoom: number;
-  height_zoom: number;
-  layers: string[];
-  formats: Record<string, string>;
-  tms: string;
-  image: string; // "/api/terrains/3/v/…/{layer}/{z}/{x}/{y}.{format}"
-  heights: string; // "/api/terrains/3/v/…/heights/{z}/{x}/{y}.f32"
-}
+export type { TileMatrix, TileMatrixSet, TilesInfo } from "./client";
 
-/** One matrix of an OGC TileMatrixSet JSON (the fields the 3D terrain reads). */
-export interface TileMatrix {
-  id: string;
-  cellSize: number;
-  pointOfOrigin: [number, number];
-  tileWidth: number;
-  tileHeight: number;
-  matrixWidth: number;
-  matrixHeight: number;
-}
-
-export interface TileMatrixSet { tileMatrices: TileMatrix[] }
-
-/** The terrain's tiles, once it is ready; the schema gains the field when the API is regenerated. */
+/** The terrain's tiles, once it is ready (null while it is prepared, or when it failed). */
 export function tilesOf(terrain: TerrainOut): TilesInfo | null {
-  const t = (terrain as { tiles?: TilesInfo | null; status?: string }).tiles;
-  return t ?? null;
+  return terrain.tiles ?? null;
 }
 
 export function tileUrl(template: string, z: number, x: number, y: number, layer = "", format = ""): string {

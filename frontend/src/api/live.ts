@@ -1,12 +1,7 @@
 // The plan's live event stream (the browser's session cookie authenticates it; same origin only).
-export interface PlanEvent {
-  event_id: number;
-  plan_id: number;
-  revision: number;
-  kind: string;
-  payload: Record<string, unknown>;
-  author: string;
-}
+import type { components } from "./schema";
+
+export type PlanEvent = components["schemas"]["PlanEvent"];
 
 /** Subscribe to a plan's changes; reconnects after a drop, resuming after the last event seen. */
 export function subscribePlan(planId: number, onEvent: (e: PlanEvent) => void): () => void {

@@ -54,7 +54,7 @@ export function mountPathCheck(root: HTMLElement, { store, playback }: PlanConte
     // Only the turns that need attention: a sweep into a hazard's margin or past a limit.
     turns.replaceChildren(...(sim.turns ?? []).filter((t) => t.class !== "safe" || t.flags.length).map((t) => {
       const h = t.nearest_hazard >= 0 ? sim.hazards[t.nearest_hazard] : undefined;
-      const why = [t.class !== "safe" ? `${t.class}${h ? ` ${h.comment || "hazard"}` : ""} (margin ${t.margin_m.toFixed(2)} m)` : "",
+      const why = [t.class !== "safe" ? `${t.class}${h ? ` ${h.comment || "hazard"}` : ""} (margin ${t.margin_m?.toFixed(2) ?? "—"} m)` : "",
         ...t.flags.map((f) => FLAG_NAMES[f] ?? f)].filter(Boolean).join(", ");
       return row(`turn at waypoint ${t.waypoint + 1} (${t.angle_deg > 0 ? "+" : ""}${t.angle_deg.toFixed(0)}°) at ${t.s.toFixed(1)} m: ${why}`, t.s);
     }));

@@ -1,12 +1,12 @@
 // Every change to a plan is a command (state/history.ts), so undo and redo come for free. Each
 // goes through ``write`` (state/planWrites.ts): based on the current revision, and fetching again
 // only what it changed.
-import type { Hazard, HazardIn } from "../api/client";
+import type { Hazard, HazardIn, PlanSettings, Waypoint } from "../api/client";
 import type { AppContext } from "./context";
 import type { Command } from "./history";
 import { HAZARDS, LATER, NOT_HAZARDS, refresh, write } from "./planWrites";
 
-type Point = { x: number; y: number };
+type Point = Waypoint;
 
 /** A stored hazard as the input that would recreate it (for undo, and for a drag's draft). */
 export const hazardIn = (h: Hazard): HazardIn => ({ x: h.x, y: h.y, z: h.z, radius: h.radius, comment: h.comment,
@@ -65,13 +65,12 @@ export function deleteHazard(ctx: AppContext, id: number, before: HazardIn): Com
   };
 }
 
-type Settings = { step: number; safe_distance: number; collision_distance: number; mode: "small_angle" | "exact" };
-type SettingsAndRover = { settings: Settings; rover: string };
+type SettingsAndRover = { settings: PlanSettings; rover: string };
 
 /** Change the plan's settings and rover preset (undo restores the previous ones). */
 export function editSettings(ctx: AppContext, next: SettingsAndRover): Command {
   const plan = ctx.store.get().view!.plan;
-  const before = { settings: plan.settings as Settings, rover: typeof plan.rover === "string" ? plan.rover : plan.rover.key };
+  const before = { settings: plan.settings, rover: typeof plan.rover === "string" ? plan.rover : plan.rover.key };
   const apply = async (value: SettingsAndRover) => {
     // The answer is the plan itself; the hazards do not change with the settings.
     await write(ctx, NOT_HAZARDS, (id, revision) => ctx.api.updatePlan(id, value, revision), (plan) => ({ plan }));

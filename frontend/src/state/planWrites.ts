@@ -38,8 +38,10 @@ export async function refresh(api: Api, store: Store, changed: Changed = HAZARDS
   const [hazards, simulation] = await Promise.all([changed.hazards ? api.hazards(id) : null, api.simulation(id)]);
   // A slow answer about an older revision must not roll the view back.
   const now = store.get().view;
-  if (!now || simulation.revision < now.revision) return;
-  store.view({ ...(hazards ? { hazards } : {}), simulation, revision: simulation.revision });
+  // The plan's simulation always names its revision (only a draft's, POST /api/simulate, has none).
+  const revision = simulation.revision ?? now?.revision ?? 0;
+  if (!now || revision < now.revision) return;
+  store.view({ ...(hazards ? { hazards } : {}), simulation, revision });
 }
 
 /** After a refused edit (e.g. made on a stale revision): load the whole plan as it is now. */

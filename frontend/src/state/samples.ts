@@ -1,7 +1,10 @@
 // Reading the simulation's sample columns at a distance along the path.
-import type { Simulation } from "../api/client";
 
-export type Columns = NonNullable<Simulation["samples"]>;
+/**
+ * Sample columns by name, as the readers below take them: the simulation's ``SimulationSamples``
+ * (api/client.ts), or any subset of its columns (a test's few).
+ */
+export type Columns = { readonly s: readonly number[] } & Readonly<Partial<Record<string, readonly unknown[]>>>;
 
 /** Index of the last sample at or before ``s`` (0 before the start), by binary search. */
 export function sampleIndex(ss: ArrayLike<number>, s: number): number {

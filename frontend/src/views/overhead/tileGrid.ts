@@ -21,7 +21,7 @@ export function gridOptions(tms: TileMatrixSet): GridOptions {
   const [a, b] = first.pointOfOrigin;
   if (first.cornerOfOrigin && first.cornerOfOrigin !== "topLeft") throw new Error("tile matrices must start top left");
   return {
-    origin: northFirst(tms.orderedAxes) ? [b, a] : [a, b],
+    origin: northFirst(tms.orderedAxes ?? undefined) ? [b, a] : [a, b],
     resolutions: matrices.map((m) => m.cellSize),
     tileSize: [first.tileWidth, first.tileHeight],
     sizes: matrices.map((m) => [m.matrixWidth, m.matrixHeight]),

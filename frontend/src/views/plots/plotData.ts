@@ -1,5 +1,6 @@
 // The columns the angle plots show, with the rover's limits as constant lines (pure: tested alone).
 import type { RoverGeometry, Simulation } from "../../api/client";
+import type { Columns } from "../../state/samples";
 
 export interface SeriesSpec { label: string; colour: string; dash?: number[]; values: (number | null)[] }
 // ``yMax``: the top of the y axis, when the data can run far above the interesting range.
@@ -9,7 +10,7 @@ const LIMIT = [6, 4];
 
 export function plotSpecs(sim: Simulation, rover: RoverGeometry | null, settings: { safe_distance: number;
   collision_distance: number }): PlotSpec[] {
-  const c = sim.samples!;
+  const c: Columns = sim.samples!;
   const x = c.s as number[];
   const col = (name: string) => (c[name] as (number | null)[] | undefined) ?? x.map(() => null);
   const flat = (v: number) => x.map(() => v);

@@ -2,6 +2,7 @@
 // yellow discs at their centre height with a stem down to the ground.
 import * as THREE from "three";
 import type { Simulation } from "../../api/client";
+import type { components } from "../../api/schema";
 import { CLASS_COLOURS, rgb } from "../../ui/colours";
 import { type Built, rebuildFor } from "./changes";
 
@@ -46,7 +47,8 @@ export function pathRibbon(sim: Simulation, ground: Ground, origin: THREE.Vector
   return mesh;
 }
 
-export interface HazardShape { id?: number; x: number; y: number; z?: number | null; radius: number; comment: string }
+/** A stored hazard (with its id, for picking) or one the simulation reports. */
+export type HazardShape = components["schemas"]["SimulatedHazard"] & { id?: number };
 
 /**
  * One group holding every hazard: a translucent yellow wall round its radius, centred on its
