@@ -10,8 +10,11 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from ..errors import InputError, TerrainError
+from ..storage import plans as store
 from ..terrain import Terrain
 from ..terrain.published import keep_files
+from .terrains import describe
+from .versions import record_version
 
 ALLOWED = {".tif", ".tiff", ".img", ".cub", ".jp2", ".png", ".jpg", ".jpeg"}
 CHUNK = 1 << 20
@@ -135,3 +138,17 @@ def accept_upload(data_dir: Path, dem, dem_name: str, ortho=None, ortho_name: st
             kept.append(name)
         keep_files(data_dir, *kept)  # with WITS_TILE_STORE, into the store too: other replicas open it there
         return terrain, kept[0], kept[1]
+
+
+def record_upload(db, data_dir: Path, name: str, dem, dem_name: str, ortho=None, ortho_name: str | None = None,
+                  user=None):
+    """Accept an uploaded DEM (± ortho) with :func:`accept_upload` and record it as a terrain to prepare.
+
+    The record is ``status="preparing"``: its tile files are made by the background preparer
+    once the caller has committed it. Examples: ``record_upload(db, data_dir, "Gale", f, "dem.tif")``.
+    """
+    terrain, dem_file, ortho_file = accept_upload(data_dir, dem, dem_name, ortho, ortho_name)
+    return store.add_terrain(db, name=name, kind="upload", dem_file=dem_file, ortho_file=ortho_file,
+                             params={"dem": dem_name, "ortho": ortho_name if ortho is not None else None},
+                             info=describe(terrain), created_by=user.id if user else None, status="preparing",
+                             progress=0.0, version=record_version("upload", {}, dem_file, ortho_file))

@@ -1,15 +1,12 @@
 from typing import Annotated
 
-import numpy as np
 from fastapi import APIRouter, Depends, File, Form, Query, Request, Response, UploadFile
 from starlette.concurrency import run_in_threadpool
 
-from ...errors import InputError
 from ...plans import service
 from ...plans.registration import register_terrain
-from ...plans.terrains import describe
-from ...plans.uploads import accept_upload
-from ...plans.versions import record_version
+from ...plans.terrains import heights_level
+from ...plans.uploads import record_upload
 from ...plans.schema import NO_NUL, RegisterTerrainIn, SyntheticTerrainIn, TerrainOut
 from ...storage import plans as store
 from ...storage.models import User
@@ -47,14 +44,9 @@ async def upload_terrain(request: Request, db: DbSession, user: Planner,
     refused (422) and not kept. The answer is ``status: "preparing"``: the tile files are prepared
     in the background (poll ``GET /api/terrains/{id}`` until ``ready``).
     """
-    data_dir = request.app.state.settings.data_dir
-    terrain, dem_file, ortho_file = await run_in_threadpool(
-        accept_upload, data_dir, dem.file, dem.filename, ortho.file if ortho else None,
-        ortho.filename if ortho else None)
-    record = store.add_terrain(db, name=name, kind="upload", dem_file=dem_file, ortho_file=ortho_file,
-                               params={"dem": dem.filename, "ortho": ortho.filename if ortho else None},
-                               info=describe(terrain), created_by=user.id, status="preparing", progress=0.0,
-                               version=record_version("upload", {}, dem_file, ortho_file))
+    record = await run_in_threadpool(record_upload, db, request.app.state.settings.data_dir, name, dem.file,
+                                     dem.filename, ortho.file if ortho else None, ortho.filename if ortho else None,
+                                     user)
     _prepare_later(request, db, record)
     return _out(request, record)
 
@@ -95,16 +87,10 @@ def heights(terrain_id: int, request: Request, db: DbSession, runner: Runner, _u
     cache = {"ETag": etag, "Cache-Control": "private, max-age=3600"}  # a terrain never changes
     if request.headers.get("if-none-match") == etag:
         return Response(status_code=304, headers=cache)
-    terrain = runner.terrain_of(record)
-    pyramid = terrain.pyramid()
-    k = pyramid.n_levels - 1 if level == -1 else level
-    if k >= pyramid.n_levels:
-        raise InputError(f"level must be below {pyramid.n_levels}", field="level")
-    z = np.ascontiguousarray(pyramid.level(k), dtype="<f4")
-    scale = pyramid.cell_scale(k)
-    headers = {"X-Shape": f"{z.shape[0]},{z.shape[1]}", "X-Levels": str(pyramid.n_levels),
-               "X-Cell-Size": f"{terrain.resolution[0] * scale},{terrain.resolution[1] * scale}",
-               "X-Origin": f"{terrain.origin[0]},{terrain.origin[1]}", **cache}
+    z, where = heights_level(runner.terrain_of(record), level)
+    headers = {"X-Shape": f"{z.shape[0]},{z.shape[1]}", "X-Levels": str(where["levels"]),
+               "X-Cell-Size": "{},{}".format(*where["cell_size"]), "X-Origin": "{},{}".format(*where["origin"]),
+               **cache}
     return Response(z.tobytes(), media_type="application/octet-stream", headers=headers)
 
 
