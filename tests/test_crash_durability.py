@@ -205,7 +205,9 @@ def test_sigkill_during_a_terrain_upload_leaves_no_half_imported_terrain(tmp_pat
         noise = np.random.default_rng(3).normal(0, 1, 5_000_000).astype(np.float32).tobytes()  # 20 MB, ~3 s
         slow = SlowFile(noise)
         thread = upload_in_thread(server, {"dem": ("slow.tif", slow)})
-        time.sleep(1.0)
+        deadline = time.monotonic() + 60
+        while slow.pos < len(noise) // 8 and time.monotonic() < deadline:  # until the body is well under way
+            time.sleep(0.005)
         assert 0 < slow.pos < len(noise)  # the kill comes mid-body
     else:
         dem = sparse_dem(tmp_path / "big.tif", 6000)  # 36 M cells: a second or so of streaming into the cache

@@ -74,7 +74,7 @@ def test_a_big_upload_keeps_the_servers_memory_flat(tmp_path, big_dem):
             assert terrain["info"]["shape"] == [ROWS, COLS]
             deadline = time.monotonic() + 600
             while terrain["status"] == "preparing" and time.monotonic() < deadline:
-                time.sleep(1)
+                time.sleep(0.2)
                 terrain = c.get(f"/api/terrains/{terrain['id']}").json()
             sampler.done.set()
             sampler.join()
