@@ -49,8 +49,22 @@ def postgres():
     from pg import Cluster
 
     cluster = Cluster()
+    cluster.before_stop = []  # e.g. the shared PostgreSQL server (server.shared): stopped first
     yield cluster
-    cluster.stop()
+    try:
+        for stop in cluster.before_stop:
+            stop()
+    finally:
+        cluster.stop()
+
+
+@pytest.fixture(scope="session")
+def shared_servers():
+    """The servers of :func:`server.shared`, by database: one each per session (per xdist worker)."""
+    servers = {}
+    yield servers
+    for s in servers.values():
+        s.stop()
 
 
 @pytest.fixture(scope="module")

@@ -139,3 +139,25 @@ def serve(request, tmp_path_factory, name: str):
     s = Server(tmp_path_factory.mktemp(name), database_url=url)
     yield s
     s.stop()
+
+
+def shared(request, database: str | None = None) -> Server:
+    """The server this worker's modules share on ``database`` (``"sqlite"`` or ``"postgresql"``; by
+    default the fixture's ``request.param``, else sqlite), started on first use, stopped at the end of
+    the session. Modules on it never assume an empty server: they make their own plans, terrains and
+    users (with names of their own) and find them by id or name; the plan and terrain a fresh server
+    makes ("First drive", terrain 1) are there and are only read. A module that needs other settings,
+    its own data directory, a restart or a kill, or that lists or deletes what others made, takes a
+    :func:`serve` or a :class:`Server` of its own."""
+    database = database or getattr(request, "param", "sqlite")
+    servers = request.getfixturevalue("shared_servers")
+    if database not in servers:
+        url = None
+        if database == "postgresql":
+            cluster = request.getfixturevalue("postgres")
+            url = cluster.new_database()
+        data = request.getfixturevalue("tmp_path_factory").mktemp(f"shared-{database}")
+        servers[database] = Server(data, database_url=url)
+        if database == "postgresql":  # stopped before the cluster is, whichever session fixture ends first
+            cluster.before_stop.append(lambda: servers.pop("postgresql").stop())
+    return servers[database]

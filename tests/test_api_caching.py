@@ -3,14 +3,12 @@ import time
 
 import pytest
 
-from server import Server
+from server import shared
 
 
 @pytest.fixture(scope="module")
-def server(tmp_path_factory):
-    s = Server(tmp_path_factory.mktemp("caching"))
-    yield s
-    s.stop()
+def server(request):
+    return shared(request)
 
 
 def test_the_overhead_image_is_encoded_once_and_revalidated(server):

@@ -4,14 +4,14 @@ import math
 import pytest
 
 import wits
-from server import serve
+from server import shared
 
 FIELDS = {"x", "y", "z", "radius", "comment", "kind", "value"}
 
 
 @pytest.fixture(scope="module")
-def server(request, tmp_path_factory):
-    yield from serve(request, tmp_path_factory, "wits-detect")
+def server(request):
+    return shared(request)
 
 
 

@@ -5,15 +5,15 @@ import numpy as np
 import pytest
 
 import wits
-from server import serve
+from server import shared
 
 TERRAIN = wits.Terrain.synthetic(seed=1, size_m=100.0, cell_size=0.1)  # the first start's default terrain
 START, GOAL = (20.0, 50.0), (80.0, 50.0)
 
 
 @pytest.fixture(scope="module")
-def server(request, tmp_path_factory):
-    yield from serve(request, tmp_path_factory, "repair")
+def server(request):
+    return shared(request)
 
 
 

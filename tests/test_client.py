@@ -7,16 +7,14 @@ from wits.client import ConnectionFailed, Simulation
 from wits.errors import AuthError, ConflictError, ForbiddenError, InputError, NotFoundError
 from wits.plans.schema import Hazard, Plan, TerrainOut
 
-from server import Server, free_port
+from server import free_port, shared
 
 VIEWER_PASSWORD = "a viewer's long password"
 
 
 @pytest.fixture(scope="module")
-def server(tmp_path_factory):
-    s = Server(tmp_path_factory.mktemp("client"))
-    yield s
-    s.stop()
+def server(request):
+    return shared(request)
 
 
 @pytest.fixture(scope="module")

@@ -5,14 +5,12 @@ import pytest
 import wits
 from wits.errors import ForbiddenError, InputError
 
-from server import Server
+from server import shared
 
 
 @pytest.fixture(scope="module")
-def server(tmp_path_factory):
-    s = Server(tmp_path_factory.mktemp("client-tools"))
-    yield s
-    s.stop()
+def server(request):
+    return shared(request)
 
 
 @pytest.fixture(scope="module")
