@@ -8,6 +8,7 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Literal
 
+import numpy as np
 from pydantic import BaseModel, Field, field_serializer
 
 from ..traverse.settings import Waypoint
@@ -75,8 +76,6 @@ class Waypoints(BaseModel):
 
     def array(self):
         """The waypoints as an (n, 2) float array of (x, y)."""
-        import numpy as np  # only scripts ask for arrays; the server never does
-
         return np.array([(w.x, w.y) for w in self.waypoints], dtype=float).reshape(-1, 2)
 
 
