@@ -4,16 +4,13 @@ Each was a 500, an answer the OpenAPI document did not describe, or input of the
 """
 import pytest
 
-from server import Server
+from server import shared
 
 
 @pytest.fixture(scope="module", params=["sqlite", "postgresql"])
-def admin(request, tmp_path_factory):
-    url = request.getfixturevalue("postgres").new_database() if request.param == "postgresql" else None
-    s = Server(tmp_path_factory.mktemp("wits-contract"), database_url=url)
-    with s.client() as c:
+def admin(request):
+    with shared(request).client() as c:
         yield c
-    s.stop()
 
 
 @pytest.fixture(scope="module")

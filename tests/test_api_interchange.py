@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from server import free_port, serve
+from server import free_port, shared
 from utm_dem import latitude_on_central_meridian, write_utm_dem
 
 WITS = Path(sys.executable).with_name("wits")
@@ -19,8 +19,8 @@ HAZARD_FIELDS = ("x", "y", "z", "radius", "comment", "source")
 
 
 @pytest.fixture(scope="module", params=["sqlite", "postgresql"])
-def server(request, tmp_path_factory):
-    yield from serve(request, tmp_path_factory, "interchange")
+def server(request):
+    return shared(request)
 
 
 
