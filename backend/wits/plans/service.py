@@ -4,14 +4,16 @@ Routes call these; the caller commits. ``db`` is a storage session; SQL stays in
 """
 from __future__ import annotations
 
-from ..errors import InputError, RevisionRequired, WitsError
+from ..errors import InputError, NotFoundError, RevisionRequired, WitsError
 from ..rovers import resolve
+from ..storage import accounts as users
 from ..storage import plans as store
 from ..storage.models import utcnow
 from ..terrain import Terrain
 from ..terrain.prepare import read_meta
 from ..terrain.published import local_prepared, prepare_version
 from .inputs import rover_of
+from .payloads import Member, MemberRemoved
 from .schema import Hazard, HazardIn, Plan, PlanCreate, PlanSettings, PlanUpdate, TerrainOut, TilesInfo, WaypointsIn
 from .terrains import describe
 from .versions import record_version
@@ -195,3 +197,37 @@ def set_waypoints(db, plan, terrain: Terrain, data: WaypointsIn, based_on: int |
 def delete_plan(db, plan, based_on: int | None) -> None:
     store.bump_revision(db, plan, needs_revision(based_on))  # a stale delete is refused like any write
     store.delete_plan(db, plan)
+
+
+# -- roles granted on one plan, on top of each user's global role (/api/plans/{id}/members) --
+
+def list_members(db, plan) -> list[Member]:
+    """Every role granted on the plan.
+
+    Examples
+    --------
+    >>> list_members(db, plan)                     # doctest: +SKIP
+    [Member(username='ada', role='planner')]
+    """
+    return [Member(username=name, role=role) for name, role in store.members(db, plan.id)]
+
+
+def _user(db, username: str):
+    user = users.get_user(db, username)
+    if user is None:
+        raise NotFoundError(f"no user {username!r}", field="username")
+    return user
+
+
+def set_member(db, plan, username: str, role: str) -> Member:
+    """Give ``username`` the role viewer, scientist or planner on the plan."""
+    store.set_member(db, plan.id, _user(db, username).id, role)
+    return Member(username=username, role=role)
+
+
+def remove_member(db, plan, username: str) -> MemberRemoved:
+    """Take back the role ``username`` has on the plan."""
+    user = users.get_user(db, username)
+    if user is None or not store.remove_member(db, plan.id, user.id):
+        raise NotFoundError(f"{username!r} has no role on plan {plan.id}", field="username")
+    return MemberRemoved(removed=username)

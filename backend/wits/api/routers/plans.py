@@ -3,7 +3,7 @@ from typing import Literal
 from fastapi import APIRouter
 from pydantic import BaseModel, ConfigDict
 
-from ...plans import members, service
+from ...plans import service
 from ...plans.payloads import Member, MemberRemoved, PlanDeleted, Waypoints
 from ...plans.schema import Change, Plan, PlanCreate, PlanUpdate, WaypointsIn
 from ...storage import plans as store
@@ -62,14 +62,14 @@ class MemberIn(BaseModel):
 @router.get("/{plan_id}/members")
 def list_members(plan: PlanDep, db: DbSession) -> list[Member]:
     """Roles granted on this plan, on top of each user's global role."""
-    return members.list_members(db, plan)
+    return service.list_members(db, plan)
 
 
 @router.put("/{plan_id}/members/{username}")
 def set_member(plan: PlannerPlan, username: str, data: MemberIn, db: DbSession) -> Member:
-    return members.set_member(db, plan, username, data.role)
+    return service.set_member(db, plan, username, data.role)
 
 
 @router.delete("/{plan_id}/members/{username}")
 def remove_member(plan: PlannerPlan, username: str, db: DbSession) -> MemberRemoved:
-    return members.remove_member(db, plan, username)
+    return service.remove_member(db, plan, username)
