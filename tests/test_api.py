@@ -3,13 +3,13 @@ import numpy as np
 import pytest
 
 import wits
-from server import serve
+from server import shared
 
 
 @pytest.fixture(scope="module", params=["sqlite", "postgresql"])
-def server(request, tmp_path_factory):
+def server(request):
     """The whole suite runs twice: on SQLite, and on a real PostgreSQL cluster."""
-    yield from serve(request, tmp_path_factory, "wits-data")
+    return shared(request)
 
 
 

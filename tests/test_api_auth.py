@@ -5,16 +5,16 @@ import httpx
 import pytest
 from websockets.sync.client import connect
 
-from server import Server
+from server import shared
 
 
 @pytest.fixture(scope="module")
-def server(tmp_path_factory):
-    s = Server(tmp_path_factory.mktemp("auth"))
+def server(request):
+    s = shared(request)
     with s.client() as admin:
-        admin.post("/api/users", json={"username": "ana", "password": "a good long password", "role": "scientist"})
-    yield s
-    s.stop()
+        r = admin.post("/api/users", json={"username": "ana", "password": "a good long password", "role": "scientist"})
+        assert r.status_code == 201, r.text
+    return s
 
 
 def test_login_sets_a_safe_cookie_and_writes_need_the_csrf_token(server):
