@@ -5,7 +5,9 @@ from sqlalchemy import delete, select
 from sqlalchemy.orm import Session, sessionmaker
 
 from ..accounts.throttle import LIMITS, LoginLimits, seconds_to_wait
-from .models import LoginFailure, utcnow
+from ..errors import AuthError, RateLimitedError
+from . import accounts
+from .models import LoginFailure, User, utcnow
 
 
 def _newest(db: Session, column, value: str, limits: LoginLimits, count: int, now) -> list:
@@ -37,3 +39,27 @@ def record_failure(sessions: sessionmaker[Session], username: str, address: str,
 def forget_failures(db: Session, username: str, address: str) -> None:
     """After a successful login: this name's failures from this address no longer count (others' still do)."""
     db.execute(delete(LoginFailure).where(LoginFailure.username == username, LoginFailure.address == address))
+
+
+def log_in(db: Session, sessions: sessionmaker[Session], username: str, password: str, address: str,
+           limits: LoginLimits = LIMITS) -> tuple[User, str, str]:
+    """A browser login attempt from ``address``: ``(user, session cookie secret, CSRF token)``.
+
+    Refused with :class:`~wits.errors.RateLimitedError` while the name or the address has failed too
+    often, and with :class:`~wits.errors.AuthError` naming ``password`` for a wrong one (counted in a
+    transaction of its own, so the refusal's rollback keeps it).
+
+    Examples
+    --------
+    >>> user, secret, csrf = log_in(db, sessions, "admin", password, "127.0.0.1")  # doctest: +SKIP
+    """
+    wait = wait_seconds(db, username, address, limits)
+    if wait is not None:
+        raise RateLimitedError(f"too many failed logins; try again in {wait} s", retry_after=wait)
+    user = accounts.authenticate(db, username, password)
+    if user is None:
+        record_failure(sessions, username, address, limits)
+        raise AuthError("wrong user name or password", field="password")
+    forget_failures(db, username, address)
+    secret, csrf = accounts.open_session(db, user)
+    return user, secret, csrf

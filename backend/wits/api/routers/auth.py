@@ -2,7 +2,6 @@ from fastapi import APIRouter, Request, Response
 
 from ...accounts.schema import LoggedOut, LoginIn, Session
 from ...accounts.throttle import LoginLimits
-from ...errors import AuthError, RateLimitedError
 from ...storage import accounts as users
 from ...storage import logins
 from ..deps import SESSION_COOKIE, CurrentUser, DbSession
@@ -21,15 +20,7 @@ def login(data: LoginIn, db: DbSession, request: Request, response: Response) ->
     Failed logins are limited per user name and per client address (docs/security.md)."""
     address = request.client.host if request.client else "unknown"
     limits = LoginLimits(window_s=request.app.state.settings.login_window_s)
-    wait = logins.wait_seconds(db, data.username, address, limits)
-    if wait is not None:
-        raise RateLimitedError(f"too many failed logins; try again in {wait} s", retry_after=wait)
-    user = users.authenticate(db, data.username, data.password)
-    if user is None:
-        logins.record_failure(request.app.state.sessions, data.username, address, limits)
-        raise AuthError("wrong user name or password", field="password")
-    logins.forget_failures(db, data.username, address)
-    secret, csrf = users.open_session(db, user)
+    user, secret, csrf = logins.log_in(db, request.app.state.sessions, data.username, data.password, address, limits)
     response.set_cookie(SESSION_COOKIE, secret, httponly=True, samesite="strict", path="/",
                         secure=request.url.scheme == "https", max_age=users.SESSION_HOURS * 3600)
     return Session(username=user.username, role=user.role, csrf_token=csrf)
