@@ -49,7 +49,7 @@ def postgres():
     from pg import Cluster
 
     cluster = Cluster()
-    cluster.before_stop = []  # e.g. the shared PostgreSQL server (server.shared): stopped first
+    cluster.before_stop = []  # e.g. the shared PostgreSQL server (server.shared_server): stopped first
     yield cluster
     try:
         for stop in cluster.before_stop:
@@ -60,7 +60,7 @@ def postgres():
 
 @pytest.fixture(scope="session")
 def shared_servers():
-    """The servers of :func:`server.shared`, by database: one each per session (per xdist worker)."""
+    """The servers of :func:`server.shared_server`, by database: one each per session (per xdist worker)."""
     servers = {}
     yield servers
     for s in servers.values():

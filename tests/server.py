@@ -141,7 +141,7 @@ def serve(request, tmp_path_factory, name: str):
     s.stop()
 
 
-def shared(request, database: str | None = None) -> Server:
+def shared_server(request, database: str | None = None) -> Server:
     """The server this worker's modules share on ``database`` (``"sqlite"`` or ``"postgresql"``; by
     default the fixture's ``request.param``, else sqlite), started on first use, stopped at the end of
     the session. Modules on it never assume an empty server: they make their own plans, terrains and

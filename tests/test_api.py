@@ -3,13 +3,13 @@ import numpy as np
 import pytest
 
 import wits
-from server import shared
+from server import shared_server
 
 
 @pytest.fixture(scope="module", params=["sqlite", "postgresql"])
 def server(request):
     """The whole suite runs twice: on SQLite, and on a real PostgreSQL cluster."""
-    return shared(request)
+    return shared_server(request)
 
 
 

@@ -5,12 +5,12 @@ import httpx
 import pytest
 from websockets.sync.client import connect
 
-from server import shared
+from server import shared_server
 
 
 @pytest.fixture(scope="module")
 def server(request):
-    s = shared(request)
+    s = shared_server(request)
     with s.client() as admin:
         r = admin.post("/api/users", json={"username": "ana", "password": "a good long password", "role": "scientist"})
         assert r.status_code == 201, r.text

@@ -3,12 +3,12 @@ import time
 
 import pytest
 
-from server import shared
+from server import shared_server
 
 
 @pytest.fixture(scope="module")
 def server(request):
-    return shared(request)
+    return shared_server(request)
 
 
 def test_the_overhead_image_is_encoded_once_and_revalidated(server):

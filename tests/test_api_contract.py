@@ -4,12 +4,12 @@ Each was a 500, an answer the OpenAPI document did not describe, or input of the
 """
 import pytest
 
-from server import shared
+from server import shared_server
 
 
 @pytest.fixture(scope="module", params=["sqlite", "postgresql"])
 def admin(request):
-    with shared(request).client() as c:
+    with shared_server(request).client() as c:
         yield c
 
 

@@ -4,14 +4,14 @@ import math
 import pytest
 
 import wits
-from server import shared
+from server import shared_server
 
 FIELDS = {"x", "y", "z", "radius", "comment", "kind", "value"}
 
 
 @pytest.fixture(scope="module")
 def server(request):
-    return shared(request)
+    return shared_server(request)
 
 
 

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from server import free_port, shared
+from server import free_port, shared_server
 from utm_dem import latitude_on_central_meridian, write_utm_dem
 
 WITS = Path(sys.executable).with_name("wits")
@@ -20,7 +20,7 @@ HAZARD_FIELDS = ("x", "y", "z", "radius", "comment", "source")
 
 @pytest.fixture(scope="module", params=["sqlite", "postgresql"])
 def server(request):
-    return shared(request)
+    return shared_server(request)
 
 
 

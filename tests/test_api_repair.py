@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import wits
-from server import shared
+from server import shared_server
 
 TERRAIN = wits.Terrain.synthetic(seed=1, size_m=100.0, cell_size=0.1)  # the first start's default terrain
 START, GOAL = (20.0, 50.0), (80.0, 50.0)
@@ -13,7 +13,7 @@ START, GOAL = (20.0, 50.0), (80.0, 50.0)
 
 @pytest.fixture(scope="module")
 def server(request):
-    return shared(request)
+    return shared_server(request)
 
 
 

@@ -13,7 +13,7 @@ from rasterio.windows import Window
 
 import wits
 import shared
-from server import Server
+from server import shared_server
 from wits.terrain.prepare import read_meta
 from wits.terrain.tiling import tile_matrix_set
 
@@ -22,10 +22,8 @@ SYNTH = {"name": "tiles", "seed": 5, "size_m": 60.0, "cell_size": 0.1}  # 600² 
 
 
 @pytest.fixture(scope="module")
-def server(tmp_path_factory):
-    s = Server(tmp_path_factory.mktemp("tiles"))
-    yield s
-    s.stop()
+def server(request):
+    return shared_server(request)
 
 
 @pytest.fixture(scope="module")

@@ -7,14 +7,14 @@ from wits.client import ConnectionFailed, Simulation
 from wits.errors import AuthError, ConflictError, ForbiddenError, InputError, NotFoundError
 from wits.plans.schema import Hazard, Plan, TerrainOut
 
-from server import free_port, shared
+from server import free_port, shared_server
 
 VIEWER_PASSWORD = "a viewer's long password"
 
 
 @pytest.fixture(scope="module")
 def server(request):
-    return shared(request)
+    return shared_server(request)
 
 
 @pytest.fixture(scope="module")

@@ -5,12 +5,12 @@ import pytest
 import wits
 from wits.errors import ForbiddenError, InputError
 
-from server import shared
+from server import shared_server
 
 
 @pytest.fixture(scope="module")
 def server(request):
-    return shared(request)
+    return shared_server(request)
 
 
 @pytest.fixture(scope="module")
