@@ -10,7 +10,7 @@ from fastapi.routing import APIRoute
 from websockets.sync.client import connect
 
 import wits.client
-from server import serve
+from server import shared_server
 from wits.accounts import schema as accounts
 from wits.api import create_app
 from wits.detect import Suggestion, Thresholds
@@ -112,8 +112,9 @@ def test_the_clients_other_models_are_the_apis_too(app):
 
 
 @pytest.fixture(scope="module")
-def server(request, tmp_path_factory):
-    yield from serve(request, tmp_path_factory, "wits-models")
+def server(request):
+    """The worker's shared server: this module makes its own terrain, plans, users and tokens."""
+    return shared_server(request)
 
 
 @pytest.fixture(scope="module")
@@ -175,14 +176,15 @@ def test_suggestions_and_proposals_are_their_models(admin, plan):
 
 
 def test_sessions_users_and_tokens_are_their_models(server, admin):
-    same(accounts.User, admin.post("/api/users", json={"username": "mia", "password": "0123456789ab",
+    same(accounts.User, admin.post("/api/users", json={"username": "models.mia", "password": "0123456789ab",
                                                        "role": "scientist"}).json())
-    same(accounts.IssuedToken, admin.post("/api/users/mia/tokens", json={"name": "x"}).json())
-    same(accounts.NewToken, admin.post("/api/me/tokens", json={"name": "y"}).json())
+    same(accounts.IssuedToken, admin.post("/api/users/models.mia/tokens", json={"name": "x"}).json())
+    same(accounts.NewToken, admin.post("/api/me/tokens", json={"name": "models-token"}).json())
     tokens = [same(accounts.Token, t) for t in admin.get("/api/me/tokens").json()]
-    same(accounts.Revoked, admin.delete(f"/api/me/tokens/{tokens[-1].id}").json())
+    mine = next(t for t in tokens if t.name == "models-token" and not t.revoked)
+    same(accounts.Revoked, admin.delete(f"/api/me/tokens/{mine.id}").json())
     with server.client(token=None) as browser:
-        login = same(accounts.Session, browser.post("/api/auth/login", json={"username": "mia",
+        login = same(accounts.Session, browser.post("/api/auth/login", json={"username": "models.mia",
                                                                              "password": "0123456789ab"}).json())
         assert same(accounts.Session, browser.get("/api/auth/session").json()) == login
         same(accounts.LoggedOut, browser.post("/api/auth/logout", headers={"X-CSRF-Token": login.csrf_token}).json())
@@ -190,10 +192,10 @@ def test_sessions_users_and_tokens_are_their_models(server, admin):
 
 
 def test_members_and_plan_deletes_are_their_models(admin, plan):
-    admin.post("/api/users", json={"username": "ned", "password": "0123456789ab", "role": "viewer"})
-    same(payloads.Member, admin.put(f"/api/plans/{plan['id']}/members/ned", json={"role": "planner"}).json())
+    admin.post("/api/users", json={"username": "models.ned", "password": "0123456789ab", "role": "viewer"})
+    same(payloads.Member, admin.put(f"/api/plans/{plan['id']}/members/models.ned", json={"role": "planner"}).json())
     assert [same(payloads.Member, m) for m in admin.get(f"/api/plans/{plan['id']}/members").json()]
-    same(payloads.MemberRemoved, admin.delete(f"/api/plans/{plan['id']}/members/ned").json())
+    same(payloads.MemberRemoved, admin.delete(f"/api/plans/{plan['id']}/members/models.ned").json())
     doomed = admin.post("/api/plans", json={"name": "doomed", "terrain_id": plan["terrain_id"]}).json()
     same(payloads.PlanDeleted, admin.delete(f"/api/plans/{doomed['id']}",
                                             headers={"If-Match": str(doomed["revision"])}).json())
