@@ -12,7 +12,7 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..traverse import SimulationResult
+from ..traverse import Hazard, SimulationResult
 
 HazardClass = Literal["safe", "risky", "collision"]
 PoseFlagName = Literal["off_terrain", "unreachable", "tilt", "rocker", "bogie", "clearance", "wheel_step"]
@@ -114,14 +114,11 @@ class Turn(_Out):
     flags: list[PoseFlagName]
 
 
-class SimulatedHazard(_Out):
-    """A hazard zone as the simulation used it (``z`` the terrain height where none was given)."""
+class SimulatedHazard(Hazard):
+    """A hazard zone as the simulation used it: a :class:`wits.Hazard`, ``z`` the terrain height where none
+    was given (null off the terrain)."""
 
-    x: float
-    y: float
-    radius: float
-    z: float | None
-    comment: str
+    model_config = ConfigDict(json_schema_serialization_defaults_required=True)  # every field is always sent
 
 
 class Simulation(_Out):

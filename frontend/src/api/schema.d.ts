@@ -1513,10 +1513,14 @@ export interface components {
         };
         /**
          * SimulatedHazard
-         * @description A hazard zone as the simulation used it (``z`` the terrain height where none was given).
+         * @description A hazard zone as the simulation used it: a :class:`wits.Hazard`, ``z`` the terrain height where none
+         *     was given (null off the terrain).
          */
         SimulatedHazard: {
-            /** Comment */
+            /**
+             * Comment
+             * @default
+             */
             comment: string;
             /** Radius */
             radius: number;
