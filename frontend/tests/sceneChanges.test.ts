@@ -1,6 +1,6 @@
 import { describe, expect, it } from "vitest";
 import type { Heights, Simulation } from "../src/api/client";
-import { behindRover, type Built, DrapeThrottle, drapeHeight, heightsArrived, isClick, isReady,
+import { behindRover, type Built, DrapeThrottle, drapeHeight, FrameRequests, heightsArrived, isClick, isReady,
   rebuildFor } from "../src/views/scene3d/changes";
 
 const sim = {} as Simulation;
@@ -86,5 +86,23 @@ describe("behindRover", () => {
     const close = (got: number[], want: number[]) => want.forEach((w, i) => expect(got[i]).toBeCloseTo(w, 9));
     close(behindRover({ x: 10, y: 20, z: 1 }, 0, 2), [5.6, 20, 3.64]);
     close(behindRover({ x: 0, y: 0, z: 0 }, Math.PI / 2, 1), [0, -2.2, 1.32]);
+  });
+});
+
+describe("FrameRequests", () => {
+  it("draws one frame for any number of requests before the display refresh, and none once stopped", () => {
+    const pending: (() => void)[] = [];
+    let draws = 0;
+    const frames = new FrameRequests(() => draws++, (cb) => pending.push(cb));
+    frames.request();
+    frames.request();
+    expect(pending.length).toBe(1);
+    pending.shift()!();
+    expect(draws).toBe(1);
+    frames.request(); // a request after the frame asks for the next one
+    frames.stop();
+    pending.shift()!();
+    frames.request();
+    expect([draws, pending.length]).toEqual([1, 0]);
   });
 });

@@ -84,3 +84,28 @@ export function behindRover(p: { x: number; y: number; z: number }, heading: num
   const back = span * 2.2;
   return [p.x - Math.cos(heading) * back, p.y - Math.sin(heading) * back, p.z + back * 0.6];
 }
+
+/**
+ * Frames on demand: however often a frame is asked for before the next display refresh, one is
+ * drawn; none once stopped (the view was disposed).
+ */
+export class FrameRequests {
+  private queued = false;
+  private stopped = false;
+
+  constructor(private draw: () => void,
+    private schedule: (callback: () => void) => void = (callback) => requestAnimationFrame(() => callback())) {}
+
+  request(): void {
+    if (this.queued || this.stopped) return;
+    this.queued = true;
+    this.schedule(() => {
+      this.queued = false;
+      if (!this.stopped) this.draw();
+    });
+  }
+
+  stop(): void {
+    this.stopped = true;
+  }
+}

@@ -110,3 +110,13 @@ export class SceneGround {
     this.chunked?.dispose();
   }
 }
+
+/**
+ * The world's origin (the terrain's centre at its lowest height) and the terrain's larger side:
+ * the world is shifted so that GPU float32 keeps centimetres on projected coordinates of 10⁶ m.
+ */
+export function worldFrame(terrain: TerrainOut): { origin: THREE.Vector3; size: number } {
+  const [x0, y0, x1, y1] = terrain.info.bounds as Bounds;
+  const zr = (terrain.info as { z_range?: [number, number] }).z_range;
+  return { origin: new THREE.Vector3((x0 + x1) / 2, (y0 + y1) / 2, zr ? zr[0] : 0), size: Math.max(x1 - x0, y1 - y0) };
+}

@@ -4,34 +4,30 @@
 // (roverRig.ts), with an orbit camera or a follow camera that keeps the rover in the middle. It
 // renders only when something moved (a software renderer pays for every frame); what must be
 // rebuilt and when is decided in changes.ts. This is the wiring.
-import * as THREE from "three";
 import type { PlanContext } from "../../state/context";
 import { poseAt } from "../../state/samples";
 import { el, Panel } from "../../ui/dom";
-import { DrapeThrottle, heightsArrived, isReady } from "./changes";
-import { SceneGround } from "./ground";
+import { DrapeThrottle, FrameRequests, heightsArrived, isReady } from "./changes";
+import { SceneGround, worldFrame } from "./ground";
 import { disposeTree, Drapes } from "./overlays";
 import { pickHazards } from "./picking";
 import { RoverRig } from "./roverRig";
 import { createStage, fitStage } from "./stage";
-import type { Bounds } from "./terrain";
 
 export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanContext): Panel {
   const follow = el("button", { type: "button", "aria-pressed": "false", class: "secondary" }, "Follow camera");
   const wrap = el("div", { class: "scene3d", "data-testid": "scene-3d", "data-ready": "false", "data-frames": "0" }, follow);
   root.append(wrap);
   let view = store.get().view!;
-  const [x0, y0, x1, y1] = view.terrain.info.bounds as Bounds;
-  const zr = (view.terrain.info as { z_range?: [number, number] }).z_range;
-  // Shift the world so GPU float32 keeps centimetres on projected coordinates of 10⁶ m.
-  const origin = new THREE.Vector3((x0 + x1) / 2, (y0 + y1) / 2, zr ? zr[0] : 0);
-  const size = Math.max(x1 - x0, y1 - y0);
+  const { origin, size } = worldFrame(view.terrain);
   const stage = createStage(wrap, size);
   if (!stage) {
     wrap.append(el("p", { class: "problem" }, "This browser cannot show the 3D view (no WebGL)."));
     return { dispose: () => wrap.remove() };
   }
   const { renderer, scene, camera, controls } = stage;
+  const frames = new FrameRequests(drawFrame);
+  const requestRender = () => frames.request();
   const ground = new SceneGround(api, view.terrain, origin, scene, () => view.heights, {
     changed: () => requestRender(),
     coarseLoaded: () => { followCamera(); sync(true); },
@@ -40,7 +36,7 @@ export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanCo
   const drapes = new Drapes(scene, origin, Math.max(0.25, size / 600));
   const rover = new RoverRig(stage, origin);
   const drape = new DrapeThrottle();
-  let frames = 0, queued = false, alive = true, drapeTimer = 0;
+  let drawn = 0, drapeTimer = 0;
 
   /** Let the terrain's detail follow the camera and the rover; re-drape on finer heights. */
   function followCamera(): void {
@@ -64,25 +60,19 @@ export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanCo
     if (ground.coarse && drapes.sync(view, (x, y) => ground.heightAt(x, y), redrape)) placeRover();
   }
 
-  function requestRender(): void {
-    if (queued || !alive) return;
-    queued = true;
-    requestAnimationFrame(() => {
-      queued = false;
-      if (!alive) return;
-      followCamera();
-      renderer.render(scene, camera);
-      wrap.dataset.frames = String(++frames);
-      if (ground.chunked) {
-        wrap.dataset.triangles = String(renderer.info.render.triangles); // drawn in this frame
-        wrap.dataset.complete = String(ground.chunked.complete); // every chunk wanted is drawn
-      }
-      if (wrap.dataset.ready !== "true" && isReady({ heights: ground.coarse !== null, terrainDrawn: ground.drawn,
-        hasPath: Boolean(view.simulation?.samples), roverShown: rover.shown })) {
-        wrap.dataset.ready = "true";
-        performance.mark("wits:scene-first-frame");
-      }
-    });
+  function drawFrame(): void {
+    followCamera();
+    renderer.render(scene, camera);
+    wrap.dataset.frames = String(++drawn);
+    if (ground.chunked) {
+      wrap.dataset.triangles = String(renderer.info.render.triangles); // drawn in this frame
+      wrap.dataset.complete = String(ground.chunked.complete); // every chunk wanted is drawn
+    }
+    if (wrap.dataset.ready !== "true" && isReady({ heights: ground.coarse !== null, terrainDrawn: ground.drawn,
+      hasPath: Boolean(view.simulation?.samples), roverShown: rover.shown })) {
+      wrap.dataset.ready = "true";
+      performance.mark("wits:scene-first-frame");
+    }
   }
 
   follow.addEventListener("click", () => {
@@ -109,7 +99,7 @@ export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanCo
   requestRender();
   return {
     dispose: () => {
-      alive = false;
+      frames.stop();
       clearTimeout(drapeTimer);
       unsubscribeStore();
       unsubscribeClock();
