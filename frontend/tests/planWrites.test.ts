@@ -2,8 +2,7 @@ import { describe, expect, it, vi } from "vitest";
 import type { Api, Hazard, Plan, Simulation } from "../src/api/client";
 import type { PlanEvent } from "../src/api/live";
 import { addHazard, editSettings, editWaypoints } from "../src/state/commands";
-import { applyEvent, changedBy } from "../src/state/liveEdits";
-import { HAZARDS, NOT_HAZARDS, write } from "../src/state/planWrites";
+import { applyEvent, changedBy, HAZARDS, NOT_HAZARDS, write } from "../src/state/planWrites";
 import { type PlanView, Store } from "../src/state/store";
 
 const PLAN_ID = 3;

@@ -1,8 +1,11 @@
 // The one way a change reaches the server: based on the open plan's revision (sent as If-Match by
 // api/), taking the revision it answers, then fetching again only what the change can have altered.
 // The simulation always follows (any change moves it); the hazard list only when hazards changed,
-// the waypoints and the plan never (the writer knows them, or the answer carries them).
-import type { Api } from "../api/client";
+// the waypoints and the plan never (the writer knows them, or the answer carries them). Other
+// people's changes, as they arrive on the plan's event stream (api/live.ts), are fetched the same
+// way: each event says what it changed; one about a revision the view already has changes nothing.
+import type { Api, Waypoint } from "../api/client";
+import type { PlanEvent } from "../api/live";
 import type { AppContext } from "./context";
 import type { PlanView, Store } from "./store";
 
@@ -52,4 +55,19 @@ export async function reload(api: Api, store: Store): Promise<void> {
   const now = store.get().view;
   if (now && waypoints.revision >= now.revision) store.view({ plan, waypoints: waypoints.waypoints });
   await refresh(api, store, HAZARDS);
+}
+
+/** What an event of ``kind`` can have changed besides the simulation. */
+export function changedBy(kind: string): Changed {
+  // An unknown kind (a newer server) may have changed anything: fetch the hazards too.
+  return kind === "waypoints_set" || kind === "plan_updated" ? NOT_HAZARDS : HAZARDS;
+}
+
+/** Someone else's change: the waypoints come with the event, the rest is fetched (only what changed). */
+export function applyEvent({ api, store }: AppContext, event: PlanEvent): Promise<void> {
+  const view = store.get().view;
+  if (!view || event.revision <= view.revision) return Promise.resolve();
+  if (event.kind === "waypoints_set") store.view({ waypoints: event.payload.waypoints as Waypoint[] });
+  const plan = event.kind === "plan_updated" ? api.plan(view.plan.id).then((plan) => store.view({ plan })) : null;
+  return Promise.all([plan, refresh(api, store, changedBy(event.kind))]).then(() => {});
 }

@@ -11,10 +11,9 @@ import { pointAt } from "../../state/samples";
 import { el, Panel } from "../../ui/dom";
 import { addEditing } from "./interactions";
 import { OverheadLayers } from "./layers";
-import { createMap, keepFitted, terrainProjection } from "./map";
+import { countRenders, createMap, keepFitted, terrainProjection } from "./map";
 import { mountReadout } from "./readout";
 import { hasItsData } from "./redraw";
-import { countRenders } from "./stats";
 import { baseLayer, finestResolution } from "./tiles";
 import { centreAfterSeek } from "./viewport";
 

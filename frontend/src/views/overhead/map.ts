@@ -3,6 +3,8 @@
 // a north-up view without rotation from the whole terrain down to 4× beyond the finest pixel, the
 // scale bar and a north arrow. The keyboard pans and zooms while the map has focus.
 import Map from "ol/Map";
+import type Layer from "ol/layer/Layer";
+import TileSource from "ol/source/Tile";
 import View from "ol/View";
 import Control from "ol/control/Control";
 import ScaleLine from "ol/control/ScaleLine";
@@ -75,4 +77,23 @@ export function keepFitted(map: Map, target: HTMLElement): () => void {
   map.updateSize();
   fit();
   return () => observer.disconnect();
+}
+
+/**
+ * Counters on the overhead view's element, for tests and benchmarks (benchmarks/bench_mission_web.py):
+ * frames drawn (`data-frames`), complete renders with every tile loaded (`data-render-complete`),
+ * image tiles in flight and loaded (`data-tiles-loading`, `data-tiles-loaded`) and the view's
+ * metres per screen pixel after the last move (`data-resolution`).
+ */
+export function countRenders(map: Map, base: Layer, element: HTMLElement): void {
+  let frames = 0, completes = 0, loading = 0, loaded = 0;
+  Object.assign(element.dataset, { frames: "0", renderComplete: "0", tilesLoading: "0", tilesLoaded: "0" });
+  map.on("postrender", () => { element.dataset.frames = String(++frames); });
+  map.on("rendercomplete", () => { element.dataset.renderComplete = String(++completes); });
+  map.on("moveend", () => { element.dataset.resolution = String(map.getView().getResolution()); });
+  const source = base.getSource();
+  if (!(source instanceof TileSource)) return; // the single image: no tiles to count
+  const show = () => { element.dataset.tilesLoading = String(loading); element.dataset.tilesLoaded = String(loaded); };
+  source.on("tileloadstart", () => { loading++; show(); });
+  source.on(["tileloadend", "tileloaderror"], () => { loading = Math.max(0, loading - 1); loaded++; show(); });
 }

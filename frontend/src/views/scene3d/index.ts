@@ -10,9 +10,8 @@ import { el, Panel } from "../../ui/dom";
 import { DrapeThrottle, FrameRequests, heightsArrived, isReady } from "./changes";
 import { SceneGround, worldFrame } from "./ground";
 import { disposeTree, Drapes } from "./overlays";
-import { pickHazards } from "./picking";
 import { RoverRig } from "./roverRig";
-import { createStage, fitStage } from "./stage";
+import { createStage, fitStage, pickHazards } from "./stage";
 
 export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanContext): Panel {
   const follow = el("button", { type: "button", "aria-pressed": "false", class: "secondary" }, "Follow camera");
