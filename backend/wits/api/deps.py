@@ -23,6 +23,12 @@ class LiveNotices:
     A route hands it the event its write logged (``notify.after_commit(event)``); the
     database session dependency wakes the plan's sockets in this process only after a
     successful commit, so nobody is woken for a write that was rolled back.
+
+    Examples
+    --------
+    >>> @router.put("/api/plans/{plan_id}/waypoints")                       # doctest: +SKIP
+    ... def set_waypoints(plan: ScientistPlan, ..., notify: Notify) -> Change:
+    ...     notify.after_commit(service.set_waypoints(db, plan, terrain, data, revision, user))
     """
 
     def __init__(self):

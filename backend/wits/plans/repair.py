@@ -40,7 +40,16 @@ RepairOut = Proposal  # its former name
 
 
 def proposal(fix, revision: int) -> Proposal:
-    """The :class:`Proposal` of a :func:`wits.route.repair_route` result for the plan at ``revision``."""
+    """The :class:`Proposal` of a :func:`wits.route.repair_route` result for the plan at ``revision``.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as Fix
+    >>> p = proposal(Fix(ok=False, waypoints=[], length_m=None, original_length_m=12.0, result=None,
+    ...                  blocked_at=(4.0, 5.0), message="no path around the rock"), revision=3)
+    >>> p.ok, p.blocked_at.x, p.revision
+    (False, 4.0, 3)
+    """
     blocked = Waypoint(x=fix.blocked_at[0], y=fix.blocked_at[1]) if fix.blocked_at else None
     summary = SimulationSummary.model_validate(fix.result.summary) if fix.result is not None else None
     return Proposal(ok=fix.ok, waypoints=[Waypoint(x=x, y=y) for x, y in fix.waypoints], length_m=fix.length_m,
