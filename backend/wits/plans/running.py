@@ -2,8 +2,8 @@
 
 One :class:`PlanRunner` per application (``api/app.py`` makes it) holds the two caches: the
 loaded terrains and the last simulations, keyed by (plan id, revision), since a revision never
-changes. A simulation is kept as its JSON-ready dict and, once asked for, its encoded bytes,
-so a repeated ``GET …/simulation`` of a big plan sends bytes instead of encoding them again.
+changes. A simulation is kept as its encoded JSON, so a repeated ``GET …/simulation`` of a big
+plan sends bytes instead of encoding them again.
 """
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import threading
 from collections import OrderedDict
 from pathlib import Path
 
-from pydantic_core import to_json
+from pydantic_core import from_json, to_json
 
 from ..route import repair_route
 from ..storage import plans as store
@@ -30,18 +30,19 @@ SETTINGS = set(PlanSettings.model_fields)  # the part of a SimulateIn that is a 
 
 
 class SimulationRun:
-    """One simulation: ``data`` the :class:`~wits.plans.simulation.Simulation`-shaped dict, ``body`` its JSON."""
+    """One simulation, kept as its JSON (``body``): a cached 10^5-sample plan costs its ~20 MB of text, not
+    ~4 times that as Python lists, and is sent as it is. ``data`` decodes it (for the file exports).
+
+    Infinities and NaN outside the columns (a turn's margin with no hazard) are null, as in the schema.
+    """
 
     def __init__(self, data: dict):
-        self.data = data
-        self._body: bytes | None = None
+        self.body: bytes = to_json(data)
 
     @property
-    def body(self) -> bytes:
-        # Infinities and NaN outside the columns (a turn's margin with no hazard) become null, as in the schema.
-        if self._body is None:
-            self._body = to_json(self.data)
-        return self._body
+    def data(self) -> dict:
+        """The :class:`~wits.plans.simulation.Simulation`-shaped dict (decoded anew each time)."""
+        return from_json(self.body)
 
 
 class ResultCache:
