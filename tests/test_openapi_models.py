@@ -212,3 +212,22 @@ def test_the_tile_matrix_set_is_its_model(admin, plan):
     terrain = admin.get(f"/api/terrains/{plan['terrain_id']}").json()
     body = admin.get(terrain["tiles"]["tms"]).json()
     assert schema.TileMatrixSet.model_validate(body).tileMatrices[0].tileWidth == 256
+
+
+def strict_json(response):
+    """The body parsed as standard JSON: ``Infinity`` or ``NaN`` fail, as they do in a browser's JSON.parse."""
+    def refuse(constant):
+        raise AssertionError(f"not JSON: {constant} in {response.request.url.path}")
+    return json.loads(response.text, parse_constant=refuse)
+
+
+def test_a_turn_without_any_hazard_is_standard_json(admin, terrain):
+    """Its margin is +inf in the engine; the answer said ``Infinity``, and the web app showed no simulation."""
+    plan = admin.post("/api/plans", json={"name": "models.no-hazards", "terrain_id": terrain["id"]}).json()
+    route = [{"x": 5, "y": 20}, {"x": 35, "y": 20}, {"x": 35, "y": 8}]
+    admin.put(f"/api/plans/{plan['id']}/waypoints", json={"waypoints": route}, headers={"If-Match": str(plan["revision"])})
+    for _ in range(2):  # computed, then from the cache
+        body = strict_json(admin.get(f"/api/plans/{plan['id']}/simulation"))
+        assert body["turns"] and body["turns"][0]["margin_m"] is None
+    stateless = strict_json(admin.post("/api/simulate", json={"terrain_id": terrain["id"], "waypoints": route}))
+    assert stateless["turns"][0]["margin_m"] is None

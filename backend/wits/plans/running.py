@@ -37,7 +37,9 @@ class SimulationRun:
     """
 
     def __init__(self, data: dict):
-        self.body: bytes = to_json(data)
+        # null for NaN/inf (a turn's margin with no hazard): pydantic_core writes ``Infinity`` by default,
+        # which no browser's JSON.parse accepts.
+        self.body: bytes = to_json(data, inf_nan_mode="null")
 
     @property
     def data(self) -> dict:
