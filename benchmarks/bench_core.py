@@ -29,7 +29,7 @@ def timed(fn, repeat):
 
 
 def drive(n, size):
-    """About ``n`` samples along a 25-waypoint route across the terrain (DESIGN §6 sampling)."""
+    """About ``n`` samples along a 25-waypoint route across the terrain (docs/design.md §6 sampling)."""
     rng = np.random.default_rng(42)
     t = np.linspace(0.0, 1.0, 25)
     waypoints = np.column_stack([0.1 * size + 0.8 * size * t,

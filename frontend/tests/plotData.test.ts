@@ -97,7 +97,7 @@ describe("plotSpecs", () => {
     for (const rover of [m2020, null]) {
       const l = byLabel(plotSpecs(simulation(), rover, { safe_distance: 2, collision_distance: -0.25 })[1]);
       expect(l["safe distance"]).toMatchObject({ values: [2, 2, 2], dash: expect.any(Array) });
-      // A negative collision distance is allowed (DESIGN §6) and drawn as given.
+      // A negative collision distance is allowed (docs/design.md §6) and drawn as given.
       expect(l["collision distance"]).toMatchObject({ values: [-0.25, -0.25, -0.25], dash: expect.any(Array) });
     }
   });

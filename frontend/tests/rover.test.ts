@@ -9,7 +9,7 @@ import m2020json from "./fixtures/m2020.json";
 // y left, z up; origin = midpoint of the rocker pivots) its left axles are
 //   front (0.881, 1.0625, -0.63038) on the rocker, middle (-0.30402, 1.1845, -0.63038) and
 //   rear (-1.379, 1.0625, -0.63038) on the bogie ("middle_rear"), bogie pivot (x -0.754, z -0.23).
-// Every expected position below is computed here from those numbers and DESIGN §3, by rotations
+// Every expected position below is computed here from those numbers and docs/design.md §3, by rotations
 // written out by hand, never by asking the model.
 const G = m2020json as RoverGeometry;
 
@@ -26,7 +26,7 @@ function pose(patch: Partial<Pose> = {}): Pose {
   };
 }
 
-/** Nominal body-frame axle centre of each wheel (DESIGN §4: the right side mirrors y). */
+/** Nominal body-frame axle centre of each wheel (docs/design.md §4: the right side mirrors y). */
 function nominal(g: RoverGeometry): Record<Wheel, V3> {
   const { front: f, middle: m, rear: r } = g.wheels;
   return {
@@ -37,7 +37,7 @@ function nominal(g: RoverGeometry): Record<Wheel, V3> {
 
 /**
  * Turn ``p`` about an axis parallel to body y through (px, pz) by ``deg``, the sense in which
- * "> 0" lifts the forward end (DESIGN §3 for pitch, rocker and bogie): a point ahead of the
+ * "> 0" lifts the forward end (docs/design.md §3 for pitch, rocker and bogie): a point ahead of the
  * pivot (dx > 0) goes up by dx·sin.
  */
 function liftForward([x, y, z]: V3, px: number, pz: number, deg: number): V3 {
@@ -58,7 +58,7 @@ function articulated(g: RoverGeometry, wheel: Wheel, p: Pose): V3 {
   const rocker = left ? p.rockerLeft : p.rockerRight, bogie = left ? p.bogieLeft : p.bogieRight;
   let q = nominal(g)[wheel];
   // The bogie turns about its pivot on the rocker first, then the rocker (carrying the bogie)
-  // about its pivot, which lies on the body's y axis (x = z = 0, DESIGN §4).
+  // about its pivot, which lies on the body's y axis (x = z = 0, docs/design.md §4).
   if (!wheel.endsWith("front")) q = liftForward(q, g.bogie_pivot.x, g.bogie_pivot.z, bogie);
   return liftForward(q, 0, 0, rocker);
 }

@@ -77,7 +77,7 @@ class Simulation:
 
     @classmethod
     def from_json(cls, body: dict[str, Any]) -> Simulation:
-        """Parse the DESIGN §8 simulation JSON, checked against the API's model (its columns by :func:`column`).
+        """Parse the docs/design.md §8 simulation JSON, checked against the API's model (its columns by :func:`column`).
 
         Examples
         --------

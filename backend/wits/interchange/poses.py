@@ -1,7 +1,7 @@
 """The simulated poses as CSV: one row per path sample, one column per simulation column.
 
 ``wheel_z`` (n×6) becomes six columns ``wheel_z_left_front`` … ``wheel_z_right_rear``
-(DESIGN §3 wheel order); a missing value (no pose, no hazard) is an empty cell.
+(docs/design.md §3 wheel order); a missing value (no pose, no hazard) is an empty cell.
 Floats are written with the shortest text that reads back to the same number.
 """
 from __future__ import annotations

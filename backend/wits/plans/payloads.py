@@ -1,4 +1,4 @@
-"""What plan writes answer, the waypoints and members reads, and the live plan events (DESIGN §8).
+"""What plan writes answer, the waypoints and members reads, and the live plan events (docs/design.md §8).
 
 The API answers these and :class:`wits.Client` returns them (one class for both). The write
 answers unpack like the ``(thing, revision)`` pairs scripts use: ``hazard, rev = c.add_hazard(...)``.

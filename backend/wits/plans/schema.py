@@ -1,4 +1,4 @@
-"""Pydantic models of the plan resources (DESIGN §8); the generated JSON Schemas come from these."""
+"""Pydantic models of the plan resources (docs/design.md §8); the generated JSON Schemas come from these."""
 from __future__ import annotations
 
 from datetime import datetime

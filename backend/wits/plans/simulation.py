@@ -1,4 +1,4 @@
-"""The simulation payload (DESIGN §8): its pydantic models and the result as JSON column arrays.
+"""The simulation payload (docs/design.md §8): its pydantic models and the result as JSON column arrays.
 
 One model per part, used by the API (response schema), by :class:`wits.Client` (it validates
 the answer against them) and, generated, by the TypeScript. The server does not build the
@@ -25,7 +25,7 @@ class _Out(BaseModel):
 
 
 class SimulationSamples(_Out):
-    """One column per quantity, one value per path sample (DESIGN §7 ``result.samples``)."""
+    """One column per quantity, one value per path sample (docs/design.md §7 ``result.samples``)."""
 
     s: list[float] = Field(description="distance along the path [m]")
     x: list[float]
@@ -41,7 +41,7 @@ class SimulationSamples(_Out):
     bogie_right_deg: Column
     clearance_m: Column
     wheel_step_m: Column
-    wheel_z: list[Column] = Field(description="axle heights, 6 per sample in DESIGN §3 wheel order")
+    wheel_z: list[Column] = Field(description="axle heights, 6 per sample in docs/design.md §3 wheel order")
     flags: list[int] = Field(description="pose flag bits (wits.rover.flags.PoseFlag)")
     margin_m: Column = Field(description="distance to the nearest hazard zone; null with no hazard at all")
     hazard_class: list[HazardClass]

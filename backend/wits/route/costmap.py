@@ -1,6 +1,6 @@
 """The planning lattice: grid nodes in a corridor around the route, each with eight headings.
 
-Every state (heading bucket, node) carries its hazard margin (DESIGN §6, the footprint turned to
+Every state (heading bucket, node) carries its hazard margin (docs/design.md §6, the footprint turned to
 that heading) and whether the rover's pose there is within all its limits. Heading matters: a
 slope that is fine to climb straight up can roll the rover past its limits when crossed, and the
 footprint's margin to a hazard depends on which way it points.

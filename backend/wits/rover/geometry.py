@@ -1,4 +1,4 @@
-"""Rover geometry schema (DESIGN §4) as pydantic models, with physical checks.
+"""Rover geometry schema (docs/design.md §4) as pydantic models, with physical checks.
 
 All positions are in the body frame (x forward, y left, z up; origin midway
 between the rocker pivots) in the nominal pose: on flat ground, all joints at
@@ -115,7 +115,7 @@ class RoverGeometry(_Model):
         return self.body.z_bottom - self.ground_z
 
     def footprint(self) -> tuple[float, float, float]:
-        """``(x_min, x_max, y_half)`` of the contact-patch rectangle (DESIGN §6)."""
+        """``(x_min, x_max, y_half)`` of the contact-patch rectangle (docs/design.md §6)."""
         xs = self._left[:, 0]
         y_half = float(self._left[:, 1].max() + self.wheel_width / 2)
         return float(xs.min() - self.wheel_radius), float(xs.max() + self.wheel_radius), y_half

@@ -2,7 +2,7 @@
 
 Both solvers share one contact model: each axle sits ``radius`` straight
 above the terrain under it. ``small_angle`` places the wheels horizontally
-by the heading alone and walks the linkage per side (DESIGN §5); ``exact``
+by the heading alone and walks the linkage per side (docs/design.md §5); ``exact``
 solves the six contact equations for (z, pitch, roll, rocker, bogie L,
 bogie R) by Newton's method, starting from the small-angle pose.
 

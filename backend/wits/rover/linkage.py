@@ -72,7 +72,7 @@ def pack(rover: RoverGeometry) -> Linkage:
     # Linearised, each rocker pivot height is a fixed weighted mean of its
     # side's three axle heights; the same weights applied to the wheels' y
     # give where that height is measured across the rover, i.e. the lever arm
-    # for roll (DESIGN §5), and they give the first roll estimate.
+    # for roll (docs/design.md §5), and they give the first roll estimate.
     t = (bx - wx[aft]) / (wx[fore] - wx[aft])      # bogie pivot between its wheels
     u = (0.0 - x_aft) / (x_fore - x_aft)           # rocker pivot between link ends
     w_own = u if carries == MIDDLE_REAR else 1.0 - u

@@ -20,10 +20,10 @@ MODES = ("small_angle", "exact")
 
 @dataclass(frozen=True, eq=False)
 class Poses:
-    """Column arrays of solved poses (degrees, metres; DESIGN §3 signs).
+    """Column arrays of solved poses (degrees, metres; docs/design.md §3 signs).
 
     ``wheel_z`` holds the six axle-centre heights in the wheel order of
-    DESIGN §3; ``wheel_step_m`` the largest height difference between the
+    docs/design.md §3; ``wheel_step_m`` the largest height difference between the
     terrain under any axle and a point within one wheel radius of it; ``flags`` a :class:`PoseFlag` bit mask. Poses
     flagged ``off_terrain`` or ``unreachable`` carry NaN, never numbers.
     """

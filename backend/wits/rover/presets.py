@@ -36,7 +36,7 @@ def _from_ground(*, key, name, source, wheel_d, wheel_width, bogie_carries, pivo
     })
 
 
-# MSL operations practice (DESIGN §4): tilt 30° hard, bogie 17°, differential 7°
+# MSL operations practice (docs/design.md §4): tilt 30° hard, bogie 17°, differential 7°
 # nominal, belly clearance warning below 0.15 m, a wheel step up to one diameter.
 def _msl_limits(wheel_d):
     return {"tilt_deg": 30.0, "bogie_deg": 17.0, "rocker_deg": 7.0,
@@ -92,7 +92,7 @@ MER = _from_ground(
 # Open Source Rover. nasa-jpl/osr-rover-code physical_properties.yaml: wheel radius
 # 0.075, d2 = d3 = 0.267 (middle to front / rear axle), d1 = 0.184 (corner half-track),
 # d4 = 0.2556 (middle half-track); osr.urdf.xacro: rocker pivot x +0.0163, y ±0.1811,
-# h 0.270, bogie travel ±0.5 rad; bogie pivot x +0.116, h 0.18 (DESIGN §4). Body: the
+# h 0.270, bogie travel ±0.5 rad; bogie pivot x +0.116, h 0.18 (docs/design.md §4). Body: the
 # 328 x 232 x 96 mm beam frame (open-source-rover mechanical/body), hung with its top at
 # the pivot height. Wheel width 0.06 m is an estimate (not published).
 OSR = _from_ground(

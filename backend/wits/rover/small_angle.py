@@ -1,4 +1,4 @@
-"""The seed's small-angle pose solver (DESIGN §5), compiled."""
+"""The seed's small-angle pose solver (docs/design.md §5), compiled."""
 from __future__ import annotations
 
 import math
@@ -29,7 +29,7 @@ def small_pose(z, x0, y0, dx, dy, px, py, sh, ch, G):
 
     Returns (flag, (zc, pitch, roll, rocker, bogie_l, bogie_r, sin pitch,
     cos pitch, sin roll, cos roll), axle heights, contact x, contact y), the
-    last three as 6-tuples in DESIGN's wheel order. Sines and cosines come by
+    last three as 6-tuples in docs/design.md's wheel order (§4). Sines and cosines come by
     algebra from the link vectors, which saves four transcendental calls.
     """
     r = G[G_RADIUS]

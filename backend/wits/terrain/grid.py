@@ -16,7 +16,7 @@ from .sampling import sample_many
 
 @dataclass(frozen=True, eq=False)
 class Terrain:
-    """A digital elevation model in the world frame of DESIGN §3.
+    """A digital elevation model in the world frame of docs/design.md §3.
 
     Heights are metres at cell centres; row 0 is the northern edge (GDAL
     convention); ``origin`` is the outer corner of the top-left cell. Nodata

@@ -1,6 +1,6 @@
 """Overhead images of a terrain: synthesized from the DEM, or an orthoimage registered to it.
 
-Both return RGBA ``uint8`` arrays of shape (rows, cols, 4) in the raster frame of DESIGN §3
+Both return RGBA ``uint8`` arrays of shape (rows, cols, 4) in the raster frame of docs/design.md §3
 (row 0 north, GDAL geotransform); transparent (alpha 0) means "no image here".
 """
 from __future__ import annotations
@@ -204,7 +204,7 @@ def register_ortho(path, *, bounds, crs_wkt: str | None, shape: tuple[int, int])
         dem_crs = CRS.from_user_input(crs_wkt) if crs_wkt else None
     except CRSError:
         raise InputError(f"not a CRS: {str(crs_wkt)[:80]!r}", field="crs_wkt") from None
-    if dem_crs is not None and dem_crs.is_geographic:  # DESIGN §3: the world frame is metric
+    if dem_crs is not None and dem_crs.is_geographic:  # docs/design.md §3: the world frame is metric
         raise InputError("the DEM's CRS must be projected (metres), not degrees", field="crs_wkt")
     dst_transform = Affine((x1 - x0) / cols, 0.0, x0, 0.0, -(y1 - y0) / rows, y1)
     name = os.fspath(path)

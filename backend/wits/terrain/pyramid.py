@@ -4,7 +4,7 @@ Level 0 is the raster itself; level ``k + 1`` halves level ``k`` (sides rounded 
 2×2 mean, until the level fits in one tile. Levels ≥ 1 are built lazily, in one streaming pass over
 level 0 in row blocks (level 0 may be a windowed file read and is never held whole), then cached.
 
-Geometry (DESIGN §3): level-``k`` cell ``(i, j)`` covers level-0 rows ``[i·2**k, (i+1)·2**k)`` and
+Geometry (docs/design.md §3): level-``k`` cell ``(i, j)`` covers level-0 rows ``[i·2**k, (i+1)·2**k)`` and
 columns ``[j·2**k, (j+1)·2**k)`` intersected with the raster. Heights stay "at cell centres" of the
 coarser grid: same origin (outer top-left corner), cell size × ``2**k`` (:meth:`Pyramid.cell_scale`).
 A partial edge cell (odd sides) is still a full-size cell of that grid, so the grid may reach up to

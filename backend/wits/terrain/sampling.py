@@ -1,4 +1,4 @@
-"""Compiled bilinear sampling of a height grid (GDAL convention, DESIGN §3).
+"""Compiled bilinear sampling of a height grid (GDAL convention, docs/design.md §3).
 
 These kernels are the innermost loop of the pose solver, so they are plain
 scalar numba functions that the solver kernels inline. Heights live at cell

@@ -1,4 +1,4 @@
-"""Hazard zones and the footprint margin of DESIGN §6, with a spatial index."""
+"""Hazard zones and the footprint margin of docs/design.md §6, with a spatial index."""
 from __future__ import annotations
 
 import math

@@ -1,4 +1,4 @@
-"""Path sampling (DESIGN §6): the polyline through the waypoints, in equal steps per leg."""
+"""Path sampling (docs/design.md §6): the polyline through the waypoints, in equal steps per leg."""
 from __future__ import annotations
 
 from typing import NamedTuple

@@ -1,4 +1,4 @@
-"""``wits.simulate``: sample a drive, solve its poses and classify it (DESIGN §6–7)."""
+"""``wits.simulate``: sample a drive, solve its poses and classify it (docs/design.md §6–7)."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field

@@ -1,4 +1,4 @@
-"""Per-sample labels turned into the spans of path they cover (DESIGN §6)."""
+"""Per-sample labels turned into the spans of path they cover (docs/design.md §6)."""
 from __future__ import annotations
 
 import numpy as np

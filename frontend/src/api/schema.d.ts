@@ -579,7 +579,7 @@ export interface paths {
         };
         /**
          * Height
-         * @description The full-resolution bilinear height at (x, y) (DESIGN §2); ``z`` null off the terrain or on nodata.
+         * @description The full-resolution bilinear height at (x, y) (docs/design.md §2); ``z`` null off the terrain or on nodata.
          */
         get: operations["height_api_terrains__terrain_id__height_get"];
         put?: never;
@@ -1559,7 +1559,7 @@ export interface components {
         };
         /**
          * SimulationSamples
-         * @description One column per quantity, one value per path sample (DESIGN §7 ``result.samples``).
+         * @description One column per quantity, one value per path sample (docs/design.md §7 ``result.samples``).
          */
         SimulationSamples: {
             /** Bogie Left Deg */
@@ -1611,7 +1611,7 @@ export interface components {
             wheel_step_m: (number | null)[];
             /**
              * Wheel Z
-             * @description axle heights, 6 per sample in DESIGN §3 wheel order
+             * @description axle heights, 6 per sample in docs/design.md §3 wheel order
              */
             wheel_z: (number | null)[][];
             /** X */

@@ -2,7 +2,7 @@ import type { Heights } from "../api/client";
 
 /**
  * The terrain height at world (x, y), bilinear between cell centres as the backend samples it
- * (DESIGN §3), holding the edge value in the half cell between the outermost centres and the
+ * (docs/design.md §3), holding the edge value in the half cell between the outermost centres and the
  * bounds; null off the terrain or where a cell that contributes is nodata.
  */
 export function heightAt(h: Heights | null, x: number, y: number): number | null {

@@ -1,5 +1,5 @@
 // The articulated rover: body, two rockers, two bogies, six wheels, built from the rover geometry
-// (DESIGN §4) and posed from a simulated sample (DESIGN §3 signs).
+// (docs/design.md §4) and posed from a simulated sample (docs/design.md §3 signs).
 import * as THREE from "three";
 import type { RoverGeometry } from "../../api/client";
 import type { Pose } from "../../state/samples";
@@ -69,7 +69,7 @@ export class RoverModel {
     bogie.name = sign > 0 ? "bogie_left" : "bogie_right";
     bogie.position.set(g.bogie_pivot.x, 0, g.bogie_pivot.z);
     rocker.add(bogie);
-    // The rocker carries one wheel directly and the bogie the other two (DESIGN §4).
+    // The rocker carries one wheel directly and the bogie the other two (docs/design.md §4).
     const own = g.bogie_carries === "middle_rear" ? w.front : w.rear;
     const carried = g.bogie_carries === "middle_rear" ? [w.middle, w.rear] : [w.front, w.middle];
     const thick = Math.max(g.wheel_radius * 0.18, 0.01);

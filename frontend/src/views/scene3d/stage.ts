@@ -33,7 +33,7 @@ export function createStage(wrap: HTMLElement, size: number): Stage | null {
   sun.position.set(-1, 1, 2);
   scene.add(sun);
   const camera = new THREE.PerspectiveCamera(50, 1, 0.05, 1e5);
-  camera.up.set(0, 0, 1); // the world is z-up (DESIGN §3)
+  camera.up.set(0, 0, 1); // the world is z-up (docs/design.md §3)
   const controls = new OrbitControls(camera, renderer.domElement);
   controls.enableDamping = false;
   camera.position.set(0, -size * 0.75, size * 0.55);
