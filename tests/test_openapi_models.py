@@ -231,3 +231,18 @@ def test_a_turn_without_any_hazard_is_standard_json(admin, terrain):
         assert body["turns"] and body["turns"][0]["margin_m"] is None
     stateless = strict_json(admin.post("/api/simulate", json={"terrain_id": terrain["id"], "waypoints": route}))
     assert stateless["turns"][0]["margin_m"] is None
+
+
+def test_the_distance_rule_names_the_safe_distance_everywhere(admin, terrain):
+    """SimulateIn is built on PlanSettings; its 422 said ``field: "body"`` for the rule over two fields."""
+    route = [{"x": 5, "y": 20}, {"x": 35, "y": 20}]
+    cases = [("/api/simulate", {"terrain_id": terrain["id"], "waypoints": route, "safe_distance": 0.3,
+                                "collision_distance": 0.3}, "safe_distance"),
+             ("/api/plans", {"name": "models.bad", "terrain_id": terrain["id"],
+                             "settings": {"safe_distance": 0.2, "collision_distance": 0.5}}, "settings.safe_distance")]
+    for path, payload, field in cases:
+        answer = admin.post(path, json=payload)
+        assert answer.status_code == 422, answer.text
+        error = answer.json()["error"]
+        assert (error["code"], error["field"]) == ("invalid_input", field)
+        assert "greater than collision_distance" in error["message"]

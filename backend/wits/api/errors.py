@@ -45,6 +45,9 @@ def install(app: FastAPI) -> None:
     async def _validation(_request: Request, exc: RequestValidationError):
         err = exc.errors()[0]
         loc = [str(p) for p in err.get("loc", ()) if p not in ("body", "query", "path", "header")]
+        cause = (err.get("ctx") or {}).get("error")
+        if isinstance(cause, e.WitsError) and cause.field:  # a model's rule over several fields names the one
+            loc.append(cause.field)
         if err.get("type") == "json_invalid":
             return JSONResponse(body("invalid_json", "the request body is not valid JSON", "body"), 400)
         message = err.get("msg", "invalid input").removeprefix("Value error, ")

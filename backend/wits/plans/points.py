@@ -1,6 +1,6 @@
 """Point queries of a terrain's height (docs/tiles.md): one point, or a batch of up to 100,000.
 
-The answer is the full-resolution bilinear height of docs/design.md §2 (``Terrain.height``),
+The answer is the full-resolution bilinear height of docs/design.md §3.3 (``Terrain.height``),
 not a tile's sample: a hazard placed on a rock gets the rock's height.
 """
 from __future__ import annotations

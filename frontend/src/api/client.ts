@@ -161,7 +161,7 @@ export class Api {
   /** The terrain's TileMatrixSet (the URL comes from `TilesInfo.tms`); asked once per URL. */
   tileMatrixSet = (url: string) => oneTileMatrixSet(url, () => this.request<TileMatrixSet>("GET", url));
 
-  /** The full-resolution height at (x, y) (docs/design.md §2 bilinear), null off the terrain or on nodata. */
+  /** The full-resolution height at (x, y) (docs/design.md §3.3 bilinear), null off the terrain or on nodata. */
   height = async (terrainId: number, x: number, y: number): Promise<number | null> =>
     (await this.request<Schemas["HeightOut"]>("GET", `/api/terrains/${terrainId}/height?x=${x}&y=${y}`)).z;
 

@@ -579,7 +579,7 @@ export interface paths {
         };
         /**
          * Height
-         * @description The full-resolution bilinear height at (x, y) (docs/design.md §2); ``z`` null off the terrain or on nodata.
+         * @description The full-resolution bilinear height at (x, y) (docs/design.md §3.3); ``z`` null off the terrain or on nodata.
          */
         get: operations["height_api_terrains__terrain_id__height_get"];
         put?: never;

@@ -110,7 +110,7 @@ def image_tile(terrain_id: int, version: str, layer: str, z: TileIndex, x: TileI
 def height(terrain_id: int, db: DbSession, runner: Runner, _user: Viewer,
            x: Annotated[float, Query(allow_inf_nan=False)], y: Annotated[float, Query(allow_inf_nan=False)]
            ) -> HeightOut:
-    """The full-resolution bilinear height at (x, y) (docs/design.md §2); ``z`` null off the terrain or on nodata."""
+    """The full-resolution bilinear height at (x, y) (docs/design.md §3.3); ``z`` null off the terrain or on nodata."""
     terrain = runner.terrain_of(_ready(store.get_terrain(db, terrain_id)))
     return HeightOut(x=x, y=y, z=heights_at(terrain, [x], [y])[0])
 
