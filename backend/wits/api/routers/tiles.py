@@ -6,19 +6,16 @@ Tile URLs carry the terrain's content version, so an answer never changes: it is
 """
 from __future__ import annotations
 
-import functools
 from typing import Annotated
 
 from fastapi import APIRouter, Path, Query, Request, Response
 
-from ...errors import NotFoundError, NotReadyError
+from ...errors import NotFoundError
+from ...plans import versions
 from ...plans.points import HeightOut, HeightsIn, HeightsOut, heights_at
 from ...plans.schema import TileMatrixSet
 from ...storage import plans as store
 from ...terrain import tiles
-from ...terrain.prepare import read_meta
-from ...terrain.published import local_prepared
-from ...terrain.tiling import tile_matrix_set
 from ..deps import DbSession, Runner, Viewer
 
 router = APIRouter(prefix="/api/terrains", tags=["tiles"])
@@ -32,27 +29,8 @@ NOT_READY = {409: {"description": "not_ready: the terrain's files are still bein
 CACHED = {304: {"description": "not modified (If-None-Match named this ETag)"}, **NOT_READY}
 
 
-@functools.lru_cache(maxsize=64)
-def _prepared(folder: str):
-    """meta.json and the TileMatrixSet of one prepared version (its files never change)."""
-    meta = read_meta(folder)
-    tms = tile_matrix_set(meta["bounds"], meta.get("crs"), meta["cell_size"], meta.get("ortho_res"))
-    return meta, tms
-
-
-def _ready(record):
-    if record.status != "ready":
-        why = f": {record.error}" if record.status == "failed" and record.error else ""
-        raise NotReadyError(f"terrain {record.id} is {record.status}{why}", field="terrain_id")
-    return record
-
-
 def _version(request: Request, db, terrain_id: int, version: str):
-    record = store.get_terrain(db, terrain_id)
-    if version != record.version:  # checked before any path is made from it
-        raise NotFoundError(f"terrain {terrain_id} has no version {version[:40]!r}", field="version")
-    _ready(record)
-    return _prepared(str(local_prepared(request.app.state.settings.data_dir, version)))
+    return versions.prepared_version(db, request.app.state.settings.data_dir, terrain_id, version)
 
 
 def _cached(request: Request, etag: str, make, media_type: str, **headers) -> Response:
@@ -111,12 +89,12 @@ def height(terrain_id: int, db: DbSession, runner: Runner, _user: Viewer,
            x: Annotated[float, Query(allow_inf_nan=False)], y: Annotated[float, Query(allow_inf_nan=False)]
            ) -> HeightOut:
     """The full-resolution bilinear height at (x, y) (docs/design.md §3.3); ``z`` null off the terrain or on nodata."""
-    terrain = runner.terrain_of(_ready(store.get_terrain(db, terrain_id)))
+    terrain = runner.terrain_of(versions.ready(store.get_terrain(db, terrain_id)))
     return HeightOut(x=x, y=y, z=heights_at(terrain, [x], [y])[0])
 
 
 @router.post("/{terrain_id}/height", responses=NOT_READY)
 def heights(terrain_id: int, data: HeightsIn, db: DbSession, runner: Runner, _user: Viewer) -> HeightsOut:
     """Full-resolution bilinear heights of up to 100,000 points, in order."""
-    terrain = runner.terrain_of(_ready(store.get_terrain(db, terrain_id)))
+    terrain = runner.terrain_of(versions.ready(store.get_terrain(db, terrain_id)))
     return HeightsOut(z=heights_at(terrain, data.x, data.y))
