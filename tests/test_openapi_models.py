@@ -246,3 +246,13 @@ def test_the_distance_rule_names_the_safe_distance_everywhere(admin, terrain):
         error = answer.json()["error"]
         assert (error["code"], error["field"]) == ("invalid_input", field)
         assert "greater than collision_distance" in error["message"]
+
+
+def test_a_taken_user_name_is_refused_and_the_account_kept(server, admin):
+    first = {"username": "models.taken", "password": "0123456789ab", "role": "viewer"}
+    assert admin.post("/api/users", json=first).status_code == 201
+    again = admin.post("/api/users", json={**first, "password": "another password", "role": "planner"})
+    assert again.status_code == 422 and again.json()["error"]["field"] == "username"
+    with server.client(token=None) as browser:
+        login = browser.post("/api/auth/login", json={"username": "models.taken", "password": "0123456789ab"})
+        assert login.status_code == 200 and login.json()["role"] == "viewer"

@@ -1,7 +1,7 @@
 from fastapi import APIRouter, Depends
 
 from ...accounts.schema import IssuedToken, NewToken, Revoked, Token, TokenIn, User, UserIn
-from ...errors import InputError, NotFoundError
+from ...errors import NotFoundError
 from ...storage import accounts as users
 from ..deps import CurrentUser, DbSession, require
 
@@ -10,8 +10,6 @@ router = APIRouter(tags=["accounts"])
 
 @router.post("/api/users", status_code=201, dependencies=[Depends(require("admin"))])
 def create_user(data: UserIn, db: DbSession) -> User:
-    if users.get_user(db, data.username) is not None:
-        raise InputError(f"user {data.username!r} exists", field="username")
     user = users.create_user(db, data.username, data.password, data.role)
     return User(username=user.username, role=user.role)
 
