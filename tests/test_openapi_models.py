@@ -256,3 +256,11 @@ def test_a_taken_user_name_is_refused_and_the_account_kept(server, admin):
     with server.client(token=None) as browser:
         login = browser.post("/api/auth/login", json={"username": "models.taken", "password": "0123456789ab"})
         assert login.status_code == 200 and login.json()["role"] == "viewer"
+
+
+def test_a_hazard_off_the_terrain_names_the_coordinate_that_is_off(admin, terrain):
+    plan = admin.post("/api/plans", json={"name": "models.off", "terrain_id": terrain["id"]}).json()
+    for point, field in (({"x": 20, "y": 900}, "y"), ({"x": -5, "y": 20}, "x"), ({"x": 900, "y": 900}, "x")):
+        answer = admin.post(f"/api/plans/{plan['id']}/hazards", json={**point, "radius": 1})
+        assert answer.status_code == 422 and answer.json()["error"]["field"] == field, answer.text
+    assert admin.get(f"/api/plans/{plan['id']}/hazards").json() == []

@@ -128,14 +128,16 @@ def update_plan(db, plan, data: PlanUpdate, based_on: int | None, user):
     return store.log_event(db, plan, "plan_updated", changes, user.username)
 
 
-def _check_on_terrain(terrain: Terrain, x: float, y: float, field: str) -> None:
+def _check_on_terrain(terrain: Terrain, x: float, y: float, field: str | None = None) -> None:
+    """``field`` names the list item; without one, the coordinate that is off (``x`` first) is the field."""
     x0, y0, x1, y1 = terrain.bounds
     if not (x0 <= x <= x1 and y0 <= y <= y1):
+        field = field or ("x" if not x0 <= x <= x1 else "y")
         raise InputError(f"({x:g}, {y:g}) is outside the terrain ({x0:g}..{x1:g}, {y0:g}..{y1:g})", field=field)
 
 
 def add_hazard(db, plan, terrain: Terrain, data: HazardIn, based_on: int | None, user):
-    _check_on_terrain(terrain, data.x, data.y, "x")
+    _check_on_terrain(terrain, data.x, data.y)
     z = data.z if data.z is not None else terrain.height_at(data.x, data.y)
     store.bump_revision(db, plan, based_on)  # first, like every write: the plan row is locked before its children
     hazard = store.add_hazard(db, plan, x=data.x, y=data.y, z=z, radius=data.radius, comment=data.comment,
@@ -167,7 +169,7 @@ def with_heights(terrain: Terrain, hazards: list[dict], author: str) -> list[dic
 
 
 def update_hazard(db, plan, terrain: Terrain, hazard_id: int, data: HazardIn, based_on: int | None, user):
-    _check_on_terrain(terrain, data.x, data.y, "x")
+    _check_on_terrain(terrain, data.x, data.y)
     # The revision first: it locks the plan, so the hazard read next cannot vanish under a concurrent
     # delete, and a write based on a stale revision is a 409 whatever happened to the hazard since.
     store.bump_revision(db, plan, needs_revision(based_on))
