@@ -12,7 +12,6 @@ import rasterio
 from playwright.sync_api import expect
 from rasterio.transform import Affine
 
-
 from ui import open_plan, screenshot, server_with_users
 
 CELLS, CELL = 4096, 0.25
