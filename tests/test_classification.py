@@ -1,4 +1,4 @@
-"""Hand-computed hazard margins and classes (DESIGN §6) on flat terrain with the m2020 footprint.
+"""Hand-computed hazard margins and classes (docs/design.md §6) on flat terrain with the m2020 footprint.
 
 The footprint is ``(x_min, x_max, y_half)`` in the body frame (x forward, y
 left): the rectangle spanning the wheels' contact patches. A hazard's margin

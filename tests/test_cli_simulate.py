@@ -76,7 +76,7 @@ def test_a_clear_path_exits_0_and_the_poses_follow_the_plane(files):
     assert np.allclose(col["x"], np.linspace(X0 + 10, X0 + 90, 1601)) and np.all(col["heading_deg"] == 90)
     assert np.allclose(col["roll_deg"], 0, atol=1e-9) and np.all(col["flags"] == 0)
     assert {r["hazard_class"] for r in table} == {"safe"} and np.all(col["nearest_hazard"] == 0)
-    # DESIGN §5: heading east, the body's x is east and its y north; each axle is a wheel radius
+    # docs/design.md §5: heading east, the body's x is east and its y north; each axle is a wheel radius
     # above the plane straight below its nominal position.
     for w, axle in zip(WHEELS, [ROVER.wheels.front, ROVER.wheels.middle, ROVER.wheels.rear] * 2):
         ground = Z0 + SLOPE * (col["x"] + axle.x - X0)

@@ -1,4 +1,4 @@
-"""The pose solvers against an independent reference solver (DESIGN §3-§5).
+"""The pose solvers against an independent reference solver (docs/design.md §3-§5).
 
 The reference below shares no code with ``wits.rover``: its forward
 kinematics are built from the geometry with scipy's ``Rotation`` and the six
@@ -58,7 +58,7 @@ def reference_pose(terrain, rover, x, y, heading, heading_only_xy=False):
 
     Every axle centre sits wheel_radius straight above the terrain at its own
     horizontal position. With ``heading_only_xy`` the heights are instead read
-    once at the nominal wheel positions rotated by the heading alone (DESIGN §5
+    once at the nominal wheel positions rotated by the heading alone (docs/design.md §5
     step 1): the contact model the small-angle chain approximates.
     """
     r = rover.wheel_radius
@@ -139,7 +139,7 @@ def test_exact_mode_matches_the_independent_reference(key, seed):
 #              z [m]   pitch   roll   rocker  bogie [deg]   (95th percentile of angles)
 #   m2020    0.011    0.42    0.42   0.34    0.73          <= 0.30
 #   osr      0.0049   0.66    0.64   0.25    0.60          <= 0.31
-# The error is the seed's heading-only wheel placement (DESIGN §5 step 1): tilt
+# The error is the seed's heading-only wheel placement (docs/design.md §5 step 1): tilt
 # and joint angles move the axles (0.63 m below the m2020 pivots) sideways,
 # ~0.11 m at 10°, and the heights read there are those of a sheared, not a
 # rotated, rover. The chain itself is not the cause (next test): on terrain of
@@ -208,7 +208,7 @@ def test_exact_mode_on_a_plane_lies_in_the_plane(key, seed):
     # Body z = plane normal. pitch = atan(slope along the heading). Roll turns about
     # the pitched x axis, so sin(roll) = rise of body y = left / n, i.e.
     # roll = atan(left · cos pitch): the slope across seen in the pitched frame; it
-    # is > 0 when the ground rises to the left (right side down, DESIGN §3).
+    # is > 0 when the ground rises to the left (right side down, docs/design.md §3).
     expect = {"pitch_deg": math.degrees(math.atan(along)), "roll_deg": math.degrees(math.asin(left / n)),
               "tilt_deg": incl, "rocker_left_deg": 0.0, "rocker_right_deg": 0.0,
               "bogie_left_deg": 0.0, "bogie_right_deg": 0.0}

@@ -95,7 +95,7 @@ def test_simulate_refuses(case):
                                        ({"x": 1.0, "y": 1.0, "radius": -2.0}, "radius"),
                                        ({"x": NAN, "y": 1.0, "radius": 1.0}, "x")])
 def test_hazard_constructor_refuses(kw, field):
-    """``wits.Hazard`` is public API (DESIGN §7); building a bad one should raise a WitsError too."""
+    """``wits.Hazard`` is public API (docs/design.md §7); building a bad one should raise a WitsError too."""
     check(lambda: wits.Hazard(**kw), field, wits.InputError)
 
 

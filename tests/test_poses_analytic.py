@@ -1,4 +1,4 @@
-"""Pose solver against cases whose answer is known by hand (DESIGN §3, §5)."""
+"""Pose solver against cases whose answer is known by hand (docs/design.md §3, §5)."""
 import math
 
 import numpy as np
@@ -88,7 +88,7 @@ def wheel_xy(rover, index, x=10.0, y=10.0):
     return x - w[1], y + w[0]  # heading north: forward = +y, left = -x
 
 
-# Expected signs (DESIGN §3) when one left wheel stands on a block a fifth of a
+# Expected signs (docs/design.md §3) when one left wheel stands on a block a fifth of a
 # wheel diameter high: (pitch, roll, rocker_left, bogie_left). The right bogie
 # is not asserted: the body's roll puts the right wheels, which run on two
 # different tracks, at different heights, so it articulates a little too.

@@ -1,4 +1,4 @@
-"""Terrain grid conventions (DESIGN §3): GDAL geotransform, cell-centre bilinear, NaN off terrain."""
+"""Terrain grid conventions (docs/design.md §3): GDAL geotransform, cell-centre bilinear, NaN off terrain."""
 import math
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Reading real DEM files (DESIGN §3, §9): GeoTIFF, PDS3, PDS4, ISIS3, and files that must be refused."""
+"""Reading real DEM files (docs/design.md §3, §9): GeoTIFF, PDS3, PDS4, ISIS3, and files that must be refused."""
 from __future__ import annotations
 
 import math

@@ -1,4 +1,4 @@
-"""Property tests of wits.simulate and the path sampler (DESIGN §3, §6, §7).
+"""Property tests of wits.simulate and the path sampler (docs/design.md §3, §6, §7).
 
 Translation invariance, monotone classification, span tiling and the
 per-leg sampling rule, each checked on generated drives with hypothesis.
@@ -151,7 +151,7 @@ def test_classification_monotone_in_distances(wps, zones, d):
 
     base = run(safe, collision)
     m, sev = base.margin_m, severity(base.hazard_class)
-    # The class is the rule of DESIGN §6, ordered safe < risky < collision.
+    # The class is the rule of docs/design.md §6, ordered safe < risky < collision.
     np.testing.assert_array_equal(sev, np.where(m > safe, 0, np.where(m > collision, 1, 2)))
     wider = run(safe + more_safe, collision)
     higher_collision = collision + frac * gap * 0.999  # stays below safe_distance

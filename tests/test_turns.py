@@ -11,7 +11,7 @@ FLAT = wits.Terrain.from_array(np.zeros((500, 500)), cell_size=0.1)  # 50 m × 5
 
 
 def rectangle_distance(px, py, cx, cy, heading_deg, footprint):
-    """Distance from (px, py) to the footprint rectangle at (cx, cy), by the definition (DESIGN §6)."""
+    """Distance from (px, py) to the footprint rectangle at (cx, cy), by the definition (docs/design.md §6)."""
     fx0, fx1, fy = footprint
     h = np.radians(heading_deg)
     dx, dy = px - cx, py - cy
