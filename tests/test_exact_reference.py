@@ -24,7 +24,7 @@ ROVERS = ["m2020", "osr"]  # one of each bogie_carries layout
 
 # -- independent reference -------------------------------------------------------------
 def body_axles(rover, rocker_left, bogie_left, bogie_right):
-    """Axle centres (6, 3) in the body frame for the joint angles (degrees), DESIGN wheel order."""
+    """Axle centres (6, 3) in the body frame for the joint angles (degrees), the wheel order of docs/design.md §3.7."""
     bogie_wheels = {"middle_rear": ("middle", "rear"), "front_middle": ("front", "middle")}[rover.bogie_carries]
     pivot = np.array([rover.bogie_pivot.x, 0.0, rover.bogie_pivot.z])
     out = []
