@@ -1,29 +1,32 @@
 import pytest
 
-# The modules that take longest (docs/testing.md, measured from the junit times), in that order. Under
+# The modules that take longest (docs/testing.md, "Measured times"), in that order. Under
 # `pytest -n 2` (make test) each module is one unit of work for one worker (its module fixtures,
 # e.g. its servers, are set up once), and the units are handed out in collection order: the long
 # ones go first so that the two workers finish together instead of one waiting for the last long
 # module. A module not listed runs after these, in the usual order.
-SLOW_FIRST = [
-    "tests/test_fuzz.py",
-    "tests/e2e/test_scene3d_lod.py",
-    "tests/test_no_lost_updates.py",
-    "tests/test_crash_durability.py",
-    "tests/e2e/test_overhead_native.py",
-    "tests/test_upload_memory.py",
-    "tests/test_bad_uploads.py",
-    "tests/e2e/test_playback_3d.py",
-    "tests/e2e/test_plan_view.py",
-    "tests/e2e/test_map_editing.py",
-    "tests/e2e/test_planning_tools.py",
-    "tests/e2e/test_upload.py",
-    "tests/e2e/test_csp.py",
-    "tests/e2e/test_login_and_plans.py",
-    "tests/test_api.py",
-    "tests/test_authz_matrix.py",
-    "tests/test_nginx_tiles.py",
-    "tests/test_s3.py",
+SLOW_FIRST = [  # quiet run of 18 December, test time per module (s)
+    "tests/test_fuzz.py",                 # 126
+    "tests/test_no_lost_updates.py",      # 79
+    "tests/e2e/test_playback_3d.py",      # 69
+    "tests/test_crash_durability.py",     # 66
+    "tests/e2e/test_map_editing.py",      # 50
+    "tests/e2e/test_plan_view.py",        # 49
+    "tests/e2e/test_scene3d_lod.py",      # 43
+    "tests/e2e/test_planning_tools.py",   # 39
+    "tests/test_cli_simulate.py",         # 38
+    "tests/test_authz_revocation.py",     # 37
+    "tests/test_live.py",                 # 36
+    "tests/test_register.py",             # 32
+    "tests/test_startup_race.py",         # 32
+    "tests/test_api_interchange.py",      # 30
+    "tests/test_upload_memory.py",        # 30
+    "tests/test_security.py",             # 29
+    "tests/test_authz_matrix.py",         # 27
+    "tests/e2e/test_upload.py",           # 24
+    "tests/test_api.py",                  # 24
+    "tests/test_terrain_io.py",           # 23
+    "tests/test_tile_store.py",           # 21
 ]
 
 
