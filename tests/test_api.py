@@ -129,7 +129,7 @@ def test_stateless_simulate_matches_the_library(admin, plan):
     ("get", "/api/terrains/99999", {}, 404, "terrain_id"),
     ("post", "/api/plans", {"json": {"name": "x", "terrain_id": 1, "settings": {"safe_distance": 0.1,
                                                                               "collision_distance": 0.5}}},
-     422, "settings"),
+     422, "settings.safe_distance"),
     ("post", "/api/plans", {"json": {"name": "x", "terrain_id": 1, "rover": "curiosity2"}}, 422, "rover"),
     ("post", "/api/simulate", {"json": {"terrain_id": 1, "waypoints": [{"x": 1, "y": 1}]}}, 422, "waypoints"),
     ("patch", "/api/plans/{pid}", {"json": {"name": "renamed"}, "headers": {"If-Match": "abc"}}, 422, "If-Match"),

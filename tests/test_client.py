@@ -149,7 +149,7 @@ def test_bad_input_names_its_field(admin, plan):
         (lambda: admin.set_waypoints(plan.id, [(5, 5), (float("nan"), 5)], revision=plan.revision), "waypoints[1]"),
         (lambda: admin.create_plan("x", plan.terrain_id, rover="nope"), "rover"),
         (lambda: admin.update_plan(plan.id, settings={"safe_distance": 0.1, "collision_distance": 0.5},
-                                   revision=plan.revision), "settings"),
+                                   revision=plan.revision), "settings.safe_distance"),
         (lambda: admin.simulate(plan.terrain_id, [(5, 5)]), "waypoints"),
         (lambda: admin.upload_terrain("none", "/no/such/dem.tif"), "dem"),
     ]
