@@ -25,6 +25,18 @@ def rover_of(record) -> str | dict:
     return record.rover.get("key") or record.rover["geometry"]
 
 
+def engine_hazards(zones) -> list[Hazard]:
+    """Hazard zones (stored records, or the ``HazardIn`` of a request) as :class:`wits.Hazard`.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as Z
+    >>> engine_hazards([Z(x=1, y=2, z=None, radius=0.5, comment="rock")])[0].radius
+    0.5
+    """
+    return [Hazard(x=h.x, y=h.y, z=h.z, radius=h.radius, comment=h.comment) for h in zones]
+
+
 @dataclass(frozen=True)
 class PlanInputs:
     """What :func:`wits.simulate` and :func:`wits.route.repair_route` take, read from a plan."""
@@ -51,7 +63,6 @@ def inputs_of(record) -> PlanInputs:
     >>> inputs.waypoints, inputs.engine_kwargs()["mode"]
     ([(1, 2), (3, 4)], 'exact')
     """
-    hazards = [Hazard(x=h.x, y=h.y, z=h.z, radius=h.radius, comment=h.comment) for h in record.hazards]
     # Stored settings were validated on the way in; constructed, not validated again, per request.
     return PlanInputs(rover=rover_of(record), waypoints=[(w["x"], w["y"]) for w in record.waypoints],
-                      hazards=hazards, settings=PlanSettings.model_construct(**record.settings))
+                      hazards=engine_hazards(record.hazards), settings=PlanSettings.model_construct(**record.settings))

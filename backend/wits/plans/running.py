@@ -16,10 +16,10 @@ from pydantic_core import from_json, to_json
 from ..route import repair_route
 from ..storage import plans as store
 from ..terrain import Terrain
-from ..traverse import Hazard, simulate
+from ..traverse import simulate
 from ..traverse.settings import PlanSettings
 from .detection import DetectIn, DetectOut, detect_for_plan
-from .inputs import inputs_of
+from .inputs import engine_hazards, inputs_of
 from .repair import Proposal, RepairIn, proposal
 from .schema import SimulateIn
 from .simulation import no_route
@@ -108,9 +108,8 @@ class PlanRunner:
 
     def simulate(self, db, data: SimulateIn) -> SimulationRun:
         """The stateless ``POST /api/simulate``: ``wits.simulate`` on a stored terrain, nothing kept."""
-        hazards = [Hazard(x=h.x, y=h.y, z=h.z, radius=h.radius, comment=h.comment) for h in data.hazards]
         result = simulate(self.terrain(db, data.terrain_id), data.rover, [(w.x, w.y) for w in data.waypoints],
-                          hazards, **data.model_dump(include=SETTINGS))
+                          engine_hazards(data.hazards), **data.model_dump(include=SETTINGS))
         return SimulationRun(simulation_json(result))
 
     def detect(self, db, plan, data: DetectIn | None) -> DetectOut:
