@@ -44,7 +44,7 @@ test: setup $(FRONTEND_BUILD)
 	cd frontend && npm run --silent test
 	@# Compile the solvers once (numba caches them) so that no server under test waits for the compiler.
 	$(PY) -c "from wits.warmup import warm_up; warm_up()"
-	$(PY) -m pytest -q -n 2 --dist loadgroup --no-loadscope-reorder --doctest-modules --ignore=backend/wits/storage/migrations tests backend/wits
+	$(PY) -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder --doctest-modules --ignore=backend/wits/storage/migrations tests backend/wits
 
 # The API fuzzing of `make test` at depth: many examples per operation, a fresh random seed each run.
 FUZZ_EXAMPLES ?= 200

@@ -36,13 +36,14 @@ def _module(item) -> str:
 
 @pytest.hookimpl(tryfirst=True)
 def pytest_collection_modifyitems(config, items):
-    """Long modules first (stable: within a module, and among the others, the order is unchanged), and
-    each module its own xdist group, so that ``--dist loadgroup`` keeps a module on one worker."""
+    """Long modules first (stable: within a module, and among the others, the order is unchanged).
+
+    ``--dist loadfile`` keeps each module on one worker. Not ``loadgroup`` with an ``xdist_group``
+    mark per module: pytest-xdist 3.8 names the group by rewriting ``item._nodeid``, which pytest 9
+    no longer reads, so every module was split over both workers and its module fixtures (its
+    servers) were set up twice (tests/test_scheduling.py)."""
     rank = {name: i for i, name in enumerate(SLOW_FIRST)}
     items.sort(key=lambda item: rank.get(_module(item), len(rank)))
-    if config.pluginmanager.hasplugin("xdist"):
-        for item in items:
-            item.add_marker(pytest.mark.xdist_group(_module(item)))
 
 
 @pytest.fixture(scope="session")
