@@ -326,3 +326,19 @@ def test_a_window_below_a_cell_cuts_like_one_cell(window_m):
     terrain = wits.Terrain.from_array(z, cell_size=CELL)
     tiny = wits.detect_hazards(terrain, "m2020", window_m=window_m)
     assert tiny and tiny == wits.detect_hazards(terrain, "m2020", window_m=CELL)
+
+
+def test_a_limit_keeps_the_most_severe_and_counts_them_all():
+    """Thresholds far below the rover's flag every cell of a rough DEM: the API keeps the most severe
+    (found by the API fuzzing: a 5e-324 m window made 471,969 suggestion objects of a 1000² DEM in 14 s,
+    to return 5000 of them)."""
+    from wits.detect.hazards import find_hazards
+
+    z = np.random.default_rng(3).normal(0.0, 0.05, (60, 60))
+    terrain = wits.Terrain.from_array(z, cell_size=CELL)
+    tiny = dict(step_m=1e-6, slope_deg=1e-6, roughness_m=1e-6, rock_fraction=1e-6, window_m=1e-9)
+    everything = wits.detect_hazards(terrain, "m2020", **tiny)
+    kept, total = find_hazards(terrain, "m2020", limit=25, **tiny)
+    assert total == len(everything) > 1000
+    assert kept == everything[:25]
+    assert find_hazards(terrain, "m2020", **tiny) == (everything, total)

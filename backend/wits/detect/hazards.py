@@ -74,10 +74,29 @@ def detect_hazards(terrain, rover, *, step_m=None, slope_deg=None, roughness_m=N
     >>> wits.detect_hazards(wits.Terrain.from_array(np.zeros((50, 50)), cell_size=0.1), "m2020")
     []
     """
+    return find_hazards(terrain, rover, step_m=step_m, slope_deg=slope_deg, roughness_m=roughness_m,
+                        rock_fraction=rock_fraction, window_m=window_m, region=region)[0]
+
+
+def find_hazards(terrain, rover, *, step_m=None, slope_deg=None, roughness_m=None, rock_fraction=None,
+                 window_m=None, region=None, limit=None) -> tuple[list[Suggestion], int]:
+    """:func:`detect_hazards` keeping only the ``limit`` most severe, and the count of all found.
+
+    Thresholds far below the rover's can flag hundreds of thousands of regions on a small DEM;
+    only the kept ones are made into :class:`~wits.detect.Suggestion` objects.
+
+    Examples
+    --------
+    >>> import numpy as np, wits
+    >>> z = np.zeros((80, 80)); z[10, 10] = z[40, 40] = 0.4; z[70, 70] = 0.3
+    >>> found, total = find_hazards(wits.Terrain.from_array(z, cell_size=0.1), "m2020", limit=2)
+    >>> [s.comment for s in found], total
+    (['rock 0.40 m', 'rock 0.40 m'], 3)
+    """
     thresholds, windows, rect = _setup(terrain, rover, step_m, slope_deg, roughness_m, rock_fraction,
                                        window_m, region)
     mask, values, _ = _scan(terrain, thresholds, windows, rect, keep_maps=False)
-    return suggest(mask, values, thresholds, _rect_origin(terrain, rect), terrain.resolution, terrain)
+    return suggest(mask, values, thresholds, _rect_origin(terrain, rect), terrain.resolution, terrain, limit)
 
 
 def hazard_maps(terrain, rover, *, step_m=None, slope_deg=None, roughness_m=None, rock_fraction=None,

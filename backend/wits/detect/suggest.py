@@ -57,9 +57,10 @@ class Suggestion(BaseModel):
         return self.model_dump()
 
 
-def suggest(mask: np.ndarray, values: dict[str, np.ndarray], thresholds, origin, resolution, terrain
-            ) -> list[Suggestion]:
-    """Suggestions for the flagged cells of ``mask``, most severe first.
+def suggest(mask: np.ndarray, values: dict[str, np.ndarray], thresholds, origin, resolution, terrain,
+            limit: int | None = None) -> tuple[list[Suggestion], int]:
+    """Suggestions for the flagged cells of ``mask``, most severe first (at most ``limit`` of them),
+    and how many there are in all.
 
     ``values[measure]`` holds that measure at the flagged cells in row-major
     order (``np.flatnonzero(mask)`` order); ``origin`` is ``(x_west, y_north)``
@@ -70,7 +71,7 @@ def suggest(mask: np.ndarray, values: dict[str, np.ndarray], thresholds, origin,
     cells = _Cells(mask, origin, resolution, thresholds.window_m)
     n = cells.regions
     if n == 0:
-        return []
+        return [], 0
     count, _, _, far, _ = _circles(cells, lambda region, tile: region, n)
     big = far > thresholds.window_m
     pieces = np.unique(np.concatenate([np.zeros(0, np.int64)] + [
@@ -88,8 +89,10 @@ def suggest(mask: np.ndarray, values: dict[str, np.ndarray], thresholds, origin,
     cx, cy, far = cx[kept], cy[kept], far[kept]
     peaks = {kind: peaks[measure][kept] for kind, (measure, _) in KINDS.items()}
     table = np.column_stack([peaks[kind] / getattr(thresholds, KINDS[kind][0]) for kind in KINDS])
-    order = np.argsort(-table.max(axis=1), kind="stable")
-    z = terrain.height(cx, cy)
+    # Only the returned ones become objects: a window finer than the DEM's cells makes one per cell.
+    order = np.argsort(-table.max(axis=1), kind="stable")[:limit]
+    z = np.full(cx.shape, np.nan)
+    z[order] = terrain.height(cx[order], cy[order])
     half_cell = 0.5 * float(np.hypot(*resolution))  # a cell's square, not just its centre, lies inside
     names = list(KINDS)
     out = []
@@ -100,7 +103,7 @@ def suggest(mask: np.ndarray, values: dict[str, np.ndarray], thresholds, origin,
         out.append(Suggestion(x=float(cx[g]), y=float(cy[g]), z=float(z[g]) if np.isfinite(z[g]) else None,
                               radius=float(far[g] + half_cell), comment=comment, kind=dominant,
                               value=float(peaks[dominant][g])))
-    return out
+    return out, int(kept.size)
 
 
 class _Cells:

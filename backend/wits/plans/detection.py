@@ -8,8 +8,8 @@ from typing import Annotated
 
 from pydantic import BaseModel, Field
 
-from ..detect import Suggestion, Thresholds, detect_hazards
-from ..detect.hazards import cell_rect
+from ..detect import Suggestion, Thresholds
+from ..detect.hazards import cell_rect, find_hazards
 from ..rovers import resolve
 from ..traverse.settings import StrictIn
 from ..validation import MAX_COORDINATE
@@ -51,7 +51,7 @@ def detect_for_plan(plan, terrain, data: DetectIn | None) -> DetectOut:
     data = data or DetectIn()
     rover = rover_of(plan)
     limits = data.model_dump(exclude={"region"})
-    found = detect_hazards(terrain, rover, region=data.region, **limits)
+    found, total = find_hazards(terrain, rover, region=data.region, limit=MAX_SUGGESTIONS, **limits)
     r0, r1, c0, c1 = cell_rect(terrain, data.region)
-    return DetectOut(suggestions=found[:MAX_SUGGESTIONS], thresholds=Thresholds.for_rover(resolve(rover), **limits),
-                     cells=(r1 - r0) * (c1 - c0), total=len(found), truncated=len(found) > MAX_SUGGESTIONS)
+    return DetectOut(suggestions=found, thresholds=Thresholds.for_rover(resolve(rover), **limits),
+                     cells=(r1 - r0) * (c1 - c0), total=total, truncated=total > MAX_SUGGESTIONS)
