@@ -6,10 +6,21 @@ from playwright.sync_api import sync_playwright
 from browser import launch
 
 
-@pytest.fixture
-def browser():
-    """The Debian Chromium, headless, closed after the test."""
+@pytest.fixture(scope="session")
+def chromium():
+    """The Debian Chromium, headless: one per session (per xdist worker); a launch costs about a second."""
     with sync_playwright() as p:
         b = launch(p)
         yield b
         b.close()
+
+
+@pytest.fixture
+def browser(chromium):
+    """The session's Chromium, left as the test found it: every page and context the test opened is closed
+    after it (each ``new_page`` has a context of its own, so tests share no cookies or storage)."""
+    before = set(chromium.contexts)
+    yield chromium
+    for context in chromium.contexts:
+        if context not in before:
+            context.close()

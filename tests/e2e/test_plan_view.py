@@ -1,9 +1,8 @@
 """The plan view in a real browser: the hazard window, waypoint clicks, the coloured path."""
 
 import pytest
-from playwright.sync_api import expect, sync_playwright
+from playwright.sync_api import expect
 
-from browser import launch
 from ui import PASSWORD, open_plan, server_with_users
 
 
@@ -110,7 +109,7 @@ for (const method of ["text", "json"]) {
 """
 
 
-def test_a_late_answer_about_an_older_revision_does_not_roll_the_plan_back(server):
+def test_a_late_answer_about_an_older_revision_does_not_roll_the_plan_back(server, browser):
     """Regression: the plan's first simulation arriving after an edit reset the revision, so the
     next edit was refused as stale. Here the first answer is held back until after an edit."""
     import re
@@ -118,38 +117,35 @@ def test_a_late_answer_about_an_older_revision_does_not_roll_the_plan_back(serve
     with server.client() as admin:  # a plan of its own: no waypoints yet, whatever ran before
         r = admin.post("/api/plans", json={"name": "Late answers", "terrain_id": 1})
         assert r.status_code == 201, r.text
-    with sync_playwright() as p:
-        browser = launch(p)
-        page = browser.new_page(viewport={"width": 1200, "height": 800})
-        held = []
+    page = browser.new_page(viewport={"width": 1200, "height": 800})
+    held = []
 
-        def hold_first(route):
-            if held:
-                route.continue_()
-                return
-            held.append((route, route.fetch()))  # the answer about the first revision, kept for later
+    def hold_first(route):
+        if held:
+            route.continue_()
+            return
+        held.append((route, route.fetch()))  # the answer about the first revision, kept for later
 
-        page.route(re.compile(r".*/api/plans/\d+/simulation$"), hold_first)
-        page.add_init_script(MARK_LATE_ANSWER_READ)
-        open_plan(page, server, "ana", "Late answers")
-        page.get_by_role("button", name="Add hazard").click()
-        page.mouse.click(*world_to_screen(page, 40, 70))
-        page.get_by_role("dialog", name="Hazard").get_by_role("button", name="Save").click()
-        expect(page.get_by_role("dialog", name="Hazard")).to_be_hidden()
-        expect(page.get_by_role("region", name="Path check")).to_contain_text("click at least two waypoints")
-        route, response = held[0]
-        route.fulfill(response=response, headers={**response.headers, "x-test-late": "1"})  # the older answer, only now
-        page.wait_for_function("() => window.__lateAnswerRead === true")  # and the app has taken it in
-        page.get_by_role("button", name="Add waypoints").click()
-        page.mouse.click(*world_to_screen(page, 30, 80))
-        page.mouse.click(*world_to_screen(page, 60, 80))
-        check = page.get_by_role("region", name="Path check")
-        expect(check).to_contain_text(re.compile(r"\d+\.\d m: safe"), timeout=30_000)
-        expect(check.get_by_role("alert")).to_have_text("")
-        browser.close()
+    page.route(re.compile(r".*/api/plans/\d+/simulation$"), hold_first)
+    page.add_init_script(MARK_LATE_ANSWER_READ)
+    open_plan(page, server, "ana", "Late answers")
+    page.get_by_role("button", name="Add hazard").click()
+    page.mouse.click(*world_to_screen(page, 40, 70))
+    page.get_by_role("dialog", name="Hazard").get_by_role("button", name="Save").click()
+    expect(page.get_by_role("dialog", name="Hazard")).to_be_hidden()
+    expect(page.get_by_role("region", name="Path check")).to_contain_text("click at least two waypoints")
+    route, response = held[0]
+    route.fulfill(response=response, headers={**response.headers, "x-test-late": "1"})  # the older answer, only now
+    page.wait_for_function("() => window.__lateAnswerRead === true")  # and the app has taken it in
+    page.get_by_role("button", name="Add waypoints").click()
+    page.mouse.click(*world_to_screen(page, 30, 80))
+    page.mouse.click(*world_to_screen(page, 60, 80))
+    check = page.get_by_role("region", name="Path check")
+    expect(check).to_contain_text(re.compile(r"\d+\.\d m: safe"), timeout=30_000)
+    expect(check.get_by_role("alert")).to_have_text("")
 
 
-def test_the_waypoints_panel_edits_and_deletes(server):
+def test_the_waypoints_panel_edits_and_deletes(server, browser):
     import re
 
     with server.client() as admin:
@@ -157,59 +153,53 @@ def test_the_waypoints_panel_edits_and_deletes(server):
         pid = r.json()["id"]
         admin.put(f"/api/plans/{pid}/waypoints", json={"waypoints": [{"x": 20, "y": 30}, {"x": 60, "y": 30}],
                                                        "revision": r.json()["revision"]})
-    with sync_playwright() as p:
-        browser = launch(p)
-        page = browser.new_page(viewport={"width": 1200, "height": 800})
-        open_plan(page, server, "ana", "Panel edits")
-        panel = page.get_by_role("region", name="Waypoints")
-        check = page.get_by_role("region", name="Path check")
-        expect(check).to_contain_text(re.compile(r"^Path check40\.0 m"), timeout=30_000)
-        x2 = panel.get_by_label("Waypoint 2 X (m)")
-        expect(x2).to_have_value("60.00")
-        x2.fill("80")
-        x2.press("Enter")
-        expect(check).to_contain_text(re.compile(r"60\.0 m: safe"), timeout=30_000)
-        panel.get_by_role("button", name="Delete waypoint 1").click()
-        expect(check).to_contain_text("click at least two waypoints")
-        expect(panel.get_by_role("listitem")).to_have_count(1)
-        page.get_by_role("button", name="Undo").click()
-        expect(panel.get_by_role("listitem")).to_have_count(2)
-        with server.client() as admin:
-            assert admin.get(f"/api/plans/{pid}/waypoints").json()["waypoints"] == [{"x": 20, "y": 30},
-                                                                                    {"x": 80, "y": 30}]
-        browser.close()
+    page = browser.new_page(viewport={"width": 1200, "height": 800})
+    open_plan(page, server, "ana", "Panel edits")
+    panel = page.get_by_role("region", name="Waypoints")
+    check = page.get_by_role("region", name="Path check")
+    expect(check).to_contain_text(re.compile(r"^Path check40\.0 m"), timeout=30_000)
+    x2 = panel.get_by_label("Waypoint 2 X (m)")
+    expect(x2).to_have_value("60.00")
+    x2.fill("80")
+    x2.press("Enter")
+    expect(check).to_contain_text(re.compile(r"60\.0 m: safe"), timeout=30_000)
+    panel.get_by_role("button", name="Delete waypoint 1").click()
+    expect(check).to_contain_text("click at least two waypoints")
+    expect(panel.get_by_role("listitem")).to_have_count(1)
+    page.get_by_role("button", name="Undo").click()
+    expect(panel.get_by_role("listitem")).to_have_count(2)
+    with server.client() as admin:
+        assert admin.get(f"/api/plans/{pid}/waypoints").json()["waypoints"] == [{"x": 20, "y": 30},
+                                                                                {"x": 80, "y": 30}]
 
 
-def test_a_colleagues_edits_appear_live(server):
+def test_a_colleagues_edits_appear_live(server, browser):
     import re
 
     with server.client() as admin:
         admin.post("/api/users", json={"username": "ben", "password": PASSWORD, "role": "scientist"})
         r = admin.post("/api/plans", json={"name": "Shared drive", "terrain_id": 1})
         pid = r.json()["id"]
-    with sync_playwright() as p:
-        browser = launch(p)
-        ana = browser.new_context(viewport={"width": 1200, "height": 800}).new_page()
-        ben = browser.new_context(viewport={"width": 1200, "height": 800}).new_page()
-        open_plan(ana, server, "ana", "Shared drive")
-        open_plan(ben, server, "ben", "Shared drive")
-        ben_check = ben.get_by_role("region", name="Path check")
-        expect(ben_check).to_contain_text("click at least two waypoints", timeout=30_000)
-        ana.get_by_role("button", name="Add waypoints").click()
-        ana.mouse.click(*world_to_screen(ana, 20, 60))
-        ana.mouse.click(*world_to_screen(ana, 70, 60))
-        expect(ben_check).to_contain_text(re.compile(r"(49|50)\.\d m: safe"), timeout=5_000)
-        expect(ben.get_by_role("region", name="Waypoints").get_by_role("listitem")).to_have_count(2)
-        with server.client() as admin:
-            revision = admin.get(f"/api/plans/{pid}").json()["revision"]
-            admin.post(f"/api/plans/{pid}/hazards", json={"x": 45, "y": 60, "radius": 2, "comment": "new scarp",
-                                                          "revision": revision})
-        expect(ana.get_by_role("region", name="Path check")).to_contain_text("new scarp", timeout=5_000)
-        expect(ben_check).to_contain_text("new scarp", timeout=5_000)
-        browser.close()
+    ana = browser.new_context(viewport={"width": 1200, "height": 800}).new_page()
+    ben = browser.new_context(viewport={"width": 1200, "height": 800}).new_page()
+    open_plan(ana, server, "ana", "Shared drive")
+    open_plan(ben, server, "ben", "Shared drive")
+    ben_check = ben.get_by_role("region", name="Path check")
+    expect(ben_check).to_contain_text("click at least two waypoints", timeout=30_000)
+    ana.get_by_role("button", name="Add waypoints").click()
+    ana.mouse.click(*world_to_screen(ana, 20, 60))
+    ana.mouse.click(*world_to_screen(ana, 70, 60))
+    expect(ben_check).to_contain_text(re.compile(r"(49|50)\.\d m: safe"), timeout=5_000)
+    expect(ben.get_by_role("region", name="Waypoints").get_by_role("listitem")).to_have_count(2)
+    with server.client() as admin:
+        revision = admin.get(f"/api/plans/{pid}").json()["revision"]
+        admin.post(f"/api/plans/{pid}/hazards", json={"x": 45, "y": 60, "radius": 2, "comment": "new scarp",
+                                                      "revision": revision})
+    expect(ana.get_by_role("region", name="Path check")).to_contain_text("new scarp", timeout=5_000)
+    expect(ben_check).to_contain_text("new scarp", timeout=5_000)
 
 
-def test_settings_change_the_classes_and_bad_ones_are_explained(server):
+def test_settings_change_the_classes_and_bad_ones_are_explained(server, browser):
     import re
 
     with server.client() as admin:
@@ -218,23 +208,20 @@ def test_settings_change_the_classes_and_bad_ones_are_explained(server):
         rev = admin.post(f"/api/plans/{pid}/hazards", json={"x": 50, "y": 25, "radius": 1, "revision": rev}).json()["revision"]
         admin.put(f"/api/plans/{pid}/waypoints", json={"waypoints": [{"x": 20, "y": 20}, {"x": 80, "y": 20}],
                                                        "revision": rev})
-    with sync_playwright() as p:
-        browser = launch(p)
-        page = browser.new_page(viewport={"width": 1200, "height": 900})
-        open_plan(page, server, "pat", "Settings drive")
-        check = page.get_by_role("region", name="Path check")
-        expect(check).to_contain_text(re.compile(r"risky 0\.0 m, collision 0\.0 m"), timeout=30_000)
-        settings = page.get_by_role("form", name="Settings")
-        settings.get_by_label("Safe distance (m)").fill("0.1")
-        settings.get_by_role("button", name="Apply settings").click()
-        expect(settings.get_by_role("alert").filter(has_text="greater than the collision distance")).to_be_visible()
-        settings.get_by_label("Safe distance (m)").fill("5")
-        settings.get_by_label("Rover preset").select_option("osr")
-        settings.get_by_role("button", name="Apply settings").click()
-        expect(check).to_contain_text(re.compile(r"risky [1-9]"), timeout=30_000)
-        with server.client() as admin:
-            plan = admin.get(f"/api/plans/{pid}").json()
-            assert plan["settings"]["safe_distance"] == 5 and plan["rover"] == "osr"
-        page.get_by_role("button", name="Undo").click()
-        expect(check).to_contain_text(re.compile(r"risky 0\.0 m"), timeout=30_000)
-        browser.close()
+    page = browser.new_page(viewport={"width": 1200, "height": 900})
+    open_plan(page, server, "pat", "Settings drive")
+    check = page.get_by_role("region", name="Path check")
+    expect(check).to_contain_text(re.compile(r"risky 0\.0 m, collision 0\.0 m"), timeout=30_000)
+    settings = page.get_by_role("form", name="Settings")
+    settings.get_by_label("Safe distance (m)").fill("0.1")
+    settings.get_by_role("button", name="Apply settings").click()
+    expect(settings.get_by_role("alert").filter(has_text="greater than the collision distance")).to_be_visible()
+    settings.get_by_label("Safe distance (m)").fill("5")
+    settings.get_by_label("Rover preset").select_option("osr")
+    settings.get_by_role("button", name="Apply settings").click()
+    expect(check).to_contain_text(re.compile(r"risky [1-9]"), timeout=30_000)
+    with server.client() as admin:
+        plan = admin.get(f"/api/plans/{pid}").json()
+        assert plan["settings"]["safe_distance"] == 5 and plan["rover"] == "osr"
+    page.get_by_role("button", name="Undo").click()
+    expect(check).to_contain_text(re.compile(r"risky 0\.0 m"), timeout=30_000)

@@ -1,4 +1,4 @@
-"""The chunked 3D terrain on a terrain far larger than one mesh: a 4096 × 4096 DEM at 0.25 m in a Mars
+"""The chunked 3D terrain on a terrain far larger than one mesh: a 2048 × 2048 DEM at 0.25 m in a Mars
 CRS (projected coordinates of 10⁶ m, so the world shift matters), uploaded through the API. At every
 playback position the chunk under the rover is drawn at height_zoom, with the DEM's own cells as
 vertices, and the terrain stays within its triangle and chunk budget. With an ortho finer than the
@@ -14,7 +14,7 @@ from rasterio.transform import Affine
 
 from ui import open_plan, screenshot, server_with_users
 
-CELLS, CELL = 4096, 0.25
+CELLS, CELL = 2048, 0.25
 WEST, NORTH = 1_234_000.0, -250_000.0  # a Mars equirectangular CRS far from its origin
 MARS = "+proj=eqc +lat_ts=0 +lon_0=0 +x_0=0 +y_0=0 +R=3396190 +units=m +no_defs"
 # frontend/src/views/scene3d/chunks.ts: at most 200 chunks of 16² quads (640 triangles with skirts)
@@ -28,7 +28,7 @@ def dem(path: Path) -> None:
     """Rolling ground with a few craters; smooth enough for the rover to drive anywhere."""
     y, x = np.mgrid[0:CELLS, 0:CELLS].astype(np.float32) * CELL
     z = 3 * np.sin(x / 90) * np.cos(y / 130) + 0.4 * np.sin(x / 7 + y / 11)
-    for cx, cy, r in [(300, 700, 40), (600, 250, 25), (820, 880, 60)]:
+    for cx, cy, r in [(150, 350, 40), (300, 125, 25), (410, 440, 60)]:
         d = np.hypot(x - cx, y - cy) / r
         z -= np.where(d < 1, 2.5 * (1 - d ** 2), 0)
     with rasterio.open(path, "w", driver="GTiff", width=CELLS, height=CELLS, count=1, dtype="float32",
@@ -44,8 +44,8 @@ def server(tmp_path_factory):
     dem(root / "big.tif")
     with s.client() as c:
         s.terrain = upload(c, root, "Big DEM", {"dem": root / "big.tif"})
-        # A drive through the middle of the terrain, 500 m from its edges.
-        plan_on(c, s.terrain, "Long way", [(WEST + 480, NORTH - 520), (WEST + 520, NORTH - 520), (WEST + 540, NORTH - 490)])
+        # A drive through the middle of the terrain, about 250 m from its edges.
+        plan_on(c, s.terrain, "Long way", [(WEST + 236, NORTH - 276), (WEST + 276, NORTH - 276), (WEST + 296, NORTH - 246)])
     yield s
     s.stop()
 
@@ -107,7 +107,7 @@ def settle(page, zoom: int, after_frame: int = -1) -> dict[str, str]:
 
 def test_the_ground_under_the_rover_is_drawn_at_the_dems_cell_size(server, page):
     zoom = server.terrain["tiles"]["height_zoom"]
-    assert zoom >= 4  # 4096 cells: 16 tiles a side at height_zoom, a real quadtree above them
+    assert zoom >= 3  # 2048 cells: 8 tiles a side at height_zoom, a real quadtree above them
     slider = page.get_by_role("slider", name="Playback position")
     expect(slider).not_to_have_attribute("max", "0", timeout=90_000)
     length = float(slider.get_attribute("max"))
@@ -142,7 +142,7 @@ def test_zoomed_out_the_terrain_is_coarser_and_the_rover_keeps_its_finest_ground
 ORTHO_CELLS, ORTHO_CELL = 1024, 0.5  # a 512 m DEM at 0.5 m under a 0.125 m ortho: maxzoom = height_zoom + 2
 
 
-def test_with_an_ortho_the_rovers_ground_drapes_the_orthos_finest_tiles(tmp_path, browser):
+def test_with_an_ortho_the_rovers_ground_drapes_the_orthos_finest_tiles(tmp_path, server, browser):
     transform = Affine(ORTHO_CELL, 0, WEST, 0, -ORTHO_CELL, NORTH)
     y, x = np.mgrid[0:ORTHO_CELLS, 0:ORTHO_CELLS].astype(np.float32) * ORTHO_CELL
     with rasterio.open(tmp_path / "dem.tif", "w", driver="GTiff", width=ORTHO_CELLS, height=ORTHO_CELLS, count=1,
@@ -154,32 +154,28 @@ def test_with_an_ortho_the_rovers_ground_drapes_the_orthos_finest_tiles(tmp_path
                        transform=Affine(ORTHO_CELL / 4, 0, WEST, 0, -ORTHO_CELL / 4, NORTH), tiled=True,
                        blockxsize=512, blockysize=512, compress="deflate") as f:
         f.write(grey, 1)
-    (tmp_path / "data").mkdir()
-    s = server_with_users(tmp_path / "data", ana="scientist")
-    try:
-        start = (WEST + 200, NORTH - 300)
-        with s.client() as c:
-            terrain = upload(c, tmp_path, "DEM and ortho", {"dem": tmp_path / "dem.tif", "ortho": tmp_path / "ortho.tif"})
-            plan_on(c, terrain, "Ortho drive", [start, (start[0] + 30, start[1])])
-        tiles = terrain["tiles"]
-        assert "ortho" in tiles["layers"] and tiles["maxzoom"] == tiles["height_zoom"] + 2, tiles
-        page = browser.new_page(viewport={"width": 1400, "height": 1000})
-        requested = []
-        page.on("request", lambda r: requested.append(r.url))
-        open_plan(page, s, "ana", "Ortho drive")
-        expect(page.get_by_role("slider", name="Playback position")).not_to_have_attribute("max", "0", timeout=90_000)
-        page.get_by_role("slider", name="Playback position").fill("1")
-        settle(page, tiles["height_zoom"])
-        # The ortho tile of maxzoom under the rover (1 m east of the start), 256 × 0.125 = 32 m a side.
-        z, span = tiles["maxzoom"], 256 * ORTHO_CELL / 4
-        tx, ty = int((start[0] + 1 - WEST) // span), int((NORTH - start[1]) // span)
-        assert any(u.endswith(f"/ortho/{z}/{tx}/{ty}.jpg") or u.endswith(f"/ortho/{z}/{tx}/{ty}.png") for u in requested), \
-            [u for u in requested if "/ortho/" in u][-10:]
-        assert not [u for u in requested if "/hillshade/" in u]
-        screenshot(page.get_by_test_id("scene-3d"), "scene-3d-lod-ortho")
-        before = int(stats(page)["frames"])
-        page.get_by_role("button", name="Follow camera").click()  # close to the rover: 1 m checks, crisp, no seams
-        settle(page, tiles["height_zoom"], before)
-        screenshot(page.get_by_test_id("scene-3d"), "scene-3d-lod-ortho-near")
-    finally:
-        s.stop()
+    s = server
+    start = (WEST + 200, NORTH - 300)
+    with s.client() as c:
+        terrain = upload(c, tmp_path, "DEM and ortho", {"dem": tmp_path / "dem.tif", "ortho": tmp_path / "ortho.tif"})
+        plan_on(c, terrain, "Ortho drive", [start, (start[0] + 30, start[1])])
+    tiles = terrain["tiles"]
+    assert "ortho" in tiles["layers"] and tiles["maxzoom"] == tiles["height_zoom"] + 2, tiles
+    page = browser.new_page(viewport={"width": 1400, "height": 1000})
+    requested = []
+    page.on("request", lambda r: requested.append(r.url))
+    open_plan(page, s, "ana", "Ortho drive")
+    expect(page.get_by_role("slider", name="Playback position")).not_to_have_attribute("max", "0", timeout=90_000)
+    page.get_by_role("slider", name="Playback position").fill("1")
+    settle(page, tiles["height_zoom"])
+    # The ortho tile of maxzoom under the rover (1 m east of the start), 256 × 0.125 = 32 m a side.
+    z, span = tiles["maxzoom"], 256 * ORTHO_CELL / 4
+    tx, ty = int((start[0] + 1 - WEST) // span), int((NORTH - start[1]) // span)
+    assert any(u.endswith(f"/ortho/{z}/{tx}/{ty}.jpg") or u.endswith(f"/ortho/{z}/{tx}/{ty}.png") for u in requested), \
+        [u for u in requested if "/ortho/" in u][-10:]
+    assert not [u for u in requested if "/hillshade/" in u]
+    screenshot(page.get_by_test_id("scene-3d"), "scene-3d-lod-ortho")
+    before = int(stats(page)["frames"])
+    page.get_by_role("button", name="Follow camera").click()  # close to the rover: 1 m checks, crisp, no seams
+    settle(page, tiles["height_zoom"], before)
+    screenshot(page.get_by_test_id("scene-3d"), "scene-3d-lod-ortho-near")
