@@ -16,7 +16,7 @@ import numpy as np
 import wits
 from wits.traverse.hazards import HazardIndex
 from wits.traverse.path import sample_path
-from wits.traverse.simulate import classify
+from wits.traverse.result import classify
 
 
 def timed(fn, repeat):

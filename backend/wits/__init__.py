@@ -1,5 +1,8 @@
 """wits — Web Interface for Telescience: plan rover drives on real terrain.
 
+The public names below are imported on first use (:mod:`wits.lazy`): ``import wits`` loads
+neither numba, scipy, rasterio nor the HTTP client until something needs them.
+
 Examples
 --------
 >>> import wits
@@ -10,18 +13,37 @@ Examples
 >>> sorted({c for _, _, c in result.segments}) <= ["collision", "risky", "safe"]
 True
 """
-from . import rovers
-from .errors import GeometryError, InputError, TerrainError, WitsError
-from .rover import PoseFlag, Poses, solve_poses
-from .terrain import Terrain
-from .traverse import Hazard, SimulationResult, simulate
-from .route import RepairResult, repair_route
-from .detect import Suggestion, detect_hazards
-from .client import Client  # after the numerics: the client reuses their models
+from typing import TYPE_CHECKING
 
-from .version import __version__  # noqa: E402
+from .errors import GeometryError, InputError, TerrainError, WitsError
+from .lazy import exports
+from .version import __version__
 
 __all__ = ["Terrain", "rovers", "solve_poses", "Poses", "PoseFlag", "simulate", "Hazard", "SimulationResult",
            "repair_route", "RepairResult",
            "detect_hazards", "Suggestion",
            "WitsError", "InputError", "GeometryError", "TerrainError", "Client", "__version__"]
+
+__getattr__, __dir__ = exports(globals(), {
+    "rovers": ".rovers",
+    "PoseFlag": ".rover.flags:PoseFlag", "Poses": ".rover.poses:Poses", "solve_poses": ".rover.poses:solve_poses",
+    "Terrain": ".terrain.grid:Terrain",
+    "Hazard": ".traverse.hazards:Hazard", "SimulationResult": ".traverse.result:SimulationResult",
+    "simulate": ".traverse.drive:simulate",
+    "RepairResult": ".route.repair:RepairResult", "repair_route": ".route.repair:repair_route",
+    "Suggestion": ".detect.suggest:Suggestion", "detect_hazards": ".detect.hazards:detect_hazards",
+    "Client": ".client.core:Client",
+})
+
+if TYPE_CHECKING:
+    from . import rovers
+    from .client.core import Client
+    from .detect.hazards import detect_hazards
+    from .detect.suggest import Suggestion
+    from .rover.flags import PoseFlag
+    from .rover.poses import Poses, solve_poses
+    from .route.repair import RepairResult, repair_route
+    from .terrain.grid import Terrain
+    from .traverse.hazards import Hazard
+    from .traverse.result import SimulationResult
+    from .traverse.drive import simulate

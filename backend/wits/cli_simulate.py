@@ -61,7 +61,7 @@ def run(args) -> int:
 def _simulate(args) -> int:
     from .interchange import poses_csv
     from .terrain import Terrain
-    from .traverse import simulate
+    from .traverse.drive import simulate
 
     terrain = Terrain.open(args.terrain, ortho=args.ortho)
     rover = _rover(args.rover)

@@ -16,15 +16,15 @@ import numpy as np
 from pydantic import ValidationError
 
 from ..accounts.schema import Token, User
-from ..detect import Suggestion
+from ..detect.suggest import Suggestion
 from ..errors import ServerError
 from ..plans.detection import DetectOut as Detection
 from ..plans.payloads import HazardWrite, Member, PlanEvent as Event, Waypoints
 from ..plans.repair import Proposal
 from ..plans.simulation import Simulation as SimulationPayload
-from ..terrain import Terrain
-from ..traverse import Hazard as HazardZone
-from ..traverse.simulate import Columns
+from ..terrain.grid import Terrain
+from ..traverse.hazards import Hazard as HazardZone
+from ..traverse.result import Columns
 
 # The server's own models, under the names scripts know (one class each for the API and the client).
 __all__ = ["Detection", "Event", "HazardWrite", "HeightGrid", "Member", "Proposal", "Simulation", "Suggestion",

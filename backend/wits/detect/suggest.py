@@ -5,9 +5,8 @@ from typing import Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict
-from scipy.ndimage import label
 
-from ..traverse import Hazard
+from ..traverse.hazards import Hazard
 
 # kind -> (measure, which is also the name of its threshold; how its value reads in a comment)
 KINDS = {
@@ -110,6 +109,8 @@ class _Cells:
     """The flagged cells, walked in chunks so that temporaries stay small on a big DEM."""
 
     def __init__(self, mask, origin, resolution, piece_m):
+        from scipy.ndimage import label  # scipy.ndimage: 0.3 s to import, not needed to read a Suggestion
+
         self.labels, self.regions = label(mask, structure=EIGHT_CONNECTED, output=np.int32)
         self.flat = np.flatnonzero(mask)
         self.cols = mask.shape[1]

@@ -8,8 +8,8 @@ from typing import Annotated
 
 from pydantic import BaseModel, Field
 
-from ..detect import Suggestion, Thresholds
-from ..detect.hazards import cell_rect, find_hazards
+from ..detect.suggest import Suggestion
+from ..detect.thresholds import Thresholds
 from ..rovers import resolve
 from ..traverse.settings import StrictIn
 from ..validation import MAX_COORDINATE
@@ -48,6 +48,8 @@ class DetectOut(BaseModel):
 
 def detect_for_plan(plan, terrain, data: DetectIn | None) -> DetectOut:
     """Suggestions for the plan's terrain and rover, with the thresholds they used."""
+    from ..detect.hazards import cell_rect, find_hazards  # the numba kernels: not for reading a DetectOut
+
     data = data or DetectIn()
     rover = rover_of(plan)
     limits = data.model_dump(exclude={"region"})

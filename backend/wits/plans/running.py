@@ -13,10 +13,9 @@ from pathlib import Path
 
 from pydantic_core import from_json, to_json
 
-from ..route import repair_route
 from ..storage import plans as store
 from ..terrain import Terrain
-from ..traverse import simulate
+from ..traverse.drive import simulate
 from ..traverse.settings import PlanSettings
 from .detection import DetectIn, DetectOut, detect_for_plan
 from .inputs import engine_hazards, inputs_of
@@ -123,6 +122,8 @@ class PlanRunner:
         """
         data = data or RepairIn()
         inputs = inputs_of(plan)
+        from ..route.repair import repair_route  # scipy's graphs and filters: loaded by the first repair
+
         fix = repair_route(self.terrain(db, plan.terrain_id), inputs.rover, inputs.waypoints, inputs.hazards,
                            keep_waypoints=data.keep_waypoints, **inputs.engine_kwargs())
         return proposal(fix, plan.revision)

@@ -12,7 +12,8 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..traverse import Hazard, SimulationResult
+from ..traverse.hazards import Hazard
+from ..traverse.result import SimulationResult
 
 HazardClass = Literal["safe", "risky", "collision"]
 PoseFlagName = Literal["off_terrain", "unreachable", "tilt", "rocker", "bogie", "clearance", "wheel_step"]

@@ -12,7 +12,7 @@ from ..rovers import resolve
 from ..terrain.grid import Terrain
 from ..traverse.hazards import as_hazards
 from ..traverse.path import as_waypoints, compass_heading
-from ..traverse.simulate import SimulationResult, check_distances, simulate
+from ..traverse.drive import SimulationResult, check_distances, simulate
 from ..validation import positive_float
 from .blocked import unsafe_everywhere, what_blocks
 from .costmap import build_costmap

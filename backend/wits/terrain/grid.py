@@ -11,7 +11,6 @@ from ..validation import finite_array, finite_float, positive_float
 
 # Olympus Mons rises 22 km; beyond 1000 km a value is a sentinel, not a height.
 MAX_HEIGHT = 1e6
-from .sampling import sample_many
 
 
 @dataclass(frozen=True, eq=False)
@@ -211,6 +210,8 @@ class Terrain:
         xb, yb = np.broadcast_arrays(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64))
         xs, ys = np.ascontiguousarray(xb).ravel(), np.ascontiguousarray(yb).ravel()
         out = np.empty(xs.size, dtype=np.float64)
+        from .sampling import sample_many  # numba: loaded on the first height query, not with the class
+
         sample_many(self.z, self.origin[0], self.origin[1], *self.resolution, xs, ys, out)
         return out.reshape(xb.shape)
 

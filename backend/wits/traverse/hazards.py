@@ -6,7 +6,6 @@ from collections.abc import Mapping
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
-from scipy.spatial import cKDTree
 
 from ..errors import InputError
 from ..validation import MAX_COORDINATE
@@ -96,6 +95,8 @@ class HazardIndex:
             self._big = (big_ids, HazardIndex(x[big_ids], y[big_ids], radius[big_ids]))
         self.x, self.y, self.radius = x[small], y[small], radius[small]
         self.r_max = float(self.radius.max()) if self.radius.size else 0.0
+        from scipy.spatial import cKDTree  # scipy.spatial costs 0.2 s to import: only once hazards are indexed
+
         self._tree = cKDTree(np.column_stack([self.x, self.y])) if self.x.size else None
 
     def __len__(self) -> int:
