@@ -6,9 +6,11 @@ from playwright.sync_api import sync_playwright
 from browser import launch
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def chromium():
-    """The Debian Chromium, headless: one per session (per xdist worker); a launch costs about a second."""
+    """The Debian Chromium, headless: one per test module (a launch costs about a second). Not one per
+    session: Playwright's sync API keeps an asyncio loop running in this thread while it is started, and
+    the worker's later tests that call ``asyncio.run`` (doctests, tests/test_request_gate.py) would fail."""
     with sync_playwright() as p:
         b = launch(p)
         yield b
