@@ -8,6 +8,11 @@ STAMP := $(VENV)/.installed
 
 NODE_STAMP := frontend/node_modules/.installed
 
+# Python caches its compiled modules (and pytest its rewritten tests) in __pycache__/ (git-ignored): a
+# shell with PYTHONDONTWRITEBYTECODE set would compile every module again in each of the suite's
+# server, CLI and worker processes (pytest's collection: 13 s instead of 8 s per worker).
+unexport PYTHONDONTWRITEBYTECODE
+
 .PHONY: setup run test fuzz bench lock clean schemas frontend
 
 setup: $(STAMP) $(NODE_STAMP)

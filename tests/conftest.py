@@ -5,28 +5,27 @@ import pytest
 # e.g. its servers, are set up once), and the units are handed out in collection order: the long
 # ones go first so that the two workers finish together instead of one waiting for the last long
 # module. A module not listed runs after these, in the usual order.
-SLOW_FIRST = [  # quiet run of 18 December, test time per module (s)
-    "tests/test_fuzz.py",                 # 126
-    "tests/test_no_lost_updates.py",      # 79
-    "tests/e2e/test_playback_3d.py",      # 69
-    "tests/test_crash_durability.py",     # 66
-    "tests/e2e/test_map_editing.py",      # 50
-    "tests/e2e/test_plan_view.py",        # 49
-    "tests/e2e/test_scene3d_lod.py",      # 43
-    "tests/e2e/test_planning_tools.py",   # 39
-    "tests/test_cli_simulate.py",         # 38
-    "tests/test_authz_revocation.py",     # 37
-    "tests/test_live.py",                 # 36
-    "tests/test_register.py",             # 32
-    "tests/test_startup_race.py",         # 32
-    "tests/test_api_interchange.py",      # 30
-    "tests/test_upload_memory.py",        # 30
-    "tests/test_security.py",             # 29
-    "tests/test_authz_matrix.py",         # 27
-    "tests/e2e/test_upload.py",           # 24
-    "tests/test_api.py",                  # 24
-    "tests/test_terrain_io.py",           # 23
-    "tests/test_tile_store.py",           # 21
+SLOW_FIRST = [  # run of 18 December (lazy imports, loadfile), test time per module (s)
+    "tests/test_fuzz.py",                 # 108
+    "tests/test_crash_durability.py",     # 72
+    "tests/test_no_lost_updates.py",      # 54
+    "tests/e2e/test_playback_3d.py",      # 48
+    "tests/test_cli_simulate.py",         # 34
+    "tests/test_register.py",             # 31
+    "tests/e2e/test_plan_view.py",        # 29
+    "tests/e2e/test_map_editing.py",      # 29
+    "tests/e2e/test_planning_tools.py",   # 27
+    "tests/test_upload_memory.py",        # 26
+    "tests/test_api_interchange.py",      # 25
+    "tests/test_authz_matrix.py",         # 24
+    "tests/test_tile_store.py",           # 23
+    "tests/e2e/test_scene3d_lod.py",      # 23
+    "tests/test_startup_race.py",         # 20
+    "tests/test_authz_revocation.py",     # 18
+    "tests/test_live.py",                 # 17
+    "tests/test_security.py",             # 16
+    "tests/test_request_gate.py",         # 14
+    "tests/test_bad_uploads.py",          # 12
 ]
 
 

@@ -42,12 +42,16 @@ NEXT_FRAME = "() => new Promise(done => requestAnimationFrame(() => done()))"
 
 
 def drag(page, start, end, steps=15, after_step=None):
-    """Drag with the mouse from ``start`` to ``end`` in ``steps`` moves, each in an animation frame of
-    its own, calling ``after_step(k)`` after move k (the button is still down)."""
-    page.mouse.move(*start)
+    """Drag with the mouse from world point ``start`` to world point ``end`` in ``steps`` moves, each in an
+    animation frame of its own, calling ``after_step(k)`` after move k (the button is still down).
+
+    Each move goes to where its world point is on screen at that moment, as a hand follows the map:
+    the page's layout may still shift while the path is recoloured during the drag (docs/testing.md)."""
+    page.mouse.move(*world_to_screen(page, *start))
     page.mouse.down()
     for k in range(1, steps + 1):
-        page.mouse.move(start[0] + (end[0] - start[0]) * k / steps, start[1] + (end[1] - start[1]) * k / steps)
+        f = k / steps
+        page.mouse.move(*world_to_screen(page, start[0] + (end[0] - start[0]) * f, start[1] + (end[1] - start[1]) * f))
         page.evaluate(NEXT_FRAME)
         if after_step:
             after_step(k)
@@ -65,7 +69,7 @@ def test_dragging_a_waypoint_recolours_during_the_drag_and_undoes_in_one_step(br
             page.wait_for_function("() => performance.getEntriesByName('wits:edit-recoloured').length >= "
                                    f"{k // 3}")
 
-    drag(page, world_to_screen(page, 50, 20), world_to_screen(page, 50, 45), after_step=recoloured)
+    drag(page, (50, 20), (50, 45), after_step=recoloured)
     expect(page.get_by_role("button", name="Undo")).to_be_enabled()
     # The waypoint now sits in the rock: the end of one leg and the start of the next collide.
     expect(check.get_by_role("button", name=re.compile(r"^collision"))).to_have_count(1)
@@ -98,7 +102,7 @@ def test_dragging_a_hazard_rim_changes_its_radius(browser, server):
     page, plan = open_fresh(browser, server, "Radius drive", [(20, 20), (80, 20)], [(50, 30, 4.0, "dune")])
     check = page.get_by_role("region", name="Path check")
     expect(check.get_by_role("button", name=re.compile(r"^collision"))).to_have_count(0)
-    drag(page, world_to_screen(page, 54, 30), world_to_screen(page, 62, 30))  # rim from 4 m to 12 m
+    drag(page, (54, 30), (62, 30))  # rim from 4 m to 12 m
     expect(check.get_by_role("button", name=re.compile(r"^collision"))).to_have_count(1)
     radius = eventually(lambda: api_hazards(server, plan["id"]), lambda h: h[0]["radius"] != 4.0)[0]["radius"]
     assert abs(radius - 12) < 0.5
