@@ -282,3 +282,12 @@ def test_the_client_imports_no_server_code():
             "print(sorted({m.split('.')[0] for m in sys.modules} & {'fastapi', 'starlette', 'sqlalchemy', 'uvicorn'}))")
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert run.returncode == 0 and run.stdout.strip() == "[]", run.stderr
+
+
+def test_a_taken_user_name_raises_already_exists(admin, viewer):
+    from wits.errors import AlreadyExistsError
+
+    with pytest.raises(AlreadyExistsError) as caught:
+        admin.create_user("vera", "a different password", "planner")
+    assert (caught.value.status, caught.value.code, caught.value.field) == (409, "exists", "username")
+    assert not isinstance(caught.value, ConflictError)  # no revision to retry with

@@ -252,7 +252,8 @@ def test_a_taken_user_name_is_refused_and_the_account_kept(server, admin):
     first = {"username": "models.taken", "password": "0123456789ab", "role": "viewer"}
     assert admin.post("/api/users", json=first).status_code == 201
     again = admin.post("/api/users", json={**first, "password": "another password", "role": "planner"})
-    assert again.status_code == 422 and again.json()["error"]["field"] == "username"
+    assert again.status_code == 409, again.text
+    assert (again.json()["error"]["code"], again.json()["error"]["field"]) == ("exists", "username")
     with server.client(token=None) as browser:
         login = browser.post("/api/auth/login", json={"username": "models.taken", "password": "0123456789ab"})
         assert login.status_code == 200 and login.json()["role"] == "viewer"

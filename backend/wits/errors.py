@@ -66,6 +66,12 @@ class ConflictError(WitsError):
         self.current_revision = current_revision
 
 
+class AlreadyExistsError(WitsError):
+    """A new thing would take a name that is taken (a user name); HTTP 409 with code ``exists``."""
+
+    code = "exists"
+
+
 class NotReadyError(WitsError):
     """The thing exists but is not usable yet (a terrain whose files are still being prepared)."""
 

@@ -14,7 +14,7 @@ from .. import errors as e
 log = logging.getLogger("wits.api")
 
 STATUS = [  # most specific first
-    (e.RevisionRequired, 428), (e.ConflictError, 409), (e.NotReadyError, 409), (e.NotFoundError, 404), (e.AuthError, 401),
+    (e.RevisionRequired, 428), (e.ConflictError, 409), (e.AlreadyExistsError, 409), (e.NotReadyError, 409), (e.NotFoundError, 404), (e.AuthError, 401),
     (e.ForbiddenError, 403), (e.RateLimitedError, 429), (e.InputError, 422), (e.TerrainError, 422),
     (e.WitsError, 400),
 ]

@@ -29,7 +29,8 @@ class AccountMethods:
         self._t.json("DELETE", f"/api/me/tokens/{int(token_id)}")
 
     def create_user(self, username: str, password: str, role: str) -> User:
-        """Admin: a new account (role viewer, scientist, planner or admin; password of 10+ characters)."""
+        """Admin: a new account (role viewer, scientist, planner or admin; password of 10+ characters); a taken
+        name raises :class:`~wits.errors.AlreadyExistsError`."""
         body = {"username": username, "password": password, "role": role}
         return User.model_validate(self._t.json("POST", "/api/users", json=body))
 

@@ -12,13 +12,15 @@ from typing import Any
 
 import httpx
 
-from ..errors import (AuthError, ConflictError, ConnectionFailed, ForbiddenError, GeometryError, ImportRowsError,
-                      InputError, NotFoundError, RevisionRequired, ServerError, TerrainError, WitsError)
+from ..errors import (AlreadyExistsError, AuthError, ConflictError, ConnectionFailed, ForbiddenError, GeometryError,
+                      ImportRowsError, InputError, NotFoundError, NotReadyError, RevisionRequired, ServerError,
+                      TerrainError, WitsError)
 
 DEFAULT_URL = "http://127.0.0.1:8000"
 
 # A code names the exact class; the status is the fallback for codes this client does not know.
-_BY_CODE = {"invalid_geometry": GeometryError, "invalid_terrain": TerrainError, "revision_required": RevisionRequired}
+_BY_CODE = {"invalid_geometry": GeometryError, "invalid_terrain": TerrainError, "revision_required": RevisionRequired,
+            "exists": AlreadyExistsError, "not_ready": NotReadyError}
 _BY_STATUS = {400: InputError, 401: AuthError, 403: ForbiddenError, 404: NotFoundError, 405: NotFoundError,
               413: InputError, 422: InputError, 428: RevisionRequired}
 
@@ -42,7 +44,7 @@ def error_from(response: httpx.Response) -> WitsError:
         exc = ServerError(f"HTTP {response.status_code} from {response.request.url}: {text}")
         exc.status = response.status_code
         return exc
-    if response.status_code == 409 or code == "stale_revision":
+    if code == "stale_revision" or (response.status_code == 409 and code not in _BY_CODE):
         exc = ConflictError(message, current_revision=error.get("current_revision"), field=field or "revision")
     elif code == "bad_rows":
         exc = ImportRowsError(message, rows=list(error.get("rows") or []), field=field)

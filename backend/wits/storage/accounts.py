@@ -5,7 +5,7 @@ from sqlalchemy import func, select
 from sqlalchemy.orm import Session
 
 from ..accounts import hash_password, hash_token, needs_rehash, new_secret, verify_password
-from ..errors import InputError
+from ..errors import AlreadyExistsError
 from .values import storable
 from .models import ApiToken, LoginSession, User, utcnow
 
@@ -15,9 +15,9 @@ def count_users(db: Session) -> int:
 
 
 def create_user(db: Session, username: str, password: str, role: str) -> User:
-    """A new account; a name already taken is an :class:`~wits.errors.InputError` on ``username``."""
+    """A new account; a name already taken is an :class:`~wits.errors.AlreadyExistsError` on ``username``."""
     if get_user(db, username) is not None:
-        raise InputError(f"user {username!r} exists", field="username")
+        raise AlreadyExistsError(f"user {username!r} exists", field="username")
     user = User(username=username, password_hash=hash_password(password), role=role)
     db.add(user)
     db.flush()

@@ -8,7 +8,8 @@ from ..deps import CurrentUser, DbSession, require
 router = APIRouter(tags=["accounts"])
 
 
-@router.post("/api/users", status_code=201, dependencies=[Depends(require("admin"))])
+@router.post("/api/users", status_code=201, dependencies=[Depends(require("admin"))],
+             responses={409: {"description": "a user of that name exists (code exists, field username)"}})
 def create_user(data: UserIn, db: DbSession) -> User:
     user = users.create_user(db, data.username, data.password, data.role)
     return User(username=user.username, role=user.role)
