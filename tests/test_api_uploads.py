@@ -58,6 +58,23 @@ def test_an_oversize_upload_gets_413(server):
         assert c.get("/api/health").status_code == 200
 
 
+@pytest.mark.parametrize("path", ["/api/plans", "/api/simulate"])
+def test_an_oversize_body_sent_chunked_gets_413(server, path):
+    """Without a Content-Length the limit is counted while the body arrives; the JSON route's body
+    reader (FastAPI's) turned that into 400 "There was an error parsing the body"."""
+    def chunks():
+        for _ in range(3 * 16):
+            yield b" " * 65536  # 3 MB of JSON whitespace, over the 2 MB limit
+
+    with server.client() as c:
+        r = c.post(path, content=chunks(), headers={"Content-Type": "application/json"})
+        assert "content-length" not in {k.lower() for k in r.request.headers}  # really chunked
+        assert r.status_code == 413, r.text
+        assert r.json()["error"] == {"code": "too_large", "field": "body",
+                                     "message": "the request body is over the limit of 2,097,152 bytes"}
+        assert c.get("/api/health").status_code == 200
+
+
 def test_uploads_need_the_planner_role(server):
     with server.client() as admin:
         admin.post("/api/users", json={"username": "sci", "password": "long enough pw", "role": "scientist"})
