@@ -42,8 +42,9 @@ def test_rovers_are_served_with_their_geometry(admin):
     keys = [r["key"] for r in admin.get("/api/rovers").json()]
     assert keys == wits.rovers.names()
     assert admin.get("/api/rovers/msl").json()["wheel_radius"] == 0.25
-    r = admin.get("/api/rovers/nope")
-    assert r.status_code == 422 and r.json()["error"]["field"] == "rover"
+    r = admin.get("/api/rovers/nope")  # a resource that does not exist: 404, as an unknown plan is
+    assert r.status_code == 404 and (r.json()["error"]["code"], r.json()["error"]["field"]) == ("not_found", "key")
+    assert "presets: m2020, msl" in r.json()["error"]["message"]
 
 
 def test_heights_and_image(admin, plan):

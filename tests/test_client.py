@@ -49,6 +49,8 @@ def test_reads_are_typed_models(admin):
     assert admin.plan(plans[0].id) == plans[0]
     assert [r.key for r in admin.rovers()] == wits.rovers.names()
     assert admin.rover("msl").wheel_radius == 0.25
+    with pytest.raises(NotFoundError):
+        admin.rover("nope")
     first = admin.terrain(plans[0].terrain_id)
     assert isinstance(first, TerrainOut) and first.kind == "synthetic"
     assert first.id in [t.id for t in admin.terrains()]

@@ -55,6 +55,7 @@ class AccountMethods:
         return [RoverGeometry.model_validate(r) for r in self._t.json("GET", "/api/rovers")]
 
     def rover(self, key: str) -> RoverGeometry:
+        """One preset's geometry; an unknown key raises :class:`~wits.errors.NotFoundError`."""
         return RoverGeometry.model_validate(self._t.json("GET", f"/api/rovers/{key}"))
 
 

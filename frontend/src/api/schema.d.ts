@@ -457,7 +457,10 @@ export interface paths {
             path?: never;
             cookie?: never;
         };
-        /** Get Rover */
+        /**
+         * Get Rover
+         * @description A preset's geometry; an unknown key is a 404 (in a plan or a simulation, the same name is a 422).
+         */
         get: operations["get_rover_api_rovers__key__get"];
         put?: never;
         post?: never;
