@@ -265,3 +265,20 @@ def test_a_hazard_off_the_terrain_names_the_coordinate_that_is_off(admin, terrai
         answer = admin.post(f"/api/plans/{plan['id']}/hazards", json={**point, "radius": 1})
         assert answer.status_code == 422 and answer.json()["error"]["field"] == field, answer.text
     assert admin.get(f"/api/plans/{plan['id']}/hazards").json() == []
+
+
+def test_integer_fields_take_integral_numbers_and_refuse_the_rest(admin, terrain):
+    """JSON Schema's "integer" includes 3.0 (and encoders that write every number as a double send it);
+    a fraction, a numeric string or a boolean stays refused, naming the field."""
+    made = admin.post("/api/plans", json={"name": "models.integral", "terrain_id": float(terrain["id"])})
+    assert made.status_code == 201, made.text
+    assert made.json()["terrain_id"] == terrain["id"]
+    plan = made.json()
+    added = admin.post(f"/api/plans/{plan['id']}/hazards",
+                       json={"x": 20, "y": 20, "radius": 1, "revision": float(plan["revision"])})
+    assert added.status_code == 201 and added.json()["revision"] == plan["revision"] + 1, added.text
+    synthetic = admin.post("/api/terrains/synthetic", json={"seed": 7.0, "size_m": 10, "cell_size": 0.5})
+    assert synthetic.status_code == 201, synthetic.text
+    for bad in (terrain["id"] + 0.5, str(terrain["id"]), True):
+        refused = admin.post("/api/plans", json={"name": "models.integral.bad", "terrain_id": bad})
+        assert refused.status_code == 422 and refused.json()["error"]["field"] == "terrain_id", (bad, refused.text)

@@ -7,23 +7,23 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ..rover.geometry import RoverGeometry
-from ..traverse.settings import PlanSettings, StrictIn as _In, Waypoint
+from ..traverse.settings import JsonInt, PlanSettings, StrictIn as _In, Waypoint
 from ..validation import NO_NUL
 
 
 class PlanCreate(_In):
     name: str = Field(min_length=1, max_length=200, pattern=NO_NUL)
-    terrain_id: int
+    terrain_id: JsonInt
     rover: str | RoverGeometry = "m2020"
     settings: PlanSettings = Field(default_factory=PlanSettings)
-    revision: int | None = None
+    revision: JsonInt | None = None
 
 
 class PlanUpdate(_In):
     name: str | None = Field(None, min_length=1, max_length=200, pattern=NO_NUL)
     rover: str | RoverGeometry | None = None
     settings: PlanSettings | None = None
-    revision: int | None = None
+    revision: JsonInt | None = None
 
 
 class Plan(BaseModel):
@@ -44,7 +44,7 @@ class HazardIn(_In):
     radius: float = Field(gt=0, le=1e6)
     comment: str = Field("", max_length=2000, pattern=NO_NUL)
     source: Literal["manual", "auto"] = "manual"
-    revision: int | None = None
+    revision: JsonInt | None = None
 
 
 class Hazard(BaseModel):
@@ -62,7 +62,7 @@ class Hazard(BaseModel):
 
 class WaypointsIn(_In):
     waypoints: list[Waypoint] = Field(max_length=10_000)
-    revision: int | None = None
+    revision: JsonInt | None = None
 
 
 class Change(BaseModel):
@@ -74,7 +74,7 @@ class Change(BaseModel):
 
 class SyntheticTerrainIn(_In):
     name: str = Field("Synthetic Mars terrain", min_length=1, max_length=200, pattern=NO_NUL)
-    seed: int = Field(0, ge=0, le=2**31 - 1)
+    seed: JsonInt = Field(0, ge=0, le=2**31 - 1)
     size_m: float = Field(100.0, gt=1, le=2000)
     cell_size: float = Field(0.1, ge=0.02, le=10)
 
@@ -156,7 +156,7 @@ class SimulateIn(PlanSettings):
     The settings (step, distances, mode) are a :class:`PlanSettings`, with its checks.
     """
 
-    terrain_id: int
+    terrain_id: JsonInt
     rover: str | RoverGeometry = "m2020"
     waypoints: list[Waypoint] = Field(min_length=2, max_length=10_000)
     hazards: list[HazardIn] = Field(default_factory=list, max_length=100_000)

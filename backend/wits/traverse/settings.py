@@ -16,9 +16,9 @@ pydantic_core._pydantic_core.ValidationError: 1 validation error for PlanSetting
 """
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
 
 from ..errors import InputError
 from ..validation import finite_float
@@ -46,6 +46,25 @@ def check_distances(safe_distance, collision_distance) -> tuple[float, float]:
         raise InputError(f"must be greater than collision_distance ({collision:g}), got {safe:g}",
                          field="safe_distance")
     return safe, collision
+
+
+def integral(value):
+    """An integral JSON number (``156489.0``) as the integer it is; anything else unchanged, for the
+    strict check to refuse (``1.5``, ``"3"``, ``true``). JSON Schema counts ``156489.0`` as an integer,
+    and so do JSON encoders that write every number as a double.
+
+    Examples
+    --------
+    >>> integral(156489.0), integral(1.5), integral("3"), integral(True)
+    (156489, 1.5, '3', True)
+    """
+    if isinstance(value, float) and value.is_integer() and abs(value) <= 2**53:
+        return int(value)
+    return value
+
+
+# An integer field of client input: strict, but an integral number written as 3.0 is the integer 3.
+JsonInt = Annotated[int, BeforeValidator(integral)]
 
 
 class StrictIn(BaseModel):
