@@ -57,7 +57,11 @@ def test_heights_and_image(admin, plan):
     assert np.array_equal(np.frombuffer(full.content, "<f4").reshape(400, 400), terrain.z)
     img = admin.get(f"/api/terrains/{plan['terrain_id']}/image", params={"max_size": 256})
     assert img.headers["content-type"] == "image/png" and img.content[:8] == b"\x89PNG\r\n\x1a\n"
-    assert admin.get(f"/api/terrains/{plan['terrain_id']}/heights", params={"level": 9}).status_code == 422
+    levels = int(r.headers["X-Levels"])
+    missing = admin.get(f"/api/terrains/{plan['terrain_id']}/heights", params={"level": levels})
+    assert missing.status_code == 404, missing.text  # a level the pyramid does not have: no such resource
+    assert missing.json()["error"]["field"] == "level" and f"0 to {levels - 1}" in missing.json()["error"]["message"]
+    assert admin.get(f"/api/terrains/{plan['terrain_id']}/heights", params={"level": -1}).status_code == 422
 
 
 def test_every_change_bumps_the_revision_and_a_stale_one_gets_409(admin, plan):

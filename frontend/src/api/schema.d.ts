@@ -3342,7 +3342,8 @@ export interface operations {
     heights_api_terrains__terrain_id__heights_get: {
         parameters: {
             query?: {
-                level?: number;
+                /** @description 0 = full resolution; the answer's X-Levels says how many there are (more: 404) */
+                level?: number | null;
             };
             header?: never;
             path: {

@@ -80,10 +80,11 @@ def get_terrain(terrain_id: int, request: Request, db: DbSession, _user: Viewer)
 @router.get("/{terrain_id}/heights", response_class=Response,
             responses={200: {"content": {"application/octet-stream": {}}}})
 def heights(terrain_id: int, request: Request, db: DbSession, runner: Runner, _user: Viewer,
-            level: Annotated[int, Query(ge=0, le=20)] = -1) -> Response:
+            level: Annotated[int | None, Query(ge=0, le=30, description="0 = full resolution; the answer's "
+                                                 "X-Levels says how many there are (more: 404)")] = None) -> Response:
     """Little-endian float32 heights of one pyramid level (default: the coarsest), row 0 north; NaN = none."""
     record = store.get_terrain(db, terrain_id)
-    etag = f'"{record.id}-{int(record.created_at.timestamp() * 1e6)}-h{level}"'
+    etag = f'"{record.id}-{int(record.created_at.timestamp() * 1e6)}-h{-1 if level is None else level}"'
     cache = {"ETag": etag, "Cache-Control": "private, max-age=3600"}  # a terrain never changes
     if request.headers.get("if-none-match") == etag:
         return Response(status_code=304, headers=cache)
