@@ -70,6 +70,26 @@ def test_every_2xx_json_answer_in_the_openapi_document_is_a_named_model(app):
     assert checked >= 40 and not bad, "\n".join(bad)
 
 
+def test_if_match_is_required_exactly_on_the_deletes(app, admin, terrain):
+    """A DELETE has no body for a revision: its If-Match is documented required, and the server answers
+    428 without it; other writes may carry the revision in the body, so there it stays optional."""
+    deletes = []
+    for path, operations in app.openapi()["paths"].items():
+        for method, operation in operations.items():
+            for p in operation.get("parameters", []):
+                if p["in"] == "header" and p["name"] == "if-match":
+                    assert p["required"] == (method == "delete"), (method, path)
+                    assert "428" in operation["responses"] and p.get("description"), (method, path)
+                    if method == "delete":
+                        deletes.append(path)
+    assert sorted(deletes) == ["/api/plans/{plan_id}", "/api/plans/{plan_id}/hazards/{hazard_id}"]
+    plan = admin.post("/api/plans", json={"name": "models.delete", "terrain_id": terrain["id"]}).json()
+    hazard = admin.post(f"/api/plans/{plan['id']}/hazards", json={"x": 10, "y": 10, "radius": 1}).json()["hazard"]
+    for path in (f"/api/plans/{plan['id']}/hazards/{hazard['id']}", f"/api/plans/{plan['id']}"):
+        refused = admin.delete(path)
+        assert refused.status_code == 428 and refused.json()["error"]["code"] == "revision_required", refused.text
+
+
 def test_the_live_event_is_documented_as_a_component(app):
     assert untyped(app.openapi(), {"$ref": "#/components/schemas/PlanEvent"}) is None
 

@@ -86,7 +86,8 @@ def _add(document: dict) -> None:
     for status, why in WHY.items():
         shared[_name(status)] = {"description": why, "content": content}
     for path, operations in document.get("paths", {}).items():
-        for operation in operations.values():
+        for method, operation in operations.items():
+            _document_if_match(method, operation)
             responses = operation.setdefault("responses", {})
             for status in statuses(path, operation):
                 # FastAPI's own 422 describes a body this API never sends: replaced.
@@ -97,6 +98,26 @@ def _add(document: dict) -> None:
                     response["content"] = content  # declared by the route itself, e.g. a 429
     for unused in ("HTTPValidationError", "ValidationError"):
         schemas.pop(unused, None)
+
+
+def _document_if_match(method: str, operation: dict) -> None:
+    """Say where If-Match is required: a DELETE has no body to carry the revision instead, so without
+    the header it is always a 428; elsewhere the header or a ``revision`` in the body will do.
+
+    Examples
+    --------
+    >>> op = {"parameters": [{"name": "if-match", "in": "header", "required": False}]}
+    >>> _document_if_match("delete", op); op["parameters"][0]["required"]
+    True
+    """
+    for parameter in operation.get("parameters", []):
+        if parameter["in"] == "header" and parameter["name"].lower() == "if-match":
+            if method == "delete":
+                parameter["required"] = True
+                parameter["description"] = 'the revision the deletion is based on, as "<revision>" (428 without it)'
+            else:
+                parameter["description"] = ('the revision the change is based on, as "<revision>"; or `revision` '
+                                            "in the body (428 with neither, where the change needs one)")
 
 
 def _name(status: int) -> str:

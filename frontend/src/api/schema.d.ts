@@ -2456,8 +2456,9 @@ export interface operations {
     delete_plan_api_plans__plan_id__delete: {
         parameters: {
             query?: never;
-            header?: {
-                "if-match"?: string;
+            header: {
+                /** @description the revision the deletion is based on, as "<revision>" (428 without it) */
+                "if-match": string;
             };
             path: {
                 plan_id: number;
@@ -2487,6 +2488,7 @@ export interface operations {
         parameters: {
             query?: never;
             header?: {
+                /** @description the revision the change is based on, as "<revision>"; or `revision` in the body (428 with neither, where the change needs one) */
                 "if-match"?: string;
             };
             path: {
@@ -2637,6 +2639,7 @@ export interface operations {
         parameters: {
             query?: never;
             header?: {
+                /** @description the revision the change is based on, as "<revision>"; or `revision` in the body (428 with neither, where the change needs one) */
                 "if-match"?: string;
             };
             path: {
@@ -2673,6 +2676,7 @@ export interface operations {
         parameters: {
             query?: never;
             header?: {
+                /** @description the revision the change is based on, as "<revision>"; or `revision` in the body (428 with neither, where the change needs one) */
                 "if-match"?: string;
             };
             path: {
@@ -2736,6 +2740,7 @@ export interface operations {
         parameters: {
             query?: never;
             header?: {
+                /** @description the revision the change is based on, as "<revision>"; or `revision` in the body (428 with neither, where the change needs one) */
                 "if-match"?: string;
             };
             path: {
@@ -2772,8 +2777,9 @@ export interface operations {
     delete_hazard_api_plans__plan_id__hazards__hazard_id__delete: {
         parameters: {
             query?: never;
-            header?: {
-                "if-match"?: string;
+            header: {
+                /** @description the revision the deletion is based on, as "<revision>" (428 without it) */
+                "if-match": string;
             };
             path: {
                 hazard_id: number;
@@ -2974,6 +2980,7 @@ export interface operations {
         parameters: {
             query?: never;
             header?: {
+                /** @description the revision the change is based on, as "<revision>"; or `revision` in the body (428 with neither, where the change needs one) */
                 "if-match"?: string;
             };
             path: {
@@ -3010,6 +3017,7 @@ export interface operations {
         parameters: {
             query?: never;
             header?: {
+                /** @description the revision the change is based on, as "<revision>"; or `revision` in the body (428 with neither, where the change needs one) */
                 "if-match"?: string;
             };
             path: {
