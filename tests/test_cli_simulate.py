@@ -69,12 +69,13 @@ def test_a_clear_path_exits_0_and_the_poses_follow_the_plane(files):
     assert "80.00 m in 1601 samples" in run.stdout and "verdict      safe (exit 0)" in run.stdout
     table, col = read_poses(files / "poses.csv")
     assert len(table) == math.ceil(80 / 0.05) + 1  # one row per sample, both ends included
-    expected = {"s", "x", "y", "z", "heading_deg", "pitch_deg", "roll_deg", "tilt_deg", "rocker_left_deg",
+    expected = {"s", "x", "y", "z", "ground_z", "heading_deg", "pitch_deg", "roll_deg", "tilt_deg", "rocker_left_deg",
                 "rocker_right_deg", "bogie_left_deg", "bogie_right_deg", "clearance_m", "wheel_step_m", "margin_m",
                 "hazard_class", "nearest_hazard", "flags", "leg", *(f"wheel_z_{w}" for w in WHEELS)}
     assert set(table[0]) == expected
     assert np.allclose(col["x"], np.linspace(X0 + 10, X0 + 90, 1601)) and np.all(col["heading_deg"] == 90)
     assert np.allclose(col["roll_deg"], 0, atol=1e-9) and np.all(col["flags"] == 0)
+    assert np.allclose(col["ground_z"], Z0 + SLOPE * (col["x"] - X0), atol=1e-4)  # the plane under the body
     assert {r["hazard_class"] for r in table} == {"safe"} and np.all(col["nearest_hazard"] == 0)
     # docs/design.md §5: heading east, the body's x is east and its y north; each axle is a wheel radius
     # above the plane straight below its nominal position.

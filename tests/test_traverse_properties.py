@@ -248,3 +248,20 @@ def test_heading_is_reported_in_0_to_360_exclusive():
     moved = wits.Terrain.from_array(np.zeros((300, 300)), cell_size=CELL, origin=(-15.0, 15.0))
     r = wits.simulate(moved, "m2020", [(0.1 + 0.2, -5.0), (0.3, 5.0)], step=1.0)
     assert ((r.samples.heading_deg >= 0.0) & (r.samples.heading_deg < 360.0)).all(), r.samples.heading_deg[:3]
+
+
+def test_ground_z_is_the_terrain_under_the_body_beside_its_height():
+    """On a plane 2.5 m up, the body origin is the m2020's pivot height (0.893 m, docs/design.md §3.5)
+    above ``ground_z``; on a tilted plane ``ground_z`` is the plane's own height at (x, y), and it is
+    NaN where the path leaves the terrain."""
+    flat = wits.Terrain.from_array(np.full((120, 120), 2.5), cell_size=0.1)
+    r = wits.simulate(flat, "m2020", [(3, 6), (9, 6)], step=0.5)
+    assert np.allclose(r.samples.ground_z, 2.5)
+    assert np.allclose(r.samples.z - r.samples.ground_z, 0.893, atol=1e-3)
+    x = np.arange(150) * 0.1 + 0.05
+    tilted = wits.Terrain.from_array(np.tile(0.1 * x, (150, 1)), cell_size=0.1)
+    r = wits.simulate(tilted, "m2020", [(3, 5), (11, 9)], step=0.25)
+    assert np.allclose(r.samples.ground_z, 0.1 * r.samples.x, atol=1e-9)
+    off = wits.simulate(flat, "m2020", [(6, 6), (11.9, 6), (14, 6)], step=0.5)
+    outside = off.samples.x > flat.bounds[2]
+    assert outside.any() and np.isnan(off.samples.ground_z[outside]).all()

@@ -29,22 +29,23 @@ class SimulationSamples(_Out):
     """One column per quantity, one value per path sample (docs/design.md §7 ``result.samples``)."""
 
     s: list[float] = Field(description="distance along the path [m]")
-    x: list[float]
-    y: list[float]
-    heading_deg: list[float]
-    z: Column
-    pitch_deg: Column
-    roll_deg: Column
-    tilt_deg: Column
-    rocker_left_deg: Column
-    rocker_right_deg: Column
-    bogie_left_deg: Column
-    bogie_right_deg: Column
-    clearance_m: Column
-    wheel_step_m: Column
-    wheel_z: list[Column] = Field(description="axle heights, 6 per sample in docs/design.md §3 wheel order")
+    x: list[float] = Field(description="easting of the body origin, world frame [m]")
+    y: list[float] = Field(description="northing of the body origin, world frame [m]")
+    heading_deg: list[float] = Field(description="direction of travel, clockwise from north [°]")
+    z: Column = Field(description="height of the body origin (the mean of the rocker pivots) [m]; null: no pose")
+    ground_z: Column = Field(description="terrain height under the body origin (x, y) [m]; null off the terrain")
+    pitch_deg: Column = Field(description="body pitch, nose up positive [°]")
+    roll_deg: Column = Field(description="body roll, right side down positive [°]")
+    tilt_deg: Column = Field(description="angle between the body's up axis and the vertical [°]")
+    rocker_left_deg: Column = Field(description="left rocker angle to the body, forward end up positive [°]")
+    rocker_right_deg: Column = Field(description="right rocker angle to the body (= −rocker_left) [°]")
+    bogie_left_deg: Column = Field(description="left bogie angle to its rocker, forward end up positive [°]")
+    bogie_right_deg: Column = Field(description="right bogie angle to its rocker, forward end up positive [°]")
+    clearance_m: Column = Field(description="lowest belly point above the highest terrain under it [m]")
+    wheel_step_m: Column = Field(description="largest terrain height change under a wheel [m]")
+    wheel_z: list[Column] = Field(description="axle heights [m], 6 per sample in docs/design.md §3 wheel order")
     flags: list[int] = Field(description="pose flag bits (wits.rover.flags.PoseFlag)")
-    margin_m: Column = Field(description="distance to the nearest hazard zone; null with no hazard at all")
+    margin_m: Column = Field(description="distance to the nearest hazard zone [m]; null with no hazard at all")
     hazard_class: list[HazardClass]
     nearest_hazard: list[int] = Field(description="index into hazards of the nearest zone (-1: none)")
     leg: list[int] = Field(description="index of the leg (waypoint to waypoint) the sample lies on")

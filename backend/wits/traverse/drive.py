@@ -58,8 +58,12 @@ def simulate(terrain: Terrain, rover, waypoints, hazards=(), step: float = 0.05,
     margin, nearest = index.margins(path.x, path.y, path.heading_deg, geometry.footprint())
     hazard_class = classify(margin, safe, collision)
 
-    samples = Columns(s=path.s, **{k: v for k, v in poses.columns().items()}, margin_m=margin,
-                      hazard_class=hazard_class, nearest_hazard=nearest, leg=path.leg)
+    columns = {"s": path.s}
+    for name, values in poses.columns().items():
+        columns[name] = values
+        if name == "z":  # beside the body's height, the ground's under it (NaN off the terrain)
+            columns["ground_z"] = terrain.height(path.x, path.y)
+    samples = Columns(**columns, margin_m=margin, hazard_class=hazard_class, nearest_hazard=nearest, leg=path.leg)
     segments = merge_spans(path.s, hazard_class)
     violations = [
         {"start_s": a, "end_s": b, "flag": flag.name.lower()}

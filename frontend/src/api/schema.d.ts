@@ -1565,20 +1565,37 @@ export interface components {
          * @description One column per quantity, one value per path sample (docs/design.md §7 ``result.samples``).
          */
         SimulationSamples: {
-            /** Bogie Left Deg */
+            /**
+             * Bogie Left Deg
+             * @description left bogie angle to its rocker, forward end up positive [°]
+             */
             bogie_left_deg: (number | null)[];
-            /** Bogie Right Deg */
+            /**
+             * Bogie Right Deg
+             * @description right bogie angle to its rocker, forward end up positive [°]
+             */
             bogie_right_deg: (number | null)[];
-            /** Clearance M */
+            /**
+             * Clearance M
+             * @description lowest belly point above the highest terrain under it [m]
+             */
             clearance_m: (number | null)[];
             /**
              * Flags
              * @description pose flag bits (wits.rover.flags.PoseFlag)
              */
             flags: number[];
+            /**
+             * Ground Z
+             * @description terrain height under the body origin (x, y) [m]; null off the terrain
+             */
+            ground_z: (number | null)[];
             /** Hazard Class */
             hazard_class: ("safe" | "risky" | "collision")[];
-            /** Heading Deg */
+            /**
+             * Heading Deg
+             * @description direction of travel, clockwise from north [°]
+             */
             heading_deg: number[];
             /**
              * Leg
@@ -1587,7 +1604,7 @@ export interface components {
             leg: number[];
             /**
              * Margin M
-             * @description distance to the nearest hazard zone; null with no hazard at all
+             * @description distance to the nearest hazard zone [m]; null with no hazard at all
              */
             margin_m: (number | null)[];
             /**
@@ -1595,33 +1612,60 @@ export interface components {
              * @description index into hazards of the nearest zone (-1: none)
              */
             nearest_hazard: number[];
-            /** Pitch Deg */
+            /**
+             * Pitch Deg
+             * @description body pitch, nose up positive [°]
+             */
             pitch_deg: (number | null)[];
-            /** Rocker Left Deg */
+            /**
+             * Rocker Left Deg
+             * @description left rocker angle to the body, forward end up positive [°]
+             */
             rocker_left_deg: (number | null)[];
-            /** Rocker Right Deg */
+            /**
+             * Rocker Right Deg
+             * @description right rocker angle to the body (= −rocker_left) [°]
+             */
             rocker_right_deg: (number | null)[];
-            /** Roll Deg */
+            /**
+             * Roll Deg
+             * @description body roll, right side down positive [°]
+             */
             roll_deg: (number | null)[];
             /**
              * S
              * @description distance along the path [m]
              */
             s: number[];
-            /** Tilt Deg */
+            /**
+             * Tilt Deg
+             * @description angle between the body's up axis and the vertical [°]
+             */
             tilt_deg: (number | null)[];
-            /** Wheel Step M */
+            /**
+             * Wheel Step M
+             * @description largest terrain height change under a wheel [m]
+             */
             wheel_step_m: (number | null)[];
             /**
              * Wheel Z
-             * @description axle heights, 6 per sample in docs/design.md §3 wheel order
+             * @description axle heights [m], 6 per sample in docs/design.md §3 wheel order
              */
             wheel_z: (number | null)[][];
-            /** X */
+            /**
+             * X
+             * @description easting of the body origin, world frame [m]
+             */
             x: number[];
-            /** Y */
+            /**
+             * Y
+             * @description northing of the body origin, world frame [m]
+             */
             y: number[];
-            /** Z */
+            /**
+             * Z
+             * @description height of the body origin (the mean of the rocker pivots) [m]; null: no pose
+             */
             z: (number | null)[];
         };
         /**
