@@ -3,6 +3,7 @@ import json
 
 import httpx
 import pytest
+from websockets.exceptions import ConnectionClosedError
 from websockets.sync.client import connect
 
 from server import shared_server
@@ -55,6 +56,35 @@ def test_a_socket_by_cookie_needs_this_origin(server):
         with server.client() as admin:
             admin.post(f"/api/plans/{plan['id']}/hazards", json={"x": 40, "y": 40, "radius": 1, "comment": "c"})
         assert json.loads(ws.recv(timeout=3))["kind"] == "hazard_added"
-    with pytest.raises(Exception):
-        with connect(url, additional_headers={"Cookie": cookie}, origin="http://evil.example") as ws:
-            ws.recv(timeout=2)
+    with connect(url, additional_headers={"Cookie": cookie}, origin="http://evil.example") as ws:
+        with pytest.raises(ConnectionClosedError) as closed:
+            ws.recv(timeout=5)
+    assert (closed.value.rcvd.code, closed.value.rcvd.reason) == (4401, "authentication required")
+
+
+def _closed_with(url, **kwargs):
+    with connect(url, open_timeout=10, **kwargs) as ws:
+        with pytest.raises(ConnectionClosedError) as closed:
+            ws.recv(timeout=5)
+    return closed.value.rcvd.code, closed.value.rcvd.reason
+
+
+def test_a_socket_never_takes_a_token_in_the_url_and_says_why_it_refuses(server):
+    """URLs end up in proxy logs: a token there is refused even when it is valid; the header and the
+    subprotocol work, and each refusal's close code is 4000 + the HTTP status (docs/design.md §8.5)."""
+    base = server.url.replace("http", "ws")
+    with server.client() as admin:
+        plan = admin.get("/api/plans").json()[0]
+    url = f"{base}/api/plans/{plan['id']}/events"
+    code, reason = _closed_with(f"{url}?token={server.token}")
+    assert code == 4401 and "token in the URL" in reason
+    assert _closed_with(url) == (4401, "authentication required")
+    assert _closed_with(url, additional_headers={"Authorization": "Bearer not-a-token"})[0] == 4401
+    code, reason = _closed_with(f"{base}/api/plans/999999/events",
+                                additional_headers={"Authorization": f"Bearer {server.token}"})
+    assert code == 4404 and "999999" in reason
+    with connect(url, subprotocols=["wits", f"bearer.{server.token}"], open_timeout=10) as ws:
+        assert ws.subprotocol == "wits"
+        with server.client() as admin:
+            admin.post(f"/api/plans/{plan['id']}/hazards", json={"x": 41, "y": 41, "radius": 1, "comment": "sub"})
+        assert json.loads(ws.recv(timeout=5))["kind"] == "hazard_added"

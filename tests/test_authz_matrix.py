@@ -169,8 +169,8 @@ MATRIX = {
     # Not in the OpenAPI document, but routes all the same:
     ("GET", "/api/openapi.json"):                 ("401 200 200 200 200 200 200", body()),
     ("GET", "/api/docs"):                         ("401 200 200 200 200 200 200", body()),
-    # A refused handshake is answered HTTP 403 whatever the reason (a close before the accept).
-    ("WEBSOCKET", A + "/events"):                 ("403 open open open open open open", plan_a),
+    # A refused socket is accepted and closed at once, its close code 4000 + the HTTP status.
+    ("WEBSOCKET", A + "/events"):                 ("4401 open open open open open open", plan_a),
 }
 ERROR_CODES = {401: "unauthenticated", 403: "forbidden"}
 

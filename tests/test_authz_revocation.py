@@ -2,7 +2,7 @@
 removed plan roles. And a role on one plan gives rights on that plan only."""
 import httpx
 import pytest
-from websockets.exceptions import InvalidStatus
+from websockets.exceptions import ConnectionClosedError
 from websockets.sync.client import connect
 
 from server import Server
@@ -50,8 +50,10 @@ def test_a_revoked_token_is_refused_at_once_by_both_processes(servers):
             assert client.post(f"/api/plans/{plan_of(first)['id']}/hazards",
                                json={"x": 20, "y": 20, "radius": 1}).status_code == 401
     url = second.url.replace("http", "ws") + f"/api/plans/{plan_of(first)['id']}/events"
-    with pytest.raises(InvalidStatus):
-        connect(url, additional_headers={"Authorization": f"Bearer {secret}"}, open_timeout=10).close()
+    with connect(url, additional_headers={"Authorization": f"Bearer {secret}"}, open_timeout=10) as ws:
+        with pytest.raises(ConnectionClosedError) as closed:
+            ws.recv(timeout=10)
+    assert closed.value.rcvd.code == 4401  # the socket's "401"
 
 
 def test_nobody_revokes_another_users_token(servers):

@@ -4,11 +4,14 @@ from __future__ import annotations
 import json
 from collections.abc import Callable, Iterator
 
-from websockets.exceptions import ConnectionClosedOK, InvalidHandshake, WebSocketException
+from websockets.exceptions import ConnectionClosedError, ConnectionClosedOK, InvalidHandshake, WebSocketException
 from websockets.sync.client import connect
 
-from ..errors import ConnectionFailed, ForbiddenError
+from ..errors import AuthError, ConnectionFailed, ForbiddenError, NotFoundError
 from .models import Event
+
+# The server's refusals: 4000 + the HTTP status (api/routers/events.py).
+_REFUSALS = {4401: AuthError, 4403: ForbiddenError, 4404: NotFoundError}
 
 
 class EventStream(Iterator[Event]):
@@ -27,13 +30,13 @@ class EventStream(Iterator[Event]):
         headers = {"Authorization": f"Bearer {token}"} if token else {}
         self.timeout = timeout
         self.last_event_id = after
+        # The same question over HTTP first: a bad token or an unknown plan is its real error at once
+        # (the socket says so only in its close frame, after the handshake).
+        explain()
         try:
             # Entered as a context manager, as websockets asks, and left in close().
             self._ws = connect(url + query, additional_headers=headers, open_timeout=open_timeout).__enter__()
         except InvalidHandshake:
-            # The server refuses a socket before accepting it, and the handshake cannot
-            # carry why; the same question over HTTP answers with the real error.
-            explain()
             raise ForbiddenError(f"the server refused the event stream {url}") from None
         except (OSError, TimeoutError, WebSocketException) as exc:
             raise ConnectionFailed(f"cannot open the event stream {url}: {exc}", field="url") from None
@@ -45,6 +48,12 @@ class EventStream(Iterator[Event]):
             raise StopIteration from None
         except TimeoutError:
             raise TimeoutError(f"no event within {self.timeout:g} s") from None
+        except ConnectionClosedError as exc:
+            refused = _REFUSALS.get(exc.rcvd.code if exc.rcvd else None)
+            if refused:  # e.g. the token was revoked between the check and the handshake
+                raise refused(f"the server refused the event stream: {exc.rcvd.reason}") from None
+            raise ConnectionFailed(f"the event stream broke off ({exc}); resume with after={self.last_event_id}",
+                                   field="url") from None
         except (OSError, WebSocketException) as exc:
             raise ConnectionFailed(f"the event stream broke off ({exc}); resume with after={self.last_event_id}",
                                    field="url") from None

@@ -14,22 +14,54 @@ from ..live import NOTIFIED_POLL_S, POLL_S, event_json, wait
 router = APIRouter(tags=["events"])
 
 
-def _authorise(app, websocket: WebSocket, plan_id: int, token: str | None) -> int:
-    """Check the token and the plan; returns the newest event id (the stream starts after it)."""
+SUBPROTOCOL = "wits"  # offered with "bearer.<token>" by clients that cannot set headers
+TOKEN_PROTOCOL = "bearer."
+# Close codes: 4000 + the HTTP status the refusal would have had (RFC 6455 leaves 4000-4999 to applications).
+UNAUTHENTICATED, FORBIDDEN, NOT_FOUND = 4401, 4403, 4404
+
+
+class Refused(Exception):
+    def __init__(self, code: int, reason: str):
+        super().__init__(reason)
+        self.code, self.reason = code, reason
+
+
+def _credentials(websocket: WebSocket) -> tuple[str, str | None]:
+    """``("token", secret)``, ``("cookie", session id)`` or ``("none", None)``; a token in the URL is refused."""
+    if "token" in websocket.query_params:
+        raise Refused(UNAUTHENTICATED, "a token in the URL is refused (URLs end up in logs): send it as "
+                                       "Authorization: Bearer, or in the Sec-WebSocket-Protocol")
     header = websocket.headers.get("authorization", "")
-    secret = header.partition(" ")[2].strip() if header.lower().startswith("bearer ") else (token or "")
+    if header.lower().startswith("bearer "):
+        return "token", header.partition(" ")[2].strip()
+    for protocol in websocket.scope.get("subprotocols") or []:
+        if protocol.startswith(TOKEN_PROTOCOL):
+            return "token", protocol[len(TOKEN_PROTOCOL):]
     cookie = websocket.cookies.get(SESSION_COOKIE)
+    if cookie and _same_origin(websocket):
+        return "cookie", cookie
+    return "none", None
+
+
+def _authorise(app, websocket: WebSocket, plan_id: int) -> int:
+    """Check the caller and the plan; returns the newest event id (the stream starts after it)."""
+    kind, secret = _credentials(websocket)
     with app.state.sessions() as db:
-        if secret:
+        if kind == "token":
             user = users.user_for_token(db, secret)
-        elif cookie and _same_origin(websocket):
-            session = users.session_for(db, cookie)
+        elif kind == "cookie":
+            session = users.session_for(db, secret)
             user = session.user if session else None
         else:
             user = None
-        if user is None or not at_least(user.role, "viewer"):
-            raise PermissionError("authentication required")
-        store.get_plan(db, plan_id)
+        if user is None:
+            raise Refused(UNAUTHENTICATED, "authentication required")
+        if not at_least(user.role, "viewer"):
+            raise Refused(FORBIDDEN, "the viewer role is needed")
+        try:
+            store.get_plan(db, plan_id)
+        except WitsError as exc:
+            raise Refused(NOT_FOUND, str(exc)) from None
         events = store.events_after(db, plan_id, 0)
         return events[-1].id if events else 0
 
@@ -47,20 +79,27 @@ def _fetch(app, plan_id: int, after: int) -> list[dict]:
 
 @router.websocket("/api/plans/{plan_id}/events")
 async def plan_events(websocket: WebSocket, plan_id: int,
-                      after: Annotated[int | None, Query(ge=0)] = None,
-                      token: Annotated[str | None, Query(max_length=200)] = None):
+                      after: Annotated[int | None, Query(ge=0)] = None):
     """Every change to the plan (hazards, waypoints, settings) with its revision and author, as it happens.
 
-    Authenticate with ``Authorization: Bearer <token>`` (or ``?token=`` where a
-    client cannot set headers). ``?after=<event_id>`` replays what was missed.
+    Authenticate with ``Authorization: Bearer <token>``, with the subprotocols ``wits`` and
+    ``bearer.<token>`` where a client cannot set headers, or (a browser) with the session cookie from
+    this server's own pages; never with a token in the URL. A refused socket is accepted and closed
+    at once with code 4401 (no valid credentials), 4403 (role) or 4404 (no such plan) and the reason.
+    ``?after=<event_id>`` replays what was missed.
     """
     app = websocket.app
+    offered = websocket.scope.get("subprotocols") or []
+    protocol = SUBPROTOCOL if SUBPROTOCOL in offered else None
     try:
-        newest = await run_in_threadpool(_authorise, app, websocket, plan_id, token)
-    except (PermissionError, WitsError) as exc:
-        await websocket.close(code=4401 if isinstance(exc, PermissionError) else 4404)
+        newest = await run_in_threadpool(_authorise, app, websocket, plan_id)
+    except Refused as refusal:
+        # Accepted first so that the close code and reason reach the client (a close before the
+        # handshake is an HTTP 403 that says nothing).
+        await websocket.accept(subprotocol=protocol)
+        await websocket.close(code=refusal.code, reason=refusal.reason)
         return
-    await websocket.accept()
+    await websocket.accept(subprotocol=protocol)
     last = newest if after is None else after
     entry = app.state.wakeups.subscribe(plan_id)
     poll_s = NOTIFIED_POLL_S if app.state.engine.dialect.name == "postgresql" else POLL_S
