@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from cli_run import run_wits
 from server import free_port, shared_server
 from utm_dem import latitude_on_central_meridian, write_utm_dem
 
@@ -238,7 +239,10 @@ def test_the_path_kml_of_a_terrain_with_a_crs_is_in_longitude_and_latitude(admin
     assert r.status_code == 200 and r.json()["count"] == 2
 
 
-def _wits(*args, **env):
+def _wits(*args, process: bool = False, **env):
+    """``wits plan ARGS``: the first call of the test as a real process, the others in this one (cli_run)."""
+    if not process:
+        return run_wits("plan", *args, **env)
     return subprocess.run([str(WITS), "plan", *args], capture_output=True, text=True, timeout=120,
                           env={**os.environ, **env})
 
@@ -246,7 +250,7 @@ def _wits(*args, **env):
 def test_wits_plan_export_and_import_against_the_server(server, plan, tokens, tmp_path):
     out = tmp_path / "plan.json"
     run = _wits("export", str(plan["id"]), "--format", "plan.json", "-o", str(out), "--url", server.url,
-                "--token", server.token)
+                "--token", server.token, process=True)
     assert run.returncode == 0, run.stderr
     assert json.loads(out.read_text())["name"] == "export me"
     run = _wits("import", str(out), WITS_URL=server.url, WITS_TOKEN=server.token)  # from the environment

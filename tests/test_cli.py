@@ -1,4 +1,5 @@
-"""The ``wits terrain`` command line, run as a real process."""
+"""The ``wits terrain`` command line: ``info`` as a real process, the other cases through the same
+``wits.cli.main`` in this process (tests/cli_run.py)."""
 import json
 import subprocess
 import sys
@@ -9,10 +10,13 @@ import pytest
 
 import wits
 
+from cli_run import run_wits
 from shared import DATA, need
 
 
-def wits_cli(*args):
+def wits_cli(*args, process: bool = False):
+    if not process:
+        return run_wits(*args)
     return subprocess.run([sys.executable, "-m", "wits.cli", *args], capture_output=True, text=True, timeout=120)
 
 
@@ -22,7 +26,7 @@ def gale():
 
 
 def test_info_prints_the_metadata(gale):
-    run = wits_cli("terrain", "info", str(gale))
+    run = wits_cli("terrain", "info", str(gale), process=True)
     assert run.returncode == 0, run.stderr
     assert "Mars" in run.stdout and "348 x 337 cells of 1 x 1 m" in run.stdout and "100.00 %" in run.stdout
     info = json.loads(wits_cli("terrain", "info", str(gale), "--json").stdout)

@@ -1,4 +1,6 @@
-"""``wits simulate`` run as a real process on files written here: exit codes, summary, poses CSV, bad input.
+"""``wits simulate`` on files written here: exit codes, summary, poses CSV, bad input. The clear drive and
+the collision run as real processes (the installed ``wits``, its exit status); the other cases call the
+same ``wits.cli.main`` in this process (tests/cli_run.py).
 
 The terrain is a plane in EPSG:32611 (100 x 100 m, 0.5 m cells), so every expected
 number follows from the construction: heights on a plane, the rover's footprint from
@@ -14,6 +16,7 @@ import numpy as np
 import pytest
 
 import wits
+from cli_run import run_wits
 
 WITS = Path(__file__).resolve().parents[1] / ".venv" / "bin" / "wits"
 X0, Y_NORTH, CELL, N = 500_000.0, 4_000_100.0, 0.5, 200
@@ -46,9 +49,11 @@ def files(tmp_path_factory):
     return d
 
 
-def wits_simulate(d: Path, *args: str, terrain: str = "dtm.tif"):
-    cmd = [str(WITS), "simulate", "--terrain", str(d / terrain), *args]
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=d)
+def wits_simulate(d: Path, *args: str, terrain: str = "dtm.tif", process: bool = False):
+    argv = ["simulate", "--terrain", str(d / terrain), *args]
+    if not process:
+        return run_wits(*argv, cwd=d)
+    return subprocess.run([str(WITS), *argv], capture_output=True, text=True, timeout=120, cwd=d)
 
 
 def hazards_csv(d: Path, name: str, rows: list[tuple]) -> str:
@@ -64,7 +69,7 @@ def read_poses(path: Path) -> tuple[list[dict], dict]:
 
 def test_a_clear_path_exits_0_and_the_poses_follow_the_plane(files):
     far = hazards_csv(files, "far.csv", [(X0 + 50, ROUTE_Y + 30, 2.0, "far away")])
-    run = wits_simulate(files, "--waypoints", "wp.csv", "--hazards", far, "--poses", "poses.csv")
+    run = wits_simulate(files, "--waypoints", "wp.csv", "--hazards", far, "--poses", "poses.csv", process=True)
     assert run.returncode == 0, run.stderr
     assert "80.00 m in 1601 samples" in run.stdout and "verdict      safe (exit 0)" in run.stdout
     table, col = read_poses(files / "poses.csv")
@@ -120,7 +125,7 @@ def test_geojson_waypoints_and_hazards_read_like_csv(files):
 
 def test_a_path_through_a_hazard_exits_2(files):
     boulder = hazards_csv(files, "boulder.csv", [(X0 + 50, ROUTE_Y, 1.0, "boulder")])
-    run = wits_simulate(files, "--waypoints", "wp.csv", "--hazards", boulder, "--json")
+    run = wits_simulate(files, "--waypoints", "wp.csv", "--hazards", boulder, "--json", process=True)
     assert run.returncode == 2, run.stderr
     out = json.loads(run.stdout)
     assert out["verdict"] == "collision" and out["summary"]["collision_m"] > 2.0 and out["violations"] == []
