@@ -13,23 +13,23 @@ from server import shared_server
 def server(request):
     s = shared_server(request)
     with s.client() as admin:
-        r = admin.post("/api/users", json={"username": "ana", "password": "a good long password", "role": "scientist"})
+        r = admin.post("/api/users", json={"username": "auth.ana", "password": "a good long password", "role": "scientist"})
         assert r.status_code == 201, r.text
     return s
 
 
 def test_login_sets_a_safe_cookie_and_writes_need_the_csrf_token(server):
     with httpx.Client(base_url=server.url) as browser:
-        bad = browser.post("/api/auth/login", json={"username": "ana", "password": "nope"})
+        bad = browser.post("/api/auth/login", json={"username": "auth.ana", "password": "nope"})
         assert bad.status_code == 401 and bad.json()["error"]["field"] == "password"
         assert browser.post("/api/auth/login", json={"username": "nobody", "password": "x"}).status_code == 401
-        r = browser.post("/api/auth/login", json={"username": "ana", "password": "a good long password"})
+        r = browser.post("/api/auth/login", json={"username": "auth.ana", "password": "a good long password"})
         assert r.status_code == 200
         cookie = r.headers["set-cookie"].lower()
         assert "httponly" in cookie and "samesite=strict" in cookie and "path=/" in cookie
         csrf = r.json()["csrf_token"]
         plan = browser.get("/api/plans").json()[0]
-        assert browser.get("/api/auth/session").json() == {"username": "ana", "role": "scientist",
+        assert browser.get("/api/auth/session").json() == {"username": "auth.ana", "role": "scientist",
                                                            "csrf_token": csrf}
         hazard = {"x": 30, "y": 30, "radius": 1}
         no_csrf = browser.post(f"/api/plans/{plan['id']}/hazards", json=hazard)
@@ -37,7 +37,7 @@ def test_login_sets_a_safe_cookie_and_writes_need_the_csrf_token(server):
         wrong = browser.post(f"/api/plans/{plan['id']}/hazards", json=hazard, headers={"X-CSRF-Token": "guess"})
         assert wrong.status_code == 403
         ok = browser.post(f"/api/plans/{plan['id']}/hazards", json=hazard, headers={"X-CSRF-Token": csrf})
-        assert ok.status_code == 201 and ok.json()["hazard"]["author"] == "ana"
+        assert ok.status_code == 201 and ok.json()["hazard"]["author"] == "auth.ana"
         session_cookie = browser.cookies.get("wits_session")
         assert browser.post("/api/auth/logout").status_code == 200
         assert browser.get("/api/plans").status_code == 401
@@ -47,7 +47,7 @@ def test_login_sets_a_safe_cookie_and_writes_need_the_csrf_token(server):
 
 def test_a_socket_by_cookie_needs_this_origin(server):
     with httpx.Client(base_url=server.url) as browser:
-        browser.post("/api/auth/login", json={"username": "ana", "password": "a good long password"})
+        browser.post("/api/auth/login", json={"username": "auth.ana", "password": "a good long password"})
         cookie = f"wits_session={browser.cookies.get('wits_session')}"
         plan = browser.get("/api/plans").json()[0]
     url = server.url.replace("http", "ws") + f"/api/plans/{plan['id']}/events"

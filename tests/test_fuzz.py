@@ -36,7 +36,11 @@ schema = schemathesis.openapi.from_path(COMMITTED)
 
 # A 422 for schema-valid input is right here: the domain checks what JSON Schema cannot say (a waypoint
 # lies on the terrain, a rover name exists, safe_distance > collision_distance).
-EXCLUDED_CHECKS = [schemathesis.checks.positive_data_acceptance]
+# The only required header is the DELETEs' If-Match, and without it the answer is 428 Precondition
+# Required (RFC 6585: made for a missing If-Match, and documented on both operations); schemathesis'
+# missing-header check accepts only 400, 401, 403, 406, 415 or 422. The 428 itself is asserted in
+# test_openapi_models.py.
+EXCLUDED_CHECKS = [schemathesis.checks.positive_data_acceptance, schemathesis.checks.missing_required_header]
 
 MAX_CELLS, MAX_SIDE_M = 512, 200.0  # a synthetic terrain of the fuzzer's; see _affordable
 SIDE_M = 40.0  # the chain's terrain

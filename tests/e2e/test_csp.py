@@ -17,13 +17,12 @@ document.addEventListener('securitypolicyviolation', (e) => window.__violations.
 
 
 @pytest.fixture(scope="module")
-def server(tmp_path_factory):
+def server(request, tmp_path_factory):
     if not (Path(__file__).resolve().parents[2] / "frontend" / "dist" / "index.html").exists():
         pytest.fail("the frontend is not built: `make test` builds it first")
-    s = server_with_users(tmp_path_factory.mktemp("e2e-csp"), ana="scientist")
+    s = server_with_users(request, ana="scientist")
     make_plan(s, "Policed drive", [(20, 30), (60, 30), (80, 60)], [(40, 30, 2.0, "boulder")])
-    yield s
-    s.stop()
+    return s
 
 
 def test_the_app_works_under_its_policy_without_a_violation(server, browser):

@@ -9,12 +9,11 @@ from ui import log_in, server_with_users
 
 
 @pytest.fixture(scope="module")
-def server(tmp_path_factory):
+def server(request, tmp_path_factory):
     if not (Path(__file__).resolve().parents[2] / "frontend" / "dist" / "index.html").exists():
         pytest.fail("the frontend is not built: `make test` builds it first")
-    s = server_with_users(tmp_path_factory.mktemp("e2e"), pat="planner", ana="scientist")
-    yield s
-    s.stop()
+    s = server_with_users(request, pat="planner", ana="scientist")
+    return s
 
 
 @pytest.fixture

@@ -27,10 +27,9 @@ def rock_centre():
 
 
 @pytest.fixture(scope="module")
-def server(tmp_path_factory):
-    s = server_with_users(tmp_path_factory.mktemp("e2e-native"), pat="planner")
-    yield s
-    s.stop()
+def server(request, tmp_path_factory):
+    s = server_with_users(request, pat="planner")
+    return s
 
 
 @pytest.fixture(scope="module")

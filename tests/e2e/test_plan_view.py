@@ -3,20 +3,26 @@
 import pytest
 from playwright.sync_api import expect
 
-from ui import PASSWORD, open_plan, server_with_users
+from ui import PASSWORD, make_plan, open_plan, server_with_users
 
 
 @pytest.fixture(scope="module")
-def server(tmp_path_factory):
-    s = server_with_users(tmp_path_factory.mktemp("e2e-plan"), ana="scientist", pat="planner")
-    yield s
-    s.stop()
+def server(request, tmp_path_factory):
+    s = server_with_users(request, ana="scientist", pat="planner")
+    return s
+
+
+@pytest.fixture(scope="module")
+def drive(server):
+    """This module's plan on the default terrain, empty as a fresh server's "First drive" (which a module
+    on the shared server never edits)."""
+    return make_plan(server, "Plan view drive", [])
 
 
 @pytest.fixture
-def page(server, browser):
+def page(server, drive, browser):
     page = browser.new_page(viewport={"width": 1200, "height": 800})
-    open_plan(page, server, "ana", "First drive")
+    open_plan(page, server, "ana", drive["name"])
     yield page
 
 

@@ -13,10 +13,9 @@ from ui import screenshot, server_with_users
 
 
 @pytest.fixture(scope="module")
-def server(tmp_path_factory):
-    s = server_with_users(tmp_path_factory.mktemp("e2e-tools"), pat="planner")
-    yield s
-    s.stop()
+def server(request, tmp_path_factory):
+    s = server_with_users(request, pat="planner")
+    return s
 
 
 def open_fresh(browser, server, name, waypoints, hazards=()):

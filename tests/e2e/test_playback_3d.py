@@ -13,11 +13,10 @@ HAZARDS = [(40, 30, 2.0, "boulder"), (70, 85, 6.0, "dune field")]
 
 
 @pytest.fixture(scope="module")
-def server(tmp_path_factory):
-    s = server_with_users(tmp_path_factory.mktemp("e2e-playback"), ana="scientist")
+def server(request, tmp_path_factory):
+    s = server_with_users(request, ana="scientist")
     make_plan(s, "Playback drive", WAYPOINTS, HAZARDS)
-    yield s
-    s.stop()
+    return s
 
 
 @pytest.fixture

@@ -38,16 +38,15 @@ def dem(path: Path) -> None:
 
 
 @pytest.fixture(scope="module")
-def server(tmp_path_factory):
+def server(request, tmp_path_factory):
     root = tmp_path_factory.mktemp("e2e-scene3d-lod")
-    s = server_with_users(root, ana="scientist")
+    s = server_with_users(request, ana="scientist")
     dem(root / "big.tif")
     with s.client() as c:
         s.terrain = upload(c, root, "Big DEM", {"dem": root / "big.tif"})
         # A drive through the middle of the terrain, about 250 m from its edges.
         plan_on(c, s.terrain, "Long way", [(WEST + 236, NORTH - 276), (WEST + 276, NORTH - 276), (WEST + 296, NORTH - 246)])
-    yield s
-    s.stop()
+    return s
 
 
 def upload(c, root: Path, name: str, files: dict) -> dict:

@@ -41,12 +41,11 @@ PROGRESS_STATES = """() => {
 
 
 @pytest.fixture(scope="module")
-def server(tmp_path_factory):
+def server(request, tmp_path_factory):
     if not (Path(__file__).resolve().parents[2] / "frontend" / "dist" / "index.html").exists():
         pytest.fail("the frontend is not built: `make test` builds it first")
-    s = server_with_users(tmp_path_factory.mktemp("e2e-upload"), pat="planner")
-    yield s
-    s.stop()
+    s = server_with_users(request, pat="planner")
+    return s
 
 
 @pytest.fixture

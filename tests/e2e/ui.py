@@ -3,19 +3,35 @@ from pathlib import Path
 
 from playwright.sync_api import expect
 
-from server import Server
+from server import Server, shared_server
 
 PASSWORD = "a long browser password"
 
 
-def server_with_users(data_dir, **roles) -> Server:
-    """A fresh server with a user per ``name=role``, all with :data:`PASSWORD`."""
-    s = Server(data_dir)
+class ModuleServer:
+    """The worker's shared server as one browser module sees it: attributes a module sets (a terrain it
+    uploaded) stay its own, everything else is the shared :class:`server.Server`'s."""
+
+    def __init__(self, server: Server):
+        self.__dict__["_server"] = server
+
+    def __getattr__(self, name):
+        return getattr(self._server, name)
+
+
+def server_with_users(request, **roles) -> ModuleServer:
+    """The worker's shared server (server.shared_server; one for every module of a worker, API and browser)
+    with a user per ``name=role``, all with :data:`PASSWORD` (made by the first module that asks).
+
+    Like every module on a shared server, a browser module makes its own plans with names no other module
+    uses and never edits "First drive" (docs/testing.md, "Shared servers")."""
+    s = shared_server(request)
     with s.client() as admin:
         for name, role in roles.items():
             r = admin.post("/api/users", json={"username": name, "password": PASSWORD, "role": role})
-            assert r.status_code == 201, r.text
-    return s
+            # 409: made by an earlier module (each name has one role and PASSWORD in every module)
+            assert r.status_code in (201, 409), r.text
+    return ModuleServer(s)
 
 
 def log_in(page, user, password=PASSWORD):
