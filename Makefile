@@ -44,11 +44,13 @@ schemas: setup
 	$(PY) scripts/gen_schemas.py
 
 test: setup $(FRONTEND_BUILD)
-	$(PY) scripts/gen_schemas.py --check
 	$(VENV)/bin/lint-imports --no-cache  # the import layers of .importlinter
-	cd frontend && npm run --silent test
-	@# Compile the solvers once (numba caches them) so that no server under test waits for the compiler.
-	$(PY) -c "from wits.warmup import warm_up; warm_up()"
+	@# Three independent checks side by side (each a few seconds, mostly waiting on one core): the committed
+	@# schemas are current, the Vitest suite, and the solvers compiled once into numba's cache (so that no
+	@# server under test waits for the compiler). Each one's failure fails the target.
+	$(PY) scripts/gen_schemas.py --check & schemas=$$!; \
+	$(PY) -c "from wits.warmup import warm_up; warm_up()" & warm=$$!; \
+	(cd frontend && npm run --silent test) && wait $$schemas && wait $$warm
 	$(PY) -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder --doctest-modules --ignore=backend/wits/storage/migrations tests backend/wits
 
 # The API fuzzing of `make test` at depth: many examples per operation, a fresh random seed each run.
