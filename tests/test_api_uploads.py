@@ -22,6 +22,7 @@ def test_a_dem_with_its_ortho_uploads_and_simulates(server):
         r = c.post("/api/terrains", data={"name": "Gale"}, files={"dem": ("gale.tif", d), "ortho": ("o.tif", o)})
         assert r.status_code == 201, r.text
         terrain = r.json()
+        assert r.headers["location"] == f"/api/terrains/{terrain['id']}"
         assert terrain["kind"] == "upload" and terrain["info"]["body"] == "Mars"
         assert terrain["info"]["shape"] == [337, 348]
         img = c.get(f"/api/terrains/{terrain['id']}/image")

@@ -302,3 +302,25 @@ def test_integer_fields_take_integral_numbers_and_refuse_the_rest(admin, terrain
     for bad in (terrain["id"] + 0.5, str(terrain["id"]), True):
         refused = admin.post("/api/plans", json={"name": "models.integral.bad", "terrain_id": bad})
         assert refused.status_code == 422 and refused.json()["error"]["field"] == "terrain_id", (bad, refused.text)
+
+
+def test_creations_answer_201_with_the_location_of_what_they_made(app, admin, terrain):
+    """Location names the new resource; reading it back gives what the creation answered. Accounts and
+    tokens have no resource to read (documented): the others all have the header documented."""
+    documented = {(m, p) for p, ops in app.openapi()["paths"].items() for m, o in ops.items()
+                  if "Location" in o["responses"].get("201", {}).get("headers", {})}
+    assert documented == {("post", "/api/plans"), ("post", "/api/plans/import"), ("post", "/api/plans/{plan_id}/hazards"),
+                          ("post", "/api/terrains"), ("post", "/api/terrains/synthetic")}
+    made = admin.post("/api/plans", json={"name": "models.located", "terrain_id": terrain["id"]})
+    assert made.status_code == 201 and made.headers["location"] == f"/api/plans/{made.json()['id']}"
+    assert admin.get(made.headers["location"]).json() == made.json()
+    added = admin.post(f"{made.headers['location']}/hazards", json={"x": 12, "y": 14, "radius": 1})
+    assert added.status_code == 201
+    assert admin.get(added.headers["location"]).json() == added.json()["hazard"]
+    synthetic = admin.post("/api/terrains/synthetic", json={"name": "models.located", "seed": 5, "size_m": 10,
+                                                           "cell_size": 0.5})
+    assert synthetic.status_code == 201 and admin.get(synthetic.headers["location"]).json() == synthetic.json()
+    exported = admin.get(f"{made.headers['location']}/export/plan.json").content
+    imported = admin.post("/api/plans/import", content=exported, headers={"Content-Type": "application/json"})
+    assert imported.status_code == 201, imported.text
+    assert admin.get(imported.headers["location"]).json() == imported.json()

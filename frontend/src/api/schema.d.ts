@@ -2427,6 +2427,8 @@ export interface operations {
             /** @description Successful Response */
             201: {
                 headers: {
+                    /** @description the URL path of the new resource (GET it to read it back) */
+                    Location?: string;
                     [name: string]: unknown;
                 };
                 content: {
@@ -2457,6 +2459,8 @@ export interface operations {
             /** @description Successful Response */
             201: {
                 headers: {
+                    /** @description the URL path of the new resource (GET it to read it back) */
+                    Location?: string;
                     [name: string]: unknown;
                 };
                 content: {
@@ -2700,6 +2704,8 @@ export interface operations {
             /** @description Successful Response */
             201: {
                 headers: {
+                    /** @description the URL path of the new resource (GET it to read it back) */
+                    Location?: string;
                     [name: string]: unknown;
                 };
                 content: {
@@ -3212,6 +3218,8 @@ export interface operations {
             /** @description Successful Response */
             201: {
                 headers: {
+                    /** @description the URL path of the new resource (GET it to read it back) */
+                    Location?: string;
                     [name: string]: unknown;
                 };
                 content: {
@@ -3272,6 +3280,8 @@ export interface operations {
             /** @description Successful Response */
             201: {
                 headers: {
+                    /** @description the URL path of the new resource (GET it to read it back) */
+                    Location?: string;
                     [name: string]: unknown;
                 };
                 content: {

@@ -1,9 +1,10 @@
-from fastapi import APIRouter
+from fastapi import APIRouter, Response
 
 from ...plans import service
 from ...plans.payloads import Deleted, HazardWrite
 from ...plans.schema import Hazard, HazardIn
 from ...storage import plans as store
+from ..created import LOCATED, located
 from ..deps import CurrentUser, DbSession, IfMatch, Notify, PlanDep, PlanTerrain, ScientistPlan, based_on
 
 router = APIRouter(prefix="/api/plans/{plan_id}/hazards", tags=["hazards"])
@@ -14,11 +15,12 @@ def list_hazards(plan: PlanDep) -> list[Hazard]:
     return [service.hazard_out(h) for h in plan.hazards]
 
 
-@router.post("", status_code=201)
+@router.post("", status_code=201, responses=LOCATED)
 def add_hazard(plan: ScientistPlan, terrain: PlanTerrain, data: HazardIn, db: DbSession, user: CurrentUser,
-               header: IfMatch, notify: Notify) -> HazardWrite:
+               header: IfMatch, notify: Notify, response: Response) -> HazardWrite:
     hazard, event = service.add_hazard(db, plan, terrain, data, based_on(header, data.revision), user)
     notify.after_commit(event)
+    located(response, f"/api/plans/{plan.id}/hazards/{hazard.id}")
     return HazardWrite(hazard=service.hazard_out(hazard), revision=plan.revision)
 
 

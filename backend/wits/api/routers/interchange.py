@@ -8,6 +8,7 @@ from ...interchange.rows import MAX_FILE_BYTES
 from ...plans import interchange, service
 from ...plans.schema import ImportResult, Plan
 from ...storage import plans as store
+from ..created import LOCATED, located
 from ..deps import CurrentUser, DbSession, IfMatch, Notify, PlanDep, Planner, PlanTerrain, Runner, ScientistPlan, \
     based_on
 
@@ -35,10 +36,12 @@ async def _raw_body(request: Request) -> bytes:
     return await request.body()
 
 
-@router.post("/api/plans/import", status_code=201, openapi_extra=_PLAN_FILE)
-def import_plan(data: Annotated[bytes, Depends(_raw_body)], db: DbSession, user: Planner, runner: Runner) -> Plan:
+@router.post("/api/plans/import", status_code=201, openapi_extra=_PLAN_FILE, responses=LOCATED)
+def import_plan(data: Annotated[bytes, Depends(_raw_body)], db: DbSession, user: Planner, runner: Runner,
+                response: Response) -> Plan:
     """A new plan from a plan file (the body, as exported), on the terrain it names; bad rows: 422 ``bad_rows``."""
     plan = interchange.import_plan(db, data, lambda terrain_id: runner.terrain(db, terrain_id), user)
+    located(response, f"/api/plans/{plan.id}")
     return service.plan_out(plan)
 
 

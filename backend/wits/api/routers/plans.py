@@ -1,12 +1,13 @@
 from typing import Literal
 
-from fastapi import APIRouter
+from fastapi import APIRouter, Response
 from pydantic import BaseModel, ConfigDict
 
 from ...plans import service
 from ...plans.payloads import Member, MemberRemoved, PlanDeleted, Waypoints
 from ...plans.schema import Change, Plan, PlanCreate, PlanUpdate, WaypointsIn
 from ...storage import plans as store
+from ..created import LOCATED, located
 from ..deps import (CurrentUser, DbSession, IfMatch, Notify, PlanDep, Planner, PlannerPlan, PlanTerrain,
                     ScientistPlan, Viewer, based_on)
 
@@ -18,9 +19,11 @@ def list_plans(db: DbSession, _user: Viewer) -> list[Plan]:
     return [service.plan_out(p) for p in store.list_plans(db)]
 
 
-@router.post("", status_code=201)
-def create_plan(data: PlanCreate, db: DbSession, user: Planner) -> Plan:
-    return service.plan_out(service.create_plan(db, data, user))
+@router.post("", status_code=201, responses=LOCATED)
+def create_plan(data: PlanCreate, db: DbSession, user: Planner, response: Response) -> Plan:
+    plan = service.plan_out(service.create_plan(db, data, user))
+    located(response, f"/api/plans/{plan.id}")
+    return plan
 
 
 @router.get("/{plan_id:int}")  # int: /api/plans/import is not a plan id

@@ -11,6 +11,7 @@ from ...plans.schema import NO_NUL, RegisterTerrainIn, SyntheticTerrainIn, Terra
 from ...storage import plans as store
 from ...storage.models import User
 from ...terrain.sources import roots_from_env
+from ..created import LOCATED, located
 from ..deps import DbSession, Planner, Runner, Viewer, require
 from ..images import png
 
@@ -33,8 +34,8 @@ def list_terrains(request: Request, db: DbSession, _user: Viewer) -> list[Terrai
     return [_out(request, r) for r in store.list_terrains(db)]
 
 
-@router.post("", status_code=201)
-async def upload_terrain(request: Request, db: DbSession, user: Planner,
+@router.post("", status_code=201, responses=LOCATED)
+async def upload_terrain(request: Request, db: DbSession, user: Planner, response: Response,
                          name: Annotated[str, Form(min_length=1, max_length=200, pattern=NO_NUL)],
                          dem: Annotated[UploadFile, File()],
                          ortho: Annotated[UploadFile, File()] = None) -> TerrainOut:  # a file or none; never null
@@ -48,6 +49,7 @@ async def upload_terrain(request: Request, db: DbSession, user: Planner,
                                      dem.filename, ortho.file if ortho else None, ortho.filename if ortho else None,
                                      user)
     _prepare_later(request, db, record)
+    located(response, f"/api/terrains/{record.id}")
     return _out(request, record)
 
 
@@ -67,9 +69,12 @@ def register(data: RegisterTerrainIn, request: Request, db: DbSession, user: Adm
     return _out(request, record)
 
 
-@router.post("/synthetic", status_code=201)
-def create_synthetic(data: SyntheticTerrainIn, request: Request, db: DbSession, user: Planner) -> TerrainOut:
-    return _out(request, service.create_synthetic_terrain(db, data, user, request.app.state.settings.data_dir))
+@router.post("/synthetic", status_code=201, responses=LOCATED)
+def create_synthetic(data: SyntheticTerrainIn, request: Request, db: DbSession, user: Planner,
+                     response: Response) -> TerrainOut:
+    record = service.create_synthetic_terrain(db, data, user, request.app.state.settings.data_dir)
+    located(response, f"/api/terrains/{record.id}")
+    return _out(request, record)
 
 
 @router.get("/{terrain_id:int}")  # int: /api/terrains/synthetic is not a terrain id
