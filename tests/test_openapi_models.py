@@ -324,3 +324,18 @@ def test_creations_answer_201_with_the_location_of_what_they_made(app, admin, te
     imported = admin.post("/api/plans/import", content=exported, headers={"Content-Type": "application/json"})
     assert imported.status_code == 201, imported.text
     assert admin.get(imported.headers["location"]).json() == imported.json()
+
+
+def test_versioned_reads_answer_the_revision_as_etag_that_if_match_takes_back(admin, terrain):
+    plan = admin.post("/api/plans", json={"name": "models.etag", "terrain_id": terrain["id"]}).json()
+    hazard = admin.post(f"/api/plans/{plan['id']}/hazards", json={"x": 10, "y": 12, "radius": 1}).json()["hazard"]
+    revision = plan["revision"] + 1
+    for path in (f"/api/plans/{plan['id']}", f"/api/plans/{plan['id']}/hazards",
+                 f"/api/plans/{plan['id']}/hazards/{hazard['id']}", f"/api/plans/{plan['id']}/waypoints"):
+        assert admin.get(path).headers["etag"] == f'"{revision}"', path
+    tag = admin.get(f"/api/plans/{plan['id']}/hazards/{hazard['id']}").headers["etag"]
+    changed = admin.put(f"/api/plans/{plan['id']}/hazards/{hazard['id']}", json={"x": 11, "y": 12, "radius": 2},
+                        headers={"If-Match": tag})
+    assert changed.status_code == 200 and changed.json()["revision"] == revision + 1, changed.text
+    stale = admin.delete(f"/api/plans/{plan['id']}/hazards/{hazard['id']}", headers={"If-Match": tag})
+    assert stale.status_code == 409 and stale.json()["error"]["current_revision"] == revision + 1

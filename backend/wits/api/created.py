@@ -1,4 +1,4 @@
-"""``201 Created`` answers name what they made: a ``Location`` header with the new resource's URL path.
+"""Headers that name resources: ``Location`` on a creation, ``ETag`` (the plan revision) on a versioned read.
 
 Scripts then read back (or link to) what they made without assembling the path from the body, as
 HTTP intends (RFC 9110 §10.2.2). Documented on each route through :data:`LOCATED`.
@@ -21,3 +21,21 @@ def located(response: Response, path: str) -> None:
     '/api/plans/7'
     """
     response.headers["Location"] = path
+
+
+# Reads of a plan's versioned state name the revision they show, as If-Match takes it back.
+VERSIONED = {200: {"headers": {"ETag": {"description": 'the plan\'s revision, as "<revision>": send it back as '
+                                                       "If-Match to change what was read",
+                                        "schema": {"type": "string"}}}}}
+
+
+def tagged(response: Response, revision: int) -> None:
+    """Set ``ETag`` to the plan revision (a strong tag; the same form as If-Match).
+
+    Examples
+    --------
+    >>> r = Response()
+    >>> tagged(r, 12); r.headers["etag"]
+    '"12"'
+    """
+    response.headers["ETag"] = f'"{int(revision)}"'

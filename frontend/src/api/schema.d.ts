@@ -2489,6 +2489,8 @@ export interface operations {
             /** @description Successful Response */
             200: {
                 headers: {
+                    /** @description the plan's revision, as "<revision>": send it back as If-Match to change what was read */
+                    ETag?: string;
                     [name: string]: unknown;
                 };
                 content: {
@@ -2671,6 +2673,8 @@ export interface operations {
             /** @description Successful Response */
             200: {
                 headers: {
+                    /** @description the plan's revision, as "<revision>": send it back as If-Match to change what was read */
+                    ETag?: string;
                     [name: string]: unknown;
                 };
                 content: {
@@ -2774,6 +2778,8 @@ export interface operations {
             /** @description Successful Response */
             200: {
                 headers: {
+                    /** @description the plan's revision, as "<revision>": send it back as If-Match to change what was read */
+                    ETag?: string;
                     [name: string]: unknown;
                 };
                 content: {
@@ -3014,6 +3020,8 @@ export interface operations {
             /** @description Successful Response */
             200: {
                 headers: {
+                    /** @description the plan's revision, as "<revision>": send it back as If-Match to change what was read */
+                    ETag?: string;
                     [name: string]: unknown;
                 };
                 content: {

@@ -4,14 +4,15 @@ from ...plans import service
 from ...plans.payloads import Deleted, HazardWrite
 from ...plans.schema import Hazard, HazardIn
 from ...storage import plans as store
-from ..created import LOCATED, located
+from ..created import LOCATED, VERSIONED, located, tagged
 from ..deps import CurrentUser, DbSession, IfMatch, Notify, PlanDep, PlanTerrain, ScientistPlan, based_on
 
 router = APIRouter(prefix="/api/plans/{plan_id}/hazards", tags=["hazards"])
 
 
-@router.get("")
-def list_hazards(plan: PlanDep) -> list[Hazard]:
+@router.get("", responses=VERSIONED)
+def list_hazards(plan: PlanDep, response: Response) -> list[Hazard]:
+    tagged(response, plan.revision)
     return [service.hazard_out(h) for h in plan.hazards]
 
 
@@ -24,8 +25,9 @@ def add_hazard(plan: ScientistPlan, terrain: PlanTerrain, data: HazardIn, db: Db
     return HazardWrite(hazard=service.hazard_out(hazard), revision=plan.revision)
 
 
-@router.get("/{hazard_id:int}")  # int: .../hazards/import is not a hazard id
-def get_hazard(plan: PlanDep, hazard_id: int, db: DbSession) -> Hazard:
+@router.get("/{hazard_id:int}", responses=VERSIONED)  # int: .../hazards/import is not a hazard id
+def get_hazard(plan: PlanDep, hazard_id: int, db: DbSession, response: Response) -> Hazard:
+    tagged(response, plan.revision)
     return service.hazard_out(store.get_hazard(db, plan, hazard_id))
 
 

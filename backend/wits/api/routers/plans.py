@@ -7,7 +7,7 @@ from ...plans import service
 from ...plans.payloads import Member, MemberRemoved, PlanDeleted, Waypoints
 from ...plans.schema import Change, Plan, PlanCreate, PlanUpdate, WaypointsIn
 from ...storage import plans as store
-from ..created import LOCATED, located
+from ..created import LOCATED, VERSIONED, located, tagged
 from ..deps import (CurrentUser, DbSession, IfMatch, Notify, PlanDep, Planner, PlannerPlan, PlanTerrain,
                     ScientistPlan, Viewer, based_on)
 
@@ -26,8 +26,9 @@ def create_plan(data: PlanCreate, db: DbSession, user: Planner, response: Respon
     return plan
 
 
-@router.get("/{plan_id:int}")  # int: /api/plans/import is not a plan id
-def get_plan(plan: PlanDep) -> Plan:
+@router.get("/{plan_id:int}", responses=VERSIONED)  # int: /api/plans/import is not a plan id
+def get_plan(plan: PlanDep, response: Response) -> Plan:
+    tagged(response, plan.revision)
     return service.plan_out(plan)
 
 
@@ -45,8 +46,9 @@ def delete_plan(plan: PlannerPlan, db: DbSession, header: IfMatch) -> PlanDelete
     return PlanDeleted(deleted=plan.id)
 
 
-@router.get("/{plan_id}/waypoints")
-def get_waypoints(plan: PlanDep) -> Waypoints:
+@router.get("/{plan_id}/waypoints", responses=VERSIONED)
+def get_waypoints(plan: PlanDep, response: Response) -> Waypoints:
+    tagged(response, plan.revision)
     return Waypoints(waypoints=plan.waypoints, revision=plan.revision)
 
 
