@@ -49,3 +49,28 @@ def test_a_cached_answer_still_needs_a_login(server):
 
     r = httpx.get(f"{server.url}/api/terrains/{tid}/image", headers={"If-None-Match": etag})
     assert r.status_code == 401
+
+
+def test_large_answers_are_gzipped_for_clients_that_accept_it_and_images_are_not(admin, server):
+    """A simulation is MBs of JSON: gzip when the client accepts it (identical content once decoded), plain
+    otherwise; PNG tiles and images are compressed already and sent as they are."""
+    import gzip
+
+    import httpx
+
+    terrain_id = admin.get("/api/plans").json()[0]["terrain_id"]
+    plan = admin.post("/api/plans", json={"name": "caching.gzip", "terrain_id": terrain_id}).json()
+    r = admin.put(f"/api/plans/{plan['id']}/waypoints", json={"revision": plan["revision"], "waypoints": [
+        {"x": 10, "y": 10}, {"x": 60, "y": 30}]})
+    assert r.status_code == 200, r.text
+    with httpx.Client(base_url=server.url, headers={"Authorization": f"Bearer {server.token}"}, timeout=60) as raw:
+        zipped = raw.get(f"/api/plans/{plan['id']}/simulation", headers={"Accept-Encoding": "gzip"})
+        plain = raw.get(f"/api/plans/{plan['id']}/simulation", headers={"Accept-Encoding": "identity"})
+        assert zipped.headers.get("content-encoding") == "gzip" and "content-encoding" not in plain.headers
+        assert zipped.json() == plain.json() and "accept-encoding" in zipped.headers["vary"].lower()
+        assert len(zipped.content) == len(plain.content)  # httpx decoded it; the wire carried far less:
+        with raw.stream("GET", f"/api/plans/{plan['id']}/simulation", headers={"Accept-Encoding": "gzip"}) as s:
+            wire = b"".join(s.iter_raw())
+        assert len(wire) < len(plain.content) / 2 and gzip.decompress(wire) == plain.content  # ~2.9x here
+        image = raw.get(f"/api/terrains/{plan['terrain_id']}/image", headers={"Accept-Encoding": "gzip"})
+        assert image.headers["content-type"] == "image/png" and "content-encoding" not in image.headers

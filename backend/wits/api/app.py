@@ -5,6 +5,7 @@ import threading
 from contextlib import asynccontextmanager
 
 from fastapi import FastAPI
+from fastapi.middleware.gzip import GZipMiddleware
 from fastapi.staticfiles import StaticFiles
 
 from ..version import __version__
@@ -29,6 +30,9 @@ from .routers import auth, docs, events, hazards, health, interchange, plans, ro
 from .routers import detection
 from .routers import repair
 from .routers import tiles
+
+
+GZIP_MIN_BYTES = 4096
 
 
 def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
@@ -72,6 +76,9 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     document_errors(app)
     app.add_middleware(BodyLimit, max_bytes=settings.max_upload_mb * 1024 * 1024)
     app.add_middleware(RequestGate, limit=POOL_CONNECTIONS - 4)  # 4 left for event streams
+    # Large answers (a simulation's columns: MBs of JSON) compressed for clients that accept gzip; images
+    # (PNG, JPEG, WebP tiles) are already compressed and left alone (Starlette's excluded types).
+    app.add_middleware(GZipMiddleware, minimum_size=GZIP_MIN_BYTES)
     app.add_middleware(SecurityHeaders)  # outermost: also on the body limit's 413
     for module in (health, auth, users, rovers, terrains, plans, hazards, simulation, interchange, events, docs):
         app.include_router(module.router)
