@@ -74,3 +74,6 @@ def test_large_answers_are_gzipped_for_clients_that_accept_it_and_images_are_not
         assert len(wire) < len(plain.content) / 2 and gzip.decompress(wire) == plain.content  # ~2.9x here
         image = raw.get(f"/api/terrains/{plan['terrain_id']}/image", headers={"Accept-Encoding": "gzip"})
         assert image.headers["content-type"] == "image/png" and "content-encoding" not in image.headers
+        grid = raw.get(f"/api/terrains/{plan['terrain_id']}/heights", params={"level": 0},
+                       headers={"Accept-Encoding": "gzip"})  # float32: little to gain for much CPU
+        assert len(grid.content) > 1_000_000 and "content-encoding" not in grid.headers

@@ -5,7 +5,7 @@ import threading
 from contextlib import asynccontextmanager
 
 from fastapi import FastAPI
-from fastapi.middleware.gzip import GZipMiddleware
+from starlette.middleware.gzip import DEFAULT_EXCLUDED_CONTENT_TYPES, GZipMiddleware
 from fastapi.staticfiles import StaticFiles
 
 from ..version import __version__
@@ -76,9 +76,11 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     document_errors(app)
     app.add_middleware(BodyLimit, max_bytes=settings.max_upload_mb * 1024 * 1024)
     app.add_middleware(RequestGate, limit=POOL_CONNECTIONS - 4)  # 4 left for event streams
-    # Large answers (a simulation's columns: MBs of JSON) compressed for clients that accept gzip; images
-    # (PNG, JPEG, WebP tiles) are already compressed and left alone (Starlette's excluded types).
-    app.add_middleware(GZipMiddleware, minimum_size=GZIP_MIN_BYTES)
+    # Large answers (a simulation's columns: MBs of JSON) compressed for clients that accept gzip, at a
+    # moderate level (9 costs several times the CPU for a few per cent). Images are compressed already
+    # and float32 grids gain little for much CPU: both are sent as they are.
+    app.add_middleware(GZipMiddleware, minimum_size=GZIP_MIN_BYTES, compresslevel=5,
+                       exclude_content_types=(*DEFAULT_EXCLUDED_CONTENT_TYPES, "application/octet-stream"))
     app.add_middleware(SecurityHeaders)  # outermost: also on the body limit's 413
     for module in (health, auth, users, rovers, terrains, plans, hazards, simulation, interchange, events, docs):
         app.include_router(module.router)
