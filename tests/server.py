@@ -161,3 +161,21 @@ def shared_server(request, database: str | None = None) -> Server:
         if database == "postgresql":  # stopped before the cluster is, whichever session fixture ends first
             cluster.before_stop.append(lambda: servers.pop("postgresql").stop())
     return servers[database]
+
+
+def upload_ready(client: httpx.Client, name: str, files: dict, timeout: float = 300) -> dict:
+    """Upload ``files`` (form field -> path) as a terrain named ``name`` and wait until it is prepared."""
+    handles = {field: (path.name, open(path, "rb"), "image/tiff") for field, path in files.items()}
+    try:
+        r = client.post("/api/terrains", data={"name": name}, files=handles, timeout=timeout)
+    finally:
+        for _, f, _ in handles.values():
+            f.close()
+    assert r.status_code == 201, r.text
+    terrain = r.json()
+    deadline = time.monotonic() + timeout
+    while terrain["status"] == "preparing" and time.monotonic() < deadline:
+        time.sleep(0.2)
+        terrain = client.get(f"/api/terrains/{terrain['id']}").json()
+    assert terrain["status"] == "ready", terrain
+    return terrain

@@ -4,13 +4,12 @@ import json
 import re
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from server import free_port, shared_server
+from server import free_port, shared_server, upload_ready
 
 PAGE = Path(__file__).resolve().parents[1] / "docs" / "scripting.md"
 SCRIPTS = dict(re.findall(r"```python\n# cookbook: (\S+).*?\n(.*?)```", PAGE.read_text(), flags=re.S))
@@ -40,13 +39,8 @@ def flat(server, tmp_path_factory):
     with rasterio.open(path, "w", driver="GTiff", width=200, height=200, count=1, dtype="float32",
                        transform=from_origin(0, 40, 0.2, 0.2)) as f:
         f.write(np.zeros((200, 200), np.float32), 1)
-    with server.client() as c, open(path, "rb") as d:
-        terrain = c.post("/api/terrains", data={"name": "cookbook flat"}, files={"dem": ("flat.tif", d)}).json()
-        deadline = time.monotonic() + 120
-        while terrain["status"] == "preparing" and time.monotonic() < deadline:
-            time.sleep(0.2)
-            terrain = c.get(f"/api/terrains/{terrain['id']}").json()
-    assert terrain["status"] == "ready", terrain
+    with server.client() as c:
+        terrain = upload_ready(c, "cookbook flat", {"dem": path})
     return terrain
 
 

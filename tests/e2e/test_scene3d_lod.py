@@ -3,7 +3,6 @@ CRS (projected coordinates of 10⁶ m, so the world shift matters), uploaded thr
 playback position the chunk under the rover is drawn at height_zoom, with the DEM's own cells as
 vertices, and the terrain stays within its triangle and chunk budget. With an ortho finer than the
 DEM, the rover's ground drapes the ortho's own finest tiles."""
-import time
 from pathlib import Path
 
 import numpy as np
@@ -12,6 +11,7 @@ import rasterio
 from playwright.sync_api import expect
 from rasterio.transform import Affine
 
+from server import upload_ready
 from ui import open_plan, screenshot, server_with_users
 
 CELLS, CELL = 2048, 0.25
@@ -43,28 +43,10 @@ def server(request, tmp_path_factory):
     s = server_with_users(request, ana="scientist")
     dem(root / "big.tif")
     with s.client() as c:
-        s.terrain = upload(c, root, "Big DEM", {"dem": root / "big.tif"})
+        s.terrain = upload_ready(c, "Big DEM", {"dem": root / "big.tif"})
         # A drive through the middle of the terrain, about 250 m from its edges.
         plan_on(c, s.terrain, "Long way", [(WEST + 236, NORTH - 276), (WEST + 276, NORTH - 276), (WEST + 296, NORTH - 246)])
     return s
-
-
-def upload(c, root: Path, name: str, files: dict) -> dict:
-    """Upload ``files`` (form field → path) and wait until the terrain is prepared."""
-    handles = {k: (v.name, open(v, "rb"), "image/tiff") for k, v in files.items()}
-    try:
-        r = c.post("/api/terrains", data={"name": name}, files=handles, timeout=300)
-    finally:
-        for _, f, _ in handles.values():
-            f.close()
-    assert r.status_code == 201, r.text
-    terrain = r.json()
-    deadline = time.monotonic() + 300
-    while terrain["status"] == "preparing" and time.monotonic() < deadline:
-        time.sleep(0.2)
-        terrain = c.get(f"/api/terrains/{terrain['id']}").json()
-    assert terrain["status"] == "ready", terrain
-    return terrain
 
 
 def plan_on(c, terrain: dict, name: str, points) -> None:
@@ -156,7 +138,7 @@ def test_with_an_ortho_the_rovers_ground_drapes_the_orthos_finest_tiles(tmp_path
     s = server
     start = (WEST + 200, NORTH - 300)
     with s.client() as c:
-        terrain = upload(c, tmp_path, "DEM and ortho", {"dem": tmp_path / "dem.tif", "ortho": tmp_path / "ortho.tif"})
+        terrain = upload_ready(c, "DEM and ortho", {"dem": tmp_path / "dem.tif", "ortho": tmp_path / "ortho.tif"})
         plan_on(c, terrain, "Ortho drive", [start, (start[0] + 30, start[1])])
     tiles = terrain["tiles"]
     assert "ortho" in tiles["layers"] and tiles["maxzoom"] == tiles["height_zoom"] + 2, tiles

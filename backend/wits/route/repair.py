@@ -6,13 +6,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InputError
-from ..rover.poses import MODES
-from ..rovers import resolve
 from ..terrain.grid import Terrain
 from ..traverse.hazards import as_hazards
 from ..traverse.path import as_waypoints, compass_heading
-from ..traverse.drive import SimulationResult, check_distances, simulate
+from ..traverse.drive import SimulationResult, checked_drive, simulate
 from ..validation import positive_float
 from .blocked import unsafe_everywhere, what_blocks
 from .costmap import build_costmap
@@ -83,12 +80,7 @@ def repair_route(terrain: Terrain, rover, waypoints, hazards=(), *, step: float 
     >>> 20.0 < fix.length_m < 24.0
     True
     """
-    if not isinstance(terrain, Terrain):
-        raise InputError("must be a wits.Terrain", field="terrain")
-    geometry = resolve(rover)
-    if mode not in MODES:
-        raise InputError(f"must be one of {', '.join(MODES)}, got {mode!r}", field="mode")
-    safe, collision = check_distances(safe_distance, collision_distance)
+    geometry, safe, collision = checked_drive(terrain, rover, mode, safe_distance, collision_distance)
     step = positive_float(step, "step")
     cell = default_grid(geometry, terrain) if grid_m is None else positive_float(grid_m, "grid_m")
     zones = [h if h.z is not None else h.model_copy(update={"z": terrain.height_at(h.x, h.y)})

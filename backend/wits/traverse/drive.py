@@ -16,6 +16,28 @@ from .spans import masked_spans, merge_spans, sample_bounds
 from .turns import check_turns
 
 
+def checked_drive(terrain, rover, mode: str, safe_distance, collision_distance):
+    """The checks every drive starts with (:func:`simulate`, :func:`wits.repair_route`): the terrain, the
+    rover (resolved to its geometry), the solver mode and the two distances; returns
+    ``(geometry, safe_distance, collision_distance)`` or raises :class:`wits.InputError` naming the field.
+
+    Examples
+    --------
+    >>> import numpy as np, wits
+    >>> flat = wits.Terrain.from_array(np.zeros((10, 10)), cell_size=0.1)
+    >>> geometry, safe, collision = checked_drive(flat, "msl", "exact", 1.0, 0.3)
+    >>> geometry.wheel_radius, safe, collision
+    (0.25, 1.0, 0.3)
+    """
+    if not isinstance(terrain, Terrain):
+        raise InputError("must be a wits.Terrain", field="terrain")
+    geometry = resolve(rover)
+    if mode not in MODES:
+        raise InputError(f"must be one of {', '.join(MODES)}, got {mode!r}", field="mode")
+    safe, collision = check_distances(safe_distance, collision_distance)
+    return geometry, safe, collision
+
+
 def simulate(terrain: Terrain, rover, waypoints, hazards=(), step: float = 0.05, safe_distance: float = 1.0,
              collision_distance: float = 0.3, mode: str = "small_angle") -> SimulationResult:
     """Simulate a drive through ``waypoints`` and classify it against ``hazards``.
@@ -43,12 +65,7 @@ def simulate(terrain: Terrain, rover, waypoints, hazards=(), step: float = 0.05,
     >>> [c for _, _, c in r.segments]
     ['safe', 'risky', 'safe']
     """
-    if not isinstance(terrain, Terrain):
-        raise InputError("must be a wits.Terrain", field="terrain")
-    geometry = resolve(rover)
-    if mode not in MODES:
-        raise InputError(f"must be one of {', '.join(MODES)}, got {mode!r}", field="mode")
-    safe, collision = check_distances(safe_distance, collision_distance)
+    geometry, safe, collision = checked_drive(terrain, rover, mode, safe_distance, collision_distance)
     zones = as_hazards(hazards)
     path = sample_path(waypoints, step)
     poses = solve_poses(terrain, geometry, path.x, path.y, path.heading_deg, mode=mode)
