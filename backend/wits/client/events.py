@@ -48,13 +48,11 @@ class EventStream(Iterator[Event]):
             raise StopIteration from None
         except TimeoutError:
             raise TimeoutError(f"no event within {self.timeout:g} s") from None
-        except ConnectionClosedError as exc:
-            refused = _REFUSALS.get(exc.rcvd.code if exc.rcvd else None)
-            if refused:  # e.g. the token was revoked between the check and the handshake
-                raise refused(f"the server refused the event stream: {exc.rcvd.reason}") from None
-            raise ConnectionFailed(f"the event stream broke off ({exc}); resume with after={self.last_event_id}",
-                                   field="url") from None
         except (OSError, WebSocketException) as exc:
+            received = exc.rcvd if isinstance(exc, ConnectionClosedError) else None
+            refused = _REFUSALS.get(received.code) if received else None
+            if refused:  # e.g. the token was revoked between the check and the handshake
+                raise refused(f"the server refused the event stream: {received.reason}") from None
             raise ConnectionFailed(f"the event stream broke off ({exc}); resume with after={self.last_event_id}",
                                    field="url") from None
         event = Event.model_validate(json.loads(message))

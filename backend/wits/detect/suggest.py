@@ -90,16 +90,15 @@ def suggest(mask: np.ndarray, values: dict[str, np.ndarray], thresholds, origin,
     table = np.column_stack([peaks[kind] / getattr(thresholds, KINDS[kind][0]) for kind in KINDS])
     # Only the returned ones become objects: a window finer than the DEM's cells makes one per cell.
     order = np.argsort(-table.max(axis=1), kind="stable")[:limit]
-    z = np.full(cx.shape, np.nan)
-    z[order] = terrain.height(cx[order], cy[order])
+    heights = terrain.height(cx[order], cy[order])
     half_cell = 0.5 * float(np.hypot(*resolution))  # a cell's square, not just its centre, lies inside
     names = list(KINDS)
     out = []
-    for g in order:
+    for g, z in zip(order, heights):
         ranked = [names[k] for k in np.argsort(-table[g], kind="stable") if table[g, k] > 1.0]
         dominant = ranked[0] if ranked else names[int(np.argmax(table[g]))]
         comment = ", ".join(KINDS[k][1].format(peaks[k][g]) for k in (ranked or [dominant]))
-        out.append(Suggestion(x=float(cx[g]), y=float(cy[g]), z=float(z[g]) if np.isfinite(z[g]) else None,
+        out.append(Suggestion(x=float(cx[g]), y=float(cy[g]), z=float(z) if np.isfinite(z) else None,
                               radius=float(far[g] + half_cell), comment=comment, kind=dominant,
                               value=float(peaks[dominant][g])))
     return out, int(kept.size)
