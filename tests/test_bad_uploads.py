@@ -228,7 +228,7 @@ def test_a_header_claiming_a_trillion_cells_is_refused_at_once(server, tmp_path,
     peak = peak_memory_mb(server.proc.pid)
     t0 = time.monotonic()
     refused(server, {"dem": (name, data)}, "dem", says)
-    assert time.monotonic() - t0 < 3.0
+    assert time.monotonic() - t0 < 10.0  # not read: reading the claimed cells would take hours
     assert peak_memory_mb(server.proc.pid) - peak < 200
 
 

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -197,11 +196,8 @@ def test_invalid_inputs(kwargs, field):
 
 
 def test_large_grid_2048():
-    # Performance check: n = 2048 (204.8 m at 0.1 m), ~1 s here; budget 10 s.
-    t0 = time.perf_counter()
+    # n = 2048 (204.8 m at 0.1 m); its speed is benchmarks/bench_terrain.py's, not a test's.
     z, feats = generate(11, 204.8, 0.1)
-    elapsed = time.perf_counter() - t0
     assert z.shape == (2048, 2048) and z.dtype == np.float32
     assert np.isfinite(z).all()
     assert len(feats.craters) > 20 and len(feats.rocks) > 50_000
-    assert elapsed < 10.0
