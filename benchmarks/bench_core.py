@@ -2,8 +2,10 @@
 
 - solve_poses (small_angle and exact): 1,000,000 poses along a path on a 2048 x 2048 DEM,
   along a 25-waypoint route, against a naive per-pose Python loop through the same public API (timed on fewer poses).
-- classification of 100,000 samples against 10,000 hazards (k-d tree), against a brute-force
-  numpy computation over every sample-hazard pair (timed on a tenth of the samples).
+- classification of 100,000 samples against 10,000 hazards (heights filled from the terrain, the
+  index, the margins and the classes), against a plain ``cKDTree`` build and ``query(k=1)`` of the
+  same samples (target: at most 2x) and a brute-force numpy computation over every sample-hazard
+  pair (timed on a hundredth of the samples).
 Medians of repeated runs; the machine is noisy, so ratios matter more than absolutes.
 """
 from __future__ import annotations
@@ -14,7 +16,7 @@ import time
 import numpy as np
 
 import wits
-from wits.traverse.hazards import HazardIndex
+from wits.traverse.hazards import FilledHazards, HazardIndex
 from wits.traverse.path import sample_path
 from wits.traverse.result import classify
 
@@ -60,19 +62,28 @@ def bench_poses(terrain, rover, size):
           f"{med_exact / n_exact * n / med:.1f}x the small-angle time per pose)")
 
 
-def bench_classification(size, rng):
+def bench_classification(terrain, size, rng):
+    from scipy.spatial import cKDTree
+
     x, y, h = drive(100_000, size)
     n_samples, n_hazards = x.size, 10_000
     hx, hy = rng.uniform(0, size, n_hazards), rng.uniform(0, size, n_hazards)
     hr = rng.uniform(0.2, 3.0, n_hazards)
+    hazards = [wits.Hazard(x=a, y=b, radius=c) for a, b, c in zip(hx, hy, hr)]  # z from the terrain
     footprint = wits.rovers.get("m2020").footprint()
 
     def indexed():
-        index = HazardIndex(hx, hy, hr)
+        zones = FilledHazards(hazards, terrain)
+        index = HazardIndex(zones.x, zones.y, zones.radius)
         margin, _ = index.margins(x, y, h, footprint)
         return classify(margin, 1.0, 0.3)
 
-    med, _ = timed(indexed, 5)
+    def plain_tree():
+        return cKDTree(np.column_stack([hx, hy])).query(np.column_stack([x, y]), k=1)
+
+    indexed()  # numba's cache loaded once, outside the timing
+    med, _ = timed(indexed, 7)
+    t_tree, _ = timed(plain_tree, 7)
     sub = slice(0, n_samples // 100)
 
     def brute():
@@ -87,7 +98,10 @@ def bench_classification(size, rng):
 
     t_brute, _ = timed(brute, 1)
     assert (brute() == indexed()[sub]).all(), "index and brute force disagree"
-    print(f"classify {n_samples:,} samples x {n_hazards:,} hazards: {med:.3f} s  (median of 5; target < 0.5 s)")
+    print(f"classify {n_samples:,} samples x {n_hazards:,} hazards: {med * 1e3:.1f} ms  (median of 7; heights, index, "
+          f"margins, classes)")
+    print(f"  baseline cKDTree      : {t_tree * 1e3:.1f} ms  (build + query(k=1), median of 7)"
+          f"  -> {med / t_tree:.2f}x of it (target <= 2x)")
     print(f"  baseline brute force  : {t_brute * 100:.3f} s  (all pairs, timed on {n_samples // 100:,} samples x 100)"
           f"  -> index is {t_brute * 100 / med:.0f}x faster")
 
@@ -98,7 +112,7 @@ def main():
     terrain = wits.Terrain.synthetic(seed=7, size_m=size, cell_size=0.1)
     print(f"terrain: synthetic 2048 x 2048, 0.1 m cells, built in {time.perf_counter() - t0:.2f} s")
     bench_poses(terrain, wits.rovers.get("m2020"), size)
-    bench_classification(size, np.random.default_rng(1))
+    bench_classification(terrain, size, np.random.default_rng(1))
 
 
 if __name__ == "__main__":

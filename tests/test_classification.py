@@ -189,3 +189,43 @@ def test_far_huge_hazard_behind_many_near_small_ones():
     want = brute_margins(px, py, head, hx, hy, hr)
     np.testing.assert_allclose(got, want, atol=1e-12)
     assert (which == n).all()
+
+
+def footprint_margins(px, py, heading_deg, hx, hy, hr, footprint):
+    """All pairs for any footprint ``(x_min, x_max, y_half)``, sample by sample: (minimum, which)."""
+    fx0, fx1, fy = footprint
+    h = np.radians(heading_deg)[:, None]
+    dx, dy = hx[None] - px[:, None], hy[None] - py[:, None]
+    bx, by = dx * np.sin(h) + dy * np.cos(h), -dx * np.cos(h) + dy * np.sin(h)
+    m = np.hypot(bx - np.clip(bx, fx0, fx1), by - np.clip(by, -fy, fy)) - hr[None]
+    return m.min(1), m.argmin(1)
+
+
+@pytest.mark.parametrize("footprint", [ROVER.footprint(), (0.8, 2.0, 0.4), (-3.0, -1.0, 1.2)],
+                         ids=["m2020", "ahead of the origin", "behind the origin"])
+def test_scattered_far_and_repeated_samples_match_brute_force(footprint):
+    """Samples that are not a path (scattered, far from every hazard, the same point at many headings, as
+    the route search and the turns in place ask) get the exact minimum too, whatever the footprint."""
+    rng = np.random.default_rng(3)
+    hx, hy, hr = random_hazards(rng, 3000)
+    hx, hy = hx * 0.2 + 100.0, hy * 0.2 + 100.0                     # a dense cluster 100 m off
+    scattered = rng.uniform(-20, 140, (500, 2))
+    on_cluster = rng.uniform(98, 110, (500, 2))
+    turning = np.repeat([[101.0, 103.0]], 72, axis=0)
+    pts = np.vstack([scattered, on_cluster, turning])
+    heading = np.concatenate([rng.uniform(0, 360, 1000), np.arange(72) * 5.0])
+    got, which = HazardIndex(hx, hy, hr).margins(pts[:, 0], pts[:, 1], heading, footprint)
+    want, _ = footprint_margins(pts[:, 0], pts[:, 1], heading, hx, hy, hr, footprint)
+    np.testing.assert_allclose(got, want, atol=1e-9, rtol=0)
+    for k in range(0, pts.shape[0], 37):  # the reported hazard is one that gives the minimum
+        j = which[k:k + 1]
+        m, _ = footprint_margins(pts[k:k + 1, 0], pts[k:k + 1, 1], heading[k:k + 1], hx[j], hy[j], hr[j], footprint)
+        assert abs(m[0] - want[k]) < 1e-9
+
+
+def test_equal_margins_name_the_first_hazard():
+    """Two zones alike (e.g. the same rock marked twice): the lower index is reported, wherever the sample."""
+    idx = HazardIndex([5.0, 9.0, 5.0], [5.0, 9.0, 5.0], [1.0, 1.0, 1.0])
+    px, py = np.array([5.0, 0.0, 2.0]), np.array([5.0, 0.0, 8.0])
+    _, which = idx.margins(px, py, np.array([0.0, 30.0, 200.0]), ROVER.footprint())
+    assert which.tolist() == [0, 0, 0]

@@ -8,7 +8,7 @@ from ..rover.flags import NO_POSE, VIOLATIONS, PoseFlag
 from ..rover.poses import MODES, solve_poses
 from ..rovers import resolve
 from ..terrain.grid import Terrain
-from .hazards import Hazard, HazardIndex, as_hazards
+from .hazards import FilledHazards, Hazard, HazardIndex, as_hazards
 from .path import sample_path
 from .result import CLASSES, Columns, SimulationResult, classify  # noqa: F401 (their former home)
 from .settings import check_distances
@@ -70,8 +70,8 @@ def simulate(terrain: Terrain, rover, waypoints, hazards=(), step: float = 0.05,
     path = sample_path(waypoints, step)
     poses = solve_poses(terrain, geometry, path.x, path.y, path.heading_deg, mode=mode)
 
-    zones = [h if h.z is not None else h.model_copy(update={"z": terrain.height_at(h.x, h.y)}) for h in zones]
-    index = HazardIndex([h.x for h in zones], [h.y for h in zones], [h.radius for h in zones])
+    zones = FilledHazards(zones, terrain)
+    index = HazardIndex(zones.x, zones.y, zones.radius)
     margin, nearest = index.margins(path.x, path.y, path.heading_deg, geometry.footprint())
     hazard_class = classify(margin, safe, collision)
 

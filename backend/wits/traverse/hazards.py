@@ -1,8 +1,9 @@
 """Hazard zones and the footprint margin of docs/design.md §6, with a spatial index."""
 from __future__ import annotations
 
+import itertools
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
@@ -63,6 +64,54 @@ def as_hazards(hazards) -> list[Hazard]:
     return out
 
 
+class FilledHazards(Sequence):
+    """The hazards of a drive with every centre height known: a ``z`` left None becomes the terrain's
+    height there (None off the terrain).
+
+    The heights come from one vectorised query, and the centres and radii as arrays (``x``, ``y``,
+    ``radius``, ``z``) for the index; a :class:`Hazard` whose height was filled in is built when it is
+    first read, so that 10,000 hazards do not cost 10,000 copies before any is wanted.
+
+    Examples
+    --------
+    >>> import wits
+    >>> t = wits.Terrain.from_array(np.full((10, 10), 2.5), cell_size=1.0)
+    >>> hz = FilledHazards([Hazard(x=5, y=5, radius=1), Hazard(x=50, y=5, radius=1, z=7.0)], t)
+    >>> [h.z for h in hz], hz.z.tolist()
+    ([2.5, 7.0], [2.5, 7.0])
+    """
+
+    def __init__(self, zones: list[Hazard], terrain):
+        self._zones = list(zones)
+        n = len(self._zones)
+        self.x = np.fromiter((h.x for h in self._zones), dtype=np.float64, count=n)
+        self.y = np.fromiter((h.y for h in self._zones), dtype=np.float64, count=n)
+        self.radius = np.fromiter((h.radius for h in self._zones), dtype=np.float64, count=n)
+        self.z = np.fromiter((np.nan if h.z is None else h.z for h in self._zones), dtype=np.float64, count=n)
+        self._missing = np.isnan(self.z)
+        if self._missing.any():
+            self.z[self._missing] = terrain.height(self.x[self._missing], self.y[self._missing])
+        self._built: list[Hazard | None] = [None] * n
+
+    def __len__(self) -> int:
+        return len(self._zones)
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return [self[k] for k in range(*i.indices(len(self)))]
+        i = range(len(self))[i]  # an IndexError like a list's, negative indices counted from the end
+        if self._built[i] is None:
+            h, z = self._zones[i], float(self.z[i])
+            self._built[i] = h.model_copy(update={"z": z if np.isfinite(z) else None}) if self._missing[i] else h
+        return self._built[i]
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Sequence) and not isinstance(other, str) and list(self) == list(other)
+
+    def __repr__(self) -> str:
+        return repr(list(self))
+
+
 class HazardIndex:
     """A k-d tree over hazard centres answering footprint margins.
 
@@ -121,41 +170,54 @@ class HazardIndex:
         return best, which
 
     def _margins(self, px, py, heading_deg, footprint):
-        """Margins against this tree's own hazards (indices local to it)."""
+        """Margins against this tree's own hazards (indices local to it), exactly.
+
+        The samples are cut into short stretches of consecutive samples (a path's neighbours are close).
+        Per stretch, the hazard whose centre is nearest the stretch's centre bounds every sample's margin
+        from above; only hazards that could beat that bound are candidates (one ball query per stretch),
+        and the compiled loop takes the minimum over them.
+        """
         n = px.size
         best = np.full(n, np.inf)
         which = np.full(n, -1, dtype=np.int64)
         if self._tree is None or n == 0:
             return best, which
-        fx0, fx1, fy = footprint
+        fx0, fx1, fy = (float(v) for v in footprint)
         reach = math.hypot(max(abs(fx0), abs(fx1)), fy)  # farthest footprint point from the origin
-        h = np.radians(heading_deg)
-        sh, ch = np.sin(h), np.cos(h)
-        pts = np.column_stack([px, py])
-        todo = np.arange(n)
-        k = min(8, self.x.size)
-        while todo.size:
-            dist, idx = self._tree.query(pts[todo], k=k)
-            dist, idx = dist.reshape(todo.size, k), idx.reshape(todo.size, k)
-            m = self._rect_margin(px[todo, None], py[todo, None], sh[todo, None], ch[todo, None], idx,
-                                  fx0, fx1, fy)
-            j = np.argmin(m, axis=1)
-            rows = np.arange(todo.size)
-            best[todo], which[todo] = m[rows, j], idx[rows, j]
-            if k == self.x.size:
-                break
-            # A hazard beyond the k-th nearest centre is at least this far off:
-            bound = dist[:, -1] - reach - self.r_max
-            todo = todo[best[todo] > bound]
-            k = min(k * 4, self.x.size)
+        offset = max(0.0, fx0, -fx1)  # the origin's distance to the footprint (0 when inside it)
+        px, py = np.ascontiguousarray(px, dtype=np.float64), np.ascontiguousarray(py, dtype=np.float64)
+        starts = _stretches(px, py, max(reach, 1e-6))
+        centre, rho = _centres(px, py, starts)
+        d1, i1 = self._tree.query(centre, k=1)
+        upper = d1 + rho + offset - self.radius[i1]  # no sample of the stretch has a larger margin
+        ball = upper + rho + reach + self.r_max    # beyond it, no hazard can get under the bound
+        found = self._tree.query_ball_point(centre, ball * (1 + 1e-12) + 1e-9)
+        counts = np.fromiter(map(len, found), dtype=np.int64, count=len(found))
+        cands = np.fromiter(itertools.chain.from_iterable(found), dtype=np.int64, count=int(counts.sum()))
+        cand_starts = np.concatenate([[0], np.cumsum(counts)])
+        h = np.radians(np.asarray(heading_deg, dtype=np.float64))
+        from .margin_kernel import stretch_margins  # numba: loaded with the first hazard margins
+
+        stretch_margins(px, py, np.sin(h), np.cos(h), starts, cand_starts, cands, self.x, self.y, self.radius,
+                        fx0, fx1, fy, best, which)
         return best, which
 
-    def _rect_margin(self, px, py, sh, ch, idx, fx0, fx1, fy):
-        dx = self.x[idx] - px
-        dy = self.y[idx] - py
-        fwd = dx * sh + dy * ch          # along the heading
-        left = -dx * ch + dy * sh        # to the rover's left
-        cx, hx = 0.5 * (fx0 + fx1), 0.5 * (fx1 - fx0)
-        qx = np.maximum(np.abs(fwd - cx) - hx, 0.0)
-        qy = np.maximum(np.abs(left) - fy, 0.0)
-        return np.hypot(qx, qy) - self.radius[idx]
+
+def _stretches(px, py, length: float, most: int = 256) -> np.ndarray:
+    """Where stretches of consecutive samples start (and ``n`` at the end): a new one every ``length``
+    metres of chord along the samples, and at least every ``most`` samples."""
+    n = px.size
+    chord = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(px), np.diff(py)))])
+    new = np.flatnonzero(np.diff(np.floor(chord / length)) != 0) + 1
+    return np.unique(np.concatenate([np.arange(0, n, most), new, [n]])).astype(np.int64)
+
+
+def _centres(px, py, starts):
+    """Per stretch: the mean of its samples and the largest distance of a sample from it."""
+    counts = np.diff(starts)
+    first = starts[:-1]
+    cx = np.add.reduceat(px, first) / counts
+    cy = np.add.reduceat(py, first) / counts
+    owner = np.repeat(np.arange(first.size), counts)
+    rho = np.maximum.reduceat(np.hypot(px - cx[owner], py - cy[owner]), first)
+    return np.column_stack([cx, cy]), rho

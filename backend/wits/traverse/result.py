@@ -5,6 +5,7 @@ never loads the pose solvers.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -34,7 +35,8 @@ class SimulationResult:
 
     ``samples`` are column arrays (``s, x, y, z, heading_deg, pitch_deg, ...,
     wheel_z (n×6), margin_m, hazard_class, nearest_hazard, flags``);
-    ``segments`` the merged ``(start_s, end_s, class)`` spans; ``violations``
+    ``segments`` the merged ``(start_s, end_s, class)`` spans; ``hazards`` the given hazards, each with
+    its ``z`` filled in (a :class:`~wits.traverse.hazards.FilledHazards`); ``violations``
     the spans of each raised pose flag; ``turns`` the turns in place at the
     waypoints (see :func:`~wits.traverse.turns.check_turns`); ``summary`` the totals.
     """
@@ -43,7 +45,7 @@ class SimulationResult:
     segments: list[tuple[float, float, str]]
     violations: list[dict]
     summary: dict
-    hazards: list[Hazard] = field(default_factory=list)
+    hazards: Sequence[Hazard] = field(default_factory=list)
     turns: list[dict] = field(default_factory=list)
 
 
