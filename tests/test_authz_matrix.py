@@ -139,6 +139,7 @@ MATRIX = {
                                                    revised(lambda w, rev: {"json": {"name": "A", "revision": rev}})),
     ("DELETE", A):                                ("401 403 403 200 200 403 403", fresh_plan),
     ("GET", A + "/waypoints"):                    ("401 200 200 200 200 200 200", plan_a),
+    ("GET", A + "/state"):                        ("401 200 200 200 200 200 200", plan_a),
     ("PUT", A + "/waypoints"):                    ("401 403 200 200 200 403 200",
                                                    revised(lambda w, rev: {"json": {"waypoints": WAYPOINTS,
                                                                                     "revision": rev}})),

@@ -331,7 +331,8 @@ def test_versioned_reads_answer_the_revision_as_etag_that_if_match_takes_back(ad
     hazard = admin.post(f"/api/plans/{plan['id']}/hazards", json={"x": 10, "y": 12, "radius": 1}).json()["hazard"]
     revision = plan["revision"] + 1
     for path in (f"/api/plans/{plan['id']}", f"/api/plans/{plan['id']}/hazards",
-                 f"/api/plans/{plan['id']}/hazards/{hazard['id']}", f"/api/plans/{plan['id']}/waypoints"):
+                 f"/api/plans/{plan['id']}/hazards/{hazard['id']}", f"/api/plans/{plan['id']}/waypoints",
+                 f"/api/plans/{plan['id']}/state"):
         assert admin.get(path).headers["etag"] == f'"{revision}"', path
     tag = admin.get(f"/api/plans/{plan['id']}/hazards/{hazard['id']}").headers["etag"]
     changed = admin.put(f"/api/plans/{plan['id']}/hazards/{hazard['id']}", json={"x": 11, "y": 12, "radius": 2},

@@ -1,8 +1,8 @@
 import { describe, expect, it, vi } from "vitest";
-import type { Api, Hazard, Plan, Simulation } from "../src/api/client";
+import type { Api, Hazard, Plan, PlanState, Simulation } from "../src/api/client";
 import type { PlanEvent } from "../src/api/live";
 import { addHazard, editSettings, editWaypoints } from "../src/state/commands";
-import { applyEvent, changedBy, HAZARDS, NOT_HAZARDS, write } from "../src/state/planWrites";
+import { applyEvent, changedBy, HAZARDS, NOT_HAZARDS, reload, write } from "../src/state/planWrites";
 import { type PlanView, Store } from "../src/state/store";
 
 const PLAN_ID = 3;
@@ -128,5 +128,28 @@ describe("other people's changes", () => {
     await applyEvent({ api, store }, event("plan_updated", 7));
     expect(spy.plan).toHaveBeenCalledWith(PLAN_ID);
     expect(store.get().view!.plan.revision).toBe(7);
+  });
+});
+
+describe("reload", () => {
+  const state = (revision: number) => ({ revision, plan: plan(revision), hazards: [hazard(4), hazard(5)],
+    waypoints: [{ x: 1, y: 2 }, { x: 3, y: 4 }], simulation: simulation(revision) }) as unknown as PlanState;
+
+  it("shows the whole plan as the server has it, from one request", async () => {
+    const store = storeAt(2);
+    const planState = vi.fn(async () => state(7));
+    await reload({ planState } as unknown as Api, store);
+    expect(planState).toHaveBeenCalledWith(PLAN_ID);
+    const view = store.get().view!;
+    expect([view.revision, view.plan.revision, view.simulation?.revision]).toEqual([7, 7, 7]);
+    expect(view.hazards.map((h) => h.id)).toEqual([4, 5]);
+    expect(view.waypoints).toEqual([{ x: 1, y: 2 }, { x: 3, y: 4 }]);
+  });
+
+  it("keeps a newer view than the answer it gets", async () => {
+    const store = storeAt(9);
+    await reload({ planState: async () => state(7) } as unknown as Api, store);
+    expect(store.get().view!.revision).toBe(9);
+    expect(store.get().view!.hazards).toEqual([]);
   });
 });

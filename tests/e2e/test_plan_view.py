@@ -100,15 +100,17 @@ def test_hazard_window_then_waypoints_give_a_coloured_path(page):
     expect(check).to_contain_text(re.compile(r"collision [1-9]"))
 
 
-# Sets window.__lateAnswerRead once the app has read the body of the answer marked x-test-late and
-# run what it does with it: the flag is set in a task after the body's promise settled, so every
-# continuation the app chained on it (microtasks) has run by then.
-MARK_LATE_ANSWER_READ = """
+# Sets window.__answersRead[mark] once the app has read the body of an answer carrying the header
+# x-test-mark: <mark> and run what it does with it: the flag is set in a task after the body's promise
+# settled, so every continuation the app chained on it (microtasks) has run by then.
+MARK_ANSWERS_READ = """
+window.__answersRead = {};
 for (const method of ["text", "json"]) {
   const read = Response.prototype[method];
   Response.prototype[method] = function () {
     const body = read.call(this);
-    if (this.headers.get("x-test-late")) body.finally(() => setTimeout(() => { window.__lateAnswerRead = true; }, 0));
+    const mark = this.headers.get("x-test-mark");
+    if (mark) body.finally(() => setTimeout(() => { window.__answersRead[mark] = true; }, 0));
     return body;
   };
 }
@@ -116,37 +118,49 @@ for (const method of ["text", "json"]) {
 
 
 def test_a_late_answer_about_an_older_revision_does_not_roll_the_plan_back(server, browser):
-    """Regression: the plan's first simulation arriving after an edit reset the revision, so the
-    next edit was refused as stale. Here the first answer is held back until after an edit."""
+    """Regression: an answer about an older revision arriving last reset the view's revision, so the
+    next edit was refused as stale. A colleague makes two changes; the simulation fetched for the first
+    is held back until the second's has been taken in, then the user edits."""
     import re
 
     with server.client() as admin:  # a plan of its own: no waypoints yet, whatever ran before
         r = admin.post("/api/plans", json={"name": "Late answers", "terrain_id": 1})
         assert r.status_code == 201, r.text
+        plan = r.json()
     page = browser.new_page(viewport={"width": 1200, "height": 800})
     held = []
 
     def hold_first(route):
-        if held:
-            route.continue_()
+        if not held:
+            held.append((route, route.fetch()))  # the answer about the first change, kept for later
             return
-        held.append((route, route.fetch()))  # the answer about the first revision, kept for later
+        response = route.fetch()
+        route.fulfill(response=response, headers={**response.headers, "x-test-mark": "current"})
 
     page.route(re.compile(r".*/api/plans/\d+/simulation$"), hold_first)
-    page.add_init_script(MARK_LATE_ANSWER_READ)
-    open_plan(page, server, "ana", "Late answers")
-    page.get_by_role("button", name="Add hazard").click()
-    page.mouse.click(*world_to_screen(page, 40, 70))
-    page.get_by_role("dialog", name="Hazard").get_by_role("button", name="Save").click()
-    expect(page.get_by_role("dialog", name="Hazard")).to_be_hidden()
-    expect(page.get_by_role("region", name="Path check")).to_contain_text("click at least two waypoints")
+    page.add_init_script(MARK_ANSWERS_READ)
+    open_plan(page, server, "ana", "Late answers")  # one request for the plan's state: no /simulation
+    check = page.get_by_role("region", name="Path check")
+    expect(check).to_contain_text("click at least two waypoints")
+    with server.client() as colleague:
+        first = colleague.post(f"/api/plans/{plan['id']}/hazards", json={"x": 40, "y": 70, "radius": 1,
+                                                                         "revision": plan["revision"]})
+        assert first.status_code == 201, first.text
+        for _ in range(600):  # until the app asks what the first change altered (Playwright runs the
+            if held:          # route handler while the page waits)
+                break
+            page.wait_for_timeout(50)
+        assert held, "the first change's simulation was never asked for"
+        second = colleague.post(f"/api/plans/{plan['id']}/hazards", json={"x": 45, "y": 70, "radius": 1,
+                                                                          "revision": first.json()["revision"]})
+        assert second.status_code == 201, second.text
+    page.wait_for_function("() => window.__answersRead.current === true")  # the second change, taken in
     route, response = held[0]
-    route.fulfill(response=response, headers={**response.headers, "x-test-late": "1"})  # the older answer, only now
-    page.wait_for_function("() => window.__lateAnswerRead === true")  # and the app has taken it in
+    route.fulfill(response=response, headers={**response.headers, "x-test-mark": "late"})  # the older answer
+    page.wait_for_function("() => window.__answersRead.late === true")  # and the app has taken it in
     page.get_by_role("button", name="Add waypoints").click()
     page.mouse.click(*world_to_screen(page, 30, 80))
     page.mouse.click(*world_to_screen(page, 60, 80))
-    check = page.get_by_role("region", name="Path check")
     expect(check).to_contain_text(re.compile(r"\d+\.\d m: safe"), timeout=30_000)
     expect(check.get_by_role("alert")).to_have_text("")
 

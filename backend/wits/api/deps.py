@@ -12,6 +12,7 @@ from ..accounts import at_least
 from ..errors import AuthError, ForbiddenError, InputError
 from ..plans.running import PlanRunner
 from ..storage import accounts as users
+from ..storage import read_snapshot
 from ..storage import plans as store
 from ..storage.models import PlanRecord, User
 from ..terrain import Terrain
@@ -47,9 +48,14 @@ def live_notices() -> LiveNotices:
 Notify = Annotated[LiveNotices, Depends(live_notices)]
 
 
+READS = {"GET", "HEAD"}
+
+
 def get_db(request: Request, notify: Notify):
     db = request.app.state.sessions()
     try:
+        if request.method in READS:  # everything a read answers is of one moment (e.g. one plan revision)
+            read_snapshot(db)
         yield db
         db.commit()
     except BaseException:

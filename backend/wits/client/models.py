@@ -21,13 +21,14 @@ from ..errors import ServerError
 from ..plans.detection import DetectOut as Detection
 from ..plans.payloads import HazardWrite, Member, PlanEvent as Event, Waypoints
 from ..plans.repair import Proposal
+from ..plans.schema import Hazard, Plan
 from ..plans.simulation import Simulation as SimulationPayload
 from ..terrain.grid import Terrain
 from ..traverse.hazards import Hazard as HazardZone
 from ..traverse.result import Columns
 
 # The server's own models, under the names scripts know (one class each for the API and the client).
-__all__ = ["Detection", "Event", "HazardWrite", "HeightGrid", "Member", "Proposal", "Simulation", "Suggestion",
+__all__ = ["Detection", "Event", "HazardWrite", "HeightGrid", "Member", "PlanState", "Proposal", "Simulation", "Suggestion",
            "Token", "User", "Waypoints", "column"]
 
 
@@ -99,6 +100,36 @@ class Simulation:
                    violations=list(body.get("violations", [])), summary=body.get("summary"),
                    hazards=[HazardZone(**h) for h in body.get("hazards", [])], turns=list(body.get("turns", [])),
                    revision=body.get("revision"), message=body.get("message"))
+
+
+@dataclass(frozen=True, eq=False)
+class PlanState:
+    """A plan opened in one request (``GET /api/plans/{id}/state``): the plan, its hazards, its waypoints
+    and its simulation, all at ``revision`` (base your next write on it).
+
+    Examples
+    --------
+    >>> state = client.plan_state(plan.id)                          # doctest: +SKIP
+    >>> state.revision == state.plan.revision == state.simulation.revision
+    True
+    """
+
+    revision: int
+    plan: Plan
+    hazards: list[Hazard]
+    waypoints: Waypoints
+    simulation: Simulation
+
+    @classmethod
+    def from_json(cls, body: dict[str, Any]) -> PlanState:
+        try:
+            plan = Plan.model_validate(body["plan"])
+            hazards = [Hazard.model_validate(h) for h in body["hazards"]]
+            waypoints = Waypoints(waypoints=body["waypoints"], revision=body["revision"])
+        except (KeyError, TypeError, ValidationError) as exc:
+            raise ServerError(f"the answer is not the API's plan state: {exc}") from None
+        return cls(revision=int(body["revision"]), plan=plan, hazards=hazards, waypoints=waypoints,
+                   simulation=Simulation.from_json(body.get("simulation") or {}))
 
 
 @dataclass(frozen=True, eq=False)

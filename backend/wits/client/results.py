@@ -7,7 +7,7 @@ from collections.abc import Mapping
 from ..errors import InputError
 from .events import EventStream
 from .http import Transport
-from .models import Simulation
+from .models import PlanState, Simulation
 from .plans import _dump, points
 
 HAZARD_FIELDS = ("x", "y", "z", "radius", "comment")
@@ -43,6 +43,10 @@ class ResultMethods:
         A plan with fewer than two waypoints has none: empty ``samples`` and a ``message``.
         """
         return Simulation.from_json(self._t.json("GET", f"/api/plans/{int(plan_id)}/simulation"))
+
+    def plan_state(self, plan_id: int) -> PlanState:
+        """The plan, its hazards, its waypoints and its simulation, all of one revision, in one request."""
+        return PlanState.from_json(self._t.json("GET", f"/api/plans/{int(plan_id)}/state"))
 
     def simulate(self, terrain_id: int, waypoints, hazards=(), *, rover="m2020", step: float = 0.05,
                  safe_distance: float = 1.0, collision_distance: float = 0.3, mode: str = "small_angle"

@@ -14,6 +14,7 @@ from pathlib import Path
 from pydantic_core import from_json, to_json
 
 from ..storage import plans as store
+from . import service
 from ..terrain import Terrain
 from ..traverse.drive import simulate
 from ..traverse.settings import PlanSettings
@@ -23,6 +24,7 @@ from .repair import Proposal, RepairIn, proposal
 from .schema import SimulateIn
 from .simulation import no_route
 from .simulation import to_json as simulation_json
+from .state import state_json
 from .terrains import TerrainCache
 
 SETTINGS = set(PlanSettings.model_fields)  # the part of a SimulateIn that is a PlanSettings
@@ -104,6 +106,12 @@ class PlanRunner:
                 run = SimulationRun({"revision": plan.revision, **simulation_json(result)})
             self.results.put(key, run)
         return run
+
+    def state(self, db, plan) -> bytes:
+        """The plan's :class:`~wits.plans.state.PlanState` JSON: the plan, its hazards, its waypoints and
+        the simulation, all at the plan's current revision."""
+        return state_json(service.plan_out(plan), [service.hazard_out(h) for h in plan.hazards], plan.waypoints,
+                          self.simulation(db, plan).body)
 
     def simulate(self, db, data: SimulateIn) -> SimulationRun:
         """The stateless ``POST /api/simulate``: ``wits.simulate`` on a stored terrain, nothing kept."""

@@ -37,6 +37,31 @@ def make_engine(url: str) -> Engine:
     return engine
 
 
+def read_snapshot(db: Session) -> None:
+    """Make every later read of ``db``'s transaction see the database as of its first read.
+
+    For requests that only read. Without it each statement sees what was committed before it ran:
+    PostgreSQL's READ COMMITTED takes a snapshot per statement, and Python's sqlite3 sends no BEGIN
+    before a SELECT. A plan read by one statement and its hazards by the next could then belong to
+    two revisions, and a simulation of revision N could be computed from the hazards of N + 1.
+    PostgreSQL gets REPEATABLE READ; SQLite an explicit (deferred) BEGIN, whose first read fixes the
+    snapshot in WAL mode. Call it before the session's first query.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> engine = make_engine(f"sqlite:///{tempfile.mkdtemp()}/snapshot.db")
+    >>> with session_factory(engine)() as db:
+    ...     read_snapshot(db)
+    ...     db.connection().connection.dbapi_connection.in_transaction
+    True
+    """
+    if db.get_bind().dialect.name == "postgresql":
+        db.connection(execution_options={"isolation_level": "REPEATABLE READ"})
+    else:
+        db.connection().exec_driver_sql("BEGIN")
+
+
 def session_factory(engine: Engine) -> sessionmaker[Session]:
     return sessionmaker(engine, expire_on_commit=False)
 

@@ -12,6 +12,8 @@ export type HazardIn = Schemas["HazardIn"];
 export type Waypoint = Schemas["Waypoint"];
 /** The simulation of a plan (its revision) or of a draft (POST /api/simulate: no revision). */
 export type Simulation = Schemas["Simulation"];
+/** A plan, its hazards, its waypoints and its simulation, all of one revision (one request). */
+export type PlanState = Schemas["PlanState"];
 export type SimulationSamples = Schemas["SimulationSamples"];
 /** A hazard the terrain suggests (POST /api/plans/{id}/detect); not stored until accepted. */
 export type Suggestion = Schemas["Suggestion"];
@@ -129,6 +131,7 @@ export class Api {
   waypoints = (planId: number) =>
     this.request<Schemas["Waypoints"]>("GET", `/api/plans/${planId}/waypoints`);
   simulation = (planId: number) => this.request<Simulation>("GET", `/api/plans/${planId}/simulation`);
+  planState = (planId: number) => this.request<PlanState>("GET", `/api/plans/${planId}/state`);
   addHazard = (planId: number, h: HazardIn, revision: number) =>
     this.write<Schemas["HazardWrite"]>("POST", `/api/plans/${planId}/hazards`, revision, h);
   updateHazard = (planId: number, id: number, h: HazardIn, revision: number) =>

@@ -395,6 +395,27 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/plans/{plan_id}/state": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Get Plan State
+         * @description The plan, its hazards, its waypoints and its simulation, all of one revision: a plan opened in one
+         *     request. Each part equals the separate resource read at that revision.
+         */
+        get: operations["get_plan_state_api_plans__plan_id__state_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/plans/{plan_id}/waypoints": {
         parameters: {
             query?: never;
@@ -1308,6 +1329,23 @@ export interface components {
              * @default 0.05
              */
             step: number;
+        };
+        /**
+         * PlanState
+         * @description The plan, its hazards and waypoints, and the simulation, all at ``revision``.
+         *
+         *     Each part equals the separate resource read at that revision (``GET /api/plans/{id}``,
+         *     ``…/hazards``, ``…/waypoints``, ``…/simulation``).
+         */
+        PlanState: {
+            /** Hazards */
+            hazards: components["schemas"]["Hazard"][];
+            plan: components["schemas"]["Plan"];
+            /** Revision */
+            revision: number;
+            simulation: components["schemas"]["Simulation"];
+            /** Waypoints */
+            waypoints: components["schemas"]["Waypoint"][];
         };
         /** PlanUpdate */
         PlanUpdate: {
@@ -2998,6 +3036,34 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["Simulation"];
+                };
+            };
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
+    get_plan_state_api_plans__plan_id__state_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                plan_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    /** @description the plan's revision, as "<revision>": send it back as If-Match to change what was read */
+                    ETag?: string;
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["PlanState"];
                 };
             };
             401: components["responses"]["Unauthorized"];

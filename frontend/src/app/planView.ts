@@ -16,7 +16,7 @@ import { mountWaypoints } from "../panels/waypoints";
 import type { AppContext, PlanContext } from "../state/context";
 import { History } from "../state/history";
 import { Playback } from "../state/playback";
-import { applyEvent, refresh, reload } from "../state/planWrites";
+import { applyEvent, reload } from "../state/planWrites";
 import { el, Panel } from "../ui/dom";
 import { mountOverhead } from "../views/overhead";
 import { mountPlots } from "../views/plots";
@@ -32,17 +32,16 @@ function notSaved(error: unknown): string {
 export async function mountPlanView(root: HTMLElement, { api, store }: AppContext, planId: number): Promise<Panel> {
   performance.clearMarks("wits:plan-open-start");
   performance.mark("wits:plan-open-start");
-  const plan = await api.plan(planId);
-  // The terrain's TileMatrixSet comes as soon as the terrain is known, beside the hazards and
-  // waypoints, so the overhead view builds its tile layer when it mounts (one request: the 3D view
-  // gets the same answer through api/). Without it the overhead view shows the single image.
-  const terrainAndTms = api.terrain(plan.terrain_id).then(async (terrain) =>
-    [terrain, terrain.tiles ? await api.tileMatrixSet(terrain.tiles.tms).catch(() => null) : null] as const);
-  const [[terrain, tms], hazards, waypoints] = await Promise.all([terrainAndTms, api.hazards(planId),
-    api.waypoints(planId)]);
-  store.set({ view: { plan, terrain, tms, hazards, waypoints: waypoints.waypoints, simulation: null, heights: null,
-    revision: plan.revision, mode: "pan", editing: null, rover: null, suggestions: [], proposal: null, problem: "" } });
-  void refresh(api, store);
+  // One request for the plan, its hazards, its waypoints and its simulation, all of one revision;
+  // then the terrain and its TileMatrixSet, so the overhead view builds its tile layer when it mounts
+  // (one request: the 3D view gets the same answer through api/). Without one it shows the image.
+  const state = await api.planState(planId);
+  const plan = state.plan;
+  const terrain = await api.terrain(plan.terrain_id);
+  const tms = terrain.tiles ? await api.tileMatrixSet(terrain.tiles.tms).catch(() => null) : null;
+  store.set({ view: { plan, terrain, tms, hazards: state.hazards, waypoints: state.waypoints,
+    simulation: state.simulation, heights: null, revision: state.revision, mode: "pan", editing: null, rover: null,
+    suggestions: [], proposal: null, problem: "" } });
   void api.heights(terrain.id, terrain.info.shape as [number, number]).then((heights) => store.view({ heights }));
 
   const history = new History(() => { if (store.get().view?.problem) store.view({ problem: "" }); }, (error) => {

@@ -47,14 +47,15 @@ export async function refresh(api: Api, store: Store, changed: Changed = HAZARDS
   store.view({ ...(hazards ? { hazards } : {}), simulation, revision });
 }
 
-/** After a refused edit (e.g. made on a stale revision): load the whole plan as it is now. */
+/** After a refused edit (e.g. made on a stale revision): load the whole plan as it is now (one request). */
 export async function reload(api: Api, store: Store): Promise<void> {
   const view = store.get().view;
   if (!view) return;
-  const [plan, waypoints] = await Promise.all([api.plan(view.plan.id), api.waypoints(view.plan.id)]);
+  const state = await api.planState(view.plan.id);
   const now = store.get().view;
-  if (now && waypoints.revision >= now.revision) store.view({ plan, waypoints: waypoints.waypoints });
-  await refresh(api, store, HAZARDS);
+  if (!now || state.revision < now.revision) return;
+  store.view({ plan: state.plan, hazards: state.hazards, waypoints: state.waypoints, simulation: state.simulation,
+    revision: state.revision });
 }
 
 /** What an event of ``kind`` can have changed besides the simulation. */

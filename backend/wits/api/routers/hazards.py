@@ -4,7 +4,7 @@ from ...plans import service
 from ...plans.payloads import Deleted, HazardWrite
 from ...plans.schema import Hazard, HazardIn
 from ...storage import plans as store
-from ..created import LOCATED, VERSIONED, located, tagged
+from ..resource_headers import LOCATED, VERSIONED, located, tagged
 from ..deps import CurrentUser, DbSession, IfMatch, Notify, PlanDep, PlanTerrain, ScientistPlan, based_on
 
 router = APIRouter(prefix="/api/plans/{plan_id}/hazards", tags=["hazards"])

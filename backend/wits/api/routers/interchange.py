@@ -8,7 +8,7 @@ from ...interchange.rows import MAX_FILE_BYTES
 from ...plans import interchange, service
 from ...plans.schema import ImportResult, Plan
 from ...storage import plans as store
-from ..created import LOCATED, located
+from ..resource_headers import LOCATED, located
 from ..deps import CurrentUser, DbSession, IfMatch, Notify, PlanDep, Planner, PlanTerrain, Runner, ScientistPlan, \
     based_on
 

@@ -6,10 +6,11 @@ from pydantic import BaseModel, ConfigDict
 from ...plans import service
 from ...plans.payloads import Member, MemberRemoved, PlanDeleted, Waypoints
 from ...plans.schema import Change, Plan, PlanCreate, PlanUpdate, WaypointsIn
+from ...plans.state import PlanState
 from ...storage import plans as store
-from ..created import LOCATED, VERSIONED, located, tagged
+from ..resource_headers import LOCATED, VERSIONED, located, tagged
 from ..deps import (CurrentUser, DbSession, IfMatch, Notify, PlanDep, Planner, PlannerPlan, PlanTerrain,
-                    ScientistPlan, Viewer, based_on)
+                    Runner, ScientistPlan, Viewer, based_on)
 
 router = APIRouter(prefix="/api/plans", tags=["plans"])
 
@@ -44,6 +45,15 @@ def delete_plan(plan: PlannerPlan, db: DbSession, header: IfMatch) -> PlanDelete
     """Delete the plan with its hazards, waypoints and history (needs the revision it is based on)."""
     service.delete_plan(db, plan, header)
     return PlanDeleted(deleted=plan.id)
+
+
+@router.get("/{plan_id}/state", response_model=PlanState, responses=VERSIONED)
+def get_plan_state(plan: PlanDep, db: DbSession, runner: Runner) -> Response:
+    """The plan, its hazards, its waypoints and its simulation, all of one revision: a plan opened in one
+    request. Each part equals the separate resource read at that revision."""
+    response = Response(runner.state(db, plan), media_type="application/json")
+    tagged(response, plan.revision)
+    return response
 
 
 @router.get("/{plan_id}/waypoints", responses=VERSIONED)

@@ -11,7 +11,7 @@ from ...plans.schema import NO_NUL, RegisterTerrainIn, SyntheticTerrainIn, Terra
 from ...storage import plans as store
 from ...storage.models import User
 from ...terrain.sources import roots_from_env
-from ..created import LOCATED, located
+from ..resource_headers import LOCATED, located
 from ..deps import DbSession, Planner, Runner, Viewer, require
 from ..images import png
 

@@ -1,0 +1,115 @@
+"""``GET /api/plans/{id}/state``: a plan opened in one request, on the worker's shared servers (SQLite and
+PostgreSQL). Its parts equal the separate resources read at the same revision, and they never mix
+revisions, even while others write."""
+import threading
+
+import pytest
+
+import wits
+from server import shared_server
+
+
+@pytest.fixture(scope="module", params=["sqlite", "postgresql"])
+def server(request):
+    return shared_server(request)
+
+
+@pytest.fixture(scope="module")
+def admin(server):
+    with server.client() as c:
+        yield c
+
+
+@pytest.fixture(scope="module")
+def terrain(admin):
+    return admin.post("/api/terrains/synthetic", json={"name": "state.terrain", "seed": 5, "size_m": 40,
+                                                       "cell_size": 0.1}).json()
+
+
+def new_plan(admin, terrain, name, route=True):
+    plan = admin.post("/api/plans", json={"name": name, "terrain_id": terrain["id"]}).json()
+    rev = plan["revision"]
+    for k, (x, y) in enumerate([(20, 21), (12, 15)]):
+        admin.post(f"/api/plans/{plan['id']}/hazards", json={"x": x, "y": y, "radius": 1 + k, "comment": f"rock {k}",
+                                                             "revision": rev}).raise_for_status()
+        rev += 1
+    if route:
+        admin.put(f"/api/plans/{plan['id']}/waypoints", json={"waypoints": [{"x": 5, "y": 20}, {"x": 35, "y": 20},
+                                                                            {"x": 35, "y": 8}], "revision": rev})
+    return plan["id"]
+
+
+def separate(admin, pid):
+    return {"plan": admin.get(f"/api/plans/{pid}").json(), "hazards": admin.get(f"/api/plans/{pid}/hazards").json(),
+            "waypoints": admin.get(f"/api/plans/{pid}/waypoints").json(),
+            "simulation": admin.get(f"/api/plans/{pid}/simulation").json()}
+
+
+@pytest.mark.parametrize("route", [True, False], ids=["a route", "no route yet"])
+def test_the_state_equals_the_separate_resources_of_its_revision(admin, terrain, route):
+    pid = new_plan(admin, terrain, f"state.equal.{route}", route)
+    r = admin.get(f"/api/plans/{pid}/state")
+    assert r.status_code == 200 and r.headers["content-type"] == "application/json", r.text
+    state, parts = r.json(), separate(admin, pid)
+    revision = parts["plan"]["revision"]
+    assert r.headers["etag"] == f'"{revision}"'
+    assert state["revision"] == revision == parts["waypoints"]["revision"] == parts["simulation"]["revision"]
+    assert state["plan"] == parts["plan"]
+    assert state["hazards"] == parts["hazards"] and [h["comment"] for h in state["hazards"]] == ["rock 0", "rock 1"]
+    assert state["waypoints"] == parts["waypoints"]["waypoints"]
+    assert state["simulation"] == parts["simulation"]
+    assert (state["simulation"]["samples"] is None) == (not route)
+
+
+def test_the_client_reads_the_state_with_numpy_columns(server, terrain, admin):
+    pid = new_plan(admin, terrain, "state.client")
+    with wits.Client(server.url, server.token) as client:
+        state = client.plan_state(pid)
+        alone = client.simulation(pid)
+    assert isinstance(state, wits.client.PlanState)
+    assert state.revision == state.plan.revision == state.waypoints.revision == state.simulation.revision
+    assert [h.comment for h in state.hazards] == ["rock 0", "rock 1"]
+    assert state.waypoints.array().tolist() == [[5.0, 20.0], [35.0, 20.0], [35.0, 8.0]]
+    assert (state.simulation.samples.pitch_deg.tolist() == alone.samples.pitch_deg.tolist())
+    assert state.simulation.summary == alone.summary
+
+
+def test_states_read_while_others_write_never_mix_revisions(admin, terrain):
+    """Each answer is one revision throughout: its hazards and waypoints are the ones the writer had made
+    by then (the writer's n-th write adds hazard n and moves the start to x = n), and its simulation is
+    of that revision."""
+    pid = new_plan(admin, terrain, "state.racing")
+    base = admin.get(f"/api/plans/{pid}").json()["revision"]
+    done, states = threading.Event(), []
+
+    def writer():
+        rev = base
+        for n in range(1, 9):
+            r = admin.post(f"/api/plans/{pid}/hazards", json={"x": 30, "y": 30, "radius": 0.5, "comment": f"w{n}",
+                                                              "revision": rev})
+            rev = r.json()["revision"]
+            admin.put(f"/api/plans/{pid}/waypoints", json={"waypoints": [{"x": 5 + n, "y": 20}, {"x": 35, "y": 20}],
+                                                           "revision": rev}).raise_for_status()
+            rev += 1
+        done.set()
+
+    thread = threading.Thread(target=writer)
+    thread.start()
+    while not done.is_set():
+        states.append(admin.get(f"/api/plans/{pid}/state").json())
+    thread.join()
+    states.append(admin.get(f"/api/plans/{pid}/state").json())
+    assert len({s["revision"] for s in states}) > 2, "the reads did not overlap the writes"
+    for s in states:
+        steps = s["revision"] - base  # two revisions per round: the hazard, then the waypoints
+        added = [h["comment"] for h in s["hazards"]][2:]
+        assert added == [f"w{n}" for n in range(1, (steps + 1) // 2 + 1)], s["revision"]
+        assert s["waypoints"][0]["x"] == (5 + steps // 2 if steps >= 2 else 5)
+        assert s["plan"]["revision"] == s["simulation"]["revision"] == s["revision"]
+        if s["simulation"]["samples"]:
+            assert s["simulation"]["samples"]["x"][0] == pytest.approx(s["waypoints"][0]["x"])
+
+
+def test_the_state_of_a_plan_that_is_not_there_is_404(admin):
+    r = admin.get("/api/plans/987654/state")
+    assert r.status_code == 404 and r.json()["error"]["field"] == "plan_id"
