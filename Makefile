@@ -62,6 +62,7 @@ bench: setup $(FRONTEND_BUILD)
 	$(PY) benchmarks/bench_core.py
 	$(PY) benchmarks/bench_terrain.py
 	$(PY) benchmarks/bench_service.py
+	$(PY) benchmarks/bench_ops.py
 	$(PY) benchmarks/bench_load.py
 	$(PY) benchmarks/bench_detect.py
 	$(PY) benchmarks/bench_route.py

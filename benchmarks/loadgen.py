@@ -123,13 +123,10 @@ class User:
 
     # -- operations -------------------------------------------------------------------------------
     async def open_plan(self, http) -> None:
-        pid = self.target.plan_id
-        plan = (await self.call(http, "GET", f"/api/plans/{pid}")).json()
-        self.revision = max(self.revision, plan["revision"])
-        hazards, _, _ = await asyncio.gather(self.call(http, "GET", f"/api/plans/{pid}/hazards"),
-                                             self.call(http, "GET", f"/api/plans/{pid}/waypoints"),
-                                             self.call(http, "GET", f"/api/plans/{pid}/simulation"))
-        self.hazards = hazards.json()
+        """As the web app opens a plan: one request for the plan, its hazards, waypoints and simulation."""
+        state = (await self.call(http, "GET", f"/api/plans/{self.target.plan_id}/state")).json()
+        self.revision = max(self.revision, state["revision"])
+        self.hazards = state["hazards"]
 
     async def write(self, http, op, method, url, body=None) -> dict:
         """One change, based on the newest revision known; a conflict retries on the current one."""

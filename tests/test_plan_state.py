@@ -113,3 +113,45 @@ def test_states_read_while_others_write_never_mix_revisions(admin, terrain):
 def test_the_state_of_a_plan_that_is_not_there_is_404(admin):
     r = admin.get("/api/plans/987654/state")
     assert r.status_code == 404 and r.json()["error"]["field"] == "plan_id"
+
+
+@pytest.mark.parametrize("path", ["state", "simulation"])
+def test_cached_answers_are_sent_compressed_only_to_who_accepts_gzip(server, admin, terrain, path):
+    import gzip
+    import json
+
+    import httpx
+
+    pid = new_plan(admin, terrain, f"state.gzip.{path}")
+    url = f"{server.url}/api/plans/{pid}/{path}"
+    auth = {"Authorization": f"Bearer {server.token}"}
+    plain = httpx.get(url, headers={**auth, "Accept-Encoding": "identity"})
+    assert plain.status_code == 200 and "content-encoding" not in plain.headers
+    for _ in range(2):  # compressed once, then the same bytes again
+        with httpx.stream("GET", url, headers={**auth, "Accept-Encoding": "gzip"}) as packed:
+            raw = b"".join(packed.iter_raw())
+        assert packed.headers["content-encoding"] == "gzip" and "Accept-Encoding" in packed.headers["vary"]
+        assert len(raw) < len(plain.content) / 2
+        assert json.loads(gzip.decompress(raw)) == plain.json()
+
+
+def test_a_new_plan_under_a_deleted_plans_id_gets_its_own_answers(server, admin, terrain):
+    """Regression: the caches were keyed by (plan id, revision); SQLite gives a new plan the id of the
+    deleted plan with the highest id, whose cached simulation was then sent for the new plan."""
+    old = new_plan(admin, terrain, "state.reused.old")
+    assert admin.get(f"/api/plans/{old}/simulation").json()["samples"]["x"][0] == 5.0
+    old_state = admin.get(f"/api/plans/{old}/state").json()
+    admin.delete(f"/api/plans/{old}", headers={"If-Match": f'"{old_state["revision"]}"'}).raise_for_status()
+    new = admin.post("/api/plans", json={"name": "state.reused.new", "terrain_id": terrain["id"]}).json()
+    rev = new["revision"]
+    for k in range(2):  # the same number of changes as the old plan had, so the revision is the same
+        rev = admin.post(f"/api/plans/{new['id']}/hazards", json={"x": 30, "y": 30, "radius": 0.5,
+                                                                  "revision": rev}).json()["revision"]
+    admin.put(f"/api/plans/{new['id']}/waypoints", json={"waypoints": [{"x": 8, "y": 10}, {"x": 30, "y": 10}],
+                                                         "revision": rev}).raise_for_status()
+    state = admin.get(f"/api/plans/{new['id']}/state").json()
+    assert state["revision"] == old_state["revision"]
+    if server.database_url is None:
+        assert new["id"] == old, "SQLite reuses the highest id"
+    assert state["plan"]["name"] == "state.reused.new" and state["simulation"]["samples"]["x"][0] == 8.0
+    assert admin.get(f"/api/plans/{new['id']}/simulation").json()["samples"]["x"][0] == 8.0

@@ -10,6 +10,7 @@ from fastapi.staticfiles import StaticFiles
 
 from ..version import __version__
 from ..bootstrap import first_start
+from .encoded import GZIP_MIN_BYTES
 from ..warmup import warm_up
 from ..plans.preparation import Preparer
 from ..plans.running import PlanRunner
@@ -31,8 +32,6 @@ from .routers import detection
 from .routers import repair
 from .routers import tiles
 
-
-GZIP_MIN_BYTES = 4096
 
 
 def create_app(settings: Settings | None = None, announce=print) -> FastAPI:

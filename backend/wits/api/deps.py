@@ -130,6 +130,8 @@ def plan_access(needed: str):
 
     # The user first: no credentials is a 401 before an unknown plan is a 404.
     def check(db: DbSession, user: CurrentUser, plan: Annotated[PlanRecord, Depends(load_plan)]) -> PlanRecord:
+        if at_least(user.role, needed):  # a grant can only raise a role: no need to look one up
+            return plan
         role = effective_role(db, plan, user)
         if not at_least(role, needed):
             raise ForbiddenError(f"this needs the {needed} role on plan {plan.id}; you are a {role}")

@@ -1,12 +1,14 @@
 """Running the engine on stored plans: the terrain behind a record and the simulation per revision.
 
-One :class:`PlanRunner` per application (``api/app.py`` makes it) holds the two caches: the
-loaded terrains and the last simulations, keyed by (plan id, revision), since a revision never
-changes. A simulation is kept as its encoded JSON, so a repeated ``GET …/simulation`` of a big
-plan sends bytes instead of encoding them again.
+One :class:`PlanRunner` per application (``api/app.py`` makes it) holds the caches: the loaded
+terrains, and the last simulations and plan states, keyed by plan and revision (:func:`plan_key`),
+since a revision never changes. Those are kept as their encoded JSON (and its gzip, once asked
+for), so a repeated ``GET …/simulation`` or ``…/state`` of a big plan sends bytes instead of
+encoding and compressing them again.
 """
 from __future__ import annotations
 
+import gzip
 import threading
 from collections import OrderedDict
 from pathlib import Path
@@ -30,7 +32,31 @@ from .terrains import TerrainCache
 SETTINGS = set(PlanSettings.model_fields)  # the part of a SimulateIn that is a PlanSettings
 
 
-class SimulationRun:
+class EncodedJson:
+    """A JSON answer encoded once, and compressed once when first asked for gzip: a cached answer is sent
+    as bytes, not validated, encoded and compressed again per request (gzip of a ~1 MB simulation costs
+    more CPU than the request's other work together).
+
+    Examples
+    --------
+    >>> import gzip
+    >>> answer = EncodedJson(b'{"a": 1}')
+    >>> gzip.decompress(answer.gzipped) == answer.body
+    True
+    """
+
+    def __init__(self, body: bytes):
+        self.body = body
+        self._gzipped: bytes | None = None
+
+    @property
+    def gzipped(self) -> bytes:
+        if self._gzipped is None:  # two requests racing here both compress: harmless, and no lock on the way
+            self._gzipped = gzip.compress(self.body, compresslevel=6, mtime=0)
+        return self._gzipped
+
+
+class SimulationRun(EncodedJson):
     """One simulation, kept as its JSON (``body``): a cached 10^5-sample plan costs its ~20 MB of text, not
     ~4 times that as Python lists, and is sent as it is. ``data`` decodes it (for the file exports).
 
@@ -40,7 +66,7 @@ class SimulationRun:
     def __init__(self, data: dict):
         # null for NaN/inf (a turn's margin with no hazard): pydantic_core writes ``Infinity`` by default,
         # which no browser's JSON.parse accepts.
-        self.body: bytes = to_json(data, inf_nan_mode="null")
+        super().__init__(to_json(data, inf_nan_mode="null"))
 
     @property
     def data(self) -> dict:
@@ -48,8 +74,15 @@ class SimulationRun:
         return from_json(self.body)
 
 
+def plan_key(plan) -> tuple:
+    """What names a plan's content: its id and revision, and its creation time, since SQLite gives a new
+    plan the id of a deleted one that had the highest id (a cached answer of the old plan must not be
+    taken for the new one's at the same revision)."""
+    return plan.id, plan.revision, plan.created_at
+
+
 class ResultCache:
-    """The last ``size`` simulations, keyed by (plan id, revision)."""
+    """The last ``size`` answers, keyed by :func:`plan_key` (a revision never changes)."""
 
     def __init__(self, size: int = 32):
         self.size = size
@@ -83,6 +116,7 @@ class PlanRunner:
     def __init__(self, data_dir: Path, terrains: int = 4, results: int = 32):
         self.terrains = TerrainCache(data_dir, size=terrains)
         self.results = ResultCache(results)
+        self.states = ResultCache(results)
 
     def terrain_of(self, record) -> Terrain:
         """The :class:`~wits.Terrain` of a stored terrain record."""
@@ -94,7 +128,7 @@ class PlanRunner:
 
     def simulation(self, db, plan) -> SimulationRun:
         """The plan's simulation at its current revision, computed once per revision."""
-        key = (plan.id, plan.revision)
+        key = plan_key(plan)
         run = self.results.get(key)
         if run is None:
             if len(plan.waypoints) < 2:
@@ -107,11 +141,17 @@ class PlanRunner:
             self.results.put(key, run)
         return run
 
-    def state(self, db, plan) -> bytes:
+    def state(self, db, plan) -> EncodedJson:
         """The plan's :class:`~wits.plans.state.PlanState` JSON: the plan, its hazards, its waypoints and
-        the simulation, all at the plan's current revision."""
-        return state_json(service.plan_out(plan), [service.hazard_out(h) for h in plan.hazards], plan.waypoints,
-                          self.simulation(db, plan).body)
+        the simulation, all at the plan's current revision (made once per revision: all of it is that
+        revision's)."""
+        key = plan_key(plan)
+        answer = self.states.get(key)
+        if answer is None:
+            answer = EncodedJson(state_json(service.plan_out(plan), [service.hazard_out(h) for h in plan.hazards],
+                                            plan.waypoints, self.simulation(db, plan).body))
+            self.states.put(key, answer)
+        return answer
 
     def simulate(self, db, data: SimulateIn) -> SimulationRun:
         """The stateless ``POST /api/simulate``: ``wits.simulate`` on a stored terrain, nothing kept."""

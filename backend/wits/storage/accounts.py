@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 from sqlalchemy import func, select
-from sqlalchemy.orm import Session
+from sqlalchemy.orm import Session, joinedload
 
 from ..accounts import hash_password, hash_token, needs_rehash, new_secret, verify_password
 from ..errors import AlreadyExistsError
@@ -56,8 +56,9 @@ def issue_token(db: Session, user: User, name: str = "", secret: str | None = No
 
 
 def user_for_token(db: Session, secret: str) -> User | None:
-    token = db.scalar(select(ApiToken).where(ApiToken.token_hash == hash_token(secret),
-                                             ApiToken.revoked_at.is_(None)))
+    # One statement for the token and its user: every request with a token starts here.
+    token = db.scalar(select(ApiToken).options(joinedload(ApiToken.user))
+                      .where(ApiToken.token_hash == hash_token(secret), ApiToken.revoked_at.is_(None)))
     if token is None or token.user.disabled:
         return None
     return token.user
@@ -92,7 +93,8 @@ def open_session(db: Session, user: User) -> tuple[str, str]:
 
 
 def session_for(db: Session, secret: str) -> LoginSession | None:
-    record = db.scalar(select(LoginSession).where(LoginSession.session_hash == hash_token(secret)))
+    record = db.scalar(select(LoginSession).options(joinedload(LoginSession.user))
+                       .where(LoginSession.session_hash == hash_token(secret)))
     if record is None or record.user.disabled:
         return None
     return record if record.expires_at > utcnow() else None

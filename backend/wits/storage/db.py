@@ -44,8 +44,10 @@ def read_snapshot(db: Session) -> None:
     PostgreSQL's READ COMMITTED takes a snapshot per statement, and Python's sqlite3 sends no BEGIN
     before a SELECT. A plan read by one statement and its hazards by the next could then belong to
     two revisions, and a simulation of revision N could be computed from the hazards of N + 1.
-    PostgreSQL gets REPEATABLE READ; SQLite an explicit (deferred) BEGIN, whose first read fixes the
-    snapshot in WAL mode. Call it before the session's first query.
+    PostgreSQL gets REPEATABLE READ for this transaction (one statement; not the connection's
+    setting, which would cost a second one to reset when it goes back to the pool); SQLite an explicit
+    (deferred) BEGIN, whose first read fixes the snapshot in WAL mode. Call it before the session's
+    first query.
 
     Examples
     --------
@@ -57,7 +59,7 @@ def read_snapshot(db: Session) -> None:
     True
     """
     if db.get_bind().dialect.name == "postgresql":
-        db.connection(execution_options={"isolation_level": "REPEATABLE READ"})
+        db.execute(text("SET TRANSACTION ISOLATION LEVEL REPEATABLE READ"))
     else:
         db.connection().exec_driver_sql("BEGIN")
 

@@ -1,6 +1,6 @@
 from typing import Literal
 
-from fastapi import APIRouter, Response
+from fastapi import APIRouter, Request, Response
 from pydantic import BaseModel, ConfigDict
 
 from ...plans import service
@@ -8,6 +8,7 @@ from ...plans.payloads import Member, MemberRemoved, PlanDeleted, Waypoints
 from ...plans.schema import Change, Plan, PlanCreate, PlanUpdate, WaypointsIn
 from ...plans.state import PlanState
 from ...storage import plans as store
+from ..encoded import encoded_json
 from ..resource_headers import LOCATED, VERSIONED, located, tagged
 from ..deps import (CurrentUser, DbSession, IfMatch, Notify, PlanDep, Planner, PlannerPlan, PlanTerrain,
                     Runner, ScientistPlan, Viewer, based_on)
@@ -48,10 +49,10 @@ def delete_plan(plan: PlannerPlan, db: DbSession, header: IfMatch) -> PlanDelete
 
 
 @router.get("/{plan_id}/state", response_model=PlanState, responses=VERSIONED)
-def get_plan_state(plan: PlanDep, db: DbSession, runner: Runner) -> Response:
+def get_plan_state(plan: PlanDep, db: DbSession, runner: Runner, request: Request) -> Response:
     """The plan, its hazards, its waypoints and its simulation, all of one revision: a plan opened in one
     request. Each part equals the separate resource read at that revision."""
-    response = Response(runner.state(db, plan), media_type="application/json")
+    response = encoded_json(request, runner.state(db, plan))
     tagged(response, plan.revision)
     return response
 

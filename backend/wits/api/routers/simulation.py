@@ -1,4 +1,4 @@
-from fastapi import APIRouter
+from fastapi import APIRouter, Request
 from fastapi.responses import JSONResponse, Response
 
 from ...plans.export import plan_geojson
@@ -6,16 +6,12 @@ from ...plans.schema import SimulateIn
 from ...plans.simulation import Simulation
 from ...storage import plans as store
 from ..deps import DbSession, PlanDep, Runner, Viewer
+from ..encoded import encoded_json
 
 router = APIRouter(tags=["simulation"])
 
 _GEOJSON = {200: {"content": {"application/geo+json": {"schema": {
     "type": "object", "description": "a GeoJSON FeatureCollection: hazards, waypoints, path, classified spans"}}}}}
-
-
-def _json(body: bytes) -> Response:
-    # Encoded once per revision by the runner: ~10^5 samples are not validated or encoded per request.
-    return Response(body, media_type="application/json")
 
 
 @router.get("/api/plans/{plan_id}/export.geojson", response_class=Response, responses=_GEOJSON)
@@ -27,12 +23,12 @@ def export_geojson(plan: PlanDep, db: DbSession, runner: Runner) -> JSONResponse
 
 
 @router.get("/api/plans/{plan_id}/simulation", response_model=Simulation)
-def plan_simulation(plan: PlanDep, db: DbSession, runner: Runner) -> Response:
-    """The plan's simulation at its current revision (computed once per revision)."""
-    return _json(runner.simulation(db, plan).body)
+def plan_simulation(plan: PlanDep, db: DbSession, runner: Runner, request: Request) -> Response:
+    """The plan's simulation at its current revision (computed, encoded and compressed once per revision)."""
+    return encoded_json(request, runner.simulation(db, plan))
 
 
 @router.post("/api/simulate", response_model=Simulation)
 def simulate_stateless(data: SimulateIn, db: DbSession, runner: Runner, _user: Viewer) -> Response:
     """``wits.simulate`` over HTTP, on a stored terrain; nothing is saved."""
-    return _json(runner.simulate(db, data).body)
+    return Response(runner.simulate(db, data).body, media_type="application/json")  # the middleware may gzip it
