@@ -73,6 +73,8 @@ def test_every_change_bumps_the_revision_and_a_stale_one_gets_409(admin, plan):
     r = admin.put(f"/api/plans/{pid}/waypoints", json={"waypoints": [{"x": 5, "y": 5}, {"x": 35, "y": 30}]},
                   headers={"If-Match": f'"{rev + 1}"'})
     assert r.status_code == 200 and r.json()["revision"] == rev + 2
+    assert r.json() == {"revision": rev + 2, "plan_id": pid, "waypoints": admin.get(f"/api/plans/{pid}/waypoints").json()[
+        "waypoints"]}  # the written waypoints, as a read gives them
     stale = admin.put(f"/api/plans/{pid}/hazards/{hazard['id']}", headers={"If-Match": f'"{rev}"'},
                       json={"x": 21, "y": 20, "radius": 2.0})
     assert stale.status_code == 409

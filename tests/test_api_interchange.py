@@ -160,8 +160,9 @@ def test_a_hazard_file_imports_all_or_nothing_in_one_revision(admin, plan):
     r = admin.post(f"/api/plans/{pid}/hazards/import", files={"file": ("h.csv", good, "text/csv")},
                    data={"revision": str(rev)})
     assert r.status_code == 200, r.text
-    assert r.json() == {"revision": rev + 1, "plan_id": pid, "count": 2}
     added = _hazards(admin, pid)[len(before):]
+    stored = admin.get(f"/api/plans/{pid}/hazards").json()[len(before):]
+    assert r.json() == {"revision": rev + 1, "plan_id": pid, "count": 2, "hazards": stored, "waypoints": []}
     assert [(h["x"], h["y"], h["radius"], h["comment"]) for h in added] == [(10, 10, 1, "first"), (12, 12, 2, "second")]
     assert added[0]["z"] is not None and added[1]["z"] == 0.5  # no z: the terrain height there
 
@@ -192,8 +193,10 @@ def test_a_waypoint_file_replaces_the_waypoints(admin, plan):
         "type": "LineString", "coordinates": [[1, 2], [3, 4], [30, 35]]}}]}
     r = admin.put(f"/api/plans/{pid}/waypoints/import", headers={"If-Match": f'"{rev}"'},
                   files={"file": ("route", json.dumps(line).encode(), "application/geo+json")})
-    assert r.status_code == 200 and r.json() == {"revision": rev + 1, "plan_id": pid, "count": 3}
-    assert _waypoints(admin, pid) == [{"x": 1, "y": 2}, {"x": 3, "y": 4}, {"x": 30, "y": 35}]
+    route = [{"x": 1, "y": 2}, {"x": 3, "y": 4}, {"x": 30, "y": 35}]
+    assert r.status_code == 200 and r.json() == {"revision": rev + 1, "plan_id": pid, "count": 3, "hazards": [],
+                                                 "waypoints": route}
+    assert _waypoints(admin, pid) == route
 
 
 def test_roles_viewers_export_scientists_import_points_planners_import_plans(server, plan, tokens):

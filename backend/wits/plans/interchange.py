@@ -103,10 +103,11 @@ def _points(kind: str, terrain: Terrain, data: bytes, filename: str | None, cont
 
 def import_hazards(db, plan, terrain: Terrain, data: bytes, filename: str | None, content_type: str | None,
                    based_on: int | None, user):
-    """Add every hazard of a CSV or GeoJSON file in one revision; returns ``(count, event)``."""
+    """Add every hazard of a CSV or GeoJSON file in one revision; returns ``(records added, event)``."""
     hazards = _points("hazards", terrain, data, filename, content_type)
     ids, event = service.add_hazards(db, plan, terrain, hazards, based_on, user)
-    return len(ids), event
+    added = set(ids)
+    return [h for h in plan.hazards if h.id in added], event
 
 
 def import_waypoints(db, plan, terrain: Terrain, data: bytes, filename: str | None, content_type: str | None,

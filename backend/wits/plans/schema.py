@@ -66,10 +66,11 @@ class WaypointsIn(_In):
 
 
 class Change(BaseModel):
-    """What every write answers: the plan's new revision, and the thing written."""
+    """What setting the waypoints answers: the waypoints written and the plan's new revision."""
 
     revision: int
     plan_id: int
+    waypoints: list[Waypoint]
 
 
 class SyntheticTerrainIn(_In):
@@ -163,8 +164,12 @@ class SimulateIn(PlanSettings):
 
 
 class ImportResult(BaseModel):
-    """What a hazards or waypoints import answers: the plan's new revision and how many were imported."""
+    """What a hazards or waypoints import answers: the plan's new revision, how many were imported, and
+    what was written: the hazards added (a hazards import) or the plan's new waypoints (a waypoints
+    import); the other list is empty."""
 
     revision: int
     plan_id: int
     count: int
+    hazards: list[Hazard] = Field(default_factory=list)
+    waypoints: list[Waypoint] = Field(default_factory=list)

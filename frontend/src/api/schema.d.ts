@@ -384,7 +384,7 @@ export interface paths {
         };
         /**
          * Plan Simulation
-         * @description The plan's simulation at its current revision (computed once per revision).
+         * @description The plan's simulation at its current revision (computed, encoded and compressed once per revision).
          */
         get: operations["plan_simulation_api_plans__plan_id__simulation_get"];
         put?: never;
@@ -825,13 +825,15 @@ export interface components {
         };
         /**
          * Change
-         * @description What every write answers: the plan's new revision, and the thing written.
+         * @description What setting the waypoints answers: the waypoints written and the plan's new revision.
          */
         Change: {
             /** Plan Id */
             plan_id: number;
             /** Revision */
             revision: number;
+            /** Waypoints */
+            waypoints: components["schemas"]["Waypoint"][];
         };
         /**
          * Deleted
@@ -1075,15 +1077,21 @@ export interface components {
         };
         /**
          * ImportResult
-         * @description What a hazards or waypoints import answers: the plan's new revision and how many were imported.
+         * @description What a hazards or waypoints import answers: the plan's new revision, how many were imported, and
+         *     what was written: the hazards added (a hazards import) or the plan's new waypoints (a waypoints
+         *     import); the other list is empty.
          */
         ImportResult: {
             /** Count */
             count: number;
+            /** Hazards */
+            hazards?: components["schemas"]["Hazard"][];
             /** Plan Id */
             plan_id: number;
             /** Revision */
             revision: number;
+            /** Waypoints */
+            waypoints?: components["schemas"]["Waypoint"][];
         };
         /**
          * IssuedToken

@@ -57,10 +57,11 @@ def import_hazards(plan: ScientistPlan, terrain: PlanTerrain, file: Annotated[Up
                    user: CurrentUser, header: IfMatch, notify: Notify,
                    revision: Annotated[int, Form()] = None) -> ImportResult:  # int: a form field is never null
     """Add every hazard of a CSV or GeoJSON file (multipart field ``file``) in one revision, or none of them."""
-    count, event = interchange.import_hazards(db, plan, terrain, _read(file), file.filename, file.content_type,
+    added, event = interchange.import_hazards(db, plan, terrain, _read(file), file.filename, file.content_type,
                                               based_on(header, revision), user)
     notify.after_commit(event)
-    return ImportResult(revision=plan.revision, plan_id=plan.id, count=count)
+    return ImportResult(revision=plan.revision, plan_id=plan.id, count=len(added),
+                        hazards=[service.hazard_out(h) for h in added])
 
 
 @router.put("/api/plans/{plan_id}/waypoints/import")
@@ -71,4 +72,4 @@ def import_waypoints(plan: ScientistPlan, terrain: PlanTerrain, file: Annotated[
     count, event = interchange.import_waypoints(db, plan, terrain, _read(file), file.filename, file.content_type,
                                                 based_on(header, revision), user)
     notify.after_commit(event)
-    return ImportResult(revision=plan.revision, plan_id=plan.id, count=count)
+    return ImportResult(revision=plan.revision, plan_id=plan.id, count=count, waypoints=plan.waypoints)

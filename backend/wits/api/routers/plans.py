@@ -67,7 +67,7 @@ def get_waypoints(plan: PlanDep, response: Response) -> Waypoints:
 def set_waypoints(plan: ScientistPlan, terrain: PlanTerrain, data: WaypointsIn, db: DbSession, user: CurrentUser,
                   header: IfMatch, notify: Notify) -> Change:
     notify.after_commit(service.set_waypoints(db, plan, terrain, data, based_on(header, data.revision), user))
-    return Change(revision=plan.revision, plan_id=plan.id)
+    return Change(revision=plan.revision, plan_id=plan.id, waypoints=plan.waypoints)
 
 
 class MemberIn(BaseModel):
