@@ -105,7 +105,7 @@ def test_hazard_window_then_waypoints_give_a_coloured_path(page):
 # settled, so every continuation the app chained on it (microtasks) has run by then.
 MARK_ANSWERS_READ = """
 window.__answersRead = {};
-for (const method of ["text", "json"]) {
+for (const method of ["text", "json", "arrayBuffer"]) {
   const read = Response.prototype[method];
   Response.prototype[method] = function () {
     const body = read.call(this);

@@ -1,24 +1,39 @@
-"""Answers that are already encoded: a cached simulation or plan state goes out as its bytes, and as its
-cached gzip to a client that accepts gzip, so that nothing is encoded or compressed per request."""
+"""Answers that are already encoded: a cached simulation or plan state goes out as its bytes, in the form
+the client asked for (JSON by default, the Arrow stream of its columns with ``Accept:
+application/vnd.apache.arrow.stream``) and gzip-compressed when it accepts gzip, each form made once."""
 from __future__ import annotations
 
 from fastapi import Request, Response
 
+from ..plans.columnar import MEDIA_TYPE as ARROW
 from ..plans.running import EncodedJson
 
 GZIP_MIN_BYTES = 4096  # smaller answers are not worth compressing (the GZip middleware's threshold too)
+
+# For the OpenAPI document: the same answer as JSON (the route's model) or as an Arrow stream.
+ARROW_TOO = {200: {"content": {ARROW: {"schema": {"type": "string", "format": "binary", "description": (
+    "the same answer with its sample columns as an Apache Arrow IPC stream: one record batch, the rest of "
+    "the JSON document in the schema metadata 'wits:document' (docs/design.md §8.4)")}}}}}
 
 
 def accepts_gzip(request: Request) -> bool:
     return "gzip" in request.headers.get("accept-encoding", "")
 
 
+def wants_arrow(request: Request) -> bool:
+    return ARROW in request.headers.get("accept", "")
+
+
 def encoded_json(request: Request, answer: EncodedJson) -> Response:
-    """``answer`` as ``application/json``, gzip-compressed when the client accepts it and it is big enough.
+    """``answer`` as JSON or as its Arrow stream (by ``Accept``), gzip-compressed when the client accepts it
+    and it is big enough.
 
     The GZip middleware passes an answer that already has a ``Content-Encoding`` through untouched.
     """
-    if len(answer.body) >= GZIP_MIN_BYTES and accepts_gzip(request):
-        return Response(answer.gzipped, media_type="application/json",
-                        headers={"Content-Encoding": "gzip", "Vary": "Accept-Encoding"})
-    return Response(answer.body, media_type="application/json")
+    kind, media = ("arrow", ARROW) if wants_arrow(request) else ("json", "application/json")
+    headers = {"Vary": "Accept, Accept-Encoding"}
+    body = answer.form(kind)
+    if len(body) >= GZIP_MIN_BYTES and accepts_gzip(request):
+        body = answer.form(kind, gzipped=True)
+        headers["Content-Encoding"] = "gzip"
+    return Response(body, media_type=media, headers=headers)

@@ -20,6 +20,7 @@ from ..detect.suggest import Suggestion
 from ..errors import ServerError
 from ..plans.detection import DetectOut as Detection
 from ..plans.payloads import HazardWrite, Member, PlanEvent as Event, Waypoints
+from ..plans.columnar import KINDS, read_arrow
 from ..plans.repair import Proposal
 from ..plans.schema import Hazard, Plan
 from ..plans.simulation import Simulation as SimulationPayload
@@ -89,17 +90,57 @@ class Simulation:
         >>> sim.samples.s.tolist(), sim.segments[1], len(sim.samples)
         ([0.0, 0.5], (0.25, 0.5, 'risky'), 2)
         """
+        samples = Columns({k: column(k, v) for k, v in (body.get("samples") or {}).items()})
+        return cls._with_samples(body, samples)
+
+    @classmethod
+    def from_arrow(cls, data: bytes) -> Simulation:
+        """Parse the Arrow stream form of the simulation (``Accept: application/vnd.apache.arrow.stream``):
+        the same columns as :meth:`from_json` gives, without parsing 10^6 numbers of text."""
+        document, path, table = _arrow(data)
+        return cls._with_samples(document, arrow_columns(table) if path else Columns())
+
+    @classmethod
+    def _with_samples(cls, body: dict[str, Any], samples: Columns) -> Simulation:
         # The columns are checked as they become arrays; the model checks the rest (no 10^6 floats through it).
         try:
             SimulationPayload.model_validate({**body, "samples": None})
         except ValidationError as exc:
             raise ServerError(f"the answer is not the API's simulation: {exc.errors()[0]['msg']}") from None
-        samples = Columns({k: column(k, v) for k, v in (body.get("samples") or {}).items()})
         return cls(samples=samples,
                    segments=[(float(g["start_s"]), float(g["end_s"]), g["class"]) for g in body.get("segments", [])],
                    violations=list(body.get("violations", [])), summary=body.get("summary"),
                    hazards=[HazardZone(**h) for h in body.get("hazards", [])], turns=list(body.get("turns", [])),
                    revision=body.get("revision"), message=body.get("message"))
+
+
+def _arrow(data: bytes):
+    try:
+        return read_arrow(data)
+    except Exception as exc:  # noqa: BLE001 - whatever pyarrow finds wrong, the answer is not ours
+        raise ServerError(f"the answer is not the API's Arrow stream: {exc}") from None
+
+
+def arrow_columns(table) -> Columns:
+    """An Arrow table of sample columns as numpy arrays, exactly as :func:`column` makes them of the JSON:
+    null in floats NaN (+inf in ``margin_m``), integers int64, classes strings, ``wheel_z`` n×6."""
+    import pyarrow as pa
+
+    out = Columns()
+    for name in table.column_names:
+        values = table.column(name).combine_chunks()
+        kind = KINDS.get(name, "float")
+        if kind == "class":
+            out[name] = np.array(values.cast(pa.string()).to_pylist(), dtype=str)
+        elif kind == "int":
+            out[name] = values.to_numpy(zero_copy_only=False).astype(np.int64)
+        elif kind == "wheels":
+            out[name] = values.flatten().to_numpy(zero_copy_only=False).astype(float).reshape(-1, 6)
+        else:
+            out[name] = values.to_numpy(zero_copy_only=False).astype(float)
+            if name == "margin_m":
+                out[name][np.isnan(out[name])] = np.inf
+    return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -122,6 +163,17 @@ class PlanState:
 
     @classmethod
     def from_json(cls, body: dict[str, Any]) -> PlanState:
+        return cls._parse(body, Simulation.from_json(body.get("simulation") or {}))
+
+    @classmethod
+    def from_arrow(cls, data: bytes) -> PlanState:
+        """Parse the Arrow stream form of a plan state (its simulation's columns in the record batch)."""
+        document, path, table = _arrow(data)
+        simulation = document.get("simulation") or {}
+        return cls._parse(document, Simulation._with_samples(simulation, arrow_columns(table) if path else Columns()))
+
+    @classmethod
+    def _parse(cls, body: dict[str, Any], simulation: Simulation) -> PlanState:
         try:
             plan = Plan.model_validate(body["plan"])
             hazards = [Hazard.model_validate(h) for h in body["hazards"]]
@@ -129,7 +181,7 @@ class PlanState:
         except (KeyError, TypeError, ValidationError) as exc:
             raise ServerError(f"the answer is not the API's plan state: {exc}") from None
         return cls(revision=int(body["revision"]), plan=plan, hazards=hazards, waypoints=waypoints,
-                   simulation=Simulation.from_json(body.get("simulation") or {}))
+                   simulation=simulation)
 
 
 @dataclass(frozen=True, eq=False)

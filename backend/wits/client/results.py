@@ -4,7 +4,8 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 
-from ..errors import InputError
+from ..errors import InputError, ServerError
+from ..plans.columnar import MEDIA_TYPE as ARROW
 from .events import EventStream
 from .http import Transport
 from .models import PlanState, Simulation
@@ -34,6 +35,26 @@ def zones(hazards) -> list[dict]:
     return out
 
 
+# The columns come as an Arrow stream (a tenth of the parsing of their JSON); a server that only has
+# JSON answers JSON, which is read the same way.
+BINARY = {"Accept": f"{ARROW}, application/json;q=0.5"}
+
+
+def _is_arrow(response) -> bool:
+    return response.headers.get("content-type", "").startswith(ARROW)
+
+
+def _json(response):
+    try:
+        return response.json()
+    except ValueError:
+        raise ServerError(f"the answer is {response.headers.get('content-type')}, not JSON") from None
+
+
+def _simulation(response) -> Simulation:
+    return Simulation.from_arrow(response.content) if _is_arrow(response) else Simulation.from_json(_json(response))
+
+
 class ResultMethods:
     _t: Transport
 
@@ -42,11 +63,12 @@ class ResultMethods:
 
         A plan with fewer than two waypoints has none: empty ``samples`` and a ``message``.
         """
-        return Simulation.from_json(self._t.json("GET", f"/api/plans/{int(plan_id)}/simulation"))
+        return _simulation(self._t.request("GET", f"/api/plans/{int(plan_id)}/simulation", headers=BINARY))
 
     def plan_state(self, plan_id: int) -> PlanState:
         """The plan, its hazards, its waypoints and its simulation, all of one revision, in one request."""
-        return PlanState.from_json(self._t.json("GET", f"/api/plans/{int(plan_id)}/state"))
+        r = self._t.request("GET", f"/api/plans/{int(plan_id)}/state", headers=BINARY)
+        return PlanState.from_arrow(r.content) if _is_arrow(r) else PlanState.from_json(_json(r))
 
     def simulate(self, terrain_id: int, waypoints, hazards=(), *, rover="m2020", step: float = 0.05,
                  safe_distance: float = 1.0, collision_distance: float = 0.3, mode: str = "small_angle"
@@ -55,7 +77,7 @@ class ResultMethods:
         body = {"terrain_id": int(terrain_id), "rover": _dump(rover), "waypoints": points(waypoints),
                 "hazards": zones(hazards), "step": step, "safe_distance": safe_distance,
                 "collision_distance": collision_distance, "mode": mode}
-        return Simulation.from_json(self._t.json("POST", "/api/simulate", json=body))
+        return _simulation(self._t.request("POST", "/api/simulate", json=body, headers=BINARY))
 
     def export_geojson(self, plan_id: int) -> dict:
         """Hazards, waypoints, the path and its classified spans as GeoJSON, in the terrain's CRS."""

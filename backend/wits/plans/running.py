@@ -27,33 +27,45 @@ from .schema import SimulateIn
 from .simulation import no_route
 from .simulation import to_json as simulation_json
 from .state import state_json
+from .columnar import to_arrow
 from .terrains import TerrainCache
 
 SETTINGS = set(PlanSettings.model_fields)  # the part of a SimulateIn that is a PlanSettings
 
 
 class EncodedJson:
-    """A JSON answer encoded once, and compressed once when first asked for gzip: a cached answer is sent
-    as bytes, not validated, encoded and compressed again per request (gzip of a ~1 MB simulation costs
-    more CPU than the request's other work together).
+    """A JSON answer encoded once; its gzip, and its Arrow form (:mod:`~wits.plans.columnar`, the sample
+    columns at ``columns_at``) made once, when first asked for. A cached answer is then sent as bytes,
+    not validated, encoded and compressed again per request (gzip of a ~1 MB simulation costs more CPU
+    than the request's other work together).
 
     Examples
     --------
     >>> import gzip
-    >>> answer = EncodedJson(b'{"a": 1}')
-    >>> gzip.decompress(answer.gzipped) == answer.body
+    >>> answer = EncodedJson(b'{"a": 1, "samples": {"s": [0.0, 0.5]}}')
+    >>> gzip.decompress(answer.form("json", gzipped=True)) == answer.body
     True
+    >>> from wits.plans.columnar import from_arrow
+    >>> from_arrow(answer.form("arrow"))
+    {'a': 1, 'samples': {'s': [0.0, 0.5]}}
     """
 
-    def __init__(self, body: bytes):
+    def __init__(self, body: bytes, columns_at: tuple[str, ...] = ("samples",)):
         self.body = body
-        self._gzipped: bytes | None = None
+        self.columns_at = columns_at
+        self._forms: dict[tuple[str, bool], bytes] = {("json", False): body}
 
-    @property
-    def gzipped(self) -> bytes:
-        if self._gzipped is None:  # two requests racing here both compress: harmless, and no lock on the way
-            self._gzipped = gzip.compress(self.body, compresslevel=6, mtime=0)
-        return self._gzipped
+    def form(self, kind: str, gzipped: bool = False) -> bytes:
+        """The answer as ``"json"`` or ``"arrow"``, gzip-compressed or not."""
+        key = (kind, gzipped)
+        if key not in self._forms:  # two requests racing here both encode: harmless, and no lock on the way
+            if gzipped:
+                self._forms[key] = gzip.compress(self.form(kind), compresslevel=6, mtime=0)
+            elif kind == "arrow":
+                self._forms[key] = to_arrow(from_json(self.body), self.columns_at)
+            else:
+                raise ValueError(f"no form {kind!r}")
+        return self._forms[key]
 
 
 class SimulationRun(EncodedJson):
@@ -149,7 +161,7 @@ class PlanRunner:
         answer = self.states.get(key)
         if answer is None:
             answer = EncodedJson(state_json(service.plan_out(plan), [service.hazard_out(h) for h in plan.hazards],
-                                            plan.waypoints, self.simulation(db, plan).body))
+                                            plan.waypoints, self.simulation(db, plan).body), ("simulation", "samples"))
             self.states.put(key, answer)
         return answer
 

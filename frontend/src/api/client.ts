@@ -1,5 +1,8 @@
 // The only module that calls fetch. Types come from the generated OpenAPI schema.
+import { ARROW, fromArrow } from "./columns";
 import type { components } from "./schema";
+
+const BINARY = { accept: `${ARROW}, application/json;q=0.5` };
 
 type Schemas = components["schemas"];
 
@@ -82,6 +85,9 @@ export class Api {
       body: body === undefined ? undefined : form ? body : JSON.stringify(body),
       credentials: "same-origin",
     });
+    if (response.ok && response.headers.get("content-type")?.startsWith(ARROW)) {
+      return fromArrow<T>(await response.arrayBuffer());
+    }
     const text = await response.text();
     const data = text ? JSON.parse(text) : null;
     if (!response.ok) {
@@ -130,8 +136,10 @@ export class Api {
   hazards = (planId: number) => this.request<Hazard[]>("GET", `/api/plans/${planId}/hazards`);
   waypoints = (planId: number) =>
     this.request<Schemas["Waypoints"]>("GET", `/api/plans/${planId}/waypoints`);
-  simulation = (planId: number) => this.request<Simulation>("GET", `/api/plans/${planId}/simulation`);
-  planState = (planId: number) => this.request<PlanState>("GET", `/api/plans/${planId}/state`);
+  // The simulation's columns travel as an Arrow stream (api/columns.ts); JSON is the fallback of any server.
+  simulation = (planId: number) =>
+    this.request<Simulation>("GET", `/api/plans/${planId}/simulation`, undefined, BINARY);
+  planState = (planId: number) => this.request<PlanState>("GET", `/api/plans/${planId}/state`, undefined, BINARY);
   addHazard = (planId: number, h: HazardIn, revision: number) =>
     this.write<Schemas["HazardWrite"]>("POST", `/api/plans/${planId}/hazards`, revision, h);
   updateHazard = (planId: number, id: number, h: HazardIn, revision: number) =>
@@ -158,7 +166,7 @@ export class Api {
   };
 
   /** The stateless simulation of a path that is not saved (e.g. while a waypoint is dragged). */
-  simulate = (body: Schemas["SimulateIn"]) => this.request<Simulation>("POST", "/api/simulate", body);
+  simulate = (body: Schemas["SimulateIn"]) => this.request<Simulation>("POST", "/api/simulate", body, BINARY);
   imageUrl = (terrainId: number, maxSize = 2048) => `/api/terrains/${terrainId}/image?max_size=${maxSize}`;
 
   /** The terrain's TileMatrixSet (the URL comes from `TilesInfo.tms`); asked once per URL. */

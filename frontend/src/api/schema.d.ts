@@ -3044,6 +3044,7 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["Simulation"];
+                    "application/vnd.apache.arrow.stream": string;
                 };
             };
             401: components["responses"]["Unauthorized"];
@@ -3072,6 +3073,7 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["PlanState"];
+                    "application/vnd.apache.arrow.stream": string;
                 };
             };
             401: components["responses"]["Unauthorized"];
@@ -3251,6 +3253,7 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["Simulation"];
+                    "application/vnd.apache.arrow.stream": string;
                 };
             };
             400: components["responses"]["BadRequest"];

@@ -8,7 +8,7 @@ from ...plans.payloads import Member, MemberRemoved, PlanDeleted, Waypoints
 from ...plans.schema import Change, Plan, PlanCreate, PlanUpdate, WaypointsIn
 from ...plans.state import PlanState
 from ...storage import plans as store
-from ..encoded import encoded_json
+from ..encoded import ARROW_TOO, encoded_json
 from ..resource_headers import LOCATED, VERSIONED, located, tagged
 from ..deps import (CurrentUser, DbSession, IfMatch, Notify, PlanDep, Planner, PlannerPlan, PlanTerrain,
                     Runner, ScientistPlan, Viewer, based_on)
@@ -48,7 +48,7 @@ def delete_plan(plan: PlannerPlan, db: DbSession, header: IfMatch) -> PlanDelete
     return PlanDeleted(deleted=plan.id)
 
 
-@router.get("/{plan_id}/state", response_model=PlanState, responses=VERSIONED)
+@router.get("/{plan_id}/state", response_model=PlanState, responses={200: {**VERSIONED[200], **ARROW_TOO[200]}})
 def get_plan_state(plan: PlanDep, db: DbSession, runner: Runner, request: Request) -> Response:
     """The plan, its hazards, its waypoints and its simulation, all of one revision: a plan opened in one
     request. Each part equals the separate resource read at that revision."""

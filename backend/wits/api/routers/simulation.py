@@ -7,7 +7,7 @@ from ...plans.schema import SimulateIn
 from ...plans.simulation import Simulation
 from ...storage import plans as store
 from ..deps import DbSession, PlanDep, Runner, Viewer
-from ..encoded import encoded_json
+from ..encoded import ARROW_TOO, encoded_json
 
 router = APIRouter(tags=["simulation"])
 
@@ -25,13 +25,13 @@ def export_geojson(plan: PlanDep, db: DbSession, runner: Runner) -> Response:
                     headers={"Content-Disposition": f'attachment; filename="plan-{plan.id}.geojson"'})
 
 
-@router.get("/api/plans/{plan_id}/simulation", response_model=Simulation)
+@router.get("/api/plans/{plan_id}/simulation", response_model=Simulation, responses=ARROW_TOO)
 def plan_simulation(plan: PlanDep, db: DbSession, runner: Runner, request: Request) -> Response:
     """The plan's simulation at its current revision (computed, encoded and compressed once per revision)."""
     return encoded_json(request, runner.simulation(db, plan))
 
 
-@router.post("/api/simulate", response_model=Simulation)
-def simulate_stateless(data: SimulateIn, db: DbSession, runner: Runner, _user: Viewer) -> Response:
+@router.post("/api/simulate", response_model=Simulation, responses=ARROW_TOO)
+def simulate_stateless(data: SimulateIn, db: DbSession, runner: Runner, _user: Viewer, request: Request) -> Response:
     """``wits.simulate`` over HTTP, on a stored terrain; nothing is saved."""
-    return Response(runner.simulate(db, data).body, media_type="application/json")  # the middleware may gzip it
+    return encoded_json(request, runner.simulate(db, data))

@@ -1,0 +1,112 @@
+"""The simulation's sample columns as an Apache Arrow IPC stream (docs/design.md §8.4, "binary columns").
+
+Asked for with ``Accept: application/vnd.apache.arrow.stream`` on ``GET /api/plans/{id}/simulation``,
+``GET /api/plans/{id}/state`` and ``POST /api/simulate``; JSON stays the default. One record batch
+holds the columns of :class:`~wits.plans.simulation.SimulationSamples`, typed from that model:
+``float64`` (null where the JSON has null), ``int32`` for the integer columns, a dictionary of strings
+for ``hazard_class`` and a ``fixed_size_list<float64>[6]`` for ``wheel_z``. The rest of the answer is
+the JSON document itself, in the schema's metadata under ``wits:document``, with the samples left out
+(null) at the place ``wits:samples`` names (``samples``, or ``simulation.samples`` for a plan state).
+Decoded, it is exactly the JSON answer.
+"""
+from __future__ import annotations
+
+import typing
+
+from pydantic_core import from_json, to_json
+
+from .simulation import SimulationSamples
+
+MEDIA_TYPE = "application/vnd.apache.arrow.stream"
+DOCUMENT_KEY, SAMPLES_KEY = b"wits:document", b"wits:samples"
+
+
+def _kind(annotation) -> str:
+    if annotation == list[float] or typing.get_args(annotation) and typing.get_args(annotation)[0] == float | None:
+        return "float"
+    if annotation == list[int]:
+        return "int"
+    inner = typing.get_args(annotation)[0]
+    return "wheels" if typing.get_origin(inner) is list else "class"
+
+
+# Column name -> "float", "int", "class" or "wheels", from the model (one place says what a column is).
+KINDS = {name: _kind(field.annotation) for name, field in SimulationSamples.model_fields.items()}
+
+
+def _arrow_type(kind: str):
+    import pyarrow as pa
+
+    return {"float": pa.float64(), "int": pa.int32(), "class": pa.dictionary(pa.int8(), pa.string()),
+            "wheels": pa.list_(pa.float64(), 6)}[kind]
+
+
+def _split(document: dict, path: tuple[str, ...]) -> tuple[dict, dict | None]:
+    """``document`` without the samples at ``path`` (set to null there), and those samples."""
+    head, *rest = path
+    if not rest:
+        return {**document, head: None}, document.get(head)
+    inner = document.get(head)
+    if inner is None:
+        return document, None
+    without, samples = _split(inner, tuple(rest))
+    return {**document, head: without}, samples
+
+
+def to_arrow(document: dict, path: tuple[str, ...] = ("samples",)) -> bytes:
+    """The Arrow IPC stream of a JSON-shaped ``document`` whose sample columns sit at ``path``.
+
+    Examples
+    --------
+    >>> doc = {"revision": 3, "samples": {"s": [0.0, 0.5], "z": [1.0, None], "hazard_class": ["safe", "risky"]}}
+    >>> from_arrow(to_arrow(doc)) == doc
+    True
+    """
+    import pyarrow as pa
+
+    rest, samples = _split(document, path)
+    columns, fields = [], []
+    for name, values in (samples or {}).items():
+        kind = KINDS.get(name, "float")
+        array = pa.array(values, type=pa.string()).dictionary_encode() if kind == "class" else \
+            pa.array(values, type=_arrow_type(kind))
+        if kind == "class":
+            array = array.cast(_arrow_type(kind))
+        columns.append(array)
+        fields.append(pa.field(name, array.type))
+    metadata = {DOCUMENT_KEY: to_json(rest, inf_nan_mode="null"), SAMPLES_KEY: ".".join(path).encode()}
+    if samples is None:
+        metadata[SAMPLES_KEY] = b""  # no samples at all (a plan without a route): null stays null
+    schema = pa.schema(fields, metadata=metadata)
+    sink = pa.BufferOutputStream()
+    with pa.ipc.new_stream(sink, schema) as writer:
+        if fields:
+            writer.write_batch(pa.record_batch(columns, schema=schema))
+    return sink.getvalue().to_pybytes()
+
+
+def read_arrow(data: bytes):
+    """``(document, path, table)``: the document without its samples, where they go, and the Arrow table."""
+    import pyarrow as pa
+
+    reader = pa.ipc.open_stream(data)
+    table = reader.read_all()
+    metadata = reader.schema.metadata or {}
+    if DOCUMENT_KEY not in metadata:
+        raise ValueError("not a wits Arrow stream: no wits:document in its metadata")
+    path = tuple(p for p in metadata.get(SAMPLES_KEY, b"").decode().split(".") if p)
+    return from_json(metadata[DOCUMENT_KEY]), path, table
+
+
+def from_arrow(data: bytes) -> dict:
+    """The JSON document of an Arrow stream made by :func:`to_arrow`, samples back as lists."""
+    document, path, table = read_arrow(data)
+    if not path:
+        return document
+    samples = {name: table.column(name).to_pylist() for name in table.column_names}
+    return _put(document, path, samples)
+
+
+def _put(document: dict, path: tuple[str, ...], samples) -> dict:
+    head, *rest = path
+    return {**document, head: samples if not rest else _put(document[head], tuple(rest), samples)}
