@@ -24,6 +24,32 @@ def pct(values, q):
     return values[min(len(values) - 1, int(round(q * (len(values) - 1))))]
 
 
+def bench_columns(server, c, tid):
+    """A 10^5-sample plan read by wits.Client: its columns as an Arrow stream against the JSON answer
+    (baseline), both cached on the server, decoded into the same numpy columns."""
+    plan = c.post("/api/plans", json={"name": "columns", "terrain_id": tid,
+                                      "settings": {"step": 0.01}}).json()
+    zigzag = [{"x": 5 + 90 * (i % 2), "y": 5 + 9 * i} for i in range(11)]  # ~1 km at 1 cm: ~10^5 samples
+    c.put(f"/api/plans/{plan['id']}/waypoints", json={"waypoints": zigzag}, headers={"If-Match": '"1"'})
+    with wits.Client(server.url, server.token) as client:
+        sim = client.simulation(plan["id"])  # computed and cached (both forms made on first use)
+        plain = wits.client.Simulation.from_json
+        forms = {"Arrow": lambda: client.simulation(plan["id"]),
+                 "JSON (baseline)": lambda: plain(client._t.json("GET", f"/api/plans/{plan['id']}/simulation"))}
+        times = {}
+        for name, read in forms.items():
+            read()
+            runs = []
+            for _ in range(7):
+                t0 = time.perf_counter()
+                read()
+                runs.append(time.perf_counter() - t0)
+            times[name] = statistics.median(runs)
+    print(f"wits.Client reads a {len(sim.samples):,}-sample simulation (cached, gzip): Arrow "
+          f"{times['Arrow'] * 1e3:.0f} ms, JSON {times['JSON (baseline)'] * 1e3:.0f} ms (median of 7) -> "
+          f"{times['JSON (baseline)'] / times['Arrow']:.1f}x faster")
+
+
 def main():
     with tempfile.TemporaryDirectory() as data:
         server = Server(data)
@@ -64,6 +90,7 @@ def main():
                         trips.append(time.perf_counter() - t0)
                 print(f"hazard edit round trip (write -> event at a second client): "
                       f"median {statistics.median(trips) * 1e3:.1f} ms, p95 {pct(trips, 0.95) * 1e3:.1f} ms")
+                bench_columns(server, c, tid)
         finally:
             server.stop()
 

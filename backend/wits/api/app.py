@@ -10,7 +10,7 @@ from fastapi.staticfiles import StaticFiles
 
 from ..version import __version__
 from ..bootstrap import first_start
-from .encoded import GZIP_MIN_BYTES
+from .encoded import GZIP_LEVEL, GZIP_MIN_BYTES
 from ..warmup import warm_up
 from ..plans.preparation import Preparer
 from ..plans.running import PlanRunner
@@ -75,10 +75,10 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     document_errors(app)
     app.add_middleware(BodyLimit, max_bytes=settings.max_upload_mb * 1024 * 1024)
     app.add_middleware(RequestGate, limit=POOL_CONNECTIONS - 4)  # 4 left for event streams
-    # Large answers (a simulation's columns: MBs of JSON) compressed for clients that accept gzip, at a
-    # moderate level (9 costs several times the CPU for a few per cent). Images are compressed already
-    # and float32 grids gain little for much CPU: both are sent as they are.
-    app.add_middleware(GZipMiddleware, minimum_size=GZIP_MIN_BYTES, compresslevel=5,
+    # Large answers compressed for clients that accept gzip, at the level of plans/running.py (the
+    # cached simulations and states bring their own gzip). Images are compressed already and float32
+    # grids gain little for much CPU: both are sent as they are.
+    app.add_middleware(GZipMiddleware, minimum_size=GZIP_MIN_BYTES, compresslevel=GZIP_LEVEL,
                        exclude_content_types=(*DEFAULT_EXCLUDED_CONTENT_TYPES, "application/octet-stream"))
     app.add_middleware(SecurityHeaders)  # outermost: also on the body limit's 413
     for module in (health, auth, users, rovers, terrains, plans, hazards, simulation, interchange, events, docs):

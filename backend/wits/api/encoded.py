@@ -6,7 +6,7 @@ from __future__ import annotations
 from fastapi import Request, Response
 
 from ..plans.columnar import MEDIA_TYPE as ARROW
-from ..plans.running import EncodedJson
+from ..plans.running import GZIP_LEVEL, EncodedJson  # noqa: F401 (GZIP_LEVEL: the middleware's too)
 
 GZIP_MIN_BYTES = 4096  # smaller answers are not worth compressing (the GZip middleware's threshold too)
 

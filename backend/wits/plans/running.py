@@ -32,6 +32,11 @@ from .terrains import TerrainCache
 
 SETTINGS = set(PlanSettings.model_fields)  # the part of a SimulateIn that is a PlanSettings
 
+# gzip level of every answer. Measured on an 865 kB simulation: level 1 takes 8 ms for 322 kB, level 5
+# 32 ms for 297 kB, level 6 50 ms for 295 kB. At 1 the CPU saved outweighs the 8 % more bytes even at
+# 10 Mbit/s; a stateless simulate spent 58 % of its CPU in gzip at level 6.
+GZIP_LEVEL = 1
+
 
 class EncodedJson:
     """A JSON answer encoded once; its gzip, and its Arrow form (:mod:`~wits.plans.columnar`, the sample
@@ -60,7 +65,7 @@ class EncodedJson:
         key = (kind, gzipped)
         if key not in self._forms:  # two requests racing here both encode: harmless, and no lock on the way
             if gzipped:
-                self._forms[key] = gzip.compress(self.form(kind), compresslevel=6, mtime=0)
+                self._forms[key] = gzip.compress(self.form(kind), compresslevel=GZIP_LEVEL, mtime=0)
             elif kind == "arrow":
                 self._forms[key] = to_arrow(from_json(self.body), self.columns_at)
             else:
