@@ -27,7 +27,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from loadgen import MIX, Stats, Target, User  # noqa: E402
+from loadgen import ARROW, MIX, Stats, Target, User  # noqa: E402
 from pg import Cluster  # noqa: E402
 from server import Server  # noqa: E402
 
@@ -117,6 +117,22 @@ def report(stats: Stats, base: Stats, users: list[User]) -> int:
     return sum(stats.errors.values()) + sum(base.errors.values()) + len(wrong)
 
 
+async def burst(servers, tokens, targets) -> list[float]:
+    """Every user opens its plan in the same instant, on a revision nobody has opened yet (each plan just
+    changed): the worst start of a session, and the one the staggered session above does not have."""
+    import httpx
+
+    async def one(i):
+        server, target = servers[i % 2], targets[i % len(targets)]
+        async with httpx.AsyncClient(base_url=server.url, timeout=60,
+                                     headers={"Authorization": f"Bearer {tokens[i]}", **ARROW}) as http:
+            t0 = time.perf_counter()
+            (await http.get(f"/api/plans/{target.plan_id}/state")).raise_for_status()
+            return time.perf_counter() - t0
+
+    return list(await asyncio.gather(*(one(i) for i in range(USERS))))
+
+
 def main() -> int:
     cluster = Cluster()
     servers = []
@@ -151,7 +167,17 @@ def main() -> int:
               f"PostgreSQL, {len(targets)} plans, {os.cpu_count()} CPUs (load average {os.getloadavg()[0]:.1f}); "
               f"{stats.requests / wall:.0f} requests/s; "
               f"CPU: servers {cpu[0]:.0f} s + {cpu[1]:.0f} s, load generator {time.process_time() - me0:.0f} s")
-        return 1 if report(stats, base, users) else 0
+        failed = report(stats, base, users)
+        with servers[0].client() as admin:  # a new revision of every plan: nothing of it is cached yet
+            for t in targets:
+                admin.post(f"/api/plans/{t.plan_id}/hazards", json={"x": 50, "y": 50, "radius": 0.3, "comment": "burst",
+                                                                    "revision": admin.get(f"/api/plans/{t.plan_id}")
+                                                                    .json()["revision"]}).raise_for_status()
+        times = asyncio.run(burst(servers, tokens, targets))
+        print(f"burst: {USERS} users open their plans at once, each plan at a new revision: p50 "
+              f"{pct(times, .5) * 1e3:.0f} ms, p95 {pct(times, .95) * 1e3:.0f} ms, max {max(times) * 1e3:.0f} ms "
+              f"(baseline: open plan alone, p50 {pct(base.latencies['open plan'], .5) * 1e3:.0f} ms)")
+        return 1 if failed else 0
     finally:
         for s in servers:
             s.stop()

@@ -16,8 +16,10 @@ from dataclasses import dataclass, field
 from datetime import datetime, timezone
 
 import httpx
+from wits.plans.columnar import MEDIA_TYPE, read_arrow
 from websockets.asyncio.client import connect
 
+ARROW = {"Accept": MEDIA_TYPE}
 MIX = {"open plan": 0.30, "edit hazard": 0.35, "edit waypoints": 0.15, "simulate": 0.20}
 MAX_TRIES = 50
 
@@ -95,6 +97,8 @@ class User:
     async def run(self, deadline: float, think_s: float, mix=MIX) -> None:
         limits = httpx.Limits(max_connections=4, max_keepalive_connections=4)
         async with httpx.AsyncClient(base_url=self.base_url, headers=self.headers, timeout=60, limits=limits) as http:
+            if think_s:  # people arrive over a think time, not all in the same millisecond (that burst: bench_ops)
+                await asyncio.sleep(self.rng.uniform(0, 2 * think_s))
             await self.timed("open plan", http)
             while time.monotonic() < deadline:
                 op = self.rng.choices(list(mix), weights=list(mix.values()))[0]
@@ -123,8 +127,10 @@ class User:
 
     # -- operations -------------------------------------------------------------------------------
     async def open_plan(self, http) -> None:
-        """As the web app opens a plan: one request for the plan, its hazards, waypoints and simulation."""
-        state = (await self.call(http, "GET", f"/api/plans/{self.target.plan_id}/state")).json()
+        """As the web app opens a plan: one request for the plan, its hazards, waypoints and simulation,
+        the columns as an Arrow stream (read with pyarrow, as the app reads them with apache-arrow)."""
+        r = await self.call(http, "GET", f"/api/plans/{self.target.plan_id}/state", headers=ARROW)
+        state, _path, _columns = read_arrow(r.content)
         self.revision = max(self.revision, state["revision"])
         self.hazards = state["hazards"]
 
@@ -166,4 +172,4 @@ class User:
         hazards = [{k: h[k] for k in ("x", "y", "radius")} for h in self.hazards]
         body = {"terrain_id": self.target.terrain_id, "waypoints": perturbed(self.target.route, self.rng),
                 "hazards": hazards, "step": 0.05}
-        await self.call(http, "POST", "/api/simulate", json=body)
+        await self.call(http, "POST", "/api/simulate", json=body, headers=ARROW)  # as the app asks for it

@@ -26,12 +26,15 @@ from .limits import BodyLimit
 from .gate import RequestGate
 from .openapi import document_errors
 from .security import SecurityHeaders
-from .live import Wakeups
+from .live import PlanFeeds, Wakeups
 from .routers import auth, docs, events, hazards, health, interchange, plans, rovers, simulation, terrains, users
 from .routers import detection
 from .routers import repair
 from .routers import tiles
 
+
+
+STREAM_CONNECTIONS = 4  # database connections the event streams' reads share (api/live.PlanFeeds)
 
 
 def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
@@ -71,10 +74,12 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     app.state.preparer = Preparer(sessions, settings.data_dir)
     app.state.images = ImageCache()
     app.state.wakeups = wakeups
+    app.state.feeds = PlanFeeds(lambda plan_id, after: events.read_events(sessions, plan_id, after),
+                                slots=STREAM_CONNECTIONS)
     errors.install(app)
     document_errors(app)
     app.add_middleware(BodyLimit, max_bytes=settings.max_upload_mb * 1024 * 1024)
-    app.add_middleware(RequestGate, limit=POOL_CONNECTIONS - 4)  # 4 left for event streams
+    app.add_middleware(RequestGate, limit=POOL_CONNECTIONS - STREAM_CONNECTIONS)  # the rest: event streams
     # Large answers compressed for clients that accept gzip, at the level of plans/running.py (the
     # cached simulations and states bring their own gzip). Images are compressed already and float32
     # grids gain little for much CPU: both are sent as they are.

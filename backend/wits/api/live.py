@@ -43,6 +43,51 @@ class Wakeups:
             loop.call_soon_threadsafe(event.set)
 
 
+class PlanFeeds:
+    """Reads of a plan's event log shared by the streams of this process, and at most ``slots`` at once.
+
+    After a write, every stream of the plan wakes and asks for the events after the same id: one
+    database read answers them all. And however many streams wake together, their reads take at
+    most ``slots`` connections, the ones the request gate leaves for them (api/gate.py), so a burst
+    of wake-ups never makes admitted requests wait for a connection.
+
+    ``read(plan_id, after)`` is the (blocking) read, run in the thread pool.
+
+    Examples
+    --------
+    >>> calls = []
+    >>> feeds = PlanFeeds(lambda plan_id, after: calls.append((plan_id, after)) or [{"event_id": after + 1}])
+    >>> async def three_streams():
+    ...     return await asyncio.gather(*(feeds.after(7, 41) for _ in range(3)))
+    >>> asyncio.run(three_streams()), calls
+    ([[{'event_id': 42}], [{'event_id': 42}], [{'event_id': 42}]], [(7, 41)])
+    """
+
+    def __init__(self, read, slots: int = 4):
+        self._read = read
+        self._slots_n = slots
+        self._slots: asyncio.Semaphore | None = None
+        self._pending: dict[tuple[int, int], asyncio.Future] = {}
+
+    async def after(self, plan_id: int, after: int) -> list[dict]:
+        """The plan's events after event ``after``, in order."""
+        key = (plan_id, after)
+        pending = self._pending.get(key)
+        if pending is None:
+            pending = asyncio.ensure_future(self._one_read(plan_id, after))
+            self._pending[key] = pending
+            pending.add_done_callback(lambda _done: self._pending.pop(key, None))
+        return await asyncio.shield(pending)  # one stream going away does not cancel the others' read
+
+    async def _one_read(self, plan_id: int, after: int) -> list[dict]:
+        from starlette.concurrency import run_in_threadpool
+
+        if self._slots is None:  # made on first use, inside the server's event loop
+            self._slots = asyncio.Semaphore(self._slots_n)
+        async with self._slots:
+            return await run_in_threadpool(self._read, plan_id, after)
+
+
 def event_json(event) -> dict:
     """A stored event as the socket sends it: a :class:`~wits.plans.payloads.PlanEvent`."""
     return PlanEvent.of(event).model_dump(mode="json")

@@ -59,11 +59,16 @@ class EncodedJson:
         self.body = body
         self.columns_at = columns_at
         self._forms: dict[tuple[str, bool], bytes] = {("json", False): body}
+        self._lock = threading.RLock()  # a form is made once, however many ask for it at the same time
 
     def form(self, kind: str, gzipped: bool = False) -> bytes:
         """The answer as ``"json"`` or ``"arrow"``, gzip-compressed or not."""
         key = (kind, gzipped)
-        if key not in self._forms:  # two requests racing here both encode: harmless, and no lock on the way
+        if key in self._forms:
+            return self._forms[key]
+        with self._lock:
+            if key in self._forms:
+                return self._forms[key]
             if gzipped:
                 self._forms[key] = gzip.compress(self.form(kind), compresslevel=GZIP_LEVEL, mtime=0)
             elif kind == "arrow":
@@ -105,6 +110,7 @@ class ResultCache:
         self.size = size
         self._items: OrderedDict[tuple[int, int], SimulationRun] = OrderedDict()
         self._lock = threading.Lock()
+        self._making: dict = {}  # key -> the lock of the one request making it
 
     def get(self, key) -> SimulationRun | None:
         with self._lock:
@@ -118,6 +124,33 @@ class ResultCache:
             self._items[key] = value
             while len(self._items) > self.size:
                 self._items.popitem(last=False)
+
+    def get_or_make(self, key, make):
+        """The answer under ``key``, made by ``make()`` if missing, once however many ask at the same time.
+
+        A plan's new revision is asked for by everyone who has it open at once (each of them heard of
+        the change): one of them computes it, the others wait for that and take it.
+
+        Examples
+        --------
+        >>> cache = ResultCache()
+        >>> cache.get_or_make((1, 2), lambda: "made"), cache.get_or_make((1, 2), lambda: "made again")
+        ('made', 'made')
+        """
+        value = self.get(key)
+        if value is not None:
+            return value
+        with self._lock:
+            making = self._making.setdefault(key, threading.Lock())
+        with making:
+            value = self.get(key)
+            if value is None:
+                value = make()
+                self.put(key, value)
+        with self._lock:
+            if self._making.get(key) is making:
+                del self._making[key]
+        return value
 
 
 class PlanRunner:
@@ -145,30 +178,23 @@ class PlanRunner:
 
     def simulation(self, db, plan) -> SimulationRun:
         """The plan's simulation at its current revision, computed once per revision."""
-        key = plan_key(plan)
-        run = self.results.get(key)
-        if run is None:
+        def make() -> SimulationRun:
             if len(plan.waypoints) < 2:
-                run = SimulationRun(no_route(plan.revision))
-            else:
-                inputs = inputs_of(plan)
-                result = simulate(self.terrain(db, plan.terrain_id), inputs.rover, inputs.waypoints, inputs.hazards,
-                                  **inputs.engine_kwargs())
-                run = SimulationRun({"revision": plan.revision, **simulation_json(result)})
-            self.results.put(key, run)
-        return run
+                return SimulationRun(no_route(plan.revision))
+            inputs = inputs_of(plan)
+            result = simulate(self.terrain(db, plan.terrain_id), inputs.rover, inputs.waypoints, inputs.hazards,
+                              **inputs.engine_kwargs())
+            return SimulationRun({"revision": plan.revision, **simulation_json(result)})
+
+        return self.results.get_or_make(plan_key(plan), make)
 
     def state(self, db, plan) -> EncodedJson:
         """The plan's :class:`~wits.plans.state.PlanState` JSON: the plan, its hazards, its waypoints and
         the simulation, all at the plan's current revision (made once per revision: all of it is that
         revision's)."""
-        key = plan_key(plan)
-        answer = self.states.get(key)
-        if answer is None:
-            answer = EncodedJson(state_json(service.plan_out(plan), [service.hazard_out(h) for h in plan.hazards],
-                                            plan.waypoints, self.simulation(db, plan).body), ("simulation", "samples"))
-            self.states.put(key, answer)
-        return answer
+        return self.states.get_or_make(plan_key(plan), lambda: EncodedJson(
+            state_json(service.plan_out(plan), [service.hazard_out(h) for h in plan.hazards], plan.waypoints,
+                       self.simulation(db, plan).body), ("simulation", "samples")))
 
     def simulate(self, db, data: SimulateIn) -> SimulationRun:
         """The stateless ``POST /api/simulate``: ``wits.simulate`` on a stored terrain, nothing kept."""

@@ -11,9 +11,12 @@ from sqlalchemy.orm import Session, sessionmaker
 from .values import refuse_nul
 
 
-# Connections a process may open (pool size + overflow); api/gate.py admits fewer requests than this.
-POOL_SIZE, POOL_OVERFLOW = 10, 10
-POOL_CONNECTIONS = POOL_SIZE + POOL_OVERFLOW
+# Connections a process keeps open; api/gate.py admits fewer requests than this. They stay open: an
+# overflow connection is closed when it comes back, and under load that meant a new PostgreSQL
+# connection (a backend process forked, authenticated) for many requests. The small overflow is a
+# reserve for what the gate does not count (a socket's authorisation, the terrain preparer).
+POOL_SIZE, POOL_OVERFLOW = 20, 5
+POOL_CONNECTIONS = POOL_SIZE
 
 
 def make_engine(url: str) -> Engine:

@@ -72,8 +72,9 @@ def _same_origin(websocket: WebSocket) -> bool:
     return origin.split("://", 1)[-1] == websocket.headers.get("host", "")
 
 
-def _fetch(app, plan_id: int, after: int) -> list[dict]:
-    with app.state.sessions() as db:
+def read_events(sessions, plan_id: int, after: int) -> list[dict]:
+    """The plan's events after event ``after`` as the socket sends them (the read of api/live.PlanFeeds)."""
+    with sessions() as db:
         return [event_json(e) for e in store.events_after(db, plan_id, after)]
 
 
@@ -108,7 +109,7 @@ async def plan_events(websocket: WebSocket, plan_id: int,
     receiver = asyncio.ensure_future(websocket.receive())
     try:
         while True:
-            for message in await run_in_threadpool(_fetch, app, plan_id, last):
+            for message in await app.state.feeds.after(plan_id, last):
                 await websocket.send_json(message)
                 last = message["event_id"]
             await wait(entry[1], receiver, poll_s)
