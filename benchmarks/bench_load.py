@@ -119,18 +119,23 @@ def report(stats: Stats, base: Stats, users: list[User]) -> int:
 
 async def burst(servers, tokens, targets) -> list[float]:
     """Every user opens its plan in the same instant, on a revision nobody has opened yet (each plan just
-    changed): the worst start of a session, and the one the staggered session above does not have."""
+    changed): the worst start of a session, and the one the staggered session above does not have.
+    Each user has its own client, made (and connected) before the clock starts."""
     import httpx
 
-    async def one(i):
-        server, target = servers[i % 2], targets[i % len(targets)]
-        async with httpx.AsyncClient(base_url=server.url, timeout=60,
-                                     headers={"Authorization": f"Bearer {tokens[i]}", **ARROW}) as http:
+    clients = [httpx.AsyncClient(base_url=servers[i % 2].url, timeout=60,
+                                 headers={"Authorization": f"Bearer {tokens[i]}", **ARROW}) for i in range(USERS)]
+    try:
+        await asyncio.gather(*(c.get("/api/health") for c in clients))  # connections open, as a browser's are
+
+        async def one(i):
             t0 = time.perf_counter()
-            (await http.get(f"/api/plans/{target.plan_id}/state")).raise_for_status()
+            (await clients[i].get(f"/api/plans/{targets[i % len(targets)].plan_id}/state")).raise_for_status()
             return time.perf_counter() - t0
 
-    return list(await asyncio.gather(*(one(i) for i in range(USERS))))
+        return list(await asyncio.gather(*(one(i) for i in range(USERS))))
+    finally:
+        await asyncio.gather(*(c.aclose() for c in clients))
 
 
 def main() -> int:

@@ -151,7 +151,7 @@ class PlanState:
     Examples
     --------
     >>> state = client.plan_state(plan.id)                          # doctest: +SKIP
-    >>> state.revision == state.plan.revision == state.simulation.revision
+    >>> state.revision == state.plan.revision == state.simulation.revision  # doctest: +SKIP
     True
     """
 
