@@ -65,23 +65,66 @@ def to_arrow(document: dict, path: tuple[str, ...] = ("samples",)) -> bytes:
     import pyarrow as pa
 
     rest, samples = _split(document, path)
-    columns, fields = [], []
+    arrays = {}
     for name, values in (samples or {}).items():
         kind = KINDS.get(name, "float")
-        array = pa.array(values, type=pa.string()).dictionary_encode() if kind == "class" else \
-            pa.array(values, type=_arrow_type(kind))
+        arrays[name] = pa.array(values, type=pa.string()).dictionary_encode().cast(_arrow_type(kind)) \
+            if kind == "class" else pa.array(values, type=_arrow_type(kind))
+    return _stream(arrays if samples is not None else None, rest, path)
+
+
+def columns_to_arrow(columns: dict | None, document: dict, path: tuple[str, ...] = ("samples",)) -> bytes:
+    """The Arrow IPC stream of numpy sample ``columns`` (NaN and infinities become nulls, as the JSON's
+    None) and the rest of the ``document`` (its samples null at ``path``); :func:`from_arrow` of it
+    equals the JSON document of the same values, without going through JSON.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> cols = {"s": np.array([0.0, 0.5]), "z": np.array([1.0, np.nan]), "flags": np.array([0, 4]),
+    ...         "hazard_class": np.array(["safe", "risky"]), "wheel_z": np.zeros((2, 6))}
+    >>> doc = from_arrow(columns_to_arrow(cols, {"revision": 3, "samples": None}))
+    >>> doc["samples"]["z"], doc["samples"]["flags"], doc["samples"]["wheel_z"][1][:2]
+    ([1.0, None], [0, 4], [0.0, 0.0])
+    """
+    import numpy as np
+    import pyarrow as pa
+
+    arrays = {}
+    for name, a in (columns or {}).items():
+        kind = KINDS.get(name, "float")
         if kind == "class":
-            array = array.cast(_arrow_type(kind))
-        columns.append(array)
-        fields.append(pa.field(name, array.type))
-    metadata = {DOCUMENT_KEY: to_json(rest, inf_nan_mode="null"), SAMPLES_KEY: ".".join(path).encode()}
-    if samples is None:
-        metadata[SAMPLES_KEY] = b""  # no samples at all (a plan without a route): null stays null
+            arrays[name] = pa.array(np.asarray(a, dtype=str)).dictionary_encode().cast(_arrow_type(kind))
+        elif kind == "int":
+            arrays[name] = pa.array(np.asarray(a, dtype=np.int32))
+        elif kind == "wheels":
+            flat = np.ascontiguousarray(a, dtype=np.float64).ravel()
+            arrays[name] = pa.FixedSizeListArray.from_arrays(pa.array(flat, mask=~np.isfinite(flat)), 6)
+        else:
+            values = np.asarray(a, dtype=np.float64)
+            arrays[name] = pa.array(values, mask=~np.isfinite(values))
+    return _stream(arrays if columns is not None else None, document, path)
+
+
+def rewrap(stream: bytes, document: dict, path: tuple[str, ...]) -> bytes:
+    """The columns of an Arrow ``stream`` of ours under another document (e.g. a simulation's columns in
+    its plan's state): the record batch is reused as it is, only the metadata is new."""
+    _old, old_path, table = read_arrow(stream)
+    return _stream({name: table.column(name).combine_chunks() for name in table.column_names} if old_path else None,
+                   document, path)
+
+
+def _stream(arrays: dict | None, document: dict, path: tuple[str, ...]) -> bytes:
+    import pyarrow as pa
+
+    metadata = {DOCUMENT_KEY: to_json(document, inf_nan_mode="null"),
+                SAMPLES_KEY: ".".join(path).encode() if arrays is not None else b""}
+    fields = [pa.field(name, array.type) for name, array in (arrays or {}).items()]
     schema = pa.schema(fields, metadata=metadata)
     sink = pa.BufferOutputStream()
     with pa.ipc.new_stream(sink, schema) as writer:
         if fields:
-            writer.write_batch(pa.record_batch(columns, schema=schema))
+            writer.write_batch(pa.record_batch(list(arrays.values()), schema=schema))
     return sink.getvalue().to_pybytes()
 
 

@@ -25,9 +25,9 @@ from .inputs import engine_hazards, inputs_of
 from .repair import Proposal, RepairIn, proposal
 from .schema import SimulateIn
 from .simulation import no_route
-from .simulation import to_json as simulation_json
-from .state import state_json
-from .columnar import to_arrow
+from .simulation import json_columns, to_parts
+from .state import STATE_COLUMNS, state_head, state_json
+from .columnar import columns_to_arrow, rewrap, to_arrow
 from .terrains import TerrainCache
 
 SETTINGS = set(PlanSettings.model_fields)  # the part of a SimulateIn that is a PlanSettings
@@ -39,10 +39,13 @@ GZIP_LEVEL = 1
 
 
 class EncodedJson:
-    """A JSON answer encoded once; its gzip, and its Arrow form (:mod:`~wits.plans.columnar`, the sample
-    columns at ``columns_at``) made once, when first asked for. A cached answer is then sent as bytes,
-    not validated, encoded and compressed again per request (gzip of a ~1 MB simulation costs more CPU
-    than the request's other work together).
+    """An answer in the forms a client may ask for, each made once, when first asked for: its JSON
+    (``body``), its Arrow stream (:mod:`~wits.plans.columnar`, the sample columns at ``columns_at``),
+    and the gzip of each. A cached answer is then sent as bytes, not validated, encoded and compressed
+    again per request (gzip of a ~1 MB simulation costs more CPU than the request's other work together).
+
+    ``body`` is the JSON, or ``json`` and ``arrow`` make those forms (by default the Arrow stream is made
+    from the JSON).
 
     Examples
     --------
@@ -55,45 +58,54 @@ class EncodedJson:
     {'a': 1, 'samples': {'s': [0.0, 0.5]}}
     """
 
-    def __init__(self, body: bytes, columns_at: tuple[str, ...] = ("samples",)):
-        self.body = body
+    def __init__(self, body: bytes | None = None, columns_at: tuple[str, ...] = ("samples",), *, json=None,
+                 arrow=None):
         self.columns_at = columns_at
-        self._forms: dict[tuple[str, bool], bytes] = {("json", False): body}
+        self._makers = {"json": json or (lambda: body),
+                        "arrow": arrow or (lambda: to_arrow(from_json(self.body), self.columns_at))}
+        self._forms: dict[tuple[str, bool], bytes] = {}
         self._lock = threading.RLock()  # a form is made once, however many ask for it at the same time
+
+    @property
+    def body(self) -> bytes:
+        """The JSON form."""
+        return self.form("json")
 
     def form(self, kind: str, gzipped: bool = False) -> bytes:
         """The answer as ``"json"`` or ``"arrow"``, gzip-compressed or not."""
         key = (kind, gzipped)
         if key in self._forms:
             return self._forms[key]
+        if kind not in self._makers:
+            raise ValueError(f"no form {kind!r}")
         with self._lock:
-            if key in self._forms:
-                return self._forms[key]
-            if gzipped:
-                self._forms[key] = gzip.compress(self.form(kind), compresslevel=GZIP_LEVEL, mtime=0)
-            elif kind == "arrow":
-                self._forms[key] = to_arrow(from_json(self.body), self.columns_at)
-            else:
-                raise ValueError(f"no form {kind!r}")
+            if key not in self._forms:
+                self._forms[key] = gzip.compress(self.form(kind), compresslevel=GZIP_LEVEL, mtime=0) if gzipped \
+                    else self._makers[kind]()
         return self._forms[key]
 
 
 class SimulationRun(EncodedJson):
-    """One simulation, kept as its JSON (``body``): a cached 10^5-sample plan costs its ~20 MB of text, not
-    ~4 times that as Python lists, and is sent as it is. ``data`` decodes it (for the file exports).
+    """One simulation: its sample columns (numpy, rounded as the answers carry them) and the rest of its
+    document. The JSON and the Arrow forms are both made from those, each only when first asked for:
+    the web app and ``wits.Client`` ask for Arrow, and its columns never pass through JSON text. A
+    cached 10^5-sample plan costs its ~20 MB of columns, not ~4 times that as Python lists. ``data``
+    is the document as a dict (for the file exports).
 
     Infinities and NaN outside the columns (a turn's margin with no hazard) are null, as in the schema.
     """
 
-    def __init__(self, data: dict):
+    def __init__(self, columns: dict | None, rest: dict):
+        self.columns, self.rest = columns, rest
         # null for NaN/inf (a turn's margin with no hazard): pydantic_core writes ``Infinity`` by default,
         # which no browser's JSON.parse accepts.
-        super().__init__(to_json(data, inf_nan_mode="null"))
+        super().__init__(json=lambda: to_json(self.data, inf_nan_mode="null"),
+                         arrow=lambda: columns_to_arrow(self.columns, self.rest))
 
     @property
     def data(self) -> dict:
-        """The :class:`~wits.plans.simulation.Simulation`-shaped dict (decoded anew each time)."""
-        return from_json(self.body)
+        """The :class:`~wits.plans.simulation.Simulation`-shaped dict (lists made anew each time)."""
+        return {**self.rest, "samples": None if self.columns is None else json_columns(self.columns)}
 
 
 def plan_key(plan) -> tuple:
@@ -180,11 +192,12 @@ class PlanRunner:
         """The plan's simulation at its current revision, computed once per revision."""
         def make() -> SimulationRun:
             if len(plan.waypoints) < 2:
-                return SimulationRun(no_route(plan.revision))
+                return SimulationRun(None, no_route(plan.revision))
             inputs = inputs_of(plan)
             result = simulate(self.terrain(db, plan.terrain_id), inputs.rover, inputs.waypoints, inputs.hazards,
                               **inputs.engine_kwargs())
-            return SimulationRun({"revision": plan.revision, **simulation_json(result)})
+            columns, rest = to_parts(result)
+            return SimulationRun(columns, {"revision": plan.revision, **rest})
 
         return self.results.get_or_make(plan_key(plan), make)
 
@@ -192,15 +205,20 @@ class PlanRunner:
         """The plan's :class:`~wits.plans.state.PlanState` JSON: the plan, its hazards, its waypoints and
         the simulation, all at the plan's current revision (made once per revision: all of it is that
         revision's)."""
-        return self.states.get_or_make(plan_key(plan), lambda: EncodedJson(
-            state_json(service.plan_out(plan), [service.hazard_out(h) for h in plan.hazards], plan.waypoints,
-                       self.simulation(db, plan).body), ("simulation", "samples")))
+        def make() -> EncodedJson:
+            head = state_head(service.plan_out(plan), [service.hazard_out(h) for h in plan.hazards], plan.waypoints)
+            simulation = self.simulation(db, plan)
+            document = {**from_json(head), "simulation": {**simulation.rest, "samples": None}}
+            return EncodedJson(json=lambda: state_json(head, simulation.body),
+                               arrow=lambda: rewrap(simulation.form("arrow"), document, STATE_COLUMNS))
+
+        return self.states.get_or_make(plan_key(plan), make)
 
     def simulate(self, db, data: SimulateIn) -> SimulationRun:
         """The stateless ``POST /api/simulate``: ``wits.simulate`` on a stored terrain, nothing kept."""
         result = simulate(self.terrain(db, data.terrain_id), data.rover, [(w.x, w.y) for w in data.waypoints],
                           engine_hazards(data.hazards), **data.model_dump(include=SETTINGS))
-        return SimulationRun(simulation_json(result))
+        return SimulationRun(*to_parts(result))
 
     def detect(self, db, plan, data: DetectIn | None) -> DetectOut:
         """Suggested hazards on the plan's terrain for its rover (nothing is stored)."""

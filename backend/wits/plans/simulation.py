@@ -140,6 +140,34 @@ class Simulation(_Out):
     message: str | None = Field(None, description="why there is no simulation (then samples is null)")
 
 
+def to_parts(result: SimulationResult) -> tuple[dict[str, np.ndarray], dict]:
+    """A :class:`SimulationResult` as its sample columns (numpy, floats rounded to 6 decimals, NaN and
+    infinities kept) and the rest of its :class:`Simulation` document (plain JSON values).
+
+    Both answer forms are made of these: :func:`to_json` (None for NaN and infinities) and the Arrow
+    stream (:func:`wits.plans.columnar.columns_to_arrow`, nulls there), so they carry the same values.
+    """
+    columns = {}
+    for name, column in result.samples.items():
+        a = np.asarray(column)
+        columns[name] = np.round(a, 6) if a.dtype.kind == "f" else a
+    rest = {
+        "samples": None,
+        "segments": [{"start_s": a, "end_s": b, "class": c} for a, b, c in result.segments],
+        "violations": result.violations,
+        "summary": result.summary,
+        "hazards": [h.model_dump() for h in result.hazards],
+        "turns": result.turns,
+    }
+    return columns, rest
+
+
+def json_columns(columns: dict[str, np.ndarray]) -> dict[str, list]:
+    """Sample columns as JSON lists: None where a float is NaN or infinite."""
+    return {name: (np.where(np.isfinite(a), a, None) if a.dtype.kind == "f" else a).tolist()
+            for name, a in columns.items()}
+
+
 def to_json(result: SimulationResult) -> dict:
     """A :class:`SimulationResult` as a :class:`Simulation`-shaped dict of plain lists.
 
@@ -153,22 +181,8 @@ def to_json(result: SimulationResult) -> dict:
     >>> Simulation.model_validate(body).segments[0].class_, body["samples"]["margin_m"][0]
     ('safe', None)
     """
-    samples = {}
-    for name, column in result.samples.items():
-        a = np.asarray(column)
-        if a.dtype.kind == "f":
-            rounded = np.round(a, 6)
-            samples[name] = np.where(np.isfinite(rounded), rounded, None).tolist()
-        else:
-            samples[name] = a.tolist()
-    return {
-        "samples": samples,
-        "segments": [{"start_s": a, "end_s": b, "class": c} for a, b, c in result.segments],
-        "violations": result.violations,
-        "summary": result.summary,
-        "hazards": [h.model_dump() for h in result.hazards],
-        "turns": result.turns,
-    }
+    columns, rest = to_parts(result)
+    return {**rest, "samples": json_columns(columns)}
 
 
 def no_route(revision: int) -> dict:

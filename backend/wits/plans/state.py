@@ -36,8 +36,16 @@ class _Head(BaseModel):
     waypoints: list[Waypoint]
 
 
-def state_json(plan: Plan, hazards: list[Hazard], waypoints: list[Waypoint], simulation: bytes) -> bytes:
-    """The :class:`PlanState` JSON of these parts; ``simulation`` is the simulation's JSON as it is sent.
+STATE_COLUMNS = ("simulation", "samples")  # where a state's sample columns sit (its Arrow form)
+
+
+def state_head(plan: Plan, hazards: list[Hazard], waypoints: list[Waypoint]) -> bytes:
+    """The JSON of a :class:`PlanState` without its simulation (the revision is the plan's)."""
+    return _Head(revision=plan.revision, plan=plan, hazards=hazards, waypoints=waypoints).model_dump_json().encode()
+
+
+def state_json(head: bytes, simulation: bytes) -> bytes:
+    """The :class:`PlanState` JSON of a :func:`state_head` and the simulation's JSON as it is sent.
 
     Examples
     --------
@@ -46,11 +54,10 @@ def state_json(plan: Plan, hazards: list[Hazard], waypoints: list[Waypoint], sim
     >>> now = datetime(2026, 1, 1, tzinfo=timezone.utc)
     >>> plan = Plan(id=3, name="p", terrain_id=1, rover="m2020", settings=PlanSettings(), revision=4,
     ...             created_at=now, updated_at=now)
-    >>> body = state_json(plan, [], [], b'{"samples":null,"segments":[],"violations":[],"summary":null,'
-    ...                                 b'"hazards":[],"turns":[],"revision":4,"message":"no route"}')
+    >>> body = state_json(state_head(plan, [], []), b'{"samples":null,"segments":[],"violations":[],'
+    ...                   b'"summary":null,"hazards":[],"turns":[],"revision":4,"message":"no route"}')
     >>> state = PlanState.model_validate_json(body)
     >>> state.revision, state.plan.id, state.simulation.message
     (4, 3, 'no route')
     """
-    head = _Head(revision=plan.revision, plan=plan, hazards=hazards, waypoints=waypoints).model_dump_json()
-    return b"".join([head[:-1].encode(), b',"simulation":', simulation, b"}"])
+    return b"".join([head[:-1], b',"simulation":', simulation, b"}"])
