@@ -102,3 +102,16 @@ def test_the_document_describes_the_answers_sent(admin):
     assert list(geojson) == ["application/geo+json"]  # what it sends; it said application/json
     if_match = next(p for p in doc["paths"]["/api/plans/{plan_id}"]["patch"]["parameters"] if p["in"] == "header")
     assert if_match["schema"]["type"] == "string" and "pattern" in if_match["schema"]  # not "string or null"
+
+
+@pytest.mark.parametrize("body, field", [
+    ({"size_m": 1863.11, "seed": 2147483647, "cell_size": 1.4254}, "size_m"),  # 92 s of generation before
+    ({"size_m": 400, "cell_size": 0.05}, "cell_size"),                       # 8000 cells a side
+])
+def test_a_synthetic_terrain_beyond_one_requests_work_is_a_clear_422(admin, body, field):
+    r = admin.post("/api/terrains/synthetic", json={"name": "contract.too-big", **body})
+    assert r.status_code == 422, r.text
+    error = r.json()["error"]
+    assert error["code"] == "invalid_input" and error["field"] == field
+    assert "500" in error["message"] or "4096" in error["message"]
+    assert not [t for t in admin.get("/api/terrains").json() if t["name"] == "contract.too-big"]

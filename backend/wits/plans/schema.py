@@ -4,7 +4,7 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator
 
 from ..rover.geometry import RoverGeometry
 from ..traverse.settings import JsonInt, PlanSettings, StrictIn as _In, Waypoint
@@ -73,17 +73,27 @@ class Change(BaseModel):
     waypoints: list[Waypoint]
 
 
+# What one request may ask the generator for. Its rocks grow with the area: 100 m takes 0.2 s here,
+# 500 m at 0.2 m 4 s, and 1863 m (allowed before) 92 s, holding a worker all that time.
+MAX_SYNTHETIC_M = 500.0
+MAX_SYNTHETIC_SIDE = 4096  # cells a side: 16.8 M cells, 67 MB of float32
+
+
 class SyntheticTerrainIn(_In):
     name: str = Field("Synthetic Mars terrain", min_length=1, max_length=200, pattern=NO_NUL)
     seed: JsonInt = Field(0, ge=0, le=2**31 - 1)
-    size_m: float = Field(100.0, gt=1, le=2000)
-    cell_size: float = Field(0.1, ge=0.02, le=10)
+    size_m: float = Field(100.0, gt=1, le=MAX_SYNTHETIC_M, description="side of the square terrain [m]")
+    cell_size: float = Field(0.1, ge=0.02, le=10, description=f"cell side [m]; size_m / cell_size is at most "
+                                                              f"{MAX_SYNTHETIC_SIDE} cells")
 
-    @model_validator(mode="after")
-    def _size(self):
-        if self.size_m / self.cell_size > 8192:
-            raise ValueError("size_m / cell_size must be at most 8192 cells a side")
-        return self
+    @field_validator("cell_size")
+    @classmethod
+    def _cells(cls, cell_size: float, info: ValidationInfo) -> float:
+        size = info.data.get("size_m")  # absent when size_m itself was refused
+        if size is not None and size / cell_size > MAX_SYNTHETIC_SIDE + 0.5:
+            raise ValueError(f"size_m / cell_size is {size / cell_size:.0f} cells a side; one request makes at "
+                             f"most {MAX_SYNTHETIC_SIDE}: choose a larger cell_size")
+        return cell_size
 
 
 class TilesInfo(BaseModel):

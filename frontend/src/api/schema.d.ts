@@ -1785,6 +1785,7 @@ export interface components {
         SyntheticTerrainIn: {
             /**
              * Cell Size
+             * @description cell side [m]; size_m / cell_size is at most 4096 cells
              * @default 0.1
              */
             cell_size: number;
@@ -1800,6 +1801,7 @@ export interface components {
             seed: number;
             /**
              * Size M
+             * @description side of the square terrain [m]
              * @default 100
              */
             size_m: number;
