@@ -1,7 +1,7 @@
 import { describe, expect, it, vi } from "vitest";
 import type { Api, Hazard, Plan, PlanState, Simulation } from "../src/api/client";
 import type { PlanEvent } from "../src/api/live";
-import { addHazard, editSettings, editWaypoints } from "../src/state/commands";
+import { addHazard, editSettings, editWaypoints, importWaypoints } from "../src/state/commands";
 import { applyEvent, changedBy, HAZARDS, NOT_HAZARDS, reload, write } from "../src/state/planWrites";
 import { type PlanView, Store } from "../src/state/store";
 
@@ -91,6 +91,24 @@ describe("commands refresh what they change", () => {
     expect(spy.updatePlan).toHaveBeenCalledWith(PLAN_ID, { settings, rover: "m2020" }, 4);
     expect(spy.hazards).not.toHaveBeenCalled();
     expect(store.get().view!.plan.revision).toBe(5);
+  });
+});
+
+describe("a waypoints import", () => {
+  it("shows the waypoints the server read from the file, from its answer alone", async () => {
+    const store = storeAt(4);
+    const { spy } = fakeApi(4);
+    const read = [{ x: 1, y: 2 }, { x: 3, y: 4 }];
+    const importPoints = vi.fn(async (_plan: number, _what: string, _file: File, _based: number) =>
+      ({ revision: 5, plan_id: PLAN_ID, count: 2, hazards: [], waypoints: read }));
+    const waypoints = vi.fn();
+    const counted: number[] = [];
+    await importWaypoints({ api: { ...spy, importPoints, waypoints } as unknown as Api, store },
+      new File(["x,y"], "w.csv"), (n) => counted.push(n)).run();
+    expect(importPoints.mock.calls[0][3]).toBe(4);
+    expect(waypoints).not.toHaveBeenCalled();
+    expect(store.get().view!.waypoints).toEqual(read);
+    expect([store.get().view!.revision, counted]).toEqual([5, [2]]);
   });
 });
 

@@ -134,8 +134,6 @@ export class Api {
   plan = (id: number) => this.request<Plan>("GET", `/api/plans/${id}`);
   terrain = (id: number) => this.request<TerrainOut>("GET", `/api/terrains/${id}`);
   hazards = (planId: number) => this.request<Hazard[]>("GET", `/api/plans/${planId}/hazards`);
-  waypoints = (planId: number) =>
-    this.request<Schemas["Waypoints"]>("GET", `/api/plans/${planId}/waypoints`);
   // The simulation's columns travel as an Arrow stream (api/columns.ts); JSON is the fallback of any server.
   simulation = (planId: number) =>
     this.request<Simulation>("GET", `/api/plans/${planId}/simulation`, undefined, BINARY);

@@ -104,11 +104,9 @@ export function importWaypoints(ctx: AppContext, file: File, onDone: (count: num
     label: "import waypoints",
     run: async () => {
       before = ctx.store.get().view!.waypoints;
-      // The file's waypoints are the server's reading of it: fetched, not guessed.
-      const r = await write(ctx, NOT_HAZARDS, async (plan, revision) => {
-        const imported = await ctx.api.importPoints(plan, "waypoints", file, revision);
-        return { ...imported, waypoints: (await ctx.api.waypoints(plan)).waypoints };
-      }, (answer) => ({ waypoints: answer.waypoints }));
+      // The file's waypoints are the server's reading of it: its answer carries them, not guessed here.
+      const r = await write(ctx, NOT_HAZARDS, (plan, revision) => ctx.api.importPoints(plan, "waypoints", file, revision),
+        (answer) => ({ waypoints: answer.waypoints }));
       onDone(r.count);
     },
     undo: () => setWaypoints(ctx, before),
