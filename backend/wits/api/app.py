@@ -33,7 +33,6 @@ from .routers import repair
 from .routers import tiles
 
 
-
 STREAM_CONNECTIONS = 4  # database connections the event streams' reads share (api/live.PlanFeeds)
 
 

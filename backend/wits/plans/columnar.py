@@ -41,38 +41,6 @@ def _arrow_type(kind: str):
             "wheels": pa.list_(pa.float64(), 6)}[kind]
 
 
-def _split(document: dict, path: tuple[str, ...]) -> tuple[dict, dict | None]:
-    """``document`` without the samples at ``path`` (set to null there), and those samples."""
-    head, *rest = path
-    if not rest:
-        return {**document, head: None}, document.get(head)
-    inner = document.get(head)
-    if inner is None:
-        return document, None
-    without, samples = _split(inner, tuple(rest))
-    return {**document, head: without}, samples
-
-
-def to_arrow(document: dict, path: tuple[str, ...] = ("samples",)) -> bytes:
-    """The Arrow IPC stream of a JSON-shaped ``document`` whose sample columns sit at ``path``.
-
-    Examples
-    --------
-    >>> doc = {"revision": 3, "samples": {"s": [0.0, 0.5], "z": [1.0, None], "hazard_class": ["safe", "risky"]}}
-    >>> from_arrow(to_arrow(doc)) == doc
-    True
-    """
-    import pyarrow as pa
-
-    rest, samples = _split(document, path)
-    arrays = {}
-    for name, values in (samples or {}).items():
-        kind = KINDS.get(name, "float")
-        arrays[name] = pa.array(values, type=pa.string()).dictionary_encode().cast(_arrow_type(kind)) \
-            if kind == "class" else pa.array(values, type=_arrow_type(kind))
-    return _stream(arrays if samples is not None else None, rest, path)
-
-
 def columns_to_arrow(columns: dict | None, document: dict, path: tuple[str, ...] = ("samples",)) -> bytes:
     """The Arrow IPC stream of numpy sample ``columns`` (NaN and infinities become nulls, as the JSON's
     None) and the rest of the ``document`` (its samples null at ``path``); :func:`from_arrow` of it
@@ -142,7 +110,7 @@ def read_arrow(data: bytes):
 
 
 def from_arrow(data: bytes) -> dict:
-    """The JSON document of an Arrow stream made by :func:`to_arrow`, samples back as lists."""
+    """The JSON document of an Arrow stream made by :func:`columns_to_arrow`, samples back as lists."""
     document, path, table = read_arrow(data)
     if not path:
         return document

@@ -2,9 +2,9 @@
 
 One :class:`PlanRunner` per application (``api/app.py`` makes it) holds the caches: the loaded
 terrains, and the last simulations and plan states, keyed by plan and revision (:func:`plan_key`),
-since a revision never changes. Those are kept as their encoded JSON (and its gzip, once asked
-for), so a repeated ``GET …/simulation`` or ``…/state`` of a big plan sends bytes instead of
-encoding and compressing them again.
+since a revision never changes. Each keeps the forms it was asked for (JSON, Arrow, their gzip),
+so a repeated ``GET …/simulation`` or ``…/state`` of a big plan sends bytes instead of encoding and
+compressing them again.
 """
 from __future__ import annotations
 
@@ -25,9 +25,9 @@ from .inputs import engine_hazards, inputs_of
 from .repair import Proposal, RepairIn, proposal
 from .schema import SimulateIn
 from .simulation import no_route
-from .simulation import json_columns, to_parts
+from .simulation import to_document, to_parts
 from .state import STATE_COLUMNS, state_head, state_json
-from .columnar import columns_to_arrow, rewrap, to_arrow
+from .columnar import columns_to_arrow, rewrap
 from .terrains import TerrainCache
 
 SETTINGS = set(PlanSettings.model_fields)  # the part of a SimulateIn that is a PlanSettings
@@ -44,25 +44,22 @@ class EncodedJson:
     and the gzip of each. A cached answer is then sent as bytes, not validated, encoded and compressed
     again per request (gzip of a ~1 MB simulation costs more CPU than the request's other work together).
 
-    ``body`` is the JSON, or ``json`` and ``arrow`` make those forms (by default the Arrow stream is made
-    from the JSON).
+    ``json`` and ``arrow`` make those two forms.
 
     Examples
     --------
     >>> import gzip
-    >>> answer = EncodedJson(b'{"a": 1, "samples": {"s": [0.0, 0.5]}}')
+    >>> from wits.plans.columnar import columns_to_arrow, from_arrow
+    >>> answer = EncodedJson(json=lambda: b'{"a": 1, "samples": null}',
+    ...                      arrow=lambda: columns_to_arrow(None, {"a": 1, "samples": None}))
     >>> gzip.decompress(answer.form("json", gzipped=True)) == answer.body
     True
-    >>> from wits.plans.columnar import from_arrow
     >>> from_arrow(answer.form("arrow"))
-    {'a': 1, 'samples': {'s': [0.0, 0.5]}}
+    {'a': 1, 'samples': None}
     """
 
-    def __init__(self, body: bytes | None = None, columns_at: tuple[str, ...] = ("samples",), *, json=None,
-                 arrow=None):
-        self.columns_at = columns_at
-        self._makers = {"json": json or (lambda: body),
-                        "arrow": arrow or (lambda: to_arrow(from_json(self.body), self.columns_at))}
+    def __init__(self, *, json, arrow):
+        self._makers = {"json": json, "arrow": arrow}
         self._forms: dict[tuple[str, bool], bytes] = {}
         self._lock = threading.RLock()  # a form is made once, however many ask for it at the same time
 
@@ -105,7 +102,7 @@ class SimulationRun(EncodedJson):
     @property
     def data(self) -> dict:
         """The :class:`~wits.plans.simulation.Simulation`-shaped dict (lists made anew each time)."""
-        return {**self.rest, "samples": None if self.columns is None else json_columns(self.columns)}
+        return to_document(self.columns, self.rest)
 
 
 def plan_key(plan) -> tuple:
@@ -120,18 +117,18 @@ class ResultCache:
 
     def __init__(self, size: int = 32):
         self.size = size
-        self._items: OrderedDict[tuple[int, int], SimulationRun] = OrderedDict()
+        self._items: OrderedDict[tuple, EncodedJson] = OrderedDict()
         self._lock = threading.Lock()
         self._making: dict = {}  # key -> the lock of the one request making it
 
-    def get(self, key) -> SimulationRun | None:
+    def get(self, key) -> EncodedJson | None:
         with self._lock:
             if key in self._items:
                 self._items.move_to_end(key)
                 return self._items[key]
         return None
 
-    def put(self, key, value: SimulationRun) -> None:
+    def put(self, key, value: EncodedJson) -> None:
         with self._lock:
             self._items[key] = value
             while len(self._items) > self.size:

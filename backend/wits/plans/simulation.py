@@ -3,7 +3,8 @@
 One model per part, used by the API (response schema), by :class:`wits.Client` (it validates
 the answer against them) and, generated, by the TypeScript. The server does not build the
 models for an answer: ~10^5 samples × 20 columns would cost more to validate than to simulate,
-so :func:`to_json` shapes the result and the models describe it (tests check that they agree).
+so :func:`to_parts` and :func:`to_document` shape the result and the models describe it (tests check
+that they agree).
 """
 from __future__ import annotations
 
@@ -144,7 +145,7 @@ def to_parts(result: SimulationResult) -> tuple[dict[str, np.ndarray], dict]:
     """A :class:`SimulationResult` as its sample columns (numpy, floats rounded to 6 decimals, NaN and
     infinities kept) and the rest of its :class:`Simulation` document (plain JSON values).
 
-    Both answer forms are made of these: :func:`to_json` (None for NaN and infinities) and the Arrow
+    Both answer forms are made of these: :func:`to_document` (None for NaN and infinities) and the Arrow
     stream (:func:`wits.plans.columnar.columns_to_arrow`, nulls there), so they carry the same values.
     """
     columns = {}
@@ -168,21 +169,19 @@ def json_columns(columns: dict[str, np.ndarray]) -> dict[str, list]:
             for name, a in columns.items()}
 
 
-def to_json(result: SimulationResult) -> dict:
-    """A :class:`SimulationResult` as a :class:`Simulation`-shaped dict of plain lists.
-
-    Floats are rounded to 6 decimals; NaN and infinities (no pose, no hazard) become None.
+def to_document(columns: dict[str, np.ndarray] | None, rest: dict) -> dict:
+    """The :class:`Simulation`-shaped dict of plain lists of :func:`to_parts`' two halves: None where a
+    float is NaN or infinite (no pose, no hazard); no columns at all is ``samples: None``.
 
     Examples
     --------
     >>> import wits
     >>> t = wits.Terrain.synthetic(seed=1, size_m=20, cell_size=0.2)
-    >>> body = to_json(wits.simulate(t, "m2020", [(5, 5), (15, 5)], step=0.5))
+    >>> body = to_document(*to_parts(wits.simulate(t, "m2020", [(5, 5), (15, 5)], step=0.5)))
     >>> Simulation.model_validate(body).segments[0].class_, body["samples"]["margin_m"][0]
     ('safe', None)
     """
-    columns, rest = to_parts(result)
-    return {**rest, "samples": json_columns(columns)}
+    return {**rest, "samples": None if columns is None else json_columns(columns)}
 
 
 def no_route(revision: int) -> dict:
