@@ -8,7 +8,7 @@ from ..rover.flags import NO_POSE, VIOLATIONS, PoseFlag
 from ..rover.poses import MODES, solve_poses
 from ..rovers import resolve
 from ..terrain.grid import Terrain
-from .hazards import FilledHazards, Hazard, HazardIndex, as_hazards
+from .hazards import FilledHazards, HazardIndex, as_hazards
 from .path import sample_path
 from .result import CLASSES, Columns, SimulationResult, classify  # noqa: F401 (their former home)
 from .settings import check_distances
