@@ -175,12 +175,14 @@ def test_a_hazard_file_imports_all_or_nothing_in_one_revision(admin, plan):
     stale = admin.post(f"/api/plans/{pid}/hazards/import", files={"file": ("h.csv", good)},
                        headers={"If-Match": f'"{rev}"'})
     assert stale.status_code == 409
+    # Adding, like adding one hazard, needs no basis (docs/design.md §8.1); a plan revision given is checked.
     unnamed = admin.post(f"/api/plans/{pid}/hazards/import", files={"file": ("h.csv", good)})
-    assert unnamed.status_code == 428
+    assert unnamed.status_code == 200 and unnamed.json()["revision"] == rev + 3, unnamed.text
+    assert {h["version"] for h in unnamed.json()["hazards"]} == {rev + 3}
     empty = admin.post(f"/api/plans/{pid}/hazards/import", files={"file": ("h.csv", b"x,y,radius\n")},
-                       headers={"If-Match": f'"{rev + 2}"'})
+                       headers={"If-Match": f'"{rev + 3}"'})
     assert empty.status_code == 422 and empty.json()["error"]["field"] == "file"
-    assert admin.get(f"/api/plans/{pid}").json()["revision"] == rev + 2
+    assert admin.get(f"/api/plans/{pid}").json()["revision"] == rev + 3
 
 
 def test_a_waypoint_file_replaces_the_waypoints(admin, plan):

@@ -326,17 +326,24 @@ def test_creations_answer_201_with_the_location_of_what_they_made(app, admin, te
     assert admin.get(imported.headers["location"]).json() == imported.json()
 
 
-def test_versioned_reads_answer_the_revision_as_etag_that_if_match_takes_back(admin, terrain):
+def test_versioned_reads_answer_a_version_as_etag_that_if_match_takes_back(admin, terrain):
     plan = admin.post("/api/plans", json={"name": "models.etag", "terrain_id": terrain["id"]}).json()
     hazard = admin.post(f"/api/plans/{plan['id']}/hazards", json={"x": 10, "y": 12, "radius": 1}).json()["hazard"]
     revision = plan["revision"] + 1
-    for path in (f"/api/plans/{plan['id']}", f"/api/plans/{plan['id']}/hazards",
-                 f"/api/plans/{plan['id']}/hazards/{hazard['id']}", f"/api/plans/{plan['id']}/waypoints",
-                 f"/api/plans/{plan['id']}/state"):
-        assert admin.get(path).headers["etag"] == f'"{revision}"', path
+    assert hazard["version"] == revision
+    tags = {f"/api/plans/{plan['id']}": revision, f"/api/plans/{plan['id']}/hazards": revision,
+            f"/api/plans/{plan['id']}/state": revision,
+            f"/api/plans/{plan['id']}/hazards/{hazard['id']}": hazard["version"],
+            f"/api/plans/{plan['id']}/waypoints": plan["waypoints_version"]}  # untouched since the plan was made
+    for path, version in tags.items():
+        assert admin.get(path).headers["etag"] == f'"v{version}"', path
     tag = admin.get(f"/api/plans/{plan['id']}/hazards/{hazard['id']}").headers["etag"]
     changed = admin.put(f"/api/plans/{plan['id']}/hazards/{hazard['id']}", json={"x": 11, "y": 12, "radius": 2},
                         headers={"If-Match": tag})
     assert changed.status_code == 200 and changed.json()["revision"] == revision + 1, changed.text
+    assert changed.json()["hazard"]["version"] == revision + 1
     stale = admin.delete(f"/api/plans/{plan['id']}/hazards/{hazard['id']}", headers={"If-Match": tag})
-    assert stale.status_code == 409 and stale.json()["error"]["current_revision"] == revision + 1
+    error = stale.json()["error"]
+    assert stale.status_code == 409 and error["code"] == "edit_conflict", stale.text
+    assert error["current_revision"] == revision + 1 and error["current_version"] == revision + 1
+    assert error["current"] == changed.json()["hazard"] and error["changed_by"] == "admin"

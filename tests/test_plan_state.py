@@ -52,8 +52,9 @@ def test_the_state_equals_the_separate_resources_of_its_revision(admin, terrain,
     assert r.status_code == 200 and r.headers["content-type"] == "application/json", r.text
     state, parts = r.json(), separate(admin, pid)
     revision = parts["plan"]["revision"]
-    assert r.headers["etag"] == f'"{revision}"'
+    assert r.headers["etag"] == f'"v{revision}"'
     assert state["revision"] == revision == parts["waypoints"]["revision"] == parts["simulation"]["revision"]
+    assert state["plan"]["waypoints_version"] == parts["waypoints"]["version"]
     assert state["plan"] == parts["plan"]
     assert state["hazards"] == parts["hazards"] and [h["comment"] for h in state["hazards"]] == ["rock 0", "rock 1"]
     assert state["waypoints"] == parts["waypoints"]["waypoints"]

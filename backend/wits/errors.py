@@ -66,6 +66,30 @@ class ConflictError(WitsError):
         self.current_revision = current_revision
 
 
+class EditConflict(ConflictError):
+    """The object a write changes was changed by someone else after the version the write names.
+
+    ``what`` names the object (``"hazard"``, ``"waypoints"``, ``"settings"``, ``"plan"``: its name and
+    rover); ``current`` is it as it is now (None: deleted), ``current_version`` its version, and
+    ``changed_by`` / ``changed_at`` who changed it last and when (ISO 8601), so that a user can choose
+    between their edit and the colleague's.
+    """
+
+    code = "edit_conflict"
+
+    def __init__(self, message: str, *, current_revision: int, what: str, current: dict | None,
+                 current_version: int | None, changed_by: str | None = None, changed_at: str | None = None,
+                 field: str | None = "If-Match"):
+        super().__init__(message, current_revision=current_revision, field=field)
+        self.what, self.current, self.current_version = what, current, current_version
+        self.changed_by, self.changed_at = changed_by, changed_at
+
+    def details(self) -> dict:
+        """The fields the API adds to its error body for this conflict."""
+        return {"object": self.what, "current": self.current, "current_version": self.current_version,
+                "changed_by": self.changed_by, "changed_at": self.changed_at}
+
+
 class AlreadyExistsError(WitsError):
     """A new thing would take a name that is taken (a user name); HTTP 409 with code ``exists``."""
 

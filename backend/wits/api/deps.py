@@ -2,7 +2,6 @@
 terrain, the plan runner, the revision."""
 from __future__ import annotations
 
-import re
 from typing import Annotated
 
 from fastapi import Depends, Header, Path, Request
@@ -10,6 +9,7 @@ from sqlalchemy.orm import Session
 
 from ..accounts import at_least
 from ..errors import AuthError, ForbiddenError, InputError
+from ..plans.basis import TAG, Basis, combined
 from ..plans.running import PlanRunner
 from ..storage import accounts as users
 from ..storage import read_snapshot
@@ -145,21 +145,13 @@ ScientistPlan = Annotated[PlanRecord, Depends(plan_access("scientist"))]
 PlannerPlan = Annotated[PlanRecord, Depends(plan_access("planner"))]
 
 
-REVISION_TAG = r'^(W/)?"?([0-9]+)"?$'  # ASCII digits only: str.isdigit() also passes "²", which int() refuses
-
-
 # Typed str, not str | None: a header is never null, and the documented schema should not say it may be.
-def if_match(if_match: Annotated[str, Header(json_schema_extra={"pattern": REVISION_TAG})] = None) -> int | None:
-    """The revision a write is based on, from ``If-Match: "<revision>"``."""
-    if if_match is None:
-        return None
-    match = re.match(REVISION_TAG, if_match.strip())
-    if match is None:
-        raise InputError(f"If-Match must be a revision number, got {if_match!r}", field="If-Match")
-    return int(match[2])
+def if_match(if_match: Annotated[str, Header(json_schema_extra={"pattern": TAG})] = None) -> Basis | None:
+    """What a write is based on, from ``If-Match``: ``"v<version>"`` or the plan revision ``"<revision>"``."""
+    return None if if_match is None else Basis.parse(if_match)
 
 
-IfMatch = Annotated[int | None, Depends(if_match)]
+IfMatch = Annotated[Basis | None, Depends(if_match)]
 
 
 def plan_runner(request: Request) -> PlanRunner:
@@ -182,8 +174,6 @@ def plan_terrain(plan: Annotated[PlanRecord, Depends(load_plan)], db: DbSession,
 PlanTerrain = Annotated[Terrain, Depends(plan_terrain)]
 
 
-def based_on(header: int | None, body_revision: int | None) -> int | None:
-    """The header wins; both given and different is a contradiction."""
-    if header is not None and body_revision is not None and header != body_revision:
-        raise InputError("If-Match and the body's revision disagree", field="revision")
-    return header if header is not None else body_revision
+def based_on(header: Basis | None, body_revision: int | None) -> Basis | None:
+    """The header wins; both given and naming different numbers is a contradiction."""
+    return combined(header, body_revision)

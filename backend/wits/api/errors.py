@@ -33,6 +33,8 @@ def install(app: FastAPI) -> None:
     async def _wits(_request: Request, exc: e.WitsError):
         status = next(code for cls, code in STATUS if isinstance(exc, cls))
         extra = {"current_revision": exc.current_revision} if isinstance(exc, e.ConflictError) else {}
+        if isinstance(exc, e.EditConflict):
+            extra.update(exc.details())
         if isinstance(exc, e.ImportRowsError):
             extra["rows"] = exc.rows
         headers = {"WWW-Authenticate": "Bearer"} if status == 401 else None

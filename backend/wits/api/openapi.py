@@ -20,10 +20,19 @@ STREAMED = (PlanEvent,)
 
 
 class ErrorDetail(BaseModel):
-    code: str = Field(description="machine-readable: not_found, stale_revision, invalid_input, bad_rows, ...")
+    code: str = Field(description="machine-readable: not_found, stale_revision, edit_conflict, invalid_input, "
+                                  "bad_rows, ...")
     message: str
     field: str | None = Field(None, description="the input that was wrong (dotted for nested fields)")
     current_revision: int | None = Field(None, description="409: the plan's revision now")
+    object: str | None = Field(None, description="409 edit_conflict: what changed (hazard, waypoints, settings, "
+                                                 "plan: its name and rover)")
+    current: dict[str, Any] | None = Field(None, description="409 edit_conflict: that object as it is now "
+                                                             "(a Hazard, a Plan, or {waypoints, version}); "
+                                                             "null: it was deleted")
+    current_version: int | None = Field(None, description="409 edit_conflict: its version now")
+    changed_by: str | None = Field(None, description="409 edit_conflict: who changed it last")
+    changed_at: str | None = Field(None, description="409 edit_conflict: when (ISO 8601)")
     rows: list[dict[str, Any]] | None = Field(None, description="422 bad_rows: a refused file's bad lines")
     retry_after: int | None = Field(None, description="429: seconds to wait (also the Retry-After header)")
 
@@ -39,10 +48,12 @@ WHY = {
     401: "no valid credentials (a token, or a session cookie)",
     403: "the caller's role does not allow this (or a cookie session sent no X-CSRF-Token)",
     404: "something the request names does not exist",
-    409: "the plan changed since the revision the write is based on; current_revision is the new one",
+    409: ("what the write changes was changed since the version it is based on (edit_conflict, with the object as "
+          "it is now), or the plan since the plan revision it names (stale_revision); current_revision is the "
+          "plan's now"),
     413: "the request body is over the server's limit",
     422: "invalid input; field names it",
-    428: "a change must name the revision it is based on (If-Match, or revision in the body)",
+    428: "a change must name what it is based on (If-Match: a version or the plan revision, or revision in the body)",
 }
 
 
@@ -114,10 +125,15 @@ def _document_if_match(method: str, operation: dict) -> None:
         if parameter["in"] == "header" and parameter["name"].lower() == "if-match":
             if method == "delete":
                 parameter["required"] = True
-                parameter["description"] = 'the revision the deletion is based on, as "<revision>" (428 without it)'
+                parameter["description"] = ('what the deletion is based on (428 without it): "v<version>", the '
+                                            "version of what it deletes (refused only if that changed since), or "
+                                            'the plan revision "<revision>" (refused if anything changed)')
             else:
-                parameter["description"] = ('the revision the change is based on, as "<revision>"; or `revision` '
-                                            "in the body (428 with neither, where the change needs one)")
+                parameter["description"] = ('what the change is based on: "v<version>", the version of the object '
+                                            "it changes, or any revision it was read at (refused only if that "
+                                            'object changed since); or the plan revision "<revision>", also as '
+                                            "`revision` in the body (refused if anything in the plan changed). "
+                                            "428 with neither, where the change needs one")
 
 
 def _name(status: int) -> str:

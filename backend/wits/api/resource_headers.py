@@ -1,4 +1,4 @@
-"""Headers that name resources: ``Location`` on a creation, ``ETag`` (the plan revision) on a versioned read.
+"""Headers that name resources: ``Location`` on a creation, ``ETag`` (a version) on a versioned read.
 
 Scripts then read back (or link to) what they made without assembling the path from the body, as
 HTTP intends (RFC 9110 §10.2.2). Documented on each route through :data:`LOCATED`.
@@ -23,19 +23,21 @@ def located(response: Response, path: str) -> None:
     response.headers["Location"] = path
 
 
-# Reads of a plan's versioned state name the revision they show, as If-Match takes it back.
-VERSIONED = {200: {"headers": {"ETag": {"description": 'the plan\'s revision, as "<revision>": send it back as '
-                                                       "If-Match to change what was read",
+# Reads of a plan's versioned state name the version they show, as If-Match takes it back.
+VERSIONED = {200: {"headers": {"ETag": {"description": 'the version read, as "v<version>": one hazard\'s or the '
+                                                       "waypoints' own version, else the plan revision read. Send "
+                                                       "it back as If-Match to change what was read: refused only "
+                                                       "if that changed since",
                                         "schema": {"type": "string"}}}}}
 
 
-def tagged(response: Response, revision: int) -> None:
-    """Set ``ETag`` to the plan revision (a strong tag; the same form as If-Match).
+def tagged(response: Response, version: int) -> None:
+    """Set ``ETag`` to a version (a strong tag; the form If-Match takes back: docs/design.md §8.1).
 
     Examples
     --------
     >>> r = Response()
     >>> tagged(r, 12); r.headers["etag"]
-    '"12"'
+    '"v12"'
     """
-    response.headers["ETag"] = f'"{int(revision)}"'
+    response.headers["ETag"] = f'"v{int(version)}"'

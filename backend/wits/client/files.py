@@ -53,19 +53,19 @@ class FileMethods:
     def import_hazards(self, plan_id: int, file, *, filename: str | None = None,
                        revision: int | str | None = None) -> ImportResult:
         """Scientist: add every hazard of a CSV or GeoJSON file in one revision (or none, if a row is bad)."""
-        rev = None if revision is None else based_on(self._t, plan_id, revision)
-        return self._upload("POST", f"/api/plans/{int(plan_id)}/hazards/import", file, filename, rev)
+        base = based_on(self._t, plan_id, revision, needed=False)
+        return self._upload("POST", f"/api/plans/{int(plan_id)}/hazards/import", file, filename, base)
 
-    def import_waypoints(self, plan_id: int, file, *, revision: int | str, filename: str | None = None
-                         ) -> ImportResult:
-        """Scientist: replace the waypoints by those of a CSV or GeoJSON file."""
-        rev = based_on(self._t, plan_id, revision)
-        return self._upload("PUT", f"/api/plans/{int(plan_id)}/waypoints/import", file, filename, rev)
+    def import_waypoints(self, plan_id: int, file, *, revision: int | str | None = None, version: int | None = None,
+                         filename: str | None = None) -> ImportResult:
+        """Scientist: replace the waypoints by those of a CSV or GeoJSON file (``version``: the waypoints')."""
+        base = based_on(self._t, plan_id, revision, version)
+        return self._upload("PUT", f"/api/plans/{int(plan_id)}/waypoints/import", file, filename, base)
 
-    def _upload(self, method: str, path: str, file, filename: str | None, revision: int | None) -> ImportResult:
+    def _upload(self, method: str, path: str, file, filename: str | None, base: dict) -> ImportResult:
         name, data = _content(file, filename)
         media = MEDIA.get(Path(name).suffix.lower(), "application/octet-stream")
-        body = self._t.json(method, path, files={"file": (name, data, media)}, revision=revision)
+        body = self._t.json(method, path, files={"file": (name, data, media)}, **base)
         return ImportResult.model_validate(body)
 
     def detect(self, plan_id: int, **thresholds) -> Detection:

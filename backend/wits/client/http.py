@@ -12,8 +12,8 @@ from typing import Any
 
 import httpx
 
-from ..errors import (AlreadyExistsError, AuthError, ConflictError, ConnectionFailed, ForbiddenError, GeometryError,
-                      ImportRowsError, InputError, NotFoundError, NotReadyError, RevisionRequired, ServerError,
+from ..errors import (AlreadyExistsError, AuthError, ConflictError, ConnectionFailed, EditConflict, ForbiddenError,
+                      GeometryError, ImportRowsError, InputError, NotFoundError, NotReadyError, RevisionRequired, ServerError,
                       TerrainError, WitsError)
 
 DEFAULT_URL = "http://127.0.0.1:8000"
@@ -44,7 +44,12 @@ def error_from(response: httpx.Response) -> WitsError:
         exc = ServerError(f"HTTP {response.status_code} from {response.request.url}: {text}")
         exc.status = response.status_code
         return exc
-    if code == "stale_revision" or (response.status_code == 409 and code not in _BY_CODE):
+    if code == "edit_conflict":
+        exc = EditConflict(message, current_revision=error.get("current_revision"), what=error.get("object"),
+                           current=error.get("current"), current_version=error.get("current_version"),
+                           changed_by=error.get("changed_by"), changed_at=error.get("changed_at"),
+                           field=field or "If-Match")
+    elif code == "stale_revision" or (response.status_code == 409 and code not in _BY_CODE):
         exc = ConflictError(message, current_revision=error.get("current_revision"), field=field or "revision")
     elif code == "bad_rows":
         exc = ImportRowsError(message, rows=list(error.get("rows") or []), field=field)
@@ -79,10 +84,17 @@ class Transport:
         except httpx.InvalidURL as exc:
             raise InputError(f"not a server address: {exc}", field="url") from None
 
-    def request(self, method: str, path: str, *, revision: int | None = None, **kwargs) -> httpx.Response:
-        """Send one request; a 4xx/5xx answer raises its wits exception, a network failure ConnectionFailed."""
+    def request(self, method: str, path: str, *, revision: int | None = None, version: int | None = None,
+                **kwargs) -> httpx.Response:
+        """Send one request; a 4xx/5xx answer raises its wits exception, a network failure ConnectionFailed.
+
+        ``version`` is sent as ``If-Match: "v<version>"`` (refused only if what the write changes changed
+        since), else ``revision`` as ``If-Match: "<revision>"`` (refused if anything in the plan changed).
+        """
         headers = dict(kwargs.pop("headers", None) or {})
-        if revision is not None:
+        if version is not None:
+            headers["If-Match"] = f'"v{version}"'
+        elif revision is not None:
             headers["If-Match"] = f'"{revision}"'
         try:
             response = self._http.request(method, path, headers=headers, **kwargs)
@@ -105,7 +117,23 @@ class Transport:
         self._http.close()
 
 
-def based_on(transport: Transport, plan_id: int, revision) -> int:
+def based_on(transport: Transport, plan_id: int, revision, version=None, *, needed: bool = True) -> dict:
+    """What a write is based on, as :meth:`Transport.request` keywords: an object ``version`` (checked
+    against that object only), or a plan ``revision``, the caller's or with ``"latest"`` the plan's current
+    one (fetched now). ``needed``: one of the two must be given."""
+    if version is not None:
+        if isinstance(version, bool) or not isinstance(version, numbers.Integral):
+            raise InputError(f"must be the version the change is based on (an int), got {version!r}",
+                             field="version")
+        return {"version": int(version)}
+    if revision is None:
+        if needed:
+            raise InputError("give the plan revision (or the version) this change is based on", field="revision")
+        return {}
+    return {"revision": plan_revision(transport, plan_id, revision)}
+
+
+def plan_revision(transport: Transport, plan_id: int, revision) -> int:
     """The revision a write names: the caller's, or with ``"latest"`` the plan's current one (fetched now)."""
     if revision == "latest":
         return int(transport.json("GET", f"/api/plans/{int(plan_id)}")["revision"])

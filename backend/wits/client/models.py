@@ -177,7 +177,8 @@ class PlanState:
         try:
             plan = Plan.model_validate(body["plan"])
             hazards = [Hazard.model_validate(h) for h in body["hazards"]]
-            waypoints = Waypoints(waypoints=body["waypoints"], revision=body["revision"])
+            waypoints = Waypoints(waypoints=body["waypoints"], revision=body["revision"],
+                                  version=plan.waypoints_version)
         except (KeyError, TypeError, ValidationError) as exc:
             raise ServerError(f"the answer is not the API's plan state: {exc}") from None
         return cls(revision=int(body["revision"]), plan=plan, hazards=hazards, waypoints=waypoints,

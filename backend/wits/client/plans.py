@@ -1,10 +1,17 @@
 """Client methods for plans, their hazards and their waypoints.
 
-Writes to existing state name the revision they are based on (``revision=``,
-sent as ``If-Match``); a stale one raises :class:`~wits.errors.ConflictError`
-carrying ``current_revision``. ``revision="latest"`` fetches the plan's current
-revision just before the write: that opts out of the conflict check (the
-write wins over changes you have not seen), so use it only when you mean it.
+Writes to existing state name what they are based on, sent as ``If-Match``:
+
+- ``version=``: the version of the object the write changes (``hazard.version``,
+  ``waypoints.version``, ``plan.settings_version``, ``plan.version`` for the name
+  and rover), or a plan revision at which you read it. Only a change to the same
+  object since refuses the write: :class:`~wits.errors.EditConflict` carrying
+  the object as it is now (``current``), who changed it and when.
+- ``revision=``: the plan revision. Any change to the plan since refuses it:
+  :class:`~wits.errors.ConflictError` carrying ``current_revision``.
+  ``revision="latest"`` fetches the plan's current revision just before the
+  write: that opts out of the conflict check (the write wins over changes you
+  have not seen), so use it only when you mean it.
 """
 from __future__ import annotations
 
@@ -70,16 +77,19 @@ class PlanMethods:
             body["settings"] = _dump(settings)
         return Plan.model_validate(self._t.json("POST", "/api/plans", json=body))
 
-    def update_plan(self, plan_id: int, *, revision: Revision, name: str | None = None, rover=None,
-                    settings=None) -> Plan:
-        """Planner: change the name, rover or settings (whole settings object); returns the plan."""
+    def update_plan(self, plan_id: int, *, revision: Revision | None = None, version: int | None = None,
+                    name: str | None = None, rover=None, settings=None) -> Plan:
+        """Planner: change the name, rover or settings (whole settings object); returns the plan.
+
+        ``version``: ``plan.settings_version`` when changing the settings, ``plan.version`` the name or
+        rover (or a revision at which both were read)."""
         body = {k: _dump(v) for k, v in {"name": name, "rover": rover, "settings": settings}.items() if v is not None}
-        rev = based_on(self._t, plan_id, revision)
-        return Plan.model_validate(self._t.json("PATCH", f"/api/plans/{int(plan_id)}", json=body, revision=rev))
+        base = based_on(self._t, plan_id, revision, version)
+        return Plan.model_validate(self._t.json("PATCH", f"/api/plans/{int(plan_id)}", json=body, **base))
 
     def delete_plan(self, plan_id: int, *, revision: Revision) -> None:
         """Planner: delete the plan with its hazards, waypoints and history."""
-        self._t.json("DELETE", f"/api/plans/{int(plan_id)}", revision=based_on(self._t, plan_id, revision))
+        self._t.json("DELETE", f"/api/plans/{int(plan_id)}", **based_on(self._t, plan_id, revision))
 
     def hazards(self, plan_id: int) -> list[Hazard]:
         return [Hazard.model_validate(h) for h in self._t.json("GET", f"/api/plans/{int(plan_id)}/hazards")]
@@ -94,42 +104,48 @@ class PlanMethods:
         Adding needs no base revision; give one to add only if the plan has not changed since.
         """
         body = {"x": x, "y": y, "z": z, "radius": radius, "comment": comment, "source": source}
-        rev = None if revision is None else based_on(self._t, plan_id, revision)
-        answer = self._t.json("POST", f"/api/plans/{int(plan_id)}/hazards", json=body, revision=rev)
+        base = based_on(self._t, plan_id, revision, needed=False)
+        answer = self._t.json("POST", f"/api/plans/{int(plan_id)}/hazards", json=body, **base)
         return HazardWrite.model_validate(answer)
 
-    def update_hazard(self, plan_id: int, hazard_id: int, *, revision: Revision, x: float | None = None,
-                      y: float | None = None, radius: float | None = None, z: float | None = None,
+    def update_hazard(self, plan_id: int, hazard_id: int, *, revision: Revision | None = None,
+                      version: int | None = None, x: float | None = None, y: float | None = None,
+                      radius: float | None = None, z: float | None = None,
                       comment: str | None = None) -> HazardWrite:
         """Scientist: change a hazard; fields left out keep their value.
 
+        ``version``: the hazard's ``version`` as you read it (refused only if it changed since).
         ``z`` left out keeps the hazard's height, unless the centre moves: then
         it becomes the terrain height at the new centre.
         """
+        base = based_on(self._t, plan_id, revision, version)
         old = self.hazard(plan_id, hazard_id)
         moved = (x is not None and x != old.x) or (y is not None and y != old.y)
         body = {"x": old.x if x is None else x, "y": old.y if y is None else y,
                 "radius": old.radius if radius is None else radius,
                 "z": z if z is not None else (None if moved else old.z),
                 "comment": old.comment if comment is None else comment}
-        rev = based_on(self._t, plan_id, revision)
-        answer = self._t.json("PUT", f"/api/plans/{int(plan_id)}/hazards/{int(hazard_id)}", json=body, revision=rev)
+        answer = self._t.json("PUT", f"/api/plans/{int(plan_id)}/hazards/{int(hazard_id)}", json=body, **base)
         return HazardWrite.model_validate(answer)
 
-    def delete_hazard(self, plan_id: int, hazard_id: int, *, revision: Revision) -> int:
-        """Scientist: delete a hazard; returns the plan's new revision."""
-        rev = based_on(self._t, plan_id, revision)
+    def delete_hazard(self, plan_id: int, hazard_id: int, *, revision: Revision | None = None,
+                      version: int | None = None) -> int:
+        """Scientist: delete a hazard (``version``: its version as you read it); returns the plan's new revision."""
+        base = based_on(self._t, plan_id, revision, version)
         return int(self._t.json("DELETE", f"/api/plans/{int(plan_id)}/hazards/{int(hazard_id)}",
-                                revision=rev)["revision"])
+                                **base)["revision"])
 
     def waypoints(self, plan_id: int) -> Waypoints:
         """The plan's waypoints and the revision they were read at."""
         body = self._t.json("GET", f"/api/plans/{int(plan_id)}/waypoints")
         return Waypoints.model_validate(body)
 
-    def set_waypoints(self, plan_id: int, waypoints, *, revision: Revision) -> Change:
-        """Scientist: replace the waypoints (``[(x, y), ...]``, an (n, 2) array, dicts or models)."""
-        rev = based_on(self._t, plan_id, revision)
+    def set_waypoints(self, plan_id: int, waypoints, *, revision: Revision | None = None,
+                      version: int | None = None) -> Change:
+        """Scientist: replace the waypoints (``[(x, y), ...]``, an (n, 2) array, dicts or models).
+
+        ``version``: the waypoints' ``version`` as you read them (``plan.waypoints_version``)."""
+        base = based_on(self._t, plan_id, revision, version)
         body = self._t.json("PUT", f"/api/plans/{int(plan_id)}/waypoints", json={"waypoints": points(waypoints)},
-                            revision=rev)
+                            **base)
         return Change.model_validate(body)

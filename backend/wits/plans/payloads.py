@@ -25,8 +25,8 @@ class HazardWrite(BaseModel):
     --------
     >>> from datetime import datetime, timezone
     >>> now = datetime(2026, 1, 1, tzinfo=timezone.utc)
-    >>> h = Hazard(id=1, x=1, y=2, z=None, radius=1, comment="", source="manual", author="a", created_at=now,
-    ...            updated_at=now)
+    >>> h = Hazard(id=1, x=1, y=2, z=None, radius=1, comment="", source="manual", author="a", version=7,
+    ...            created_at=now, updated_at=now)
     >>> hazard, revision = HazardWrite(hazard=h, revision=7)
     >>> hazard.id, revision
     (1, 7)
@@ -58,13 +58,14 @@ class Waypoints(BaseModel):
 
     Examples
     --------
-    >>> wp = Waypoints(waypoints=[Waypoint(x=1, y=2), Waypoint(x=3, y=4)], revision=5)
+    >>> wp = Waypoints(waypoints=[Waypoint(x=1, y=2), Waypoint(x=3, y=4)], revision=5, version=5)
     >>> wp.array().tolist(), list(wp)[1]
     ([[1.0, 2.0], [3.0, 4.0]], 5)
     """
 
     waypoints: list[Waypoint]
     revision: int
+    version: int = Field(description='the revision that last changed them (If-Match: "v<version>" to replace them)')
 
     def __iter__(self):  # unpacks as (waypoints, revision)
         yield self.waypoints

@@ -32,7 +32,11 @@ class Plan(BaseModel):
     terrain_id: int
     rover: str | RoverGeometry
     settings: PlanSettings
-    revision: int
+    revision: int = Field(description="the plan's revision: every change to it raises this by one")
+    version: int = Field(description='the revision that last changed the name or rover (If-Match: "v<version>" '
+                                        "to change them)")
+    settings_version: int = Field(description="the revision that last changed the settings")
+    waypoints_version: int = Field(description="the revision that last changed the waypoints")
     created_at: datetime
     updated_at: datetime
 
@@ -56,6 +60,8 @@ class Hazard(BaseModel):
     comment: str
     source: str
     author: str
+    version: int = Field(description='the plan revision that last changed it (If-Match: "v<version>" to '
+                                        "change or delete it)")
     created_at: datetime
     updated_at: datetime
 
@@ -68,7 +74,7 @@ class WaypointsIn(_In):
 class Change(BaseModel):
     """What setting the waypoints answers: the waypoints written and the plan's new revision."""
 
-    revision: int
+    revision: int = Field(description="the plan's new revision, also the waypoints' new version")
     plan_id: int
     waypoints: list[Waypoint]
 

@@ -4,7 +4,7 @@ Routes call these; the caller commits. ``db`` is a storage session; SQL stays in
 """
 from __future__ import annotations
 
-from ..errors import InputError, NotFoundError, RevisionRequired, WitsError
+from ..errors import InputError, NotFoundError, WitsError
 from ..rovers import resolve
 from ..storage import accounts as users
 from ..storage import plans as store
@@ -12,6 +12,7 @@ from ..storage.models import utcnow
 from ..terrain import Terrain
 from ..terrain.prepare import read_meta
 from ..terrain.published import local_prepared, prepare_version
+from .basis import Basis, advance, required, unchanged
 from .inputs import rover_of
 from .payloads import Member, MemberRemoved
 from .schema import Hazard, HazardIn, Plan, PlanCreate, PlanSettings, PlanUpdate, TerrainOut, TilesInfo, WaypointsIn
@@ -29,21 +30,24 @@ def rover_field(rover) -> dict:
 
 def plan_out(record) -> Plan:
     return Plan(id=record.id, name=record.name, terrain_id=record.terrain_id, rover=rover_of(record),
-                settings=PlanSettings(**record.settings), revision=record.revision,
+                settings=PlanSettings(**record.settings), revision=record.revision, version=record.version,
+                settings_version=record.settings_version, waypoints_version=record.waypoints_version,
                 created_at=record.created_at, updated_at=record.updated_at)
 
 
 def hazard_out(record) -> Hazard:
     return Hazard(id=record.id, x=record.x, y=record.y, z=record.z, radius=record.radius, comment=record.comment,
-                  source=record.source, author=record.author, created_at=record.created_at,
-                  updated_at=record.updated_at)
+                  source=record.source, author=record.author, version=record.version,
+                  created_at=record.created_at, updated_at=record.updated_at)
 
 
-def needs_revision(based_on: int | None) -> int:
-    if based_on is None:
-        raise RevisionRequired("send the revision this change is based on (If-Match header or 'revision')",
-                               field="revision")
-    return based_on
+def _plan_now(plan) -> dict:
+    """The plan as a conflict answer shows it: as it was before the refused write raised its revision."""
+    return plan_out(plan).model_dump(mode="json") | {"revision": plan.revision - 1}
+
+
+def _waypoints_now(plan) -> dict:
+    return {"waypoints": plan.waypoints, "version": plan.waypoints_version}
 
 
 def create_synthetic_terrain(db, data, user, data_dir=None) -> object:
@@ -111,12 +115,19 @@ def create_plan(db, data: PlanCreate, user):
     return plan
 
 
-def update_plan(db, plan, data: PlanUpdate, based_on: int | None, user):
+def update_plan(db, plan, data: PlanUpdate, basis: Basis | None, user):
+    """Change the name and rover (object ``plan``) and/or the settings (object ``settings``)."""
     if data.name is None and data.rover is None and data.settings is None:
         raise InputError("nothing to change: give name, rover or settings", field="body")
     rover = rover_field(data.rover) if data.rover is not None else None  # an unknown rover is a 422 first
-    store.bump_revision(db, plan, needs_revision(based_on))  # then the revision: it locks the plan row
+    revision = advance(db, plan, required(basis))  # then the revision: it locks the plan row
     changes = {}
+    if data.name is not None or rover is not None:
+        unchanged(db, plan, basis, "plan", plan.version, lambda: _plan_now(plan))
+        plan.version = revision
+    if data.settings is not None:
+        unchanged(db, plan, basis, "settings", plan.settings_version, lambda: _plan_now(plan))
+        plan.settings_version = revision
     if data.name is not None:
         plan.name = changes["name"] = data.name
     if rover is not None:
@@ -136,23 +147,27 @@ def _check_on_terrain(terrain: Terrain, x: float, y: float, field: str | None = 
         raise InputError(f"({x:g}, {y:g}) is outside the terrain ({x0:g}..{x1:g}, {y0:g}..{y1:g})", field=field)
 
 
-def add_hazard(db, plan, terrain: Terrain, data: HazardIn, based_on: int | None, user):
+def add_hazard(db, plan, terrain: Terrain, data: HazardIn, basis: Basis | None, user):
+    """A new hazard needs no basis; a plan revision given is checked (the plan must still be at it)."""
     _check_on_terrain(terrain, data.x, data.y)
     z = data.z if data.z is not None else terrain.height_at(data.x, data.y)
-    store.bump_revision(db, plan, based_on)  # first, like every write: the plan row is locked before its children
+    revision = advance(db, plan, basis)  # first, like every write: the plan row is locked before its children
     hazard = store.add_hazard(db, plan, x=data.x, y=data.y, z=z, radius=data.radius, comment=data.comment,
-                              source=data.source, author=user.username)
+                              source=data.source, author=user.username, version=revision)
     event = store.log_event(db, plan, "hazard_added", {"hazard": hazard_out(hazard).model_dump(mode="json")},
                             user.username)
     return hazard, event
 
 
-def add_hazards(db, plan, terrain: Terrain, hazards: list[dict], based_on: int | None, user):
-    """Add many checked hazards (``{x, y, z, radius, comment, source}``) in one revision: all, or none."""
+def add_hazards(db, plan, terrain: Terrain, hazards: list[dict], basis: Basis | None, user):
+    """Add many checked hazards (``{x, y, z, radius, comment, source}``) in one revision: all, or none.
+
+    Like adding one, it needs no basis; a plan revision given is checked before any insert."""
     for i, h in enumerate(hazards):
         _check_on_terrain(terrain, h["x"], h["y"], f"hazards[{i}]")
-    store.bump_revision(db, plan, needs_revision(based_on))  # a stale import fails before any insert
-    ids = store.add_hazards(db, plan, with_heights(terrain, hazards, user.username))
+    revision = advance(db, plan, basis)
+    rows = [row | {"version": revision} for row in with_heights(terrain, hazards, user.username)]
+    ids = store.add_hazards(db, plan, rows)
     event = store.log_event(db, plan, "hazards_imported", {"count": len(ids), "ids": ids}, user.username)
     return ids, event
 
@@ -168,12 +183,14 @@ def with_heights(terrain: Terrain, hazards: list[dict], author: str) -> list[dic
     return rows
 
 
-def update_hazard(db, plan, terrain: Terrain, hazard_id: int, data: HazardIn, based_on: int | None, user):
+def update_hazard(db, plan, terrain: Terrain, hazard_id: int, data: HazardIn, basis: Basis | None, user):
     _check_on_terrain(terrain, data.x, data.y)
-    # The revision first: it locks the plan, so the hazard read next cannot vanish under a concurrent
-    # delete, and a write based on a stale revision is a 409 whatever happened to the hazard since.
-    store.bump_revision(db, plan, needs_revision(based_on))
+    # The revision first: it locks the plan, so the hazard read next cannot change or vanish under a
+    # concurrent write, and a stale plan revision is a 409 whatever happened to the hazard since.
+    revision = advance(db, plan, required(basis))
     hazard = store.get_hazard(db, plan, hazard_id)
+    unchanged(db, plan, basis, "hazard", hazard.version, lambda: hazard_out(hazard).model_dump(mode="json"))
+    hazard.version = revision
     hazard.x, hazard.y, hazard.radius, hazard.comment = data.x, data.y, data.radius, data.comment
     hazard.z = data.z if data.z is not None else terrain.height_at(data.x, data.y)
     hazard.updated_at = utcnow()
@@ -182,22 +199,29 @@ def update_hazard(db, plan, terrain: Terrain, hazard_id: int, data: HazardIn, ba
     return hazard, event
 
 
-def delete_hazard(db, plan, hazard_id: int, based_on: int | None, user):
-    store.bump_revision(db, plan, needs_revision(based_on))  # first, as in update_hazard
-    store.delete_hazard(db, store.get_hazard(db, plan, hazard_id))
+def delete_hazard(db, plan, hazard_id: int, basis: Basis | None, user):
+    advance(db, plan, required(basis))  # first, as in update_hazard
+    hazard = store.get_hazard(db, plan, hazard_id)
+    unchanged(db, plan, basis, "hazard", hazard.version, lambda: hazard_out(hazard).model_dump(mode="json"))
+    store.delete_hazard(db, hazard)
     return store.log_event(db, plan, "hazard_deleted", {"hazard_id": hazard_id}, user.username)
 
 
-def set_waypoints(db, plan, terrain: Terrain, data: WaypointsIn, based_on: int | None, user):
+def set_waypoints(db, plan, terrain: Terrain, data: WaypointsIn, basis: Basis | None, user):
+    """Replace the waypoint list: one object, whose version is ``waypoints_version`` (docs/design.md §8.1)."""
     for i, w in enumerate(data.waypoints):
         _check_on_terrain(terrain, w.x, w.y, f"waypoints[{i}]")
-    store.bump_revision(db, plan, needs_revision(based_on))  # first: it locks the plan row (see update_hazard)
+    revision = advance(db, plan, required(basis))  # first: it locks the plan row (see update_hazard)
+    unchanged(db, plan, basis, "waypoints", plan.waypoints_version, lambda: _waypoints_now(plan))
+    plan.waypoints_version = revision
     plan.waypoints = [w.model_dump() for w in data.waypoints]
     return store.log_event(db, plan, "waypoints_set", {"waypoints": plan.waypoints}, user.username)
 
 
-def delete_plan(db, plan, based_on: int | None) -> None:
-    store.bump_revision(db, plan, needs_revision(based_on))  # a stale delete is refused like any write
+def delete_plan(db, plan, basis: Basis | None) -> None:
+    """Deleting changes everything: refused if anything changed after the basis (in either form)."""
+    advance(db, plan, required(basis))  # a stale delete is refused like any write
+    unchanged(db, plan, basis, "plan", plan.revision - 1, lambda: _plan_now(plan))
     store.delete_plan(db, plan)
 
 

@@ -52,8 +52,8 @@ def state_json(head: bytes, simulation: bytes) -> bytes:
     >>> from datetime import datetime, timezone
     >>> from wits.traverse.settings import PlanSettings
     >>> now = datetime(2026, 1, 1, tzinfo=timezone.utc)
-    >>> plan = Plan(id=3, name="p", terrain_id=1, rover="m2020", settings=PlanSettings(), revision=4,
-    ...             created_at=now, updated_at=now)
+    >>> plan = Plan(id=3, name="p", terrain_id=1, rover="m2020", settings=PlanSettings(), revision=4, version=1,
+    ...             settings_version=1, waypoints_version=1, created_at=now, updated_at=now)
     >>> body = state_json(state_head(plan, [], []), b'{"samples":null,"segments":[],"violations":[],'
     ...                   b'"summary":null,"hazards":[],"turns":[],"revision":4,"message":"no route"}')
     >>> state = PlanState.model_validate_json(body)

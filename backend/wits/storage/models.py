@@ -96,6 +96,11 @@ class PlanRecord(Base):
     settings: Mapped[dict] = mapped_column()
     waypoints: Mapped[list] = mapped_column(default=list)
     revision: Mapped[int] = mapped_column(Integer, default=1)
+    # Object versions (docs/design.md §8.1): the revision of each part's last change. A write names the
+    # version it saw, and only a change of the same part since is a conflict.
+    version: Mapped[int] = mapped_column(Integer, default=1)  # name and rover
+    settings_version: Mapped[int] = mapped_column(Integer, default=1)
+    waypoints_version: Mapped[int] = mapped_column(Integer, default=1)
     created_by: Mapped[int | None] = mapped_column(ForeignKey("users.id", ondelete="SET NULL"), default=None)
     created_at: Mapped[datetime] = mapped_column(default=utcnow)
     updated_at: Mapped[datetime] = mapped_column(default=utcnow)
@@ -125,6 +130,7 @@ class HazardRecord(Base):
     comment: Mapped[str] = mapped_column(Text, default="")
     source: Mapped[str] = mapped_column(String(8), default="manual")
     author: Mapped[str] = mapped_column(String(64), default="")
+    version: Mapped[int] = mapped_column(Integer, default=1)  # the plan revision of its last change
     created_at: Mapped[datetime] = mapped_column(default=utcnow)
     updated_at: Mapped[datetime] = mapped_column(default=utcnow)
     plan: Mapped[PlanRecord] = relationship(back_populates="hazards")

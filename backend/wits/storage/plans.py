@@ -91,6 +91,12 @@ def log_event(db: Session, plan: PlanRecord, kind: str, payload: dict, author: s
     return event
 
 
+def event_at(db: Session, plan_id: int, revision: int) -> PlanEvent | None:
+    """The change that made ``revision`` of the plan (who, what, when)."""
+    return db.scalar(select(PlanEvent).where(PlanEvent.plan_id == plan_id, PlanEvent.revision == revision)
+                     .order_by(PlanEvent.id.desc()).limit(1))
+
+
 def events_after(db: Session, plan_id: int, event_id: int) -> list[PlanEvent]:
     if not storable(event_id):  # after an id beyond any there can be
         return []

@@ -830,7 +830,10 @@ export interface components {
         Change: {
             /** Plan Id */
             plan_id: number;
-            /** Revision */
+            /**
+             * Revision
+             * @description the plan's new revision, also the waypoints' new version
+             */
             revision: number;
             /** Waypoints */
             waypoints: components["schemas"]["Waypoint"][];
@@ -906,16 +909,42 @@ export interface components {
         /** ErrorDetail */
         ErrorDetail: {
             /**
+             * Changed At
+             * @description 409 edit_conflict: when (ISO 8601)
+             * @default null
+             */
+            changed_at: string | null;
+            /**
+             * Changed By
+             * @description 409 edit_conflict: who changed it last
+             * @default null
+             */
+            changed_by: string | null;
+            /**
              * Code
-             * @description machine-readable: not_found, stale_revision, invalid_input, bad_rows, ...
+             * @description machine-readable: not_found, stale_revision, edit_conflict, invalid_input, bad_rows, ...
              */
             code: string;
+            /**
+             * Current
+             * @description 409 edit_conflict: that object as it is now (a Hazard, a Plan, or {waypoints, version}); null: it was deleted
+             * @default null
+             */
+            current: {
+                [key: string]: unknown;
+            } | null;
             /**
              * Current Revision
              * @description 409: the plan's revision now
              * @default null
              */
             current_revision: number | null;
+            /**
+             * Current Version
+             * @description 409 edit_conflict: its version now
+             * @default null
+             */
+            current_version: number | null;
             /**
              * Field
              * @description the input that was wrong (dotted for nested fields)
@@ -924,6 +953,12 @@ export interface components {
             field: string | null;
             /** Message */
             message: string;
+            /**
+             * Object
+             * @description 409 edit_conflict: what changed (hazard, waypoints, settings, plan: its name and rover)
+             * @default null
+             */
+            object: string | null;
             /**
              * Retry After
              * @description 429: seconds to wait (also the Retry-After header)
@@ -988,6 +1023,11 @@ export interface components {
              * Format: date-time
              */
             updated_at: string;
+            /**
+             * Version
+             * @description the plan revision that last changed it (If-Match: "v<version>" to change or delete it)
+             */
+            version: number;
             /** X */
             x: number;
             /** Y */
@@ -1027,8 +1067,8 @@ export interface components {
          *     --------
          *     >>> from datetime import datetime, timezone
          *     >>> now = datetime(2026, 1, 1, tzinfo=timezone.utc)
-         *     >>> h = Hazard(id=1, x=1, y=2, z=None, radius=1, comment="", source="manual", author="a", created_at=now,
-         *     ...            updated_at=now)
+         *     >>> h = Hazard(id=1, x=1, y=2, z=None, radius=1, comment="", source="manual", author="a", version=7,
+         *     ...            created_at=now, updated_at=now)
          *     >>> hazard, revision = HazardWrite(hazard=h, revision=7)
          *     >>> hazard.id, revision
          *     (1, 7)
@@ -1183,11 +1223,19 @@ export interface components {
             id: number;
             /** Name */
             name: string;
-            /** Revision */
+            /**
+             * Revision
+             * @description the plan's revision: every change to it raises this by one
+             */
             revision: number;
             /** Rover */
             rover: string | components["schemas"]["RoverGeometry"];
             settings: components["schemas"]["PlanSettings"];
+            /**
+             * Settings Version
+             * @description the revision that last changed the settings
+             */
+            settings_version: number;
             /** Terrain Id */
             terrain_id: number;
             /**
@@ -1195,6 +1243,16 @@ export interface components {
              * Format: date-time
              */
             updated_at: string;
+            /**
+             * Version
+             * @description the revision that last changed the name or rover (If-Match: "v<version>" to change them)
+             */
+            version: number;
+            /**
+             * Waypoints Version
+             * @description the revision that last changed the waypoints
+             */
+            waypoints_version: number;
         };
         /** PlanCreate */
         PlanCreate: {
@@ -2124,13 +2182,18 @@ export interface components {
          *
          *     Examples
          *     --------
-         *     >>> wp = Waypoints(waypoints=[Waypoint(x=1, y=2), Waypoint(x=3, y=4)], revision=5)
+         *     >>> wp = Waypoints(waypoints=[Waypoint(x=1, y=2), Waypoint(x=3, y=4)], revision=5, version=5)
          *     >>> wp.array().tolist(), list(wp)[1]
          *     ([[1.0, 2.0], [3.0, 4.0]], 5)
          */
         Waypoints: {
             /** Revision */
             revision: number;
+            /**
+             * Version
+             * @description the revision that last changed them (If-Match: "v<version>" to replace them)
+             */
+            version: number;
             /** Waypoints */
             waypoints: components["schemas"]["Waypoint"][];
         };
@@ -2158,7 +2221,7 @@ export interface components {
                 "application/json": components["schemas"]["ErrorOut"];
             };
         };
-        /** @description the plan changed since the revision the write is based on; current_revision is the new one */
+        /** @description what the write changes was changed since the version it is based on (edit_conflict, with the object as it is now), or the plan since the plan revision it names (stale_revision); current_revision is the plan's now */
         Conflict: {
             headers: {
                 [name: string]: unknown;
@@ -2185,7 +2248,7 @@ export interface components {
                 "application/json": components["schemas"]["ErrorOut"];
             };
         };
-        /** @description a change must name the revision it is based on (If-Match, or revision in the body) */
+        /** @description a change must name what it is based on (If-Match: a version or the plan revision, or revision in the body) */
         PreconditionRequired: {
             headers: {
                 [name: string]: unknown;
@@ -2537,7 +2600,7 @@ export interface operations {
             /** @description Successful Response */
             200: {
                 headers: {
-                    /** @description the plan's revision, as "<revision>": send it back as If-Match to change what was read */
+                    /** @description the version read, as "v<version>": one hazard's or the waypoints' own version, else the plan revision read. Send it back as If-Match to change what was read: refused only if that changed since */
                     ETag?: string;
                     [name: string]: unknown;
                 };
@@ -2555,7 +2618,7 @@ export interface operations {
         parameters: {
             query?: never;
             header: {
-                /** @description the revision the deletion is based on, as "<revision>" (428 without it) */
+                /** @description what the deletion is based on (428 without it): "v<version>", the version of what it deletes (refused only if that changed since), or the plan revision "<revision>" (refused if anything changed) */
                 "if-match": string;
             };
             path: {
@@ -2586,7 +2649,7 @@ export interface operations {
         parameters: {
             query?: never;
             header?: {
-                /** @description the revision the change is based on, as "<revision>"; or `revision` in the body (428 with neither, where the change needs one) */
+                /** @description what the change is based on: "v<version>", the version of the object it changes, or any revision it was read at (refused only if that object changed since); or the plan revision "<revision>", also as `revision` in the body (refused if anything in the plan changed). 428 with neither, where the change needs one */
                 "if-match"?: string;
             };
             path: {
@@ -2721,7 +2784,7 @@ export interface operations {
             /** @description Successful Response */
             200: {
                 headers: {
-                    /** @description the plan's revision, as "<revision>": send it back as If-Match to change what was read */
+                    /** @description the version read, as "v<version>": one hazard's or the waypoints' own version, else the plan revision read. Send it back as If-Match to change what was read: refused only if that changed since */
                     ETag?: string;
                     [name: string]: unknown;
                 };
@@ -2739,7 +2802,7 @@ export interface operations {
         parameters: {
             query?: never;
             header?: {
-                /** @description the revision the change is based on, as "<revision>"; or `revision` in the body (428 with neither, where the change needs one) */
+                /** @description what the change is based on: "v<version>", the version of the object it changes, or any revision it was read at (refused only if that object changed since); or the plan revision "<revision>", also as `revision` in the body (refused if anything in the plan changed). 428 with neither, where the change needs one */
                 "if-match"?: string;
             };
             path: {
@@ -2778,7 +2841,7 @@ export interface operations {
         parameters: {
             query?: never;
             header?: {
-                /** @description the revision the change is based on, as "<revision>"; or `revision` in the body (428 with neither, where the change needs one) */
+                /** @description what the change is based on: "v<version>", the version of the object it changes, or any revision it was read at (refused only if that object changed since); or the plan revision "<revision>", also as `revision` in the body (refused if anything in the plan changed). 428 with neither, where the change needs one */
                 "if-match"?: string;
             };
             path: {
@@ -2826,7 +2889,7 @@ export interface operations {
             /** @description Successful Response */
             200: {
                 headers: {
-                    /** @description the plan's revision, as "<revision>": send it back as If-Match to change what was read */
+                    /** @description the version read, as "v<version>": one hazard's or the waypoints' own version, else the plan revision read. Send it back as If-Match to change what was read: refused only if that changed since */
                     ETag?: string;
                     [name: string]: unknown;
                 };
@@ -2844,7 +2907,7 @@ export interface operations {
         parameters: {
             query?: never;
             header?: {
-                /** @description the revision the change is based on, as "<revision>"; or `revision` in the body (428 with neither, where the change needs one) */
+                /** @description what the change is based on: "v<version>", the version of the object it changes, or any revision it was read at (refused only if that object changed since); or the plan revision "<revision>", also as `revision` in the body (refused if anything in the plan changed). 428 with neither, where the change needs one */
                 "if-match"?: string;
             };
             path: {
@@ -2882,7 +2945,7 @@ export interface operations {
         parameters: {
             query?: never;
             header: {
-                /** @description the revision the deletion is based on, as "<revision>" (428 without it) */
+                /** @description what the deletion is based on (428 without it): "v<version>", the version of what it deletes (refused only if that changed since), or the plan revision "<revision>" (refused if anything changed) */
                 "if-match": string;
             };
             path: {
@@ -3069,7 +3132,7 @@ export interface operations {
             /** @description Successful Response */
             200: {
                 headers: {
-                    /** @description the plan's revision, as "<revision>": send it back as If-Match to change what was read */
+                    /** @description the version read, as "v<version>": one hazard's or the waypoints' own version, else the plan revision read. Send it back as If-Match to change what was read: refused only if that changed since */
                     ETag?: string;
                     [name: string]: unknown;
                 };
@@ -3098,7 +3161,7 @@ export interface operations {
             /** @description Successful Response */
             200: {
                 headers: {
-                    /** @description the plan's revision, as "<revision>": send it back as If-Match to change what was read */
+                    /** @description the version read, as "v<version>": one hazard's or the waypoints' own version, else the plan revision read. Send it back as If-Match to change what was read: refused only if that changed since */
                     ETag?: string;
                     [name: string]: unknown;
                 };
@@ -3116,7 +3179,7 @@ export interface operations {
         parameters: {
             query?: never;
             header?: {
-                /** @description the revision the change is based on, as "<revision>"; or `revision` in the body (428 with neither, where the change needs one) */
+                /** @description what the change is based on: "v<version>", the version of the object it changes, or any revision it was read at (refused only if that object changed since); or the plan revision "<revision>", also as `revision` in the body (refused if anything in the plan changed). 428 with neither, where the change needs one */
                 "if-match"?: string;
             };
             path: {
@@ -3153,7 +3216,7 @@ export interface operations {
         parameters: {
             query?: never;
             header?: {
-                /** @description the revision the change is based on, as "<revision>"; or `revision` in the body (428 with neither, where the change needs one) */
+                /** @description what the change is based on: "v<version>", the version of the object it changes, or any revision it was read at (refused only if that object changed since); or the plan revision "<revision>", also as `revision` in the body (refused if anything in the plan changed). 428 with neither, where the change needs one */
                 "if-match"?: string;
             };
             path: {

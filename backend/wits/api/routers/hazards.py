@@ -27,8 +27,9 @@ def add_hazard(plan: ScientistPlan, terrain: PlanTerrain, data: HazardIn, db: Db
 
 @router.get("/{hazard_id:int}", responses=VERSIONED)  # int: .../hazards/import is not a hazard id
 def get_hazard(plan: PlanDep, hazard_id: int, db: DbSession, response: Response) -> Hazard:
-    tagged(response, plan.revision)
-    return service.hazard_out(store.get_hazard(db, plan, hazard_id))
+    hazard = store.get_hazard(db, plan, hazard_id)
+    tagged(response, hazard.version)
+    return service.hazard_out(hazard)
 
 
 @router.put("/{hazard_id:int}")

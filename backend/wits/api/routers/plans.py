@@ -59,8 +59,8 @@ def get_plan_state(plan: PlanDep, db: DbSession, runner: Runner, request: Reques
 
 @router.get("/{plan_id}/waypoints", responses=VERSIONED)
 def get_waypoints(plan: PlanDep, response: Response) -> Waypoints:
-    tagged(response, plan.revision)
-    return Waypoints(waypoints=plan.waypoints, revision=plan.revision)
+    tagged(response, plan.waypoints_version)
+    return Waypoints(waypoints=plan.waypoints, revision=plan.revision, version=plan.waypoints_version)
 
 
 @router.put("/{plan_id}/waypoints")
