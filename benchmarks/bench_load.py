@@ -12,7 +12,8 @@ write must reach every stream on its plan; the lag is commit (server clock) to a
 Baseline from the same run: the same mix by one user alone, back to back, for 10 s (p50).
 
 WITS_LOAD_SECONDS (default 60), WITS_LOAD_USERS (50), WITS_LOAD_PLANS (5), WITS_LOAD_THINK_S (mean
-pause between a user's actions, default 0.5). Exits 1 if any error or missing event was seen.
+pause between a user's actions, default 0.5), WITS_LOAD_BASIS (``version``, default: writes name the
+version of what they change; ``revision``: the plan revision, the whole-plan rule of older clients). Exits 1 if any error or missing event was seen.
 """
 from __future__ import annotations
 
@@ -27,7 +28,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from loadgen import ARROW, MIX, Stats, Target, User  # noqa: E402
+from loadgen import ARROW, BASIS, MIX, Stats, Target, User  # noqa: E402
 from pg import Cluster  # noqa: E402
 from server import Server  # noqa: E402
 
@@ -112,9 +113,15 @@ def report(stats: Stats, base: Stats, users: list[User]) -> int:
     print(f"{'events':<16} {received:>7} {stats.errors['events'] + len(wrong):>6} {'':>9} {pct(lags, .5) * 1e3:>8.1f} "
           f"{pct(lags, .95) * 1e3:>8.1f} {pct(lags, .99) * 1e3:>8.1f} {'':>11}   commit -> stream; {expected} expected "
           f"(every acknowledged write at every stream of its plan){'; wrong: ' + ', '.join(wrong[:5]) if wrong else ''}")
+    edits = [op for op in MIX if op.startswith("edit")]
+    accepted, refused = sum(stats.acked[op] for op in edits), sum(stats.conflicts[op] for op in edits)
+    per_op = ", ".join(f"{op} {stats.conflicts[op] / max(1, stats.acked[op]):.3f}" for op in edits)
+    false = sum(stats.false_conflicts.values())
+    print(f"conflicts per accepted edit ({BASIS} basis): {refused / max(1, accepted):.3f} ({refused} refused, "
+          f"{accepted} accepted; {per_op}); false conflicts (not the same object): {false}")
     for line in stats.samples + [f"baseline {line}" for line in base.samples]:
         print("  error:", line)
-    return sum(stats.errors.values()) + sum(base.errors.values()) + len(wrong)
+    return sum(stats.errors.values()) + sum(base.errors.values()) + len(wrong) + false
 
 
 async def burst(servers, tokens, targets) -> list[float]:

@@ -1,15 +1,20 @@
 """Simulated wits users for bench_load.py: each one keeps a plan's event stream open and loops over a
 weighted mix of what a scientist does (open the plan, edit hazards, edit waypoints, run a simulation).
 
-Writes name the revision the user knows (from its last answer or the newest event on its stream); a 409
-is a conflict, not an error: the user takes the current revision from it and tries again. A user edits
-and deletes only hazards it created, so a 404 can only be a fault.
+Writes name the version of what they change (``BASIS="version"``, as the web app does: a hazard's
+version from the answer that wrote it, the waypoints' from the plan state, the answers and the waypoints
+events on the stream), or, with ``BASIS="revision"``, the plan revision the user knows (clients before
+object versions). A 409 is a conflict, not an error: the user takes the current version (or revision)
+from it and tries again, as a user keeping their edit would. A user edits and deletes only hazards it
+created, so a 404 can only be a fault; and with versions, a conflict on one of its own hazards, or one
+whose object had not changed (``current_version`` not newer than the version sent), is a false one.
 """
 from __future__ import annotations
 
 import asyncio
 import collections
 import json
+import os
 import random
 import time
 from dataclasses import dataclass, field
@@ -22,6 +27,7 @@ from websockets.asyncio.client import connect
 ARROW = {"Accept": MEDIA_TYPE}
 MIX = {"open plan": 0.30, "edit hazard": 0.35, "edit waypoints": 0.15, "simulate": 0.20}
 MAX_TRIES = 50
+BASIS = os.environ.get("WITS_LOAD_BASIS", "version")  # or "revision": the whole-plan rule of older clients
 
 
 class Failure(Exception):
@@ -33,6 +39,8 @@ class Stats:
     latencies: dict = field(default_factory=lambda: collections.defaultdict(list))
     errors: collections.Counter = field(default_factory=collections.Counter)
     conflicts: collections.Counter = field(default_factory=collections.Counter)
+    false_conflicts: collections.Counter = field(default_factory=collections.Counter)  # not the same object
+    acked: collections.Counter = field(default_factory=collections.Counter)  # acknowledged writes per operation
     requests: int = 0
     request_latencies: dict = field(default_factory=lambda: collections.defaultdict(list))  # per HTTP call
     samples: list = field(default_factory=list)  # the first few error messages, to print
@@ -63,6 +71,8 @@ class User:
         self.headers = {"Authorization": f"Bearer {token}"}
         self.rng = random.Random(seed)
         self.revision = 0
+        self.versions: dict[int, int] = {}   # this user's hazards: id -> version
+        self.waypoints_version = 0
         self.op = ""                          # the operation under way (its requests are timed under it)
         self.mine: list[int] = []             # ids of the hazards this user created and still has
         self.hazards: list[dict] = []         # the plan's hazards as last read (sent with a simulation)
@@ -86,6 +96,8 @@ class User:
                     event = json.loads(message)
                     self.events += 1
                     self.revision = max(self.revision, event["revision"])
+                    if event["kind"] == "waypoints_set":
+                        self.waypoints_version = max(self.waypoints_version, event["revision"])
                     created = datetime.fromisoformat(event["created_at"])
                     created = created if created.tzinfo else created.replace(tzinfo=timezone.utc)
                     self.event_lags.append(time.time() - created.timestamp())
@@ -132,19 +144,32 @@ class User:
         r = await self.call(http, "GET", f"/api/plans/{self.target.plan_id}/state", headers=ARROW)
         state, _path, _columns = read_arrow(r.content)
         self.revision = max(self.revision, state["revision"])
+        self.waypoints_version = max(self.waypoints_version, state["plan"]["waypoints_version"])
         self.hazards = state["hazards"]
 
-    async def write(self, http, op, method, url, body=None) -> dict:
-        """One change, based on the newest revision known; a conflict retries on the current one."""
+    async def write(self, http, op, method, url, body=None, version=None) -> dict:
+        """One change, based on ``version`` of what it changes (None: a creation, which needs none) or on
+        the newest revision known; a conflict retries on the current version (or revision)."""
         for _ in range(MAX_TRIES):
-            r = await self.call(http, method, url, json=body, headers={"If-Match": f'"{self.revision}"'})
+            if BASIS == "revision":
+                headers = {"If-Match": f'"{self.revision}"'}
+            else:
+                headers = {} if version is None else {"If-Match": f'"v{version}"'}
+            r = await self.call(http, method, url, json=body, headers=headers)
             if r.status_code != 409:
                 answer = r.json()
                 self.acked += 1
+                self.stats.acked[op] += 1
                 self.revision = max(self.revision, answer["revision"])
                 return answer
             self.stats.conflicts[op] += 1
-            self.revision = max(self.revision, r.json()["error"]["current_revision"])
+            error = r.json()["error"]
+            self.revision = max(self.revision, error["current_revision"])
+            if BASIS != "revision":
+                true = error["code"] == "edit_conflict" and (error.get("current_version") or 0) > (version or 0)
+                if not true or "/hazards/" in url:  # nobody else touches this user's hazards
+                    self.stats.false_conflicts[op] += 1
+                version = error.get("current_version") or error["current_revision"]
         raise Failure(f"{method} {url}: still in conflict after {MAX_TRIES} tries")
 
     async def edit_hazard(self, http) -> None:
@@ -154,19 +179,24 @@ class User:
         if not self.mine or (len(self.mine) < 6 and roll < 0.4):
             body = {"x": rng.uniform(5, 95), "y": rng.uniform(5, 95), "radius": rng.uniform(0.3, 1.5),
                     "comment": f"{self.name} rock"}
-            self.mine.append((await self.write(http, "edit hazard", "POST", base, body))["hazard"]["id"])
+            hazard = (await self.write(http, "edit hazard", "POST", base, body))["hazard"]
+            self.mine.append(hazard["id"])
+            self.versions[hazard["id"]] = hazard["version"]
         elif len(self.mine) >= 6 or roll < 0.6:
             hid = self.mine.pop(rng.randrange(len(self.mine)))
-            await self.write(http, "edit hazard", "DELETE", f"{base}/{hid}")
+            await self.write(http, "edit hazard", "DELETE", f"{base}/{hid}", version=self.versions.pop(hid))
         else:
             hid = rng.choice(self.mine)
             body = {"x": rng.uniform(5, 95), "y": rng.uniform(5, 95), "radius": rng.uniform(0.3, 1.5),
                     "comment": f"{self.name} rock, moved"}
-            await self.write(http, "edit hazard", "PUT", f"{base}/{hid}", body)
+            answer = await self.write(http, "edit hazard", "PUT", f"{base}/{hid}", body, version=self.versions[hid])
+            self.versions[hid] = answer["hazard"]["version"]
 
     async def edit_waypoints(self, http) -> None:
-        await self.write(http, "edit waypoints", "PUT", f"/api/plans/{self.target.plan_id}/waypoints",
-                         {"waypoints": perturbed(self.target.route, self.rng)})
+        answer = await self.write(http, "edit waypoints", "PUT", f"/api/plans/{self.target.plan_id}/waypoints",
+                                  {"waypoints": perturbed(self.target.route, self.rng)},
+                                  version=self.waypoints_version)
+        self.waypoints_version = max(self.waypoints_version, answer["revision"])
 
     async def simulate(self, http) -> None:
         hazards = [{k: h[k] for k in ("x", "y", "radius")} for h in self.hazards]

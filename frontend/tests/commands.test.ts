@@ -1,7 +1,7 @@
 import { describe, expect, it, vi } from "vitest";
-import type { Api, Hazard, Plan, Simulation } from "../src/api/client";
+import type { Api, Plan, Simulation } from "../src/api/client";
 import { type Command, History } from "../src/state/history";
-import { refresh } from "../src/state/planWrites";
+import { refreshSimulation } from "../src/state/planWrites";
 import { type PlanView, Store } from "../src/state/store";
 
 /** A promise settled from outside, to make a step slow on purpose. */
@@ -182,7 +182,7 @@ describe("History", () => {
   });
 });
 
-// --- refresh -----------------------------------------------------------------------------------
+// --- refreshSimulation --------------------------------------------------------------------------
 
 const PLAN_ID = 7;
 
@@ -190,127 +190,57 @@ function simulation(revision: number): Simulation {
   return { revision, samples: null, segments: [], violations: [], hazards: [], turns: [], summary: null };
 }
 
-function hazard(id: number): Hazard {
-  return { id, x: 0, y: 0, radius: 1, comment: `h${id}` } as unknown as Hazard;
-}
-
-/**
- * A store with plan PLAN_ID open at `revision`. Only the fields refresh reads or writes are filled in
- * (the plan is a stand-in: refresh reads only its id), so the test does not break each time the
- * view gains a field that refresh does not care about.
- */
-function storeAt(revision: number): Store {
+/** A store with plan PLAN_ID open, showing the simulation of ``shown`` (only what refreshSimulation reads). */
+function storeShowing(shown: number | null): Store {
   const store = new Store();
-  const view: Partial<PlanView> = { plan: { id: PLAN_ID } as Plan, hazards: [], simulation: null, revision };
+  const view: Partial<PlanView> = { plan: { id: PLAN_ID } as Plan, hazards: [], revision: shown ?? 1,
+    simulation: shown === null ? null : simulation(shown) };
   store.set({ route: { name: "plan", id: PLAN_ID }, view: view as PlanView });
   return store;
 }
 
-/**
- * A test double for the network: the two calls refresh makes, each answered when the test says so.
- * `answer(k, revision)` settles the k-th call pair with hazards [hazard(revision)] and simulation(revision).
- */
-function fakeApi() {
-  type Pair = { planId: number; hazards: ReturnType<typeof deferred<Hazard[]>>; simulation: ReturnType<typeof deferred<Simulation>> };
-  const calls: Pair[] = [];
-  const api = {
-    // refresh asks for both at once, hazards first, so each simulation call belongs to the latest pair.
-    hazards: vi.fn((planId: number) => {
-      const pair: Pair = { planId, hazards: deferred<Hazard[]>(), simulation: deferred<Simulation>() };
-      calls.push(pair);
-      return pair.hazards.promise;
-    }),
-    simulation: vi.fn((planId: number) => {
-      const pair = calls[calls.length - 1];
-      expect(planId).toBe(pair.planId);
-      return pair.simulation.promise;
-    }),
-  };
-  return {
-    api: api as unknown as Api,
-    spy: api,
-    answer(k: number, revision: number) {
-      calls[k].hazards.resolve([hazard(revision)]);
-      calls[k].simulation.resolve(simulation(revision));
-    },
-  };
+/** The network: each simulation call answered when the test says so. */
+function slowApi() {
+  const calls: ReturnType<typeof deferred<Simulation>>[] = [];
+  const api = { simulation: vi.fn((_planId: number) => { const d = deferred<Simulation>(); calls.push(d); return d.promise; }) };
+  return { api: api as unknown as Api, spy: api, answer: (k: number, revision: number) => calls[k].resolve(simulation(revision)) };
 }
 
-describe("refresh", () => {
+describe("refreshSimulation", () => {
   it("does nothing without an open plan", async () => {
-    const { api, spy } = fakeApi();
-    const store = new Store();
-    await refresh(api, store);
-    expect(spy.hazards).not.toHaveBeenCalled();
+    const { api, spy } = slowApi();
+    await refreshSimulation(api, new Store());
     expect(spy.simulation).not.toHaveBeenCalled();
-    expect(store.get().view).toBeNull();
   });
 
-  it("applies the answer for the open plan and takes its revision", async () => {
-    const { api, spy, answer } = fakeApi();
-    const store = storeAt(3);
-    const done = refresh(api, store);
-    expect(spy.hazards).toHaveBeenCalledWith(PLAN_ID);
+  it("shows the simulation answered and takes its revision as seen", async () => {
+    const store = storeShowing(3);
+    const { api, spy, answer } = slowApi();
+    const done = refreshSimulation(api, store);
     expect(spy.simulation).toHaveBeenCalledWith(PLAN_ID);
     answer(0, 4);
     await done;
-    const view = store.get().view!;
-    expect(view.revision).toBe(4);
-    expect(view.simulation).toEqual(simulation(4));
-    expect(view.hazards).toEqual([hazard(4)]);
-  });
-
-  it("applies an answer at the store's own revision", async () => {
-    const { api, answer } = fakeApi();
-    const store = storeAt(4);
-    const done = refresh(api, store);
-    answer(0, 4);
-    await done;
-    expect(store.get().view!.simulation).toEqual(simulation(4));
-    expect(store.get().view!.revision).toBe(4);
-  });
-
-  it("ignores an answer about a revision older than the store's", async () => {
-    const { api, answer } = fakeApi();
-    const store = storeAt(3);
-    const done = refresh(api, store);
-    store.view({ revision: 6 }); // another change lands while the request is out
-    answer(0, 5);
-    await done;
-    const view = store.get().view!;
-    expect(view.revision).toBe(6);
-    expect(view.simulation).toBeNull();
-    expect(view.hazards).toEqual([]);
+    expect([store.get().view!.simulation?.revision, store.get().view!.revision]).toEqual([4, 4]);
   });
 
   it("never rolls back when a slow answer arrives after a newer one", async () => {
-    const { api, spy, answer } = fakeApi();
-    const store = storeAt(3);
-    const listener = vi.fn();
-    store.subscribe(listener);
-    const slow = refresh(api, store); // asked at revision 3, will answer 4
-    store.view({ revision: 4 });
-    const fast = refresh(api, store); // asked at revision 4, will answer 5
-    expect(spy.simulation).toHaveBeenCalledTimes(2);
-    listener.mockClear();
+    const store = storeShowing(3);
+    const { api, answer } = slowApi();
+    const slow = refreshSimulation(api, store);
+    const fast = refreshSimulation(api, store);
     answer(1, 5);
     await fast;
-    expect(store.get().view!.revision).toBe(5);
     answer(0, 4);
     await slow;
-    const view = store.get().view!;
-    expect(view.revision).toBe(5);
-    expect(view.simulation).toEqual(simulation(5));
-    expect(view.hazards).toEqual([hazard(5)]);
-    expect(listener).toHaveBeenCalledTimes(1); // only the newer answer touched the store
+    expect([store.get().view!.simulation?.revision, store.get().view!.revision]).toEqual([5, 5]);
   });
 
   it("drops the answer when the plan was closed meanwhile", async () => {
-    const { api, answer } = fakeApi();
-    const store = storeAt(3);
-    const done = refresh(api, store);
-    store.set({ route: { name: "plans" }, view: null });
-    answer(0, 4);
+    const store = storeShowing(null);
+    const { api, answer } = slowApi();
+    const done = refreshSimulation(api, store);
+    store.set({ view: null });
+    answer(0, 2);
     await done;
     expect(store.get().view).toBeNull();
   });

@@ -53,7 +53,10 @@ export function oneTileMatrixSet<T>(url: string, load: () => Promise<T>): Promis
   return answer;
 }
 
-/** A refused request, carrying the server's `{error: {code, message, field}}`. */
+/** What the server's error body says: `{code, message, field}` and, for a 409, what changed. */
+export type ErrorDetail = Schemas["ErrorDetail"];
+
+/** A refused request, carrying the server's `{error: {code, message, field}}` (all of it in ``detail``). */
 export class ApiError extends Error {
   constructor(
     readonly status: number,
@@ -61,6 +64,7 @@ export class ApiError extends Error {
     message: string,
     readonly field?: string,
     readonly rows: { line: number; message: string; field?: string }[] = [], // a refused file's bad rows
+    readonly detail: Partial<ErrorDetail> = {},
   ) {
     super(message);
   }
@@ -92,14 +96,17 @@ export class Api {
     const data = text ? JSON.parse(text) : null;
     if (!response.ok) {
       const e = data?.error ?? {};
-      throw new ApiError(response.status, e.code ?? "http_error", e.message ?? response.statusText, e.field, e.rows ?? []);
+      throw new ApiError(response.status, e.code ?? "http_error", e.message ?? response.statusText, e.field, e.rows ?? [], e);
     }
     return data as T;
   }
 
-  /** A change to a plan, based on ``revision`` (If-Match): a stale one is refused with 409, never merged. */
-  private write<T>(method: string, path: string, revision: number, body?: unknown): Promise<T> {
-    return this.request<T>(method, path, body, { "if-match": `"${revision}"` });
+  /**
+   * A change to a plan, based on ``version`` of what it changes (If-Match: "v<version>"; null: a creation,
+   * which needs none). Refused with 409 ``edit_conflict`` only if that object changed since, never merged.
+   */
+  private write<T>(method: string, path: string, version: number | null, body?: unknown): Promise<T> {
+    return this.request<T>(method, path, body, version === null ? {} : { "if-match": `"v${version}"` });
   }
 
   async session(): Promise<Session | null> {
@@ -138,16 +145,16 @@ export class Api {
   simulation = (planId: number) =>
     this.request<Simulation>("GET", `/api/plans/${planId}/simulation`, undefined, BINARY);
   planState = (planId: number) => this.request<PlanState>("GET", `/api/plans/${planId}/state`, undefined, BINARY);
-  addHazard = (planId: number, h: HazardIn, revision: number) =>
-    this.write<Schemas["HazardWrite"]>("POST", `/api/plans/${planId}/hazards`, revision, h);
-  updateHazard = (planId: number, id: number, h: HazardIn, revision: number) =>
-    this.write<Schemas["HazardWrite"]>("PUT", `/api/plans/${planId}/hazards/${id}`, revision, h);
-  deleteHazard = (planId: number, id: number, revision: number) =>
-    this.write<Schemas["Deleted"]>("DELETE", `/api/plans/${planId}/hazards/${id}`, revision);
-  setWaypoints = (planId: number, waypoints: Waypoint[], revision: number) =>
-    this.write<Schemas["Change"]>("PUT", `/api/plans/${planId}/waypoints`, revision, { waypoints });
-  updatePlan = (planId: number, patch: { settings?: PlanSettings; rover?: string }, revision: number) =>
-    this.write<Plan>("PATCH", `/api/plans/${planId}`, revision, patch);
+  addHazard = (planId: number, h: HazardIn) =>
+    this.write<Schemas["HazardWrite"]>("POST", `/api/plans/${planId}/hazards`, null, h);
+  updateHazard = (planId: number, id: number, h: HazardIn, version: number) =>
+    this.write<Schemas["HazardWrite"]>("PUT", `/api/plans/${planId}/hazards/${id}`, version, h);
+  deleteHazard = (planId: number, id: number, version: number) =>
+    this.write<Schemas["Deleted"]>("DELETE", `/api/plans/${planId}/hazards/${id}`, version);
+  setWaypoints = (planId: number, waypoints: Waypoint[], version: number) =>
+    this.write<Schemas["Change"]>("PUT", `/api/plans/${planId}/waypoints`, version, { waypoints });
+  updatePlan = (planId: number, patch: { settings?: PlanSettings; rover?: string }, version: number) =>
+    this.write<Plan>("PATCH", `/api/plans/${planId}`, version, patch);
   detect = (planId: number, thresholds: Record<string, number> = {}) =>
     this.request<Schemas["DetectOut"]>("POST",
       `/api/plans/${planId}/detect`, thresholds);
@@ -155,12 +162,12 @@ export class Api {
     this.request<Proposal>("POST", `/api/plans/${planId}/repair`, { keep_waypoints: keepWaypoints });
   importPlan = (document: unknown) => this.request<Plan>("POST", "/api/plans/import", document);
   exportUrl = (planId: number, name: string) => `/api/plans/${planId}/export/${name}`;
-  /** Add the hazards of a CSV or GeoJSON file, or replace the waypoints by a file's, in one revision. */
-  importPoints = (planId: number, what: "hazards" | "waypoints", file: File, revision: number) => {
+  /** Add the hazards of a CSV or GeoJSON file (``version`` null), or replace the waypoints by a file's. */
+  importPoints = (planId: number, what: "hazards" | "waypoints", file: File, version: number | null) => {
     const form = new FormData();
     form.append("file", file, file.name);
     return this.write<Schemas["ImportResult"]>(what === "hazards" ? "POST" : "PUT",
-      `/api/plans/${planId}/${what}/import`, revision, form);
+      `/api/plans/${planId}/${what}/import`, version, form);
   };
 
   /** The stateless simulation of a path that is not saved (e.g. while a waypoint is dragged). */

@@ -3,6 +3,7 @@
 // panels never see each other, only the store, the history and the one playback clock.
 import { ApiError, RoverGeometry } from "../api/client";
 import { subscribePlan } from "../api/live";
+import { mountConflictDialog } from "../panels/conflictDialog";
 import { mountHazardDialog } from "../panels/hazardDialog";
 import { mountInterchange } from "../panels/interchange";
 import { mountPathCheck } from "../panels/pathCheck";
@@ -14,9 +15,11 @@ import { mountSuggestions } from "../panels/suggestions";
 import { mountToolbar } from "../panels/toolbar";
 import { mountWaypoints } from "../panels/waypoints";
 import type { AppContext, PlanContext } from "../state/context";
+import { Conflicts, KeptTheirs } from "../state/conflicts";
 import { History } from "../state/history";
 import { Playback } from "../state/playback";
 import { applyEvent, reload } from "../state/planWrites";
+import { WrittenVersions } from "../state/written";
 import { el, Panel } from "../ui/dom";
 import { mountOverhead } from "../views/overhead";
 import { mountPlots } from "../views/plots";
@@ -24,6 +27,9 @@ import { mountScene3d } from "../views/scene3d";
 
 /** Why an edit was refused, in the words the Path check shows. */
 function notSaved(error: unknown): string {
+  if (error instanceof ApiError && error.code === "not_found") {
+    return `Not saved: ${error.message} (someone else deleted it). The current plan is shown.`;
+  }
   return error instanceof ApiError && error.status === 409
     ? "Not saved: someone changed the plan first. The current plan is shown; make the change again."
     : error instanceof ApiError ? `Not saved: ${error.message}` : "Not saved: the server cannot be reached";
@@ -40,15 +46,17 @@ export async function mountPlanView(root: HTMLElement, { api, store }: AppContex
   const terrain = await api.terrain(plan.terrain_id);
   const tms = terrain.tiles ? await api.tileMatrixSet(terrain.tiles.tms).catch(() => null) : null;
   store.set({ view: { plan, terrain, tms, hazards: state.hazards, waypoints: state.waypoints,
-    simulation: state.simulation, heights: null, revision: state.revision, mode: "pan", editing: null, rover: null,
-    suggestions: [], proposal: null, problem: "" } });
+    simulation: state.simulation, heights: null, revision: state.revision, waypointsVersion: plan.waypoints_version,
+    mode: "pan", editing: null, rover: null, suggestions: [], proposal: null, problem: "" } });
   void api.heights(terrain.id, terrain.info.shape as [number, number]).then((heights) => store.view({ heights }));
 
   const history = new History(() => { if (store.get().view?.problem) store.view({ problem: "" }); }, (error) => {
+    if (error instanceof KeptTheirs) return; // the user chose the colleague's version: nothing went wrong
     store.view({ problem: notSaved(error) });
     void reload(api, store);
   });
-  const ctx: PlanContext = { api, store, history, playback: new Playback() };
+  const ctx: PlanContext = { api, store, history, playback: new Playback(), conflicts: new Conflicts(),
+    written: new WrittenVersions() };
 
   const head = el("div", { class: "head" }, el("h2", {}, plan.name));
   const overheadStage = el("div", { class: "stage" });
@@ -64,6 +72,7 @@ export async function mountPlanView(root: HTMLElement, { api, store }: AppContex
     mountScene3d(sceneStage, ctx),
     mountPlaybackBar(bottom, ctx),
     mountHazardDialog(root, ctx),
+    mountConflictDialog(root, ctx),
     mountPathCheck(side, ctx),
     mountWaypoints(side, ctx),
     mountSettings(side, ctx),
@@ -94,6 +103,7 @@ export async function mountPlanView(root: HTMLElement, { api, store }: AppContex
       unsubscribeLive();
       unsubscribe();
       ctx.playback.dispose();
+      ctx.conflicts.dispose();
       for (const p of panels) p.dispose();
       layout.remove();
       store.set({ view: null });

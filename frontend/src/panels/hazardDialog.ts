@@ -1,6 +1,7 @@
 // The seed's hazard window: centre, height, radius and comment; Save, Cancel, Delete.
 import { ApiError, HazardIn } from "../api/client";
 import { addHazard, deleteHazard, editHazard, hazardIn } from "../state/commands";
+import { KeptTheirs } from "../state/conflicts";
 import type { PlanContext } from "../state/context";
 import { heightAt, heightAtPoint } from "../state/heights";
 import type { PlanView } from "../state/store";
@@ -51,11 +52,12 @@ export function mountHazardDialog(root: HTMLElement, ctx: PlanContext): Panel {
     if (!value || !editing) return;
     try {
       const h = editing.hazard;
-      await history.run(h ? editHazard(ctx, h.id, value, hazardIn(h)) : addHazard(ctx, value));
+      await history.run(h ? editHazard(ctx, h.id, value, hazardIn(h), h.version) : addHazard(ctx, value));
       const accepted = editing.suggestion;
       if (accepted) store.view({ suggestions: store.get().view!.suggestions.filter((s) => s !== accepted) });
       close();
     } catch (e) {
+      if (e instanceof KeptTheirs) { close(); return; } // the user chose the colleague's hazard over this edit
       const key = e instanceof ApiError && e.field && e.field in fields ? (e.field as keyof typeof fields) : "comment";
       fields[key].error.textContent = e instanceof ApiError ? e.message : "cannot reach the server";
     }
@@ -63,7 +65,7 @@ export function mountHazardDialog(root: HTMLElement, ctx: PlanContext): Panel {
   cancel.addEventListener("click", close);
   remove.addEventListener("click", async () => {
     const h = store.get().view?.editing?.hazard;
-    if (h) await history.run(deleteHazard(ctx, h.id, hazardIn(h)));
+    if (h) await history.run(deleteHazard(ctx, h.id, hazardIn(h), h.version)).catch(() => {}); // shown by the history
     close();
   });
   dialog.addEventListener("close", () => { if (store.get().view?.editing) close(); });

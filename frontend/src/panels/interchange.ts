@@ -3,6 +3,7 @@
 // its line number, and nothing of it is imported.
 import { ApiError } from "../api/client";
 import { importHazards, importWaypoints } from "../state/commands";
+import { KeptTheirs } from "../state/conflicts";
 import type { PlanContext } from "../state/context";
 import { badRows, el, field, Panel } from "../ui/dom";
 
@@ -38,6 +39,7 @@ export function mountInterchange(root: HTMLElement, ctx: PlanContext): Panel {
     try {
       await history.run(command);
     } catch (e) {
+      if (e instanceof KeptTheirs) return; // the colleague's waypoints are shown
       f.error.textContent = e instanceof ApiError ? e.message : "the server cannot be reached";
       if (e instanceof ApiError) {
         rows.replaceChildren(...badRows(e.rows));

@@ -1,6 +1,7 @@
 // The plan's settings: safe and collision distance, step, rover preset, solver mode.
 import { ApiError } from "../api/client";
 import { editSettings } from "../state/commands";
+import { KeptTheirs } from "../state/conflicts";
 import type { PlanContext } from "../state/context";
 import { el, field, Panel, readNumbers } from "../ui/dom";
 
@@ -56,6 +57,7 @@ export function mountSettings(root: HTMLElement, ctx: PlanContext): Panel {
       await history.run(editSettings(ctx, {
         settings: { ...numbers, mode: mode.value as "small_angle" | "exact" }, rover: rover.value }));
     } catch (e) {
+      if (e instanceof KeptTheirs) return; // the colleague's settings are shown
       const key = e instanceof ApiError && e.field ? (e.field.split(".").pop() as keyof typeof fields) : "step";
       (fields[key] ?? fields.step).error.textContent = e instanceof ApiError ? e.message : "cannot reach the server";
     }

@@ -1,53 +1,83 @@
-// The one way a change reaches the server: based on the open plan's revision (sent as If-Match by
-// api/), taking the revision it answers, then fetching again only what the change can have altered.
-// The simulation always follows (any change moves it); the hazard list only when hazards changed,
-// the waypoints and the plan never (the writer knows them, or the answer carries them). Other
-// people's changes, as they arrive on the plan's event stream (api/live.ts), are fetched the same
-// way: each event says what it changed; one about a revision the view already has changes nothing.
-import type { Api, Waypoint } from "../api/client";
+// The one way a change reaches the server, and the one way everyone's changes reach the view.
+//
+// A write names the version of what it changes (api/ sends it as If-Match: "v<version>"), so a
+// colleague's change to anything else never refuses it. When a colleague changed the very same object
+// since, the user chooses (state/conflicts.ts): keep mine (the same write, based on their version) or
+// keep theirs. The write's answer is shown at once; the simulation follows. Other people's changes
+// arrive on the plan's event stream (api/live.ts) with what they changed; each part carries the
+// revision of its last change, so nothing older ever replaces something newer (state/merge.ts).
+import { ApiError, type Api, type Hazard, type Plan, type Waypoint } from "../api/client";
 import type { PlanEvent } from "../api/live";
-import type { AppContext } from "./context";
+import { conflictOf, KeptTheirs } from "./conflicts";
+import type { AppContext, PlanContext } from "./context";
+import { newerPlan, newerWaypoints, removeHazard, seen, upsertHazard } from "./merge";
 import type { PlanView, Store } from "./store";
 
-/** What a change altered besides the simulation, so that only that is fetched again. */
-export interface Changed {
-  hazards: boolean;
+/** One change: what it writes and how its answer shows. */
+export interface Write<T> {
+  /** The command, as the conflict dialog names it. */
+  label: string;
+  /** The version of the object it changes as this user saw it (null: a creation, which needs none). */
+  version: number | null;
+  /** The user's edit, shown as "mine" if it runs into a colleague's. */
+  mine: unknown;
+  send: (planId: number, version: number | null) => Promise<T>;
+  /** What the store shows once it is saved (e.g. the hazard the server answers). */
+  shown: (answer: T, view: PlanView) => Partial<PlanView>;
 }
 
-export const HAZARDS: Changed = { hazards: true };
-export const NOT_HAZARDS: Changed = { hazards: false };
-/** One of several writes in a row: the caller refreshes once, after the last. */
-export const LATER = null;
-
-/**
- * Send one change: ``send`` gets the plan id and the revision it is based on; ``shown`` is what the
- * store shows once it is saved (e.g. the new waypoints, or the plan the server answers).
- */
-export async function write<T extends { revision: number }>({ api, store }: AppContext, changed: Changed | null,
-  send: (planId: number, revision: number) => Promise<T>, shown: (answer: T) => Partial<PlanView> = () => ({})): Promise<T> {
-  const view = store.get().view;
-  if (!view) throw new Error("no plan is open");
-  const answer = await send(view.plan.id, view.revision);
-  store.view({ ...shown(answer), revision: answer.revision });
-  if (changed) await refresh(api, store, changed);
-  return answer;
+/** Send one change; a true conflict asks the user, who keeps theirs (KeptTheirs is thrown) or mine. */
+export async function write<T extends { revision: number }>(ctx: PlanContext, change: Write<T>): Promise<T> {
+  const { store } = ctx;
+  const planId = store.get().view?.plan.id;
+  if (planId === undefined) throw new Error("no plan is open");
+  let version = change.version;
+  for (;;) {
+    let answer: T;
+    try {
+      answer = await change.send(planId, version);
+    } catch (e) {
+      if (!(e instanceof ApiError) || e.code !== "edit_conflict") throw e;
+      const choice = await ctx.conflicts.choose(conflictOf(e.detail, change.mine, change.label));
+      const now = store.get().view;
+      if (choice === "theirs") {
+        if (now) store.view(theirsShown(e.detail.object ?? "", e.detail.current ?? null, now));
+        throw new KeptTheirs();
+      }
+      version = e.detail.current_version ?? version; // mine: the same write, on the version now
+      continue;
+    }
+    const now = store.get().view;
+    if (now) store.view({ ...change.shown(answer, now), ...seen(now, answer.revision) });
+    await refreshSimulation(ctx.api, store);
+    return answer;
+  }
 }
 
-/** Fetch what a change affects: the plan's simulation at the new revision, and its hazards if asked. */
-export async function refresh(api: Api, store: Store, changed: Changed = HAZARDS): Promise<void> {
+/** The colleague's version of ``what``, as the refused write's answer carries it. */
+function theirsShown(what: string, current: unknown, view: PlanView): Partial<PlanView> {
+  if (!current) return {};
+  if (what === "hazard") return { hazards: upsertHazard(view.hazards, current as Hazard) };
+  if (what === "waypoints") {
+    const c = current as { waypoints: Waypoint[]; version: number };
+    return newerWaypoints(view, c.waypoints, c.version);
+  }
+  return newerPlan(view, current as Plan);
+}
+
+/** Fetch the plan's simulation; a slow answer about an older revision never replaces a newer one. */
+export async function refreshSimulation(api: Api, store: Store): Promise<void> {
   const view = store.get().view;
   if (!view) return;
-  const id = view.plan.id;
-  const [hazards, simulation] = await Promise.all([changed.hazards ? api.hazards(id) : null, api.simulation(id)]);
-  // A slow answer about an older revision must not roll the view back.
+  const simulation = await api.simulation(view.plan.id);
   const now = store.get().view;
   // The plan's simulation always names its revision (only a draft's, POST /api/simulate, has none).
-  const revision = simulation.revision ?? now?.revision ?? 0;
-  if (!now || revision < now.revision) return;
-  store.view({ ...(hazards ? { hazards } : {}), simulation, revision });
+  const revision = simulation.revision ?? 0;
+  if (!now || now.plan.id !== view.plan.id || revision < (now.simulation?.revision ?? 0)) return;
+  store.view({ simulation, ...seen(now, revision) });
 }
 
-/** After a refused edit (e.g. made on a stale revision): load the whole plan as it is now (one request). */
+/** After a refused edit (not a conflict: e.g. a hazard a colleague deleted): load the whole plan as it is now. */
 export async function reload(api: Api, store: Store): Promise<void> {
   const view = store.get().view;
   if (!view) return;
@@ -55,20 +85,27 @@ export async function reload(api: Api, store: Store): Promise<void> {
   const now = store.get().view;
   if (!now || state.revision < now.revision) return;
   store.view({ plan: state.plan, hazards: state.hazards, waypoints: state.waypoints, simulation: state.simulation,
-    revision: state.revision });
+    revision: state.revision, waypointsVersion: state.plan.waypoints_version });
 }
 
-/** What an event of ``kind`` can have changed besides the simulation. */
-export function changedBy(kind: string): Changed {
-  // An unknown kind (a newer server) may have changed anything: fetch the hazards too.
-  return kind === "waypoints_set" || kind === "plan_updated" ? NOT_HAZARDS : HAZARDS;
-}
-
-/** Someone else's change: the waypoints come with the event, the rest is fetched (only what changed). */
+/** A change from the plan's event stream (anyone's, this user's too): shown from what the event carries. */
 export function applyEvent({ api, store }: AppContext, event: PlanEvent): Promise<void> {
   const view = store.get().view;
-  if (!view || event.revision <= view.revision) return Promise.resolve();
-  if (event.kind === "waypoints_set") store.view({ waypoints: event.payload.waypoints as Waypoint[] });
-  const plan = event.kind === "plan_updated" ? api.plan(view.plan.id).then((plan) => store.view({ plan })) : null;
-  return Promise.all([plan, refresh(api, store, changedBy(event.kind))]).then(() => {});
+  if (!view) return Promise.resolve();
+  const payload = event.payload as Record<string, unknown>;
+  const patch: Partial<PlanView> = seen(view, event.revision);
+  let fetched: Promise<void> | null = null;
+  if (event.kind === "hazard_added" || event.kind === "hazard_updated") {
+    patch.hazards = upsertHazard(view.hazards, payload.hazard as Hazard);
+  } else if (event.kind === "hazard_deleted") {
+    patch.hazards = removeHazard(view.hazards, payload.hazard_id as number);
+  } else if (event.kind === "waypoints_set") {
+    Object.assign(patch, newerWaypoints(view, payload.waypoints as Waypoint[], event.revision));
+  } else if (event.kind === "plan_updated") {
+    fetched = api.plan(view.plan.id).then((plan) => { const now = store.get().view; if (now) store.view(newerPlan(now, plan)); });
+  } else { // an import names its hazards by id only; a kind from a newer server may have changed anything
+    fetched = api.hazards(view.plan.id).then((hazards) => store.view({ hazards }));
+  }
+  store.view(patch);
+  return Promise.all([fetched, refreshSimulation(api, store)]).then(() => {});
 }

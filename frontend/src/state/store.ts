@@ -10,9 +10,10 @@ export interface PlanView {
   tms: TileMatrixSet | null;
   hazards: Hazard[];
   waypoints: { x: number; y: number }[];
+  waypointsVersion: number; // the revision that last changed the waypoints shown (what a change to them is based on)
   simulation: Simulation | null;
   heights: Heights | null;
-  revision: number;
+  revision: number; // the newest revision seen (of an answer, an event or the simulation)
   mode: Mode;
   // The open hazard window: an existing hazard, a new one at (x, y), or a suggestion being accepted.
   editing: { hazard: Hazard | null; x: number; y: number; suggestion?: Suggestion } | null;

@@ -8,7 +8,8 @@ import { moveTo, type Point } from "../../state/geometry";
 import type { Mode, PlanView } from "../../state/store";
 
 export interface WaypointEdit { before: Point[]; after: Point[] }
-export interface HazardEdit { id: number; before: HazardIn; after: HazardIn }
+/** ``version``: the hazard's when the drag began (a colleague's change since is a conflict, not overwritten). */
+export interface HazardEdit { id: number; before: HazardIn; after: HazardIn; version: number }
 export interface Circle { x: number; y: number; radius: number }
 
 /** The gestures, and the modes each is active in. */
@@ -89,10 +90,10 @@ const MIN_RADIUS = 0.05;
 
 /** Dragging a hazard's rim (its radius) or its centre (its position). */
 export class RimDrag {
-  private drag: { id: number; before: HazardIn } | null = null;
+  private drag: { id: number; before: HazardIn; version: number } | null = null;
 
   start(hazard: Hazard): void {
-    this.drag = { id: hazard.id, before: hazardIn(hazard) };
+    this.drag = { id: hazard.id, before: hazardIn(hazard), version: hazard.version };
   }
 
   /** ``hazards`` with the dragged one shown as ``circle`` (null: no drag under way). */
@@ -108,7 +109,8 @@ export class RimDrag {
     if (!d) return null;
     const after = { ...d.before, ...shape(circle) };
     const b = d.before;
-    return after.x === b.x && after.y === b.y && after.radius === b.radius ? null : { id: d.id, before: b, after };
+    return after.x === b.x && after.y === b.y && after.radius === b.radius ? null
+      : { id: d.id, before: b, after, version: d.version };
   }
 }
 

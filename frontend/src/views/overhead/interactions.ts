@@ -46,8 +46,10 @@ export function addEditing(map: Map, layers: OverheadLayers, ctx: PlanContext): 
   const previewer = new Previewer(api, store);
   const view = () => store.get().view!;
   const draft = (waypoints: XY[], hazards: Hazard[]) => previewer.show({ waypoints, hazards: hazards.map(hazardIn) });
+  // The waypoints' version when a drag began: the drag is based on the list it started from.
+  let dragVersion = 0;
   const saveWaypoints = (edit: { before: XY[]; after: XY[] } | null) => {
-    if (edit) void history.run(editWaypoints(ctx, () => edit.after, edit.before));
+    if (edit) void history.run(editWaypoints(ctx, () => edit.after, edit.before, dragVersion));
   };
 
   // A click in Add hazard or Add waypoints mode; nothing is drawn: the store shows the result.
@@ -84,7 +86,7 @@ export function addEditing(map: Map, layers: OverheadLayers, ctx: PlanContext): 
   rims.on("modifyend", (e) => {
     previewer.stop();
     const edit = rim.end(circleOf(e.features.item(0) as Feature<Circle>));
-    if (edit) void history.run(editHazard(ctx, edit.id, edit.after, edit.before));
+    if (edit) void history.run(editHazard(ctx, edit.id, edit.after, edit.before, edit.version));
   });
 
   const insert = new Modify({ features: new Collection([layers.route]), pixelTolerance: 8, style: insertHintStyle });
@@ -96,12 +98,15 @@ export function addEditing(map: Map, layers: OverheadLayers, ctx: PlanContext): 
     draft(waypoints, view().hazards);
   };
   layers.route.getGeometry()!.on("change", followRoute);
-  insert.on("modifystart", () => route.start(view().waypoints));
+  insert.on("modifystart", () => { dragVersion = view().waypointsVersion; route.start(view().waypoints); });
   insert.on("modifyend", () => { previewer.stop(); saveWaypoints(route.end(lineXY(layers.route))); });
 
   const translate = new Translate({ layers: [layers.waypointLayer], hitTolerance: 4 });
   const waypoint = new WaypointDrag();
-  translate.on("translatestart", (e) => waypoint.start(view().waypoints, e.features.item(0).get("index")));
+  translate.on("translatestart", (e) => {
+    dragVersion = view().waypointsVersion;
+    waypoint.start(view().waypoints, e.features.item(0).get("index"));
+  });
   translate.on("translating", (e) => {
     const waypoints = waypoint.move(pointXY(e.features.item(0)));
     if (!waypoints) return;
