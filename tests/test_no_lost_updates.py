@@ -5,7 +5,9 @@ every acknowledged write is in the stored plan (replayed here from the acknowled
 acknowledged revisions are exactly the revisions the plan went through (unique, gap-free, increasing
 per client), every refusal was a 409 naming a newer revision, and the event log tells the same story.
 Runs on SQLite and PostgreSQL, with one server process and with two sharing the database; the
-races of two writes on one revision run across the two processes.
+races of two writes on one revision run across the two processes. The same servers then run the
+stateful model of clients writing from the versions they read (tests/version_model.py): a write is
+refused exactly when its own object changed since, and the event log replays to the stored plan.
 """
 import json
 import random
@@ -185,3 +187,21 @@ def test_a_write_racing_the_plans_deletion_on_one_revision_is_refused_cleanly(se
     finally:
         for client in clients:
             client.close()
+
+
+@pytest.mark.parametrize("processes", [1, 2])
+def test_clients_editing_from_what_they_read_conflict_only_on_the_same_object(servers, processes):
+    """Random interleavings (hypothesis, stateful) of 2-4 clients' hazard adds, edits and deletes, waypoint
+    and settings changes, each based on the versions that client last read (tests/version_model.py)."""
+    from hypothesis import HealthCheck, settings
+    from hypothesis.stateful import run_state_machine_as_test
+
+    from version_model import PlanEditors
+
+    class Editors(PlanEditors):
+        pass
+
+    Editors.servers = servers[:processes]
+    Editors.events_since = staticmethod(events_since)
+    run_state_machine_as_test(Editors, settings=settings(max_examples=8, stateful_step_count=30, deadline=None,
+                                                         suppress_health_check=list(HealthCheck)))

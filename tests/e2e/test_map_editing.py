@@ -1,5 +1,5 @@
 """Editing on the map in a real browser: dragging a waypoint (recoloured during the drag, one undo
-step), inserting a waypoint on a segment, dragging a hazard's radius, and an edit on a stale revision."""
+step), inserting a waypoint on a segment, dragging a hazard's radius, and an edit of waypoints a colleague changed."""
 import re
 
 import pytest
@@ -110,22 +110,41 @@ def test_dragging_a_hazard_rim_changes_its_radius(browser, server):
     assert eventually(lambda: api_hazards(server, plan["id"]), lambda h: h[0]["radius"] == 4.0)[0]["radius"] == 4.0
 
 
-def test_an_edit_on_a_stale_revision_is_explained_and_the_plan_reloaded(browser, server):
+def test_an_edit_of_waypoints_a_colleague_changed_meanwhile_is_the_users_choice(browser, server):
     page, plan = open_fresh(browser, server, "Stale drive", [(20, 20), (80, 20)])
     # Cut this browser off the live stream, so it cannot learn of a colleague's change in time.
     page.route_web_socket(re.compile(r".*/events.*"), lambda ws: None)
     page.reload()
     expect(page.get_by_label("Waypoint 2 X (m)")).to_have_value("80.00")
-    with server.client() as c:
-        current = c.get(f"/api/plans/{plan['id']}").json()["revision"]
-        r = c.put(f"/api/plans/{plan['id']}/waypoints",
-                  json={"waypoints": [{"x": 10, "y": 10}, {"x": 90, "y": 90}], "revision": current})
-        assert r.status_code == 200
+
+    def colleague_sets(points):
+        with server.client() as c:
+            version = c.get(f"/api/plans/{plan['id']}/waypoints").json()["version"]
+            r = c.put(f"/api/plans/{plan['id']}/waypoints", json={"waypoints": [{"x": x, "y": y} for x, y in points]},
+                      headers={"If-Match": f'"v{version}"'})
+            assert r.status_code == 200
+
+    colleague_sets([(10, 10), (90, 90)])
     page.get_by_label("Waypoint 2 X (m)").fill("70")
     page.get_by_label("Waypoint 2 X (m)").press("Enter")
-    expect(page.get_by_role("alert").filter(has_text="someone changed the plan first")).to_be_visible()
+    dialog = page.get_by_role("dialog", name=re.compile("changed this waypoints while you edited it"))
+    expect(dialog).to_be_visible()
+    expect(dialog.get_by_role("list", name="Your version")).to_contain_text("2: 70.0, 20.0")
+    expect(dialog.get_by_role("list", name="Their version")).to_contain_text("2: 90.0, 90.0")
+    dialog.get_by_role("button", name="Keep theirs").click()
+    expect(dialog).to_be_hidden()
     expect(page.get_by_label("Waypoint 2 X (m)")).to_have_value("90.00")  # the colleague's plan is shown
     assert api_waypoints(server, plan["id"]) == [(10, 10), (90, 90)]  # and nothing of ours overwrote it
+    expect(page.get_by_role("alert").filter(has_text="Not saved")).to_have_count(0)  # a choice, not a failure
+
+    colleague_sets([(10, 10), (95, 95)])
+    page.get_by_label("Waypoint 1 X (m)").fill("12")
+    page.get_by_label("Waypoint 1 X (m)").press("Enter")
+    expect(dialog).to_be_visible()
+    dialog.get_by_role("button", name="Keep mine").click()
+    expect(dialog).to_be_hidden()
+    # Mine is the change made on the list this browser showed: its first waypoint moved.
+    assert eventually(lambda: api_waypoints(server, plan["id"]), lambda w: w[0] == (12, 10)) == [(12, 10), (90, 90)]
 
 
 def test_a_turn_in_place_into_a_hazard_is_listed_in_the_path_check(browser, server):
