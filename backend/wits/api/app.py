@@ -20,12 +20,13 @@ from ..settings import Settings
 from ..terrain import published, tilestore
 from ..storage import make_engine, migrate, session_factory, startup_lock
 from ..storage.db import POOL_CONNECTIONS
-from ..storage.notify import Listener
+from ..storage.notify import Listener, Publisher
 from . import errors
 from .limits import BodyLimit
 from .gate import RequestGate
 from .openapi import document_errors
 from .security import SecurityHeaders
+from .presence import Presence
 from .live import PlanFeeds, Wakeups
 from .routers import auth, docs, events, hazards, health, interchange, plans, rovers, simulation, terrains, users
 from .routers import detection
@@ -57,11 +58,15 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
         threading.Thread(target=warm_up, name="wits-warm-up", daemon=True).start()
         _app.state.preparer.resume()  # terrains left preparing by a dead process, or by migration 0003
         # On PostgreSQL other server processes' writes arrive by NOTIFY; polling stays as the fallback.
-        listener = Listener(settings.database_url, wakeups.notify).start() if engine.dialect.name == "postgresql" \
-            else None
+        listener = publisher = None
+        if engine.dialect.name == "postgresql":
+            publisher = Publisher(settings.database_url).start()
+            _app.state.presence.publish_to(publisher.publish)
+            listener = Listener(settings.database_url, wakeups.notify, _app.state.presence.heard).start()
         yield
         if listener:
             listener.stop()
+            publisher.stop()
 
     # The schema and its docs page are served by routes of their own, behind authentication like all else.
     app = FastAPI(title="wits", version=__version__, openapi_url=None, docs_url=None, redoc_url=None,
@@ -73,6 +78,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     app.state.preparer = Preparer(sessions, settings.data_dir)
     app.state.images = ImageCache()
     app.state.wakeups = wakeups
+    app.state.presence = Presence()  # who is on each plan: over the event socket, never stored
     app.state.feeds = PlanFeeds(lambda plan_id, after: events.read_events(sessions, plan_id, after),
                                 slots=STREAM_CONNECTIONS)
     errors.install(app)

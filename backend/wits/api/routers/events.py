@@ -4,12 +4,13 @@ from typing import Annotated
 from fastapi import APIRouter, Query, WebSocket, WebSocketDisconnect
 from starlette.concurrency import run_in_threadpool
 
-from ...accounts import at_least
+from ...accounts import at_least, role_rank
 from ...errors import WitsError
 from ...storage import accounts as users
 from ...storage import plans as store
 from ..deps import SESSION_COOKIE
 from ..live import NOTIFIED_POLL_S, POLL_S, event_json, wait
+from ..presence import parse
 
 router = APIRouter(tags=["events"])
 
@@ -43,8 +44,9 @@ def _credentials(websocket: WebSocket) -> tuple[str, str | None]:
     return "none", None
 
 
-def _authorise(app, websocket: WebSocket, plan_id: int) -> int:
-    """Check the caller and the plan; returns the newest event id (the stream starts after it)."""
+def _authorise(app, websocket: WebSocket, plan_id: int) -> tuple[int, str, str]:
+    """Check the caller and the plan; returns the newest event id (the stream starts after it), the
+    user's name and their role on the plan."""
     kind, secret = _credentials(websocket)
     with app.state.sessions() as db:
         if kind == "token":
@@ -63,7 +65,9 @@ def _authorise(app, websocket: WebSocket, plan_id: int) -> int:
         except WitsError as exc:
             raise Refused(NOT_FOUND, str(exc)) from None
         events = store.events_after(db, plan_id, 0)
-        return events[-1].id if events else 0
+        granted = store.member_role(db, plan_id, user.id)
+        role = granted if granted and role_rank(granted) > role_rank(user.role) else user.role
+        return (events[-1].id if events else 0), user.username, role
 
 
 def _same_origin(websocket: WebSocket) -> bool:
@@ -80,7 +84,7 @@ def read_events(sessions, plan_id: int, after: int) -> list[dict]:
 
 @router.websocket("/api/plans/{plan_id}/events")
 async def plan_events(websocket: WebSocket, plan_id: int,
-                      after: Annotated[int | None, Query(ge=0)] = None):
+                      after: Annotated[int | None, Query(ge=0)] = None, presence: bool = False):
     """Every change to the plan (hazards, waypoints, settings) with its revision and author, as it happens.
 
     Authenticate with ``Authorization: Bearer <token>``, with the subprotocols ``wits`` and
@@ -88,12 +92,17 @@ async def plan_events(websocket: WebSocket, plan_id: int,
     this server's own pages; never with a token in the URL. A refused socket is accepted and closed
     at once with code 4401 (no valid credentials), 4403 (role) or 4404 (no such plan) and the reason.
     ``?after=<event_id>`` replays what was missed.
+
+    ``?presence=1`` also joins the plan's presence (api/presence.py): the socket first gets
+    ``{"type": "presence_all", "you", "members"}``, then ``{"type": "presence", "member"}`` and
+    ``{"type": "presence_left", "id"}`` as people come, point, select, drag and go; it sends
+    ``{"type": "presence", "pointer", "selected", "dragging"}`` of its own. Events have no ``type``.
     """
     app = websocket.app
     offered = websocket.scope.get("subprotocols") or []
     protocol = SUBPROTOCOL if SUBPROTOCOL in offered else None
     try:
-        newest = await run_in_threadpool(_authorise, app, websocket, plan_id)
+        newest, username, role = await run_in_threadpool(_authorise, app, websocket, plan_id)
     except Refused as refusal:
         # Accepted first so that the close code and reason reach the client (a close before the
         # handshake is an HTTP 403 that says nothing).
@@ -107,18 +116,27 @@ async def plan_events(websocket: WebSocket, plan_id: int,
     # Listen while we wait, so a client that goes away ends this handler at
     # once (and with it nothing holds up a server shutdown).
     receiver = asyncio.ensure_future(websocket.receive())
+    member, outbox = app.state.presence.join(plan_id, username, role, entry[1]) if presence else (None, ())
     try:
         while True:
             for message in await app.state.feeds.after(plan_id, last):
                 await websocket.send_json(message)
                 last = message["event_id"]
+            while outbox:
+                await websocket.send_json(outbox.popleft())
             await wait(entry[1], receiver, poll_s)
             if receiver.done():
-                if receiver.result()["type"] == "websocket.disconnect":
+                received = receiver.result()
+                if received["type"] == "websocket.disconnect":
                     break
-                receiver = asyncio.ensure_future(websocket.receive())  # clients have nothing to say; ignore it
+                state = parse(received.get("text") or "") if member else None
+                if state is not None:  # anything else a client says is ignored
+                    app.state.presence.update(plan_id, member, state)
+                receiver = asyncio.ensure_future(websocket.receive())
     except WebSocketDisconnect:
         pass
     finally:
         receiver.cancel()
         app.state.wakeups.unsubscribe(plan_id, entry)
+        if member:
+            app.state.presence.leave(plan_id, member)
