@@ -7,6 +7,7 @@ import pytest
 from websockets.sync.client import connect
 
 from server import Server, shared_server
+from wits.api.presence import PresenceAll, PresenceChanged, PresenceLeft
 
 
 @pytest.fixture(scope="module", params=["sqlite", "postgresql: two processes"])
@@ -45,10 +46,16 @@ def socket(server, plan_id, token, query="?presence=1"):
     return connect(url, additional_headers={"Authorization": f"Bearer {token}"}, open_timeout=10)
 
 
+MODELS = {"presence_all": PresenceAll, "presence": PresenceChanged, "presence_left": PresenceLeft}
+
+
 def next_message(ws, match, timeout=10.0):
-    """The next message ``match`` accepts (others, e.g. presence of someone else, are skipped)."""
+    """The next message ``match`` accepts (others, e.g. presence of someone else, are skipped); every
+    presence message is one of the documented models (the schema components the web app's types are)."""
     while True:
         message = json.loads(ws.recv(timeout=timeout))
+        if "type" in message:
+            MODELS[message["type"]].model_validate(message)
         if match(message):
             return message
 

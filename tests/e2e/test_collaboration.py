@@ -107,3 +107,25 @@ def test_an_undo_after_a_colleagues_edit_of_the_same_hazard_asks_first(browser, 
     expect(choice).to_be_hidden()
     assert stored(server, plan["id"])[0][0]["comment"] == "cora's ridge"
     expect(dov.get_by_role("alert").filter(has_text="Not saved")).to_have_count(0)
+
+
+def test_colleagues_see_who_is_on_the_plan_their_pointer_and_their_draft_path(browser, server):
+    cora, plan = ui.open_fresh(browser, server, "cora", "Collab presence", [(20, 20), (50, 30), (80, 20)])
+    dov = browser.new_page(viewport={"width": 1300, "height": 900})
+    ui.open_plan(dov, server, "dov", "Collab presence")
+    people = dov.get_by_role("list", name="People on this plan")
+    expect(people).to_contain_text("cora (scientist)")
+    expect(cora.get_by_role("list", name="People on this plan")).to_contain_text("dov (scientist)")
+    cora.mouse.move(*world_to_screen(cora, 30, 70))
+    cora.mouse.move(*world_to_screen(cora, 40, 70), steps=4)
+    expect(people).to_contain_text(re.compile(r"cora \(scientist\) — pointing at 4\d\.\d, 7\d\.\d"))
+    # Cora drags the middle waypoint and holds it: Dov sees her draft path, then the saved route.
+    cora.mouse.move(*world_to_screen(cora, 50, 30))
+    cora.mouse.down()
+    cora.mouse.move(*world_to_screen(cora, 50, 45), steps=8)
+    expect(people).to_contain_text("cora (scientist) — dragging the route (3 waypoints)")
+    cora.mouse.up()
+    expect(people).not_to_contain_text("dragging")
+    expect(dov.get_by_label("Waypoint 2 Y (m)")).to_have_value(re.compile(r"^4[3-7]\."))
+    cora.close()
+    expect(people).not_to_contain_text("cora")

@@ -13,10 +13,11 @@ from fastapi import FastAPI
 from pydantic import BaseModel, Field
 
 from ..plans.payloads import PlanEvent
+from .presence import MESSAGES as PRESENCE
 
 REF = "#/components/schemas/{model}"
 # Sent over the WebSocket, which OpenAPI cannot describe: documented as components (and so typed in TypeScript).
-STREAMED = (PlanEvent,)
+STREAMED = (PlanEvent, *PRESENCE)
 
 
 class ErrorDetail(BaseModel):

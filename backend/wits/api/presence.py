@@ -59,6 +59,43 @@ class PresenceIn(BaseModel):
         return None if value is None else (round(value[0], 2), round(value[1], 2))
 
 
+class PresenceMember(BaseModel):
+    """Someone on the plan: their socket's ``id``, name, role on the plan, pointer, selection and drag."""
+
+    id: str
+    user: str
+    role: str
+    pointer: tuple[float, float] | None = Field(description="where they point on the overhead view (plan frame, m)")
+    selected: Selected | None
+    dragging: Dragging | None
+    at: float = Field(description="when their server last heard of them (Unix seconds)")
+
+
+class PresenceAll(BaseModel):
+    """The socket's first presence message: who is on the plan, and which member is this socket (``you``)."""
+
+    type: Literal["presence_all"]
+    you: str
+    members: list[PresenceMember]
+
+
+class PresenceChanged(BaseModel):
+    """One member came, or pointed, selected or dragged something."""
+
+    type: Literal["presence"]
+    member: PresenceMember
+
+
+class PresenceLeft(BaseModel):
+    """A member went (closed the plan, or was not heard of for EXPIRES_S)."""
+
+    type: Literal["presence_left"]
+    id: str
+
+
+MESSAGES = (PresenceIn, PresenceAll, PresenceChanged, PresenceLeft)  # documented as schema components
+
+
 def parse(text: str) -> dict | None:
     """A client's presence message as the member state it sets, or None if it is not one."""
     try:

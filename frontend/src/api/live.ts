@@ -1,29 +1,48 @@
-// The plan's live event stream (the browser's session cookie authenticates it; same origin only).
+// The plan's live event stream (the browser's session cookie authenticates it; same origin only),
+// and on the same socket the plan's presence: who else is on it, where they point, what they drag.
 import type { components } from "./schema";
 
 export type PlanEvent = components["schemas"]["PlanEvent"];
 
-/** Subscribe to a plan's changes; reconnects after a drop, resuming after the last event seen. */
-export function subscribePlan(planId: number, onEvent: (e: PlanEvent) => void): () => void {
+/** What the socket says of the plan's presence (messages with a ``type``; events have none). */
+export type PresenceMessage = { type: string } & Record<string, unknown>;
+
+export interface PlanStream {
+  /** Send this user's presence (pointer, selection, drag); dropped while the socket is reconnecting. */
+  send(state: unknown): void;
+  close(): void;
+}
+
+/** Subscribe to a plan's changes and presence; reconnects after a drop, resuming after the last event seen. */
+export function subscribePlan(planId: number, onEvent: (e: PlanEvent) => void,
+  onPresence: (m: PresenceMessage) => void = () => {}, onOpen: () => void = () => {}): PlanStream {
   let socket: WebSocket | null = null;
   let last: number | null = null;
   let closed = false;
   let retry: number | undefined;
   const open = () => {
     const scheme = location.protocol === "https:" ? "wss" : "ws";
-    const after = last === null ? "" : `?after=${last}`;
-    socket = new WebSocket(`${scheme}://${location.host}/api/plans/${planId}/events${after}`);
+    const after = last === null ? "" : `&after=${last}`;
+    socket = new WebSocket(`${scheme}://${location.host}/api/plans/${planId}/events?presence=1${after}`);
+    socket.onopen = onOpen;
     socket.onmessage = (message) => {
-      const event = JSON.parse(message.data) as PlanEvent;
+      const data = JSON.parse(message.data);
+      if (typeof data.type === "string") { onPresence(data as PresenceMessage); return; }
+      const event = data as PlanEvent;
       last = event.event_id;
       onEvent(event);
     };
     socket.onclose = () => { if (!closed) retry = window.setTimeout(open, 1000); };
   };
   open();
-  return () => {
-    closed = true;
-    window.clearTimeout(retry);
-    socket?.close();
+  return {
+    send: (state) => {
+      if (socket?.readyState === WebSocket.OPEN) socket.send(JSON.stringify({ type: "presence", ...(state as object) }));
+    },
+    close: () => {
+      closed = true;
+      window.clearTimeout(retry);
+      socket?.close();
+    },
   };
 }

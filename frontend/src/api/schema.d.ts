@@ -906,6 +906,25 @@ export interface components {
             /** Truncated */
             truncated: boolean;
         };
+        /** Dragging */
+        Dragging: {
+            /** Id */
+            id: number;
+            /**
+             * Kind
+             * @enum {string}
+             */
+            kind: "hazard" | "waypoint";
+            /**
+             * Waypoints
+             * @description the draft path while the route is dragged
+             * @default null
+             */
+            waypoints: [
+                number,
+                number
+            ][] | null;
+        };
         /** ErrorDetail */
         ErrorDetail: {
             /**
@@ -1424,6 +1443,96 @@ export interface components {
             settings?: components["schemas"]["PlanSettings"] | null;
         };
         /**
+         * PresenceAll
+         * @description The socket's first presence message: who is on the plan, and which member is this socket (``you``).
+         */
+        PresenceAll: {
+            /** Members */
+            members: components["schemas"]["PresenceMember"][];
+            /**
+             * Type
+             * @constant
+             */
+            type: "presence_all";
+            /** You */
+            you: string;
+        };
+        /**
+         * PresenceChanged
+         * @description One member came, or pointed, selected or dragged something.
+         */
+        PresenceChanged: {
+            member: components["schemas"]["PresenceMember"];
+            /**
+             * Type
+             * @constant
+             */
+            type: "presence";
+        };
+        /**
+         * PresenceIn
+         * @description What a browser says of itself: ``{"type": "presence", "pointer": [x, y] | null, "selected", "dragging"}``.
+         */
+        PresenceIn: {
+            /** @default null */
+            dragging: components["schemas"]["Dragging"] | null;
+            /**
+             * Pointer
+             * @default null
+             */
+            pointer: [
+                number,
+                number
+            ] | null;
+            /** @default null */
+            selected: components["schemas"]["Selected"] | null;
+            /**
+             * Type
+             * @constant
+             */
+            type: "presence";
+        };
+        /**
+         * PresenceLeft
+         * @description A member went (closed the plan, or was not heard of for EXPIRES_S).
+         */
+        PresenceLeft: {
+            /** Id */
+            id: string;
+            /**
+             * Type
+             * @constant
+             */
+            type: "presence_left";
+        };
+        /**
+         * PresenceMember
+         * @description Someone on the plan: their socket's ``id``, name, role on the plan, pointer, selection and drag.
+         */
+        PresenceMember: {
+            /**
+             * At
+             * @description when their server last heard of them (Unix seconds)
+             */
+            at: number;
+            dragging: components["schemas"]["Dragging"] | null;
+            /** Id */
+            id: string;
+            /**
+             * Pointer
+             * @description where they point on the overhead view (plan frame, m)
+             */
+            pointer: [
+                number,
+                number
+            ] | null;
+            /** Role */
+            role: string;
+            selected: components["schemas"]["Selected"] | null;
+            /** User */
+            user: string;
+        };
+        /**
          * Proposal
          * @description A proposed path (``ok``) or where and why there is none (``ok`` false: an answer, not an error).
          *
@@ -1559,6 +1668,16 @@ export interface components {
             end_s: number;
             /** Start S */
             start_s: number;
+        };
+        /** Selected */
+        Selected: {
+            /** Id */
+            id: number;
+            /**
+             * Kind
+             * @enum {string}
+             */
+            kind: "hazard" | "waypoint";
         };
         /**
          * Session

@@ -7,6 +7,7 @@ import { mountConflictDialog } from "../panels/conflictDialog";
 import { mountHazardDialog } from "../panels/hazardDialog";
 import { mountInterchange } from "../panels/interchange";
 import { mountPathCheck } from "../panels/pathCheck";
+import { mountPeople } from "../panels/people";
 import { mountPlaybackBar } from "../panels/playbackBar";
 import { mountPose } from "../panels/pose";
 import { mountRepair } from "../panels/repair";
@@ -18,6 +19,7 @@ import type { AppContext, PlanContext } from "../state/context";
 import { Conflicts, KeptTheirs } from "../state/conflicts";
 import { History } from "../state/history";
 import { Playback } from "../state/playback";
+import { Presence, type PresenceMessage } from "../state/presence";
 import { applyEvent, reload } from "../state/planWrites";
 import { WrittenVersions } from "../state/written";
 import { el, Panel } from "../ui/dom";
@@ -56,7 +58,7 @@ export async function mountPlanView(root: HTMLElement, { api, store }: AppContex
     void reload(api, store);
   });
   const ctx: PlanContext = { api, store, history, playback: new Playback(), conflicts: new Conflicts(),
-    written: new WrittenVersions() };
+    written: new WrittenVersions(), presence: new Presence() };
 
   const head = el("div", { class: "head" }, el("h2", {}, plan.name));
   const overheadStage = el("div", { class: "stage" });
@@ -74,6 +76,7 @@ export async function mountPlanView(root: HTMLElement, { api, store }: AppContex
     mountHazardDialog(root, ctx),
     mountConflictDialog(root, ctx),
     mountPathCheck(side, ctx),
+    mountPeople(side, ctx),
     mountWaypoints(side, ctx),
     mountSettings(side, ctx),
     mountSuggestions(side, ctx),
@@ -83,7 +86,13 @@ export async function mountPlanView(root: HTMLElement, { api, store }: AppContex
   bottom.append(poseAndPlots);
   panels.push(mountPose(poseAndPlots, ctx), mountPlots(poseAndPlots, ctx));
 
-  const unsubscribeLive = subscribePlan(planId, (event) => void applyEvent(ctx, event));
+  const stream = subscribePlan(planId, (event) => void applyEvent(ctx, event),
+    (message) => ctx.presence.apply(message as unknown as PresenceMessage), () => ctx.presence.attach(stream.send));
+  // What this user has open is theirs to show: the hazard in the Hazard window.
+  const unsubscribeEditing = store.subscribe((state) => {
+    const hazard = state.view?.editing?.hazard;
+    ctx.presence.report({ selected: hazard ? { kind: "hazard", id: hazard.id } : null });
+  });
   // The plan names its rover by preset key or carries the geometry; the views want the geometry.
   let roverKey = "";
   const loadRover = () => {
@@ -100,7 +109,9 @@ export async function mountPlanView(root: HTMLElement, { api, store }: AppContex
   loadRover();
   return {
     dispose: () => {
-      unsubscribeLive();
+      stream.close();
+      unsubscribeEditing();
+      ctx.presence.dispose();
       unsubscribe();
       ctx.playback.dispose();
       ctx.conflicts.dispose();

@@ -9,6 +9,7 @@ import type { PlanContext } from "../../state/context";
 import { markRecoloured } from "../../state/perf";
 import { pointAt } from "../../state/samples";
 import { el, Panel } from "../../ui/dom";
+import { mountColleagues } from "./colleagues";
 import { addEditing } from "./interactions";
 import { OverheadLayers } from "./layers";
 import { countRenders, createMap, keepFitted, terrainProjection } from "./map";
@@ -36,6 +37,7 @@ export function mountOverhead(root: HTMLElement, ctx: PlanContext): Panel {
   const stopFitting = keepFitted(map, target);
   const editing = addEditing(map, layers, ctx);
   const disposeReadout = mountReadout(map, readout, layers, ctx);
+  const disposeColleagues = mountColleagues(map, ctx);
 
   // Ready once the imagery and the data are drawn: the first complete frame with the base layer
   // loaded and the path simulated (or nothing to simulate). A new simulation on the path closes
@@ -70,6 +72,7 @@ export function mountOverhead(root: HTMLElement, ctx: PlanContext): Panel {
       stopFitting();
       editing.dispose();
       disposeReadout();
+      disposeColleagues();
       map.setTarget(undefined);
       map.dispose();
       wrap.remove();

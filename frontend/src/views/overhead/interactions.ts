@@ -46,6 +46,9 @@ export function addEditing(map: Map, layers: OverheadLayers, ctx: PlanContext): 
   const previewer = new Previewer(api, store);
   const view = () => store.get().view!;
   const draft = (waypoints: XY[], hazards: Hazard[]) => previewer.show({ waypoints, hazards: hazards.map(hazardIn) });
+  // Colleagues see a drag of the route as this user's draft path (state/presence.ts).
+  const reportDraft = (waypoints: XY[]) =>
+    ctx.presence.report({ dragging: { kind: "waypoint", id: 0, waypoints: waypoints.map((w) => [w.x, w.y]) } });
   // The waypoints' version when a drag began: the drag is based on the list it started from.
   let dragVersion = 0;
   const saveWaypoints = (edit: { before: XY[]; after: XY[] } | null) => {
@@ -74,9 +77,11 @@ export function addEditing(map: Map, layers: OverheadLayers, ctx: PlanContext): 
   rims.on("modifystart", (e) => {
     const f = e.features.item(0) as Feature<Circle>;
     rim.start(f.get("hazard") as Hazard);
+    const dragged = f.get("hazard") as Hazard;
     const follow = () => {
       const hazards = rim.move(view().hazards, circleOf(f));
       if (!hazards) return;
+      ctx.presence.report({ dragging: { kind: "hazard", id: dragged.id, waypoints: null } });
       store.view({ hazards });
       draft(view().waypoints, hazards);
     };
@@ -85,6 +90,7 @@ export function addEditing(map: Map, layers: OverheadLayers, ctx: PlanContext): 
   });
   rims.on("modifyend", (e) => {
     previewer.stop();
+    ctx.presence.report({ dragging: null });
     const edit = rim.end(circleOf(e.features.item(0) as Feature<Circle>));
     if (edit) void history.run(editHazard(ctx, edit.id, edit.after, edit.before, edit.version));
   });
@@ -94,12 +100,17 @@ export function addEditing(map: Map, layers: OverheadLayers, ctx: PlanContext): 
   const followRoute = () => {
     const waypoints = route.move(lineXY(layers.route));
     if (!waypoints) return;
+    reportDraft(waypoints);
     store.view({ waypoints });
     draft(waypoints, view().hazards);
   };
   layers.route.getGeometry()!.on("change", followRoute);
   insert.on("modifystart", () => { dragVersion = view().waypointsVersion; route.start(view().waypoints); });
-  insert.on("modifyend", () => { previewer.stop(); saveWaypoints(route.end(lineXY(layers.route))); });
+  insert.on("modifyend", () => {
+    previewer.stop();
+    ctx.presence.report({ dragging: null });
+    saveWaypoints(route.end(lineXY(layers.route)));
+  });
 
   const translate = new Translate({ layers: [layers.waypointLayer], hitTolerance: 4 });
   const waypoint = new WaypointDrag();
@@ -110,10 +121,15 @@ export function addEditing(map: Map, layers: OverheadLayers, ctx: PlanContext): 
   translate.on("translating", (e) => {
     const waypoints = waypoint.move(pointXY(e.features.item(0)));
     if (!waypoints) return;
+    reportDraft(waypoints);
     store.view({ waypoints });
     draft(waypoints, view().hazards);
   });
-  translate.on("translateend", (e) => { previewer.stop(); saveWaypoints(waypoint.end(pointXY(e.features.item(0)))); });
+  translate.on("translateend", (e) => {
+    previewer.stop();
+    ctx.presence.report({ dragging: null });
+    saveWaypoints(waypoint.end(pointXY(e.features.item(0))));
+  });
 
   // Added in this order, handled in the reverse one: a press on a waypoint is a drag of it before
   // it can be an insertion, a rim drag or a new point, and a click that did nothing else selects.
