@@ -167,6 +167,12 @@ MATRIX = {
     ("POST", A + "/detect"):                      ("401 403 200 200 200 403 200", plan_a),
     ("POST", A + "/repair"):                      ("401 403 200 200 200 403 200",
                                                    lambda w, _: ({"plan_id": w.plan}, {"json": {"keep_waypoints": False}})),
+    ("GET", A + "/history"):                      ("401 200 200 200 200 200 200", plan_a),
+    ("GET", A + "/revisions/{revision}"):         ("401 200 200 200 200 200 200",
+                                                   lambda w, _: ({"plan_id": w.plan, "revision": 1}, {})),
+    ("POST", A + "/restore"):                     ("401 403 403 200 200 403 403",
+                                                   revised(lambda w, rev: {"json": {"from_revision": 1},
+                                                                           "headers": {"If-Match": f'"{rev}"'}})),
     # Not in the OpenAPI document, but routes all the same:
     ("GET", "/api/openapi.json"):                 ("401 200 200 200 200 200 200", body()),
     ("GET", "/api/docs"):                         ("401 200 200 200 200 200 200", body()),

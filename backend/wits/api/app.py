@@ -31,6 +31,7 @@ from .live import PlanFeeds, Wakeups
 from .routers import auth, docs, events, hazards, health, interchange, plans, rovers, simulation, terrains, users
 from .routers import detection
 from .routers import repair
+from .routers import history
 from .routers import tiles
 
 
@@ -95,6 +96,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
         app.include_router(module.router)
     app.include_router(detection.router)
     app.include_router(repair.router)
+    app.include_router(history.router)
     app.include_router(tiles.router)
     if settings.frontend_dir and (settings.frontend_dir / "index.html").exists():
         # The built single-page app, served by this same server; API routes above take precedence.

@@ -133,6 +133,7 @@ def update_plan(db, plan, data: PlanUpdate, basis: Basis | None, user):
     if rover is not None:
         plan.rover = rover
         changes["rover"] = rover_of(plan) if isinstance(data.rover, str) else data.rover.key
+        changes["rover_stored"] = rover  # the geometry too, for the history's replay (plans/history.py)
     if data.settings is not None:
         plan.settings = data.settings.model_dump()
         changes["settings"] = plan.settings
@@ -168,7 +169,10 @@ def add_hazards(db, plan, terrain: Terrain, hazards: list[dict], basis: Basis | 
     revision = advance(db, plan, basis)
     rows = [row | {"version": revision} for row in with_heights(terrain, hazards, user.username)]
     ids = store.add_hazards(db, plan, rows)
-    event = store.log_event(db, plan, "hazards_imported", {"count": len(ids), "ids": ids}, user.username)
+    added = set(ids)
+    logged = [hazard_out(h).model_dump(mode="json") for h in plan.hazards if h.id in added]  # for the history
+    event = store.log_event(db, plan, "hazards_imported", {"count": len(ids), "ids": ids, "hazards": logged},
+                            user.username)
     return ids, event
 
 

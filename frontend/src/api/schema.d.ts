@@ -317,6 +317,26 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/plans/{plan_id}/history": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Plan History
+         * @description The plan's changes from its event log, newest first (who, what, when, revision).
+         */
+        get: operations["plan_history_api_plans__plan_id__history_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/plans/{plan_id}/members": {
         parameters: {
             query?: never;
@@ -369,6 +389,47 @@ export interface paths {
          * @description Propose a safe path between the plan's start and goal; nothing is stored (accept it with PUT waypoints).
          */
         post: operations["repair_api_plans__plan_id__repair_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/plans/{plan_id}/restore": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Restore
+         * @description Make the plan what it was at ``from_revision``, as one new revision (If-Match: the plan as you saw it;
+         *     refused if anything changed since).
+         */
+        post: operations["restore_api_plans__plan_id__restore_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/plans/{plan_id}/revisions/{revision}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Plan At Revision
+         * @description The plan as it was at ``revision`` (its log replayed), with the simulation of that state: read only.
+         */
+        get: operations["plan_at_revision_api_plans__plan_id__revisions__revision__get"];
+        put?: never;
+        post?: never;
         delete?: never;
         options?: never;
         head?: never;
@@ -1135,6 +1196,28 @@ export interface components {
             z: (number | null)[];
         };
         /**
+         * HistoryEntry
+         * @description One change to a plan, as the History panel lists it.
+         */
+        HistoryEntry: {
+            /** Author */
+            author: string | null;
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /** Kind */
+            kind: string;
+            /** Revision */
+            revision: number;
+            /**
+             * Summary
+             * @description what changed, in words (e.g. 'moved hazard 12 "boulder"')
+             */
+            summary: string;
+        };
+        /**
          * ImportResult
          * @description What a hazards or waypoints import answers: the plan's new revision, how many were imported, and
          *     what was written: the hazards added (a hazards import) or the plan's new waypoints (a waypoints
@@ -1349,7 +1432,7 @@ export interface components {
              * Kind
              * @enum {string}
              */
-            kind: "plan_created" | "plan_updated" | "hazard_added" | "hazard_updated" | "hazard_deleted" | "hazards_imported" | "waypoints_set";
+            kind: "plan_created" | "plan_updated" | "hazard_added" | "hazard_updated" | "hazard_deleted" | "hazards_imported" | "waypoints_set" | "plan_restored";
             /**
              * Payload
              * @description what changed: the hazard, the waypoints, the plan's changed fields, ...
@@ -1607,6 +1690,14 @@ export interface components {
              * @default false
              */
             keep_waypoints: boolean;
+        };
+        /** RestoreIn */
+        RestoreIn: {
+            /**
+             * From Revision
+             * @description the past revision whose plan becomes the next revision
+             */
+            from_revision: number;
         };
         /** Revoked */
         Revoked: {
@@ -3092,6 +3183,35 @@ export interface operations {
             428: components["responses"]["PreconditionRequired"];
         };
     };
+    plan_history_api_plans__plan_id__history_get: {
+        parameters: {
+            query?: {
+                before?: number | null;
+                limit?: number;
+            };
+            header?: never;
+            path: {
+                plan_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HistoryEntry"][];
+                };
+            };
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
     list_members_api_plans__plan_id__members_get: {
         parameters: {
             query?: never;
@@ -3207,6 +3327,71 @@ export interface operations {
             403: components["responses"]["Forbidden"];
             404: components["responses"]["NotFound"];
             413: components["responses"]["RequestEntityTooLarge"];
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
+    restore_api_plans__plan_id__restore_post: {
+        parameters: {
+            query?: never;
+            header?: {
+                /** @description what the change is based on: "v<version>", the version of the object it changes, or any revision it was read at (refused only if that object changed since); or the plan revision "<revision>", also as `revision` in the body (refused if anything in the plan changed). 428 with neither, where the change needs one */
+                "if-match"?: string;
+            };
+            path: {
+                plan_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["RestoreIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Plan"];
+                };
+            };
+            400: components["responses"]["BadRequest"];
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            409: components["responses"]["Conflict"];
+            413: components["responses"]["RequestEntityTooLarge"];
+            422: components["responses"]["UnprocessableEntity"];
+            428: components["responses"]["PreconditionRequired"];
+        };
+    };
+    plan_at_revision_api_plans__plan_id__revisions__revision__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                revision: number;
+                plan_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["PlanState"];
+                    "application/vnd.apache.arrow.stream": string;
+                };
+            };
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
             422: components["responses"]["UnprocessableEntity"];
         };
     };
