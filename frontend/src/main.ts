@@ -3,6 +3,7 @@
 import "./styles.css";
 import { Api } from "./api/client";
 import { mountPlanView } from "./app/planView";
+import { mountRevisionView } from "./app/revisionView";
 import { mountLogin } from "./panels/login";
 import { mountPlanImport } from "./panels/planImport";
 import { mountPlanList } from "./panels/planList";
@@ -39,8 +40,9 @@ function show(): void {
   });
   who.append(`${session.username} (${session.role}) `, logout);
   const route = store.get().route;
-  if (route.name === "plan") {
-    const pending = mountPlanView(app, ctx, route.id);
+  if (route.name === "plan" || route.name === "revision") {
+    const pending = route.name === "plan" ? mountPlanView(app, ctx, route.id)
+      : mountRevisionView(app, ctx, route.id, route.revision);
     current = { dispose: () => void pending.then((panel) => panel.dispose()) };
   } else {
     current = mountPlans(app);
@@ -48,8 +50,10 @@ function show(): void {
 }
 
 function routeFromHash(): void {
-  const match = /^#\/plans\/(\d+)$/.exec(location.hash);
-  store.set({ route: match ? { name: "plan", id: Number(match[1]) } : { name: "plans" } });
+  const plan = /^#\/plans\/(\d+)$/.exec(location.hash);
+  const past = /^#\/plans\/(\d+)\/revisions\/(\d+)$/.exec(location.hash);
+  store.set({ route: plan ? { name: "plan", id: Number(plan[1]) }
+    : past ? { name: "revision", id: Number(past[1]), revision: Number(past[2]) } : { name: "plans" } });
 }
 window.addEventListener("hashchange", routeFromHash);
 

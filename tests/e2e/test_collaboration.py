@@ -1,6 +1,8 @@
 """Two scientists on one plan, each in their own browser (own cookies): edits to different objects are
 both kept without a word; an edit of the hazard a colleague changed meanwhile is the user's choice; an
-undo never reverts a colleague's later change. Each browser is cut off from the live stream where the
+undo never reverts a colleague's later change; each sees who else is on the plan, where they point and
+the route they drag; the History lists the changes, shows a past revision read only, and a planner
+restores it. Each browser is cut off from the live stream where the
 test needs it to act on what it showed, as a slow network would leave it."""
 import re
 
@@ -13,7 +15,7 @@ from ui import eventually, server_with_users
 
 @pytest.fixture(scope="module")
 def server(request):
-    return server_with_users(request, cora="scientist", dov="scientist")
+    return server_with_users(request, cora="scientist", dov="scientist", pim="planner")
 
 
 def world_to_screen(page, x, y):
@@ -129,3 +131,31 @@ def test_colleagues_see_who_is_on_the_plan_their_pointer_and_their_draft_path(br
     expect(dov.get_by_label("Waypoint 2 Y (m)")).to_have_value(re.compile(r"^4[3-7]\."))
     cora.close()
     expect(people).not_to_contain_text("cora")
+
+
+def test_the_history_shows_a_past_revision_read_only_and_a_planner_restores_it(browser, server):
+    pim, plan = ui.open_fresh(browser, server, "pim", "Collab history", [(20, 20), (80, 20)], [(50, 60, 3, "first")])
+    with server.client() as c:  # a colleague's changes after the plan was made
+        c.post(f"/api/plans/{plan['id']}/hazards", json={"x": 30, "y": 40, "radius": 2, "comment": "second"})
+        r = c.put(f"/api/plans/{plan['id']}/waypoints", json={"waypoints": [{"x": 10, "y": 10}, {"x": 90, "y": 90}]},
+                  headers={"If-Match": f'"v{plan["waypoints_version"]}"'})
+        assert r.status_code == 200, r.text
+    history = pim.get_by_role("list", name="Changes")
+    expect(history.get_by_role("listitem").first).to_contain_text("admin: set 2 waypoints")
+    expect(history).to_contain_text("admin: added hazard")
+    old = plan["revision"]  # the waypoints (20, 20), (80, 20) and the one hazard
+    history.get_by_role("link", name=f"View revision {old}").click()
+    expect(pim.get_by_text(f"Revision {old}, read only.")).to_be_visible()
+    expect(pim.get_by_role("region", name="Path check")).to_contain_text(re.compile(r"60\.0 m: safe"))
+    expect(pim.get_by_role("button", name="Add hazard")).to_have_count(0)  # nothing here edits
+    pim.get_by_role("button", name="Restore this revision").click()
+    expect(pim.get_by_role("toolbar", name="Plan tools")).to_be_visible()  # back on the current plan
+    expect(history.get_by_role("listitem").first).to_contain_text(f"pim: restored revision {old}")
+    hazards, waypoints = stored(server, plan["id"])
+    assert waypoints == [(20, 20), (80, 20)] and [h["comment"] for h in hazards] == ["first"]
+    # A scientist may look back, not restore.
+    cora = browser.new_page(viewport={"width": 1300, "height": 900})
+    ui.open_plan(cora, server, "cora", "Collab history")
+    cora.get_by_role("list", name="Changes").get_by_role("link", name=f"View revision {old}").click()
+    cora.get_by_role("button", name="Restore this revision").click()
+    expect(cora.get_by_role("status").filter(has_text="Not restored")).to_be_visible()

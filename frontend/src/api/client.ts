@@ -145,6 +145,14 @@ export class Api {
   simulation = (planId: number) =>
     this.request<Simulation>("GET", `/api/plans/${planId}/simulation`, undefined, BINARY);
   planState = (planId: number) => this.request<PlanState>("GET", `/api/plans/${planId}/state`, undefined, BINARY);
+  /** The plan's changes, newest first (who, what, when, revision). */
+  history = (planId: number) => this.request<Schemas["HistoryEntry"][]>("GET", `/api/plans/${planId}/history`);
+  /** The plan as it was at ``revision``, with that state's simulation (read only). */
+  planAt = (planId: number, revision: number) =>
+    this.request<PlanState>("GET", `/api/plans/${planId}/revisions/${revision}`, undefined, BINARY);
+  /** Make a past revision the plan's next one, based on the plan at ``version`` (refused if it changed since). */
+  restore = (planId: number, fromRevision: number, version: number) =>
+    this.write<Plan>("POST", `/api/plans/${planId}/restore`, version, { from_revision: fromRevision });
   addHazard = (planId: number, h: HazardIn) =>
     this.write<Schemas["HazardWrite"]>("POST", `/api/plans/${planId}/hazards`, null, h);
   updateHazard = (planId: number, id: number, h: HazardIn, version: number) =>

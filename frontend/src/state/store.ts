@@ -21,11 +21,12 @@ export interface PlanView {
   suggestions: Suggestion[]; // hazards the terrain suggests, shown dashed until accepted or rejected
   proposal: Proposal | null; // a repaired route, shown as a ghost path until accepted or discarded
   problem: string; // why the last edit was not saved ("" once an edit is saved again)
+  readOnly: boolean; // a past revision: shown, never edited
 }
 
 export interface AppState {
   session: { username: string; role: string } | null;
-  route: { name: "plans" } | { name: "plan"; id: number };
+  route: { name: "plans" } | { name: "plan"; id: number } | { name: "revision"; id: number; revision: number };
   view: PlanView | null;
 }
 

@@ -35,7 +35,8 @@ export function mountOverhead(root: HTMLElement, ctx: PlanContext): Panel {
   countRenders(map, base, wrap);
   map.getLayers().insertAt(0, base);
   const stopFitting = keepFitted(map, target);
-  const editing = addEditing(map, layers, ctx);
+  // A past revision is only shown: no gesture edits it.
+  const editing = view.readOnly ? { setMode: () => {}, dispose: () => {} } : addEditing(map, layers, ctx);
   const disposeReadout = mountReadout(map, readout, layers, ctx);
   const disposeColleagues = mountColleagues(map, ctx);
 
