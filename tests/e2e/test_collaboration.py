@@ -88,6 +88,22 @@ def test_the_same_hazard_edited_by_both_is_the_later_ones_choice(browser, server
     expect(cora.get_by_role("dialog", name="Hazard").get_by_label("Comment")).to_have_value("dov's rock")
 
 
+def test_edit_mine_reopens_the_hazard_window_with_my_edit_on_their_hazard(browser, server):
+    cora, dov, plan = two_browsers(browser, server, "Collab edit mine", [(20, 20), (80, 20)], [(50, 60, 3, "rock")])
+    expect(edit_hazard(cora, 50, 60, **{"Radius (m)": "5"})).to_be_hidden()
+    eventually(lambda: stored(server, plan["id"]), lambda s: s[0][0]["radius"] == 5)
+    edit_hazard(dov, 50, 60, Comment="dov's note")
+    choice = dov.get_by_role("dialog", name=re.compile("cora changed this hazard"))
+    choice.get_by_role("button", name="Edit mine").click()
+    window = dov.get_by_role("dialog", name="Hazard")
+    expect(window.get_by_label("Comment")).to_have_value("dov's note")  # his edit, not lost
+    window.get_by_label("Radius (m)").fill("5")  # and he takes her radius into it
+    window.get_by_role("button", name="Save").click()
+    expect(window).to_be_hidden()
+    hazards, _ = eventually(lambda: stored(server, plan["id"]), lambda s: s[0][0]["comment"] == "dov's note")
+    assert hazards[0]["radius"] == 5
+
+
 def test_an_undo_after_a_colleagues_edit_of_the_same_hazard_asks_first(browser, server):
     cora, dov, plan = two_browsers(browser, server, "Collab undo", [(20, 20), (80, 20)], [(50, 60, 3, "ridge")])
     # Dov edits first (his browser knows nothing of what follows), then Cora changes the same hazard.

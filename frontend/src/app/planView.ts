@@ -1,7 +1,7 @@
 // A plan's page: the toolbar, the overhead and 3D views, playback with the pose and the plots, and
 // the side panels. This is where the plan context is made and handed to every mount; the views and
 // panels never see each other, only the store, the history and the one playback clock.
-import { ApiError } from "../api/client";
+import { ApiError, type Hazard, type HazardIn } from "../api/client";
 import { subscribePlan } from "../api/live";
 import { mountConflictDialog } from "../panels/conflictDialog";
 import { mountHazardDialog } from "../panels/hazardDialog";
@@ -13,7 +13,7 @@ import { mountSettings } from "../panels/settings";
 import { mountSuggestions } from "../panels/suggestions";
 import { mountToolbar } from "../panels/toolbar";
 import { mountWaypoints } from "../panels/waypoints";
-import { Conflicts, KeptTheirs } from "../state/conflicts";
+import { Conflicts, EditAgain, KeptTheirs } from "../state/conflicts";
 import type { AppContext, PlanContext } from "../state/context";
 import { History } from "../state/history";
 import { Playback } from "../state/playback";
@@ -40,6 +40,12 @@ export async function mountPlanView(root: HTMLElement, app: AppContext, planId: 
   // One request for the plan, its hazards, its waypoints and its simulation, all of one revision.
   await showState(app, await api.planState(planId));
   const history = new History(() => { if (store.get().view?.problem) store.view({ problem: "" }); }, (error) => {
+    if (error instanceof EditAgain && error.theirs) { // the Hazard window, with the user's edit on theirs
+      const theirs = error.theirs as Hazard;
+      const draft = error.mine as HazardIn;
+      store.view({ editing: { hazard: theirs, x: draft.x, y: draft.y, draft } });
+      return;
+    }
     if (error instanceof KeptTheirs) return; // the user chose the colleague's version: nothing went wrong
     store.view({ problem: notSaved(error) });
     void reload(api, store);

@@ -43,10 +43,11 @@ export function mountConflictDialog(root: HTMLElement, ctx: PlanContext): Panel 
   const theirsHead = el("h3", {});
   const keepMine = el("button", { type: "button" }, "Keep mine");
   const keepTheirs = el("button", { type: "button", class: "secondary" }, "Keep theirs");
+  const editMine = el("button", { type: "button", class: "secondary" }, "Edit mine");
   const dialog = el("dialog", { "aria-labelledby": "conflict-title", class: "conflict" },
     title, el("div", { class: "versions" },
       el("section", {}, el("h3", {}, "Yours"), mine), el("section", {}, theirsHead, theirs)),
-    el("div", { class: "buttons" }, keepMine, keepTheirs));
+    el("div", { class: "buttons" }, keepMine, editMine, keepTheirs));
   root.append(dialog);
 
   const show = (c: Conflict | null) => {
@@ -59,12 +60,14 @@ export function mountConflictDialog(root: HTMLElement, ctx: PlanContext): Panel 
     mine.replaceChildren(...describe(c.what, mineShown).map((line) => el("li", {}, line)));
     theirs.replaceChildren(...describe(c.what, c.theirs).map((line) => el("li", {}, line)));
     keepMine.textContent = c.theirs === null ? "Add mine again" : "Keep mine";
+    editMine.hidden = c.what !== "hazard" || c.theirs === null || c.mine === null; // the Hazard window, on theirs
     if (!dialog.open) dialog.showModal();
     keepMine.focus();
   };
   const answer = (choice: Choice) => ctx.conflicts.answer(choice);
   keepMine.addEventListener("click", () => answer("mine"));
   keepTheirs.addEventListener("click", () => answer("theirs"));
+  editMine.addEventListener("click", () => answer("edit"));
   // Escape closes a modal dialog: that keeps theirs (the plan as it is), the choice that changes nothing.
   dialog.addEventListener("cancel", (event) => { event.preventDefault(); answer("theirs"); });
   const unsubscribe = ctx.conflicts.subscribe(show);

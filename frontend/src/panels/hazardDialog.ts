@@ -1,7 +1,7 @@
 // The seed's hazard window: centre, height, radius and comment; Save, Cancel, Delete.
 import { ApiError, HazardIn } from "../api/client";
 import { addHazard, deleteHazard, editHazard, hazardIn } from "../state/commands";
-import { KeptTheirs } from "../state/conflicts";
+import { EditAgain, KeptTheirs } from "../state/conflicts";
 import type { PlanContext } from "../state/context";
 import { heightAt, heightAtPoint } from "../state/heights";
 import type { PlanView } from "../state/store";
@@ -57,6 +57,7 @@ export function mountHazardDialog(root: HTMLElement, ctx: PlanContext): Panel {
       if (accepted) store.view({ suggestions: store.get().view!.suggestions.filter((s) => s !== accepted) });
       close();
     } catch (e) {
+      if (e instanceof EditAgain) return; // the window shows the user's edit again, on the colleague's hazard
       if (e instanceof KeptTheirs) { close(); return; } // the user chose the colleague's hazard over this edit
       const key = e instanceof ApiError && e.field && e.field in fields ? (e.field as keyof typeof fields) : "comment";
       fields[key].error.textContent = e instanceof ApiError ? e.message : "cannot reach the server";
@@ -95,7 +96,7 @@ export function mountHazardDialog(root: HTMLElement, ctx: PlanContext): Panel {
     shownFor = editing;
     if (!editing) { if (dialog.open) dialog.close(); return; }
     clearErrors();
-    const h = editing.hazard;
+    const h = editing.draft ?? editing.hazard;
     inputs.x.value = editing.x.toFixed(2);
     inputs.y.value = editing.y.toFixed(2);
     const s = editing.suggestion;

@@ -3,7 +3,8 @@
 // user typed or dragged is dropped without that choice.
 import type { ErrorDetail } from "../api/client";
 
-export type Choice = "mine" | "theirs";
+/** Keep mine (write it over theirs), keep theirs (write nothing), or edit mine again on top of theirs. */
+export type Choice = "mine" | "theirs" | "edit";
 
 export interface Conflict {
   /** What changed: "hazard", "waypoints", "settings" or "plan" (its name and rover). */
@@ -70,5 +71,12 @@ export function conflictOf(detail: Partial<ErrorDetail>, mine: unknown, label: s
 export class KeptTheirs extends Error {
   constructor() {
     super("kept the colleague's version");
+  }
+}
+
+/** Thrown by a command whose user chose to edit their change again, starting from the colleague's version. */
+export class EditAgain extends KeptTheirs {
+  constructor(readonly mine: unknown, readonly theirs: unknown) {
+    super();
   }
 }

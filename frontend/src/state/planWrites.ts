@@ -8,7 +8,7 @@
 // revision of its last change, so nothing older ever replaces something newer (state/merge.ts).
 import { ApiError, type Api, type Hazard, type Plan, type Waypoint } from "../api/client";
 import type { PlanEvent } from "../api/live";
-import { conflictOf, KeptTheirs } from "./conflicts";
+import { conflictOf, EditAgain, KeptTheirs } from "./conflicts";
 import type { AppContext, PlanContext } from "./context";
 import { newerPlan, newerWaypoints, removeHazard, seen, upsertHazard } from "./merge";
 import type { PlanView, Store } from "./store";
@@ -40,9 +40,9 @@ export async function write<T extends { revision: number }>(ctx: PlanContext, ch
       if (!(e instanceof ApiError) || e.code !== "edit_conflict") throw e;
       const choice = await ctx.conflicts.choose(conflictOf(e.detail, change.mine, change.label));
       const now = store.get().view;
-      if (choice === "theirs") {
+      if (choice !== "mine") {
         if (now) store.view(theirsShown(e.detail.object ?? "", e.detail.current ?? null, now));
-        throw new KeptTheirs();
+        throw choice === "edit" ? new EditAgain(change.mine, e.detail.current ?? null) : new KeptTheirs();
       }
       version = e.detail.current_version ?? version; // mine: the same write, on the version now
       continue;

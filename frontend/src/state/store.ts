@@ -1,5 +1,5 @@
 // One state store for the app; views subscribe and re-render from it, never from each other.
-import type { Hazard, Heights, Plan, Proposal, RoverGeometry, Simulation, Suggestion, TerrainOut, TileMatrixSet } from "../api/client";
+import type { Hazard, HazardIn, Heights, Plan, Proposal, RoverGeometry, Simulation, Suggestion, TerrainOut, TileMatrixSet } from "../api/client";
 
 export type Mode = "pan" | "hazard" | "waypoint";
 
@@ -16,7 +16,8 @@ export interface PlanView {
   revision: number; // the newest revision seen (of an answer, an event or the simulation)
   mode: Mode;
   // The open hazard window: an existing hazard, a new one at (x, y), or a suggestion being accepted.
-  editing: { hazard: Hazard | null; x: number; y: number; suggestion?: Suggestion } | null;
+  // ``draft``: the user's own values to show instead of the hazard's (their edit, to make again on a colleague's).
+  editing: { hazard: Hazard | null; x: number; y: number; suggestion?: Suggestion; draft?: HazardIn } | null;
   rover: RoverGeometry | null; // the plan's rover geometry, once loaded
   suggestions: Suggestion[]; // hazards the terrain suggests, shown dashed until accepted or rejected
   proposal: Proposal | null; // a repaired route, shown as a ghost path until accepted or discarded
