@@ -156,3 +156,22 @@ def test_a_new_plan_under_a_deleted_plans_id_gets_its_own_answers(server, admin,
         assert new["id"] == old, "SQLite reuses the highest id"
     assert state["plan"]["name"] == "state.reused.new" and state["simulation"]["samples"]["x"][0] == 8.0
     assert admin.get(f"/api/plans/{new['id']}/simulation").json()["samples"]["x"][0] == 8.0
+
+
+def test_the_state_names_the_event_of_its_revision_so_a_stream_from_it_misses_nothing(admin, terrain, server):
+    import json
+
+    from websockets.sync.client import connect
+
+    pid = new_plan(admin, terrain, "state.event_id")
+    state = admin.get(f"/api/plans/{pid}/state").json()
+    url = server.url.replace("http", "ws") + f"/api/plans/{pid}/events"
+    headers = {"Authorization": f"Bearer {server.token}"}
+    with connect(url + "?after=0", additional_headers=headers, open_timeout=10) as ws:
+        log = [json.loads(ws.recv(timeout=10)) for _ in range(state["revision"])]
+    assert log[-1]["revision"] == state["revision"] and state["event_id"] == log[-1]["event_id"]
+    # A change committed after the state was read but before a socket opens is still told.
+    admin.post(f"/api/plans/{pid}/hazards", json={"x": 30, "y": 30, "radius": 1}).raise_for_status()
+    with connect(url + f"?after={state['event_id']}", additional_headers=headers, open_timeout=10) as ws:
+        missed = json.loads(ws.recv(timeout=10))
+    assert missed["kind"] == "hazard_added" and missed["revision"] == state["revision"] + 1

@@ -146,7 +146,8 @@ def arrow_columns(table) -> Columns:
 @dataclass(frozen=True, eq=False)
 class PlanState:
     """A plan opened in one request (``GET /api/plans/{id}/state``): the plan, its hazards, its waypoints
-    and its simulation, all at ``revision`` (base your next write on it).
+    and its simulation, all at ``revision`` (base your next write on it). ``event_id`` is the event
+    that made that revision: ``client.events(plan.id, after=state.event_id)`` then misses no change.
 
     Examples
     --------
@@ -160,6 +161,7 @@ class PlanState:
     hazards: list[Hazard]
     waypoints: Waypoints
     simulation: Simulation
+    event_id: int = 0
 
     @classmethod
     def from_json(cls, body: dict[str, Any]) -> PlanState:
@@ -182,7 +184,7 @@ class PlanState:
         except (KeyError, TypeError, ValidationError) as exc:
             raise ServerError(f"the answer is not the API's plan state: {exc}") from None
         return cls(revision=int(body["revision"]), plan=plan, hazards=hazards, waypoints=waypoints,
-                   simulation=simulation)
+                   simulation=simulation, event_id=int(body.get("event_id") or 0))
 
 
 @dataclass(frozen=True, eq=False)

@@ -203,7 +203,9 @@ class PlanRunner:
         the simulation, all at the plan's current revision (made once per revision: all of it is that
         revision's)."""
         def make() -> EncodedJson:
-            head = state_head(service.plan_out(plan), [service.hazard_out(h) for h in plan.hazards], plan.waypoints)
+            made = store.event_at(db, plan.id, plan.revision)
+            head = state_head(service.plan_out(plan), [service.hazard_out(h) for h in plan.hazards], plan.waypoints,
+                              made.id if made is not None else 0)
             simulation = self.simulation(db, plan)
             document = {**from_json(head), "simulation": {**simulation.rest, "samples": None}}
             return EncodedJson(json=lambda: state_json(head, simulation.body),

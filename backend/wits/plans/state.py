@@ -7,7 +7,7 @@ simulation travels as the runner's encoded JSON, spliced in, not decoded and enc
 """
 from __future__ import annotations
 
-from pydantic import BaseModel
+from pydantic import BaseModel, Field
 
 from ..traverse.settings import Waypoint
 from .schema import Hazard, Plan
@@ -22,6 +22,8 @@ class PlanState(BaseModel):
     """
 
     revision: int
+    event_id: int = Field(description="the event that made this revision: open the event socket with "
+                                      "?after=<event_id> to be told of every change after it")
     plan: Plan
     hazards: list[Hazard]
     waypoints: list[Waypoint]
@@ -31,6 +33,7 @@ class PlanState(BaseModel):
 class _Head(BaseModel):
     # PlanState without its simulation, which is spliced in as bytes.
     revision: int
+    event_id: int
     plan: Plan
     hazards: list[Hazard]
     waypoints: list[Waypoint]
@@ -39,9 +42,10 @@ class _Head(BaseModel):
 STATE_COLUMNS = ("simulation", "samples")  # where a state's sample columns sit (its Arrow form)
 
 
-def state_head(plan: Plan, hazards: list[Hazard], waypoints: list[Waypoint]) -> bytes:
+def state_head(plan: Plan, hazards: list[Hazard], waypoints: list[Waypoint], event_id: int = 0) -> bytes:
     """The JSON of a :class:`PlanState` without its simulation (the revision is the plan's)."""
-    return _Head(revision=plan.revision, plan=plan, hazards=hazards, waypoints=waypoints).model_dump_json().encode()
+    return _Head(revision=plan.revision, event_id=event_id, plan=plan, hazards=hazards,
+                 waypoints=waypoints).model_dump_json().encode()
 
 
 def state_json(head: bytes, simulation: bytes) -> bytes:

@@ -13,17 +13,20 @@ export interface PlanStream {
   close(): void;
 }
 
-/** Subscribe to a plan's changes and presence; reconnects after a drop, resuming after the last event seen. */
-export function subscribePlan(planId: number, onEvent: (e: PlanEvent) => void,
+/**
+ * Subscribe to a plan's changes after event ``after`` (the one that made the state shown: nothing is
+ * missed in between) and to its presence; reconnects after a drop, resuming after the last event seen.
+ */
+export function subscribePlan(planId: number, after: number | null, onEvent: (e: PlanEvent) => void,
   onPresence: (m: PresenceMessage) => void = () => {}, onOpen: () => void = () => {}): PlanStream {
   let socket: WebSocket | null = null;
-  let last: number | null = null;
+  let last: number | null = after;
   let closed = false;
   let retry: number | undefined;
   const open = () => {
     const scheme = location.protocol === "https:" ? "wss" : "ws";
-    const after = last === null ? "" : `&after=${last}`;
-    socket = new WebSocket(`${scheme}://${location.host}/api/plans/${planId}/events?presence=1${after}`);
+    const resume = last === null ? "" : `&after=${last}`;
+    socket = new WebSocket(`${scheme}://${location.host}/api/plans/${planId}/events?presence=1${resume}`);
     socket.onopen = onOpen;
     socket.onmessage = (message) => {
       const data = JSON.parse(message.data);

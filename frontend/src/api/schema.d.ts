@@ -1506,6 +1506,11 @@ export interface components {
          *     ``…/hazards``, ``…/waypoints``, ``…/simulation``).
          */
         PlanState: {
+            /**
+             * Event Id
+             * @description the event that made this revision: open the event socket with ?after=<event_id> to be told of every change after it
+             */
+            event_id: number;
             /** Hazards */
             hazards: components["schemas"]["Hazard"][];
             plan: components["schemas"]["Plan"];

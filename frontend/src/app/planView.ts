@@ -38,7 +38,8 @@ export async function mountPlanView(root: HTMLElement, app: AppContext, planId: 
   performance.clearMarks("wits:plan-open-start");
   performance.mark("wits:plan-open-start");
   // One request for the plan, its hazards, its waypoints and its simulation, all of one revision.
-  await showState(app, await api.planState(planId));
+  const state = await api.planState(planId);
+  await showState(app, state);
   const history = new History(() => { if (store.get().view?.problem) store.view({ problem: "" }); }, (error) => {
     if (error instanceof EditAgain && error.theirs) { // the Hazard window, with the user's edit on theirs
       const theirs = error.theirs as Hazard;
@@ -66,7 +67,8 @@ export async function mountPlanView(root: HTMLElement, app: AppContext, planId: 
     mountHistory(page.side, ctx),
   ];
 
-  const stream = subscribePlan(planId, (event) => void applyEvent(ctx, event),
+  // From the event that made the state shown: a change committed since, before the socket opened, still comes.
+  const stream = subscribePlan(planId, state.event_id || null, (event) => void applyEvent(ctx, event),
     (message) => ctx.presence.apply(message as unknown as PresenceMessage), () => ctx.presence.attach(stream.send));
   // What this user has open is theirs to show: the hazard in the Hazard window.
   const unsubscribeEditing = store.subscribe((state) => {
