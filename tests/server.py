@@ -179,3 +179,26 @@ def upload_ready(client: httpx.Client, name: str, files: dict, timeout: float = 
         terrain = client.get(f"/api/terrains/{terrain['id']}").json()
     assert terrain["status"] == "ready", terrain
     return terrain
+
+
+def shared_plan_fixtures(terrain_name: str, seed: int):
+    """The fixtures of a module that works on plans on both shared servers: ``server`` (SQLite, then
+    PostgreSQL), ``admin`` (an httpx client) and ``terrain`` (a 40 m synthetic terrain of the module's
+    own name). Use as ``server, admin, terrain = shared_plan_fixtures("mine.terrain", 5)``."""
+    import pytest
+
+    @pytest.fixture(scope="module", params=["sqlite", "postgresql"])
+    def server(request):
+        return shared_server(request)
+
+    @pytest.fixture(scope="module")
+    def admin(server):
+        with server.client() as c:
+            yield c
+
+    @pytest.fixture(scope="module")
+    def terrain(admin):
+        return admin.post("/api/terrains/synthetic", json={"name": terrain_name, "seed": seed, "size_m": 40,
+                                                           "cell_size": 0.1}).json()
+
+    return server, admin, terrain

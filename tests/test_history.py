@@ -3,24 +3,10 @@ rebuilt by replaying it (equal to the state read when that revision was current)
 new revision. On the worker's shared servers, SQLite and PostgreSQL."""
 import pytest
 
-from server import shared_server
+from server import shared_plan_fixtures
 
 
-@pytest.fixture(scope="module", params=["sqlite", "postgresql"])
-def server(request):
-    return shared_server(request)
-
-
-@pytest.fixture(scope="module")
-def admin(server):
-    with server.client() as c:
-        yield c
-
-
-@pytest.fixture(scope="module")
-def terrain(admin):
-    return admin.post("/api/terrains/synthetic", json={"name": "history.terrain", "seed": 4, "size_m": 40,
-                                                       "cell_size": 0.1}).json()
+server, admin, terrain = shared_plan_fixtures("history.terrain", 4)
 
 
 def comparable(state):

@@ -5,24 +5,10 @@ import pytest
 
 import wits
 from wits.errors import ConflictError, EditConflict
-from server import shared_server
+from server import shared_plan_fixtures
 
 
-@pytest.fixture(scope="module", params=["sqlite", "postgresql"])
-def server(request):
-    return shared_server(request)
-
-
-@pytest.fixture(scope="module")
-def admin(server):
-    with server.client() as c:
-        yield c
-
-
-@pytest.fixture(scope="module")
-def terrain(admin):
-    return admin.post("/api/terrains/synthetic", json={"name": "versions.terrain", "seed": 9, "size_m": 40,
-                                                       "cell_size": 0.1}).json()
+server, admin, terrain = shared_plan_fixtures("versions.terrain", 9)
 
 
 @pytest.fixture

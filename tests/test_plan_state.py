@@ -6,24 +6,10 @@ import threading
 import pytest
 
 import wits
-from server import shared_server
+from server import shared_plan_fixtures
 
 
-@pytest.fixture(scope="module", params=["sqlite", "postgresql"])
-def server(request):
-    return shared_server(request)
-
-
-@pytest.fixture(scope="module")
-def admin(server):
-    with server.client() as c:
-        yield c
-
-
-@pytest.fixture(scope="module")
-def terrain(admin):
-    return admin.post("/api/terrains/synthetic", json={"name": "state.terrain", "seed": 5, "size_m": 40,
-                                                       "cell_size": 0.1}).json()
+server, admin, terrain = shared_plan_fixtures("state.terrain", 5)
 
 
 def new_plan(admin, terrain, name, route=True):
