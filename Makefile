@@ -64,6 +64,8 @@ bench: setup $(FRONTEND_BUILD)
 	$(PY) benchmarks/bench_service.py
 	$(PY) benchmarks/bench_ops.py
 	$(PY) benchmarks/bench_load.py
+	@# The same load with the whole-plan rule of older clients: the baseline of its conflicts per edit.
+	WITS_LOAD_BASIS=revision $(PY) benchmarks/bench_load.py
 	$(PY) benchmarks/bench_detect.py
 	$(PY) benchmarks/bench_route.py
 	$(PY) benchmarks/bench_web.py
