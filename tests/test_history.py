@@ -99,3 +99,14 @@ def test_restoring_a_revision_makes_it_the_next_one(admin, story, server):
     assert comparable(admin.get(f"/api/plans/{pid}/revisions/{current + 1}").json()) == comparable(now)
     with server.client(token=None) as anonymous:
         assert anonymous.get(f"/api/plans/{pid}/history").status_code == 401
+
+
+def test_a_plan_made_from_a_plan_file_replays_to_what_it_holds(admin, story):
+    pid, _ = story
+    document = admin.get(f"/api/plans/{pid}/export/plan.json").content
+    made = admin.post("/api/plans/import", content=document, headers={"Content-Type": "application/json"})
+    assert made.status_code == 201, made.text
+    new = made.json()["id"]
+    state = admin.get(f"/api/plans/{new}/state").json()
+    assert state["hazards"] and state["waypoints"]  # the file's, at revision 1
+    assert comparable(admin.get(f"/api/plans/{new}/revisions/1").json()) == comparable(state)

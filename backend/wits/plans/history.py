@@ -88,10 +88,10 @@ def at_revision(db, plan, revision: int):
         if e.kind in ("plan_created", "plan_restored"):
             before = p["plan"]
             past.name, past.rover, past.settings = before["name"], _stored_rover(before["rover"]), before["settings"]
-            past.version = past.settings_version = r if e.kind == "plan_restored" else 1
-            if e.kind == "plan_restored":
+            past.version = past.settings_version = past.waypoints_version = r
+            if "hazards" in p:  # a restore, or a plan made from a plan file
                 hazards = {h["id"]: h for h in p["hazards"]}
-                past.waypoints, past.waypoints_version = p["waypoints"], r
+            past.waypoints = p.get("waypoints", past.waypoints)
         elif e.kind == "plan_updated":
             if "name" in p or "rover" in p:
                 past.name = p.get("name", past.name)

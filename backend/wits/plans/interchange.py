@@ -91,6 +91,11 @@ def import_plan(db, data: bytes, load_terrain: Callable[[int], Terrain], user):
     plan.waypoints = [w.model_dump() for w in doc.waypoints]
     db.flush()
     db.refresh(plan)
+    # Revision 1 holds the file's hazards and waypoints: its event says so, for the history's replay.
+    created = store.event_at(db, plan.id, plan.revision)
+    created.payload = {**created.payload, "waypoints": plan.waypoints,
+                       "hazards": [service.hazard_out(h).model_dump(mode="json") for h in plan.hazards]}
+    db.flush()
     return plan
 
 
