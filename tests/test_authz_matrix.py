@@ -36,6 +36,13 @@ def revised(body_of):
     return build
 
 
+def admins_job(w, _who):
+    """A job of the admin's: only its owner and admins see it (others get 404, as for what does not exist)."""
+    r = w.admin.post("/api/jobs", json={"kind": "synthetic_terrain", "size_m": 5, "cell_size": 0.5})
+    assert r.status_code == 202, r.text
+    return {"job_id": r.json()["id"]}, {}
+
+
 def fresh_hazard(w, _who):
     hazard, revision = w.new_hazard()
     return {"plan_id": w.plan, "hazard_id": hazard}, {"headers": {"If-Match": f'"{revision}"'}}
@@ -173,6 +180,12 @@ MATRIX = {
     ("POST", A + "/restore"):                     ("401 403 403 200 200 403 403",
                                                    revised(lambda w, rev: {"json": {"from_revision": 1},
                                                                            "headers": {"If-Match": f'"{rev}"'}})),
+    ("GET", "/api/jobs"):                         ("401 200 200 200 200 200 200", body()),
+    ("POST", "/api/jobs"):                        ("401 403 403 202 202 403 403",
+                                                   body(json={"kind": "synthetic_terrain", "size_m": 5,
+                                                              "cell_size": 0.5})),
+    ("GET", "/api/jobs/{job_id}"):                ("401 404 404 404 200 404 404", admins_job),
+    ("DELETE", "/api/jobs/{job_id}"):             ("401 404 404 404 200 404 404", admins_job),
     # Not in the OpenAPI document, but routes all the same:
     ("GET", "/api/openapi.json"):                 ("401 200 200 200 200 200 200", body()),
     ("GET", "/api/docs"):                         ("401 200 200 200 200 200 200", body()),
@@ -184,7 +197,7 @@ ERROR_CODES = {401: "unauthenticated", 403: "forbidden"}
 
 @pytest.fixture(scope="module")
 def world(tmp_path_factory):
-    server = Server(tmp_path_factory.mktemp("authz"))
+    server = Server(tmp_path_factory.mktemp("authz"), WITS_JOBS_PER_USER="1000")  # every cell submits jobs
     w = World(server, tmp_path_factory.mktemp("authz-files"))
     yield w
     w.close()

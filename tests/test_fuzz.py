@@ -50,7 +50,8 @@ SIDE_M = 40.0  # the chain's terrain
 def server(request, tmp_path_factory):
     url = request.getfixturevalue("postgres").new_database() if request.param == "postgresql" else None
     data = tmp_path_factory.mktemp("wits-fuzz")
-    s = Server(data, database_url=url)
+    # Jobs the fuzzer submits stay queued: a 2000 m terrain would take the CPU for minutes.
+    s = Server(data, database_url=url, WITS_JOB_RUNNER="0")
     with s.client() as admin:
         served = admin.get("/api/openapi.json")
         assert served.status_code == 200

@@ -12,6 +12,8 @@ from ..version import __version__
 from ..bootstrap import first_start
 from .encoded import GZIP_LEVEL, GZIP_MIN_BYTES
 from ..warmup import warm_up
+from ..plans.job_kinds import KINDS
+from ..plans.job_runner import JobRunner
 from ..plans.preparation import Preparer
 from ..plans.running import PlanRunner
 from ..plans.uploads import sweep_incoming
@@ -32,6 +34,7 @@ from .routers import auth, docs, events, hazards, health, interchange, plans, ro
 from .routers import detection
 from .routers import repair
 from .routers import history
+from .routers import jobs
 from .routers import tiles
 
 
@@ -58,6 +61,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
         # Compile the solvers while nobody waits; a request that comes first compiles them itself.
         threading.Thread(target=warm_up, name="wits-warm-up", daemon=True).start()
         _app.state.preparer.resume()  # terrains left preparing by a dead process, or by migration 0003
+        _app.state.jobs.start()
         # On PostgreSQL other server processes' writes arrive by NOTIFY; polling stays as the fallback.
         listener = publisher = None
         if engine.dialect.name == "postgresql":
@@ -65,6 +69,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
             _app.state.presence.publish_to(publisher.publish)
             listener = Listener(settings.database_url, wakeups.notify, _app.state.presence.heard).start()
         yield
+        _app.state.jobs.stop()
         if listener:
             listener.stop()
             publisher.stop()
@@ -77,6 +82,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     app.state.sessions = sessions
     app.state.runner = PlanRunner(settings.data_dir)  # the terrain and simulation caches (api/deps.py Runner)
     app.state.preparer = Preparer(sessions, settings.data_dir)
+    app.state.jobs = JobRunner(sessions, settings.data_dir, KINDS)  # long work in the background (plans/jobs.py)
     app.state.images = ImageCache()
     app.state.wakeups = wakeups
     app.state.presence = Presence()  # who is on each plan: over the event socket, never stored
@@ -97,6 +103,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     app.include_router(detection.router)
     app.include_router(repair.router)
     app.include_router(history.router)
+    app.include_router(jobs.router)
     app.include_router(tiles.router)
     if settings.frontend_dir and (settings.frontend_dir / "index.html").exists():
         # The built single-page app, served by this same server; API routes above take precedence.

@@ -65,6 +65,8 @@ def get_db(request: Request, notify: Notify):
         db.close()
     for plan_id in notify.plan_ids:  # committed: wake this process's live subscribers of the plan
         request.app.state.wakeups.notify(plan_id)
+    if getattr(request.state, "kick_jobs", False):  # committed: a job was queued (api/routers/jobs.py)
+        request.app.state.jobs.kick()
 
 
 # scope="function": commit before the response is sent, so a client never sees a write that may still fail.

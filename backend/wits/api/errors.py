@@ -50,6 +50,8 @@ def install(app: FastAPI) -> None:
         cause = (err.get("ctx") or {}).get("error")
         if isinstance(cause, e.WitsError) and cause.field:  # a model's rule over several fields names the one
             loc.append(cause.field)
+        if err.get("type") in ("union_tag_invalid", "union_tag_not_found"):  # which kind of thing: the tag names it
+            loc.append(str((err.get("ctx") or {}).get("discriminator", "kind")).strip("'"))
         if err.get("type") == "json_invalid":
             return JSONResponse(body("invalid_json", "the request body is not valid JSON", "body"), 400)
         message = err.get("msg", "invalid input").removeprefix("Value error, ")

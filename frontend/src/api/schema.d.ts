@@ -83,6 +83,57 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/jobs": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * List Jobs
+         * @description The caller's jobs, newest first (an admin's: everyone's).
+         */
+        get: operations["list_jobs_api_jobs_get"];
+        put?: never;
+        /**
+         * Submit Job
+         * @description Start long work in the background: 202 with the job (``Location``: poll it for progress and the result).
+         *
+         *     A user has at most ``WITS_JOBS_PER_USER`` (2) jobs queued or running (429 beyond); each kind needs
+         *     the role its work needs done at once, and caps what one job may ask for (422 beyond it).
+         */
+        post: operations["submit_job_api_jobs_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/jobs/{job_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Get Job
+         * @description State, progress 0–1, the result and its link once done, or why it failed.
+         */
+        get: operations["get_job_api_jobs__job_id__get"];
+        put?: never;
+        post?: never;
+        /**
+         * Cancel Job
+         * @description Cancel: a queued job ends at once, a running one at its next step (``cancel_requested`` until then).
+         */
+        delete: operations["cancel_job_api_jobs__job_id__delete"];
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/me": {
         parameters: {
             query?: never;
@@ -1245,6 +1296,67 @@ export interface components {
             /** Username */
             username: string;
         };
+        /**
+         * JobOut
+         * @description A job: ``state`` queued → running → done | failed | cancelled, with ``progress`` 0–1 while it runs.
+         */
+        JobOut: {
+            /**
+             * Attempts
+             * @description how many times a runner started it (a job whose runner died is run again)
+             */
+            attempts: number;
+            /** Cancel Requested */
+            cancel_requested: boolean;
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /**
+             * Error
+             * @description why it failed
+             */
+            error: string | null;
+            /** Finished At */
+            finished_at: string | null;
+            /** Id */
+            id: number;
+            /** Kind */
+            kind: string;
+            /** Params */
+            params: {
+                [key: string]: unknown;
+            };
+            /** Plan Id */
+            plan_id: number | null;
+            /** Progress */
+            progress: number;
+            /**
+             * Result
+             * @description what it made (e.g. {terrain_id}), once done
+             */
+            result: {
+                [key: string]: unknown;
+            } | null;
+            /**
+             * Result Url
+             * @description the API path of what it made, once done
+             */
+            result_url: string | null;
+            /**
+             * Runner
+             * @description the runner holding it, '<pid>-<suffix>' (which process runs it)
+             */
+            runner: string | null;
+            /** Started At */
+            started_at: string | null;
+            /**
+             * State
+             * @enum {string}
+             */
+            state: "queued" | "running" | "done" | "failed" | "cancelled";
+        };
         /** Limits */
         Limits: {
             /** Bogie Deg */
@@ -2079,6 +2191,38 @@ export interface components {
              */
             size_m: number;
         };
+        /**
+         * SyntheticTerrainJob
+         * @description A synthetic terrain too big for one request (up to 2000 m and 8192 cells a side), with its tiles.
+         */
+        SyntheticTerrainJob: {
+            /**
+             * Cell Size
+             * @description cell side [m]; size_m / cell_size is at most 8192 cells
+             * @default 0.1
+             */
+            cell_size: number;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            kind: "synthetic_terrain";
+            /**
+             * Name
+             * @default Synthetic Mars terrain
+             */
+            name: string;
+            /**
+             * Seed
+             * @default 0
+             */
+            seed: number;
+            /**
+             * Size M
+             * @description side of the square terrain [m]
+             */
+            size_m: number;
+        };
         /** TerrainOut */
         TerrainOut: {
             /**
@@ -2610,6 +2754,113 @@ export interface operations {
                     "application/json": components["schemas"]["Health"];
                 };
             };
+        };
+    };
+    list_jobs_api_jobs_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["JobOut"][];
+                };
+            };
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
+    submit_job_api_jobs_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["SyntheticTerrainJob"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            202: {
+                headers: {
+                    /** @description the URL path of the new resource (GET it to read it back) */
+                    Location?: string;
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["JobOut"];
+                };
+            };
+            400: components["responses"]["BadRequest"];
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            413: components["responses"]["RequestEntityTooLarge"];
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
+    get_job_api_jobs__job_id__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                job_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["JobOut"];
+                };
+            };
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
+    cancel_job_api_jobs__job_id__delete: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                job_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["JobOut"];
+                };
+            };
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            422: components["responses"]["UnprocessableEntity"];
         };
     };
     me_api_me_get: {

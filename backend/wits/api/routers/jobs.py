@@ -1,0 +1,46 @@
+from fastapi import APIRouter, Request, Response
+
+from ...accounts import at_least
+from ...errors import ForbiddenError
+from ...plans import jobs
+from ...storage import jobs as store
+from ..deps import CurrentUser, DbSession
+from ..resource_headers import LOCATED, located
+
+router = APIRouter(prefix="/api/jobs", tags=["jobs"])
+
+
+@router.post("", status_code=202, responses={202: LOCATED[201]})
+def submit_job(data: jobs.JobIn, db: DbSession, user: CurrentUser, request: Request, response: Response) -> jobs.JobOut:
+    """Start long work in the background: 202 with the job (``Location``: poll it for progress and the result).
+
+    A user has at most ``WITS_JOBS_PER_USER`` (2) jobs queued or running (429 beyond); each kind needs
+    the role its work needs done at once, and caps what one job may ask for (422 beyond it).
+    """
+    needed = jobs.ROLE_OF_KIND[data.kind]
+    if not at_least(user.role, needed):
+        raise ForbiddenError(f"a {data.kind} job needs the {needed} role", field="kind")
+    record = jobs.submit(db, data, user)
+    request.state.kick_jobs = True  # the runner looks once the transaction has committed (api/deps.py)
+    located(response, f"/api/jobs/{record.id}")
+    return jobs.job_out(record)
+
+
+@router.get("")
+def list_jobs(db: DbSession, user: CurrentUser) -> list[jobs.JobOut]:
+    """The caller's jobs, newest first (an admin's: everyone's)."""
+    return [jobs.job_out(j) for j in store.jobs_of(db, None if user.role == "admin" else user.id)]
+
+
+@router.get("/{job_id}")
+def get_job(job_id: int, db: DbSession, user: CurrentUser) -> jobs.JobOut:
+    """State, progress 0–1, the result and its link once done, or why it failed."""
+    return jobs.job_out(jobs.visible(db, job_id, user))
+
+
+@router.delete("/{job_id}")
+def cancel_job(job_id: int, db: DbSession, user: CurrentUser) -> jobs.JobOut:
+    """Cancel: a queued job ends at once, a running one at its next step (``cancel_requested`` until then)."""
+    record = jobs.visible(db, job_id, user)
+    jobs.cancel(db, record)
+    return jobs.job_out(record)

@@ -1,0 +1,133 @@
+"""Running jobs (plans/jobs.py): one runner thread per server process takes queued jobs from the
+database, one at a time, and records progress, the outcome and a heartbeat.
+
+Several processes share the queue: a job is claimed by one conditional UPDATE. A runner that dies
+(its process killed) stops beating; after ``stale_s`` any runner gives its job back to the queue, at
+most ``MAX_ATTEMPTS`` times in all, then marks it failed: a job is never left "running" for ever.
+Cancelling a running job sets ``cancel_requested``; the job stops at its next progress step.
+"""
+from __future__ import annotations
+
+import logging
+import os
+import threading
+
+from ..errors import WitsError
+from ..storage import jobs as store
+from ..storage.models import utcnow
+from .preparation import clean_error
+
+log = logging.getLogger("wits.jobs")
+MAX_ATTEMPTS = 2
+BEAT_S = 1.0
+
+
+class Stopped(Exception):
+    """The job was cancelled, or taken from this runner: stop working on it."""
+
+
+class JobContext:
+    """What a job's work gets: ``progress(fraction)`` (raises :class:`Stopped` once it should stop)."""
+
+    def __init__(self, runner: "JobRunner", job_id: int, user_id: int | None):
+        self.runner, self.job_id, self.user_id = runner, job_id, user_id
+        self.fraction = 0.0
+        self.stop = threading.Event()
+
+    @property
+    def sessions(self):
+        return self.runner.sessions
+
+    @property
+    def data_dir(self):
+        return self.runner.data_dir
+
+    def progress(self, fraction: float) -> None:
+        self.fraction = max(self.fraction, min(1.0, float(fraction)))
+        if self.stop.is_set():
+            raise Stopped()
+
+
+class JobRunner:
+    """The process's job runner: ``kick()`` after a commit that queued a job; ``start()`` / ``stop()``."""
+
+    def __init__(self, sessions, data_dir, kinds: dict, stale_s: float | None = None):
+        self.sessions, self.data_dir, self.kinds = sessions, data_dir, kinds
+        self.stale_s = stale_s if stale_s is not None else float(os.environ.get("WITS_JOB_STALE_S", "30"))
+        self.name = f"{os.getpid()}-{os.urandom(3).hex()}"
+        self._wake = threading.Event()
+        self._stopping = threading.Event()
+        self._thread = threading.Thread(target=self._loop, name="wits-jobs", daemon=True)
+
+    def start(self) -> "JobRunner":
+        """Start taking jobs; ``WITS_JOB_RUNNER=0`` leaves this process's runner off (jobs wait for another)."""
+        if os.environ.get("WITS_JOB_RUNNER", "1") != "0":
+            self._thread.start()
+        return self
+
+    def kick(self) -> None:
+        self._wake.set()
+
+    def stop(self) -> None:
+        self._stopping.set()
+        self._wake.set()
+        if self._thread.is_alive():
+            self._thread.join(5)
+
+    def _loop(self) -> None:
+        while not self._stopping.is_set():
+            try:
+                self._recover()
+                while not self._stopping.is_set() and self._run_next():
+                    pass
+            except Exception:  # noqa: BLE001 - the database away for a moment: try again later
+                log.warning("job runner: cannot reach the database", exc_info=True)
+            self._wake.wait(min(2.0, self.stale_s / 3))
+            self._wake.clear()
+
+    def _recover(self) -> None:
+        """Jobs of runners not heard of for ``stale_s``: back to the queue, or failed after MAX_ATTEMPTS."""
+        with self.sessions.begin() as db:
+            for job in store.stale(db, self.stale_s):
+                if job.attempts < MAX_ATTEMPTS:
+                    job.state, job.worker, job.progress = "queued", None, 0.0
+                else:
+                    job.state, job.finished_at = "failed", utcnow()
+                    job.error = f"its runner stopped {job.attempts} times (the process was killed or lost)"
+
+    def _run_next(self) -> bool:
+        with self.sessions.begin() as db:
+            job_id = store.claim_next(db, self.name)
+            if job_id is None:
+                return False
+            job = store.get_job(db, job_id)
+            kind, params, user_id = job.kind, dict(job.params), job.user_id
+        ctx = JobContext(self, job_id, user_id)
+        beating = threading.Thread(target=self._beat, args=(ctx,), name=f"wits-job-{job_id}", daemon=True)
+        beating.start()
+        try:
+            result = self.kinds[kind](ctx, params)
+            outcome = {"state": "done", "progress": 1.0, "result": result}
+        except Stopped:
+            outcome = {"state": "cancelled"}
+        except WitsError as exc:
+            outcome = {"state": "failed", "error": clean_error(str(exc), self.data_dir)}
+        except Exception as exc:  # noqa: BLE001 - a job's failure is its outcome, never the runner's end
+            log.exception("job %s failed", job_id)
+            outcome = {"state": "failed", "error": f"internal error ({type(exc).__name__}); it has been logged"}
+        finally:
+            ctx.stop.set()
+            beating.join(5)
+        with self.sessions.begin() as db:
+            store.finish(db, job_id, self.name, **outcome)
+        return True
+
+    def _beat(self, ctx: JobContext) -> None:
+        """While the job runs: its progress and a heartbeat every BEAT_S; a cancel request stops it."""
+        while not ctx.stop.wait(BEAT_S):
+            try:
+                with self.sessions.begin() as db:
+                    if not store.beat(db, ctx.job_id, self.name, ctx.fraction):
+                        ctx.stop.set()  # cancelled, or given to another runner
+            except Exception:  # noqa: BLE001 - one missed beat is not fatal; stale_s allows for several
+                log.warning("job %s: heartbeat failed", ctx.job_id, exc_info=True)

@@ -1,0 +1,117 @@
+"""Jobs (docs/design.md §8.7): long work in the background, on SQLite and PostgreSQL with two server
+processes sharing the queue. 202 with the job, progress to done with a result link, caps (422), a
+per-user limit (429), cancel (queued: at once; running: at its next step), who may see a job, and a
+server SIGKILLed mid-job: its job is run again by the other process, never left "running"."""
+import os
+import signal
+import time
+
+import pytest
+
+from server import Server
+
+STALE_S = "3"
+
+
+@pytest.fixture(scope="module", params=["sqlite", "postgresql"])
+def servers(request, tmp_path_factory):
+    url = request.getfixturevalue("postgres").new_database() if request.param == "postgresql" else None
+    data = tmp_path_factory.mktemp("jobs")
+    env = {"WITS_JOB_STALE_S": STALE_S, "WITS_JOBS_PER_USER": "2"}
+    started = [Server(data, database_url=url, **env)]
+    started.append(Server(data, database_url=url, **env))
+    yield started
+    for s in started:
+        s.stop()
+
+
+@pytest.fixture(scope="module")
+def admin(servers):
+    with servers[0].client() as c:
+        yield c
+
+
+def job(size_m, cell_size=1.0, name="job terrain"):
+    return {"kind": "synthetic_terrain", "name": name, "seed": 3, "size_m": size_m, "cell_size": cell_size}
+
+
+def until(client, job_id, done, timeout=120.0):
+    """The job once ``done(job)`` holds (polled), or its last state after ``timeout``."""
+    deadline = time.monotonic() + timeout
+    while True:
+        state = client.get(f"/api/jobs/{job_id}").json()
+        if done(state) or time.monotonic() > deadline:
+            return state
+        time.sleep(0.2)
+
+
+def user_client(server, admin, name, role):
+    admin.post("/api/users", json={"username": name, "password": "a long enough password", "role": role})
+    token = admin.post(f"/api/users/{name}/tokens", json={"name": "jobs"}).json()["token"]
+    return server.client(token=token)
+
+
+def test_a_job_runs_to_its_result_and_is_listed(admin):
+    r = admin.post("/api/jobs", json=job(60, 0.1, "job small"))
+    assert r.status_code == 202 and r.headers["location"] == f"/api/jobs/{r.json()['id']}", r.text
+    assert r.json()["state"] in ("queued", "running") and r.json()["progress"] < 1
+    done = until(admin, r.json()["id"], lambda j: j["state"] not in ("queued", "running"))
+    assert done["state"] == "done" and done["progress"] == 1 and done["attempts"] == 1, done
+    terrain = admin.get(done["result_url"]).json()
+    assert terrain["status"] == "ready" and terrain["info"]["shape"] == [600, 600] and terrain["name"] == "job small"
+    assert r.json()["id"] in [j["id"] for j in admin.get("/api/jobs").json()]
+
+
+def test_what_one_job_may_ask_for_is_capped(admin):
+    for body, field in ((job(2500), "size_m"), (job(2000, 0.2), "cell_size"), ({**job(50), "kind": "nope"}, "kind")):
+        r = admin.post("/api/jobs", json=body)
+        assert r.status_code == 422 and field in r.json()["error"]["field"], r.text
+
+
+def test_the_per_user_limit_and_cancelling_queued_and_running_jobs(admin, servers):
+    with user_client(servers[0], admin, "jobs-pat", "planner") as pat:
+        first = pat.post("/api/jobs", json=job(300)).json()
+        second = pat.post("/api/jobs", json=job(300)).json()
+        third = pat.post("/api/jobs", json=job(300))
+        assert third.status_code == 429 and third.json()["error"]["code"] == "rate_limited", third.text
+        running = until(pat, first["id"], lambda j: j["state"] == "running")
+        assert running["state"] == "running"
+        for j in (second, first):
+            cancelled = pat.delete(f"/api/jobs/{j['id']}").json()
+            assert cancelled["state"] == "cancelled" or cancelled["cancel_requested"], cancelled
+        ended = [until(pat, j["id"], lambda s: s["state"] not in ("queued", "running")) for j in (first, second)]
+        assert [e["state"] for e in ended] == ["cancelled", "cancelled"], ended
+        assert all(e["result"] is None for e in ended)
+        assert pat.post("/api/jobs", json=job(20)).status_code == 202  # the limit counts active jobs only
+
+
+def test_a_job_is_its_owners_and_needs_the_role_of_its_work(admin, servers):
+    with user_client(servers[0], admin, "jobs-sam", "scientist") as sam, \
+            user_client(servers[0], admin, "jobs-pia", "planner") as pia:
+        refused = sam.post("/api/jobs", json=job(20))
+        assert refused.status_code == 403 and refused.json()["error"]["field"] == "kind"
+        mine = pia.post("/api/jobs", json=job(20)).json()
+        for method in ("get", "delete"):
+            assert getattr(sam, method)(f"/api/jobs/{mine['id']}").status_code == 404
+        assert mine["id"] not in [j["id"] for j in sam.get("/api/jobs").json()]
+        assert admin.get(f"/api/jobs/{mine['id']}").status_code == 200
+    with servers[0].client(token=None) as anonymous:
+        assert anonymous.get("/api/jobs").status_code == 401
+
+
+def test_a_server_killed_mid_job_leaves_it_to_the_other_never_running_for_ever(admin, servers):
+    r = admin.post("/api/jobs", json=job(500, 1.0, "job survivor"))
+    running = until(admin, r.json()["id"], lambda j: j["state"] == "running")
+    assert running["state"] == "running"
+    pid = int(running["runner"].split("-")[0])  # "<pid>-<suffix>": the process that runs it
+    assert pid in [s.proc.pid for s in servers]
+    os.kill(pid, signal.SIGKILL)
+    survivor = next(s for s in servers if s.proc.pid != pid)
+    with survivor.client() as c:
+        done = until(c, r.json()["id"], lambda j: j["state"] not in ("queued", "running"), timeout=180)
+    assert done["state"] == "done" and done["attempts"] == 2, done
+    killed = next(s for s in servers if s.proc.pid == pid)
+    killed.proc.wait(10)
+    killed._spawn()  # back for the module's other tests
+    killed.wait()
+
