@@ -115,3 +115,20 @@ def test_a_server_killed_mid_job_leaves_it_to_the_other_never_running_for_ever(a
     killed._spawn()  # back for the module's other tests
     killed.wait()
 
+
+
+def test_the_client_starts_waits_for_and_cancels_jobs(servers):
+    import wits
+    from wits.client.jobs import JobFailed
+
+    with wits.Client(servers[0].url, servers[0].token) as c:
+        seen = []
+        job = c.start_job("synthetic_terrain", name="job by client", size_m=40, cell_size=0.1)
+        done = c.wait_job(job.id, timeout=120, poll_s=0.1, on_progress=lambda j: seen.append(j.state))
+        assert done.state == "done" and c.terrain(done.result["terrain_id"]).name == "job by client"
+        assert seen[-1] == "done" and job.id in [j.id for j in c.jobs()]
+        slow = c.start_job("synthetic_terrain", size_m=300, cell_size=1.0)
+        c.cancel_job(slow.id)
+        with pytest.raises(JobFailed) as failed:
+            c.wait_job(slow.id, timeout=120, poll_s=0.1)
+        assert failed.value.job.state == "cancelled"

@@ -1,6 +1,7 @@
 """``wits.Client``: the REST API of a wits server as typed Python calls."""
 from __future__ import annotations
 
+from .jobs import JobMethods
 from .accounts import AccountMethods, token_from_password
 from .files import FileMethods
 from .http import Transport
@@ -9,7 +10,7 @@ from .results import ResultMethods
 from .terrains import TerrainMethods
 
 
-class Client(AccountMethods, TerrainMethods, PlanMethods, ResultMethods, FileMethods):
+class Client(AccountMethods, TerrainMethods, PlanMethods, ResultMethods, FileMethods, JobMethods):
     """A wits server, authenticated with an API token.
 
     Parameters

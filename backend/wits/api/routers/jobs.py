@@ -10,7 +10,10 @@ from ..resource_headers import LOCATED, located
 router = APIRouter(prefix="/api/jobs", tags=["jobs"])
 
 
-@router.post("", status_code=202, responses={202: LOCATED[201]})
+TOO_MANY = {429: {"description": "the caller already has WITS_JOBS_PER_USER jobs queued or running (Retry-After)"}}
+
+
+@router.post("", status_code=202, responses={202: LOCATED[201], **TOO_MANY})
 def submit_job(data: jobs.JobIn, db: DbSession, user: CurrentUser, request: Request, response: Response) -> jobs.JobOut:
     """Start long work in the background: 202 with the job (``Location``: poll it for progress and the result).
 

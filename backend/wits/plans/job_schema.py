@@ -1,0 +1,59 @@
+"""What a job is, as the API takes and answers it (plans/jobs.py runs them): the kinds with their caps,
+and the job resource. No storage here: the Python client shares these models."""
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Annotated, Literal, Union
+
+from pydantic import BaseModel, Field, ValidationInfo, field_validator
+
+from ..traverse.settings import JsonInt, StrictIn
+from .schema import NO_NUL
+
+JOB_MAX_SYNTHETIC_M = 2000.0
+JOB_MAX_SYNTHETIC_SIDE = 8192  # cells a side: 67 M cells, 268 MB of float32
+
+
+class SyntheticTerrainJob(StrictIn):
+    """A synthetic terrain too big for one request (up to 2000 m and 8192 cells a side), with its tiles."""
+
+    kind: Literal["synthetic_terrain"]
+    name: str = Field("Synthetic Mars terrain", min_length=1, max_length=200, pattern=NO_NUL)
+    seed: JsonInt = Field(0, ge=0, le=2**31 - 1)
+    size_m: float = Field(gt=1, le=JOB_MAX_SYNTHETIC_M, description="side of the square terrain [m]")
+    cell_size: float = Field(0.1, ge=0.02, le=10, description=f"cell side [m]; size_m / cell_size is at most "
+                                                              f"{JOB_MAX_SYNTHETIC_SIDE} cells")
+
+    @field_validator("cell_size")
+    @classmethod
+    def _cells(cls, cell_size: float, info: ValidationInfo) -> float:
+        size = info.data.get("size_m")
+        if size is not None and size / cell_size > JOB_MAX_SYNTHETIC_SIDE + 0.5:
+            raise ValueError(f"size_m / cell_size is {size / cell_size:.0f} cells a side; a job makes at most "
+                             f"{JOB_MAX_SYNTHETIC_SIDE}: choose a larger cell_size")
+        return cell_size
+
+
+JobIn = Annotated[Union[SyntheticTerrainJob], Field(discriminator="kind")]
+
+ROLE_OF_KIND = {"synthetic_terrain": "planner"}  # the role each kind needs (that of the same work done at once)
+
+
+class JobOut(BaseModel):
+    """A job: ``state`` queued → running → done | failed | cancelled, with ``progress`` 0–1 while it runs."""
+
+    id: int
+    kind: str
+    state: Literal["queued", "running", "done", "failed", "cancelled"]
+    progress: float = Field(ge=0, le=1)
+    params: dict
+    result: dict | None = Field(description="what it made (e.g. {terrain_id}), once done")
+    result_url: str | None = Field(description="the API path of what it made, once done")
+    error: str | None = Field(description="why it failed")
+    cancel_requested: bool
+    attempts: int = Field(description="how many times a runner started it (a job whose runner died is run again)")
+    plan_id: int | None
+    runner: str | None = Field(description="the runner holding it, '<pid>-<suffix>' (which process runs it)")
+    created_at: datetime
+    started_at: datetime | None
+    finished_at: datetime | None
