@@ -1,7 +1,7 @@
 # wits scaled out: PostgreSQL, two (or more) wits replicas sharing one terrain volume, nginx in front.
 #   cp deploy/.env.example .env        # then set POSTGRES_PASSWORD (and the rest) in .env
 #   docker compose up -d --build       # http://127.0.0.1:8080/
-#   docker compose up -d --scale wits=3
+#   docker compose up -d --scale wits=3 --scale worker=2
 #   docker compose --profile s3 up -d  # also a MinIO object store for terrain files (s3://...)
 # Secrets come from .env / the environment only; see docs/deployment.md.
 
@@ -23,6 +23,10 @@ x-wits-env: &wits-env
   AWS_REGION: ${AWS_REGION:-us-east-1}
   AWS_ACCESS_KEY_ID: ${AWS_ACCESS_KEY_ID:-}
   AWS_SECRET_ACCESS_KEY: ${AWS_SECRET_ACCESS_KEY:-}
+
+x-web-env: &web-env
+  <<: *wits-env
+  WITS_JOB_RUNNER: "0"
 
 services:
   postgres:
@@ -46,7 +50,7 @@ services:
     build: .
     image: wits:latest
     restart: unless-stopped
-    environment: *wits-env
+    environment: *web-env
     # Replicas started together take turns migrating the schema and creating the first admin
     # (a PostgreSQL advisory lock), so all of them may start at once on a fresh database.
     deploy:
@@ -64,6 +68,29 @@ services:
       start_period: 60s
     depends_on:
       postgres:
+        condition: service_healthy
+    networks: [backend]
+
+  # Background jobs (docs/design.md §8.7): `wits worker` processes take them from the database, scaled
+  # like the web replicas; the replicas run none themselves (WITS_JOB_RUNNER=0 above).
+  worker:
+    image: wits:latest
+    restart: unless-stopped
+    command: ["wits", "worker"]
+    environment: *wits-env
+    deploy:
+      replicas: 1
+    volumes:
+      - wits-data:/data
+    healthcheck:  # the worker touches this file every 10 s while its runner lives
+      test: ["CMD", "python", "-c",
+             "import os, sys, time; sys.exit(time.time() - os.path.getmtime('/tmp/wits-worker.alive') > 60)"]
+      interval: 15s
+      timeout: 3s
+      retries: 3
+      start_period: 30s
+    depends_on:
+      wits:
         condition: service_healthy
     networks: [backend]
 

@@ -53,7 +53,7 @@ def spec():
 
 def test_services_volumes_and_health(spec):
     services = spec["services"]
-    assert set(services) == {"postgres", "wits", "proxy", "minio", "minio-setup"}
+    assert set(services) == {"postgres", "wits", "worker", "proxy", "minio", "minio-setup"}
     pg, app, proxy = services["postgres"], services["wits"], services["proxy"]
     assert re.fullmatch(r"postgres:1[67](\.\d+)?(-\w+)?", pg["image"])
     assert "pg-data:/var/lib/postgresql/data" in pg["volumes"]
@@ -67,6 +67,16 @@ def test_services_volumes_and_health(spec):
     assert proxy["depends_on"] == {"wits": {"condition": "service_healthy"}}
     assert "pg_isready" in pg["healthcheck"]["test"][1]
     assert any(health.router.routes[0].path in part for part in app["healthcheck"]["test"])
+
+
+def test_jobs_run_on_scalable_workers_of_the_same_image_and_database(spec):
+    app, worker = spec["services"]["wits"], spec["services"]["worker"]
+    assert worker["image"] == app["image"] and worker["command"] == ["wits", "worker"]
+    assert "container_name" not in worker and "ports" not in worker and worker["deploy"]["replicas"] >= 1
+    assert worker["environment"]["WITS_DATABASE_URL"] == app["environment"]["WITS_DATABASE_URL"]
+    assert "wits-data:/data" in worker["volumes"]
+    # The web replicas leave the jobs to the workers.
+    assert app["environment"]["WITS_JOB_RUNNER"] == "0" and "WITS_JOB_RUNNER" not in worker["environment"]
 
 
 def test_wits_runs_as_scalable_replicas_behind_the_proxy_only(spec):

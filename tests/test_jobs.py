@@ -132,3 +132,42 @@ def test_the_client_starts_waits_for_and_cancels_jobs(servers):
         with pytest.raises(JobFailed) as failed:
             c.wait_job(slow.id, timeout=120, poll_s=0.1)
         assert failed.value.job.state == "cancelled"
+
+
+def test_wits_worker_processes_take_the_jobs_and_a_sigkilled_one_leaves_none_running(request, tmp_path):
+    """On PostgreSQL, as docker-compose runs it: the web server runs no jobs (WITS_JOB_RUNNER=0), two
+    `wits worker` processes do; one is SIGKILLed mid-job and the other finishes the job."""
+    import subprocess
+    import sys
+
+    url = request.getfixturevalue("postgres").new_database()
+    server = Server(tmp_path, database_url=url, WITS_JOB_RUNNER="0", WITS_JOB_STALE_S=STALE_S)
+    env = {**os.environ, "WITS_DATA_DIR": str(tmp_path), "WITS_DATABASE_URL": url, "WITS_JOB_STALE_S": STALE_S,
+           "WITS_WORKER_ALIVE_FILE": str(tmp_path / "alive")}
+
+    def worker():
+        return subprocess.Popen([sys.executable, "-m", "wits.cli", "worker"], env=env,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+    workers = []
+    try:
+        with server.client() as c:
+            queued = c.post("/api/jobs", json=job(400, 1.0, "job for a worker")).json()
+            time.sleep(1.5)
+            assert c.get(f"/api/jobs/{queued['id']}").json()["state"] == "queued"  # the server runs none
+            workers = [worker()]
+            running = until(c, queued["id"], lambda j: j["state"] == "running", timeout=60)
+            assert int(running["runner"].split("-")[0]) == workers[0].pid
+            workers[0].send_signal(signal.SIGKILL)
+            workers[0].wait(10)
+            workers.append(worker())
+            done = until(c, queued["id"], lambda j: j["state"] not in ("queued", "running"), timeout=180)
+            assert done["state"] == "done" and done["attempts"] == 2, done
+            assert int(done["runner"].split("-")[0]) == workers[1].pid
+        workers[1].send_signal(signal.SIGTERM)
+        assert workers[1].wait(15) == 0  # a clean stop on SIGTERM
+    finally:
+        for w in workers:
+            if w.poll() is None:
+                w.kill()
+        server.stop()

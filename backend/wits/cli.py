@@ -46,6 +46,7 @@ def _parser() -> argparse.ArgumentParser:
     serve = sub.add_parser("serve", help="run the web service (settings from WITS_* variables)")
     serve.add_argument("--host", default=None, help="default WITS_HOST or 127.0.0.1")
     serve.add_argument("--port", type=int, default=None, help="default WITS_PORT or 8000")
+    sub.add_parser("worker", help="run background jobs only, no web service (settings from WITS_* variables)")
     add_simulate(sub)
     add_plan(sub)
     return parser
@@ -65,6 +66,8 @@ def main(argv: list[str] | None = None) -> int:
             return _convert(args)
         if args.command == "serve":
             return _serve(args)
+        if args.command == "worker":
+            return _worker()
     except WitsError as exc:
         print(f"wits: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -119,6 +122,36 @@ def _serve(args) -> int:
     # server is closing at that moment (uvicorn's 5 s default raced httpx's 5 s under load).
     uvicorn.run(app, host=settings.host, port=settings.port, log_level="warning", timeout_graceful_shutdown=5,
                 timeout_keep_alive=75)
+    return EXIT_OK
+
+
+def _worker() -> int:
+    """Take jobs from the database until SIGTERM or SIGINT (docs/deployment.md: scaled like the web replicas)."""
+    import os
+    import signal
+    import threading
+
+    from .plans.job_kinds import KINDS
+    from .plans.job_runner import JobRunner
+    from .settings import Settings
+    from .storage import make_engine, migrate, session_factory, startup_lock
+
+    settings = Settings.from_env()
+    with startup_lock(settings.database_url):
+        migrate(settings.database_url)
+    engine = make_engine(settings.database_url)
+    runner = JobRunner(session_factory(engine), settings.data_dir, KINDS)
+    stop = threading.Event()
+    for sig in (signal.SIGTERM, signal.SIGINT):
+        signal.signal(sig, lambda *_: stop.set())
+    runner.start(always=True)
+    print(f"wits: worker {runner.name} taking jobs", flush=True)
+    alive = Path(os.environ.get("WITS_WORKER_ALIVE_FILE", "/tmp/wits-worker.alive"))  # the compose healthcheck's
+    while not stop.wait(10 if alive.parent.is_dir() else 3600):
+        if runner.alive:
+            alive.touch()
+    runner.stop()
+    engine.dispose()
     return EXIT_OK
 
 

@@ -59,11 +59,16 @@ class JobRunner:
         self._stopping = threading.Event()
         self._thread = threading.Thread(target=self._loop, name="wits-jobs", daemon=True)
 
-    def start(self) -> "JobRunner":
-        """Start taking jobs; ``WITS_JOB_RUNNER=0`` leaves this process's runner off (jobs wait for another)."""
-        if os.environ.get("WITS_JOB_RUNNER", "1") != "0":
+    def start(self, always: bool = False) -> "JobRunner":
+        """Start taking jobs; in a server, ``WITS_JOB_RUNNER=0`` leaves its runner off (``wits worker``
+        processes take the jobs; ``always``: this is one)."""
+        if always or os.environ.get("WITS_JOB_RUNNER", "1") != "0":
             self._thread.start()
         return self
+
+    @property
+    def alive(self) -> bool:
+        return self._thread.is_alive()
 
     def kick(self) -> None:
         self._wake.set()
