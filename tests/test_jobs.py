@@ -166,6 +166,14 @@ def test_wits_worker_processes_take_the_jobs_and_a_sigkilled_one_leaves_none_run
             assert int(done["runner"].split("-")[0]) == workers[1].pid
         workers[1].send_signal(signal.SIGTERM)
         assert workers[1].wait(15) == 0  # a clean stop on SIGTERM
+        import psycopg
+        from sqlalchemy.engine import make_url
+
+        dsn = make_url(url).set(drivername="postgresql").render_as_string(hide_password=False)
+        with psycopg.connect(dsn) as conn:  # it went through the task queue (pgqueuer), picked twice
+            picked = conn.execute("SELECT count(*) FROM pgqueuer_log WHERE entrypoint = 'wits_job' "
+                                  "AND status = 'picked'").fetchone()[0]
+        assert picked >= 2
     finally:
         for w in workers:
             if w.poll() is None:

@@ -140,7 +140,7 @@ def _worker() -> int:
     with startup_lock(settings.database_url):
         migrate(settings.database_url)
     engine = make_engine(settings.database_url)
-    runner = JobRunner(session_factory(engine), settings.data_dir, KINDS)
+    runner = JobRunner(session_factory(engine), settings.data_dir, KINDS, database_url=settings.database_url)
     stop = threading.Event()
     for sig in (signal.SIGTERM, signal.SIGINT):
         signal.signal(sig, lambda *_: stop.set())

@@ -82,7 +82,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     app.state.sessions = sessions
     app.state.runner = PlanRunner(settings.data_dir)  # the terrain and simulation caches (api/deps.py Runner)
     app.state.preparer = Preparer(sessions, settings.data_dir)
-    app.state.jobs = JobRunner(sessions, settings.data_dir, KINDS)  # long work in the background (plans/jobs.py)
+    app.state.jobs = JobRunner(sessions, settings.data_dir, KINDS, database_url=settings.database_url)  # long work in the background (plans/jobs.py)
     app.state.images = ImageCache()
     app.state.wakeups = wakeups
     app.state.presence = Presence()  # who is on each plan: over the event socket, never stored

@@ -1,18 +1,22 @@
-"""Running jobs (plans/jobs.py): one runner thread per server process takes queued jobs from the
-database, one at a time, and records progress, the outcome and a heartbeat.
+"""Running jobs (plans/jobs.py): one runner thread per process, one job at a time, recording progress,
+a heartbeat and the outcome in the jobs table.
 
-Several processes share the queue: a job is claimed by one conditional UPDATE. A runner that dies
-(its process killed) stops beating; after ``stale_s`` any runner gives its job back to the queue, at
-most ``MAX_ATTEMPTS`` times in all, then marks it failed: a job is never left "running" for ever.
-Cancelling a running job sets ``cancel_requested``; the job stops at its next progress step.
+On PostgreSQL the runner is a consumer of the task queue (storage/job_queue.py, pgqueuer): woken by
+NOTIFY, taking jobs with SKIP LOCKED; a job whose worker stops beating (SIGKILLed) is picked again
+after ``stale_s``. On SQLite, runners take the oldest queued job with one conditional UPDATE and give
+a dead runner's job back after ``stale_s``. Either way a job is run at most ``MAX_ATTEMPTS`` times,
+then failed: never left "running" for ever. A cancel sets ``cancel_requested``; the job stops at its
+next progress step.
 """
 from __future__ import annotations
 
+import asyncio
 import logging
 import os
 import threading
 
 from ..errors import WitsError
+from ..storage import job_queue
 from ..storage import jobs as store
 from ..storage.models import utcnow
 from .preparation import clean_error
@@ -51,13 +55,17 @@ class JobContext:
 class JobRunner:
     """The process's job runner: ``kick()`` after a commit that queued a job; ``start()`` / ``stop()``."""
 
-    def __init__(self, sessions, data_dir, kinds: dict, stale_s: float | None = None):
+    def __init__(self, sessions, data_dir, kinds: dict, stale_s: float | None = None, database_url: str = ""):
         self.sessions, self.data_dir, self.kinds = sessions, data_dir, kinds
+        self.queue_url = database_url if database_url.startswith("postgresql") else ""  # pgqueuer's database
         self.stale_s = stale_s if stale_s is not None else float(os.environ.get("WITS_JOB_STALE_S", "30"))
         self.name = f"{os.getpid()}-{os.urandom(3).hex()}"
         self._wake = threading.Event()
         self._stopping = threading.Event()
-        self._thread = threading.Thread(target=self._loop, name="wits-jobs", daemon=True)
+        self._thread = threading.Thread(target=self._consume if self.queue_url else self._loop, name="wits-jobs",
+                                        daemon=True)
+        self._loop_of_queue: asyncio.AbstractEventLoop | None = None
+        self._stop_queue: asyncio.Event | None = None
 
     def start(self, always: bool = False) -> "JobRunner":
         """Start taking jobs; in a server, ``WITS_JOB_RUNNER=0`` leaves its runner off (``wits worker``
@@ -76,6 +84,8 @@ class JobRunner:
     def stop(self) -> None:
         self._stopping.set()
         self._wake.set()
+        if self._loop_of_queue is not None and self._stop_queue is not None:
+            self._loop_of_queue.call_soon_threadsafe(self._stop_queue.set)
         if self._thread.is_alive():
             self._thread.join(5)
 
@@ -89,6 +99,27 @@ class JobRunner:
                 log.warning("job runner: cannot reach the database", exc_info=True)
             self._wake.wait(min(2.0, self.stale_s / 3))
             self._wake.clear()
+
+    def _consume(self) -> None:
+        """PostgreSQL: take jobs from the task queue until stopped (reconnecting after a lost database)."""
+        async def main():
+            self._loop_of_queue, self._stop_queue = asyncio.get_running_loop(), asyncio.Event()
+            while not self._stopping.is_set():
+                try:
+                    await job_queue.consume(self.queue_url, self._run_taken, self.stale_s, self._stop_queue)
+                except Exception:  # noqa: BLE001 - the database away: try again
+                    log.warning("job queue: consumer stopped; reconnecting", exc_info=True)
+                    await asyncio.sleep(1.0)
+
+        asyncio.run(main())
+
+    def _run_taken(self, job_id: int) -> None:
+        with self.sessions.begin() as db:
+            job = store.take(db, job_id, self.name, MAX_ATTEMPTS)
+            if job is None:
+                return
+            kind, params, user_id = job.kind, dict(job.params), job.user_id
+        self._execute(job_id, kind, params, user_id)
 
     def _recover(self) -> None:
         """Jobs of runners not heard of for ``stale_s``: back to the queue, or failed after MAX_ATTEMPTS."""
@@ -107,6 +138,10 @@ class JobRunner:
                 return False
             job = store.get_job(db, job_id)
             kind, params, user_id = job.kind, dict(job.params), job.user_id
+        self._execute(job_id, kind, params, user_id)
+        return True
+
+    def _execute(self, job_id: int, kind: str, params: dict, user_id: int | None) -> None:
         ctx = JobContext(self, job_id, user_id)
         beating = threading.Thread(target=self._beat, args=(ctx,), name=f"wits-job-{job_id}", daemon=True)
         beating.start()
@@ -125,7 +160,6 @@ class JobRunner:
             beating.join(5)
         with self.sessions.begin() as db:
             store.finish(db, job_id, self.name, **outcome)
-        return True
 
     def _beat(self, ctx: JobContext) -> None:
         """While the job runs: its progress and a heartbeat every BEAT_S; a cancel request stops it."""

@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 
 from ..errors import NotFoundError, RateLimitedError
+from ..storage import job_queue
 from ..storage import jobs as store
 from ..storage.models import utcnow
 from .job_schema import ROLE_OF_KIND, JobIn, JobOut, SyntheticTerrainJob
@@ -42,7 +43,9 @@ def submit(db, data, user):
     if store.active_count(db, user.id) >= limit:
         raise RateLimitedError(f"you have {limit} jobs queued or running; wait for one to end, or cancel one",
                                retry_after=5, field="kind")
-    return store.add_job(db, kind=data.kind, params=data.model_dump(exclude={"kind"}), user_id=user.id)
+    record = store.add_job(db, kind=data.kind, params=data.model_dump(exclude={"kind"}), user_id=user.id)
+    job_queue.enqueue(db, record.id)  # PostgreSQL: in this transaction, so it is queued exactly if it is stored
+    return record
 
 
 def visible(db, job_id: int, user):

@@ -73,3 +73,18 @@ def stale(db: Session, older_than_s: float) -> list[JobRecord]:
     """Running jobs whose worker has not been heard of for ``older_than_s`` (it died: killed, or lost)."""
     cutoff = utcnow() - timedelta(seconds=older_than_s)
     return list(db.scalars(select(JobRecord).where(JobRecord.state == "running", JobRecord.heartbeat_at < cutoff)))
+
+
+def take(db: Session, job_id: int, worker: str, max_attempts: int) -> JobRecord | None:
+    """Job ``job_id`` for ``worker``, as the task queue handed it over (also one whose runner died: its
+    attempts count up); None if it has ended, or failed now for having been tried ``max_attempts`` times."""
+    job = db.get(JobRecord, job_id, with_for_update=True) if storable(job_id) else None
+    if job is None or job.state not in ACTIVE:
+        return None
+    now = utcnow()
+    if job.attempts >= max_attempts:
+        job.state, job.finished_at = "failed", now
+        job.error = f"its runner stopped {job.attempts} times (the process was killed or lost)"
+        return None
+    job.state, job.worker, job.attempts, job.started_at, job.heartbeat_at = "running", worker, job.attempts + 1, now, now
+    return job
