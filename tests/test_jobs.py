@@ -179,3 +179,48 @@ def test_wits_worker_processes_take_the_jobs_and_a_sigkilled_one_leaves_none_run
             if w.poll() is None:
                 w.kill()
         server.stop()
+
+
+def plan_with_route(client, name):
+    terrain = client.get("/api/terrains").json()[0]["id"]
+    plan = client.post("/api/plans", json={"name": name, "terrain_id": terrain}).json()
+    client.put(f"/api/plans/{plan['id']}/waypoints", headers={"If-Match": f'"v{plan["waypoints_version"]}"'},
+               json={"waypoints": [{"x": 10, "y": 50}, {"x": 90, "y": 50}]}).raise_for_status()
+    client.post(f"/api/plans/{plan['id']}/hazards", json={"x": 50, "y": 50, "radius": 3}).raise_for_status()
+    return plan["id"]
+
+
+def test_plan_jobs_tell_their_progress_on_the_plan_socket_and_answer_as_the_work_done_at_once(request, servers):
+    """Detection and repair as jobs: the result equals the synchronous answer, and the plan's sockets
+    (?presence=1) hear {type: job} as it runs and ends. On PostgreSQL the socket's process is not the
+    one that runs the job (NOTIFY carries it); on SQLite, one process (the shared server)."""
+    import json as jsonlib
+
+    from websockets.sync.client import connect
+
+    from server import shared_server
+
+    single = request.node.callspec.params["servers"] == "sqlite"
+    server = shared_server(request, "sqlite") if single else servers[0]
+    with server.client() as c:
+        pid = plan_with_route(c, "jobs.plan" + request.node.callspec.id)
+        url = server.url.replace("http", "ws") + f"/api/plans/{pid}/events?presence=1"
+        with connect(url, additional_headers={"Authorization": f"Bearer {server.token}"}, open_timeout=10) as ws:
+            for kind, path, body in (("detect", "detect", {}), ("repair", "repair", {"keep_waypoints": False})):
+                job = c.post("/api/jobs", json={"kind": kind, "plan_id": pid, **body})
+                assert job.status_code == 202, job.text
+                told = []
+                while not told or told[-1]["state"] not in ("done", "failed", "cancelled"):
+                    message = jsonlib.loads(ws.recv(timeout=60))
+                    if message.get("type") == "job" and message["job"]["id"] == job.json()["id"]:
+                        told.append(message["job"])
+                assert told[-1]["state"] == "done" and told[-1]["plan_id"] == pid, told[-1]
+                assert "running" in [t["state"] for t in told]
+                at_once = c.post(f"/api/plans/{pid}/{path}", json=body).json()
+                assert told[-1]["result"] == at_once, kind
+        with user_client(server, c, "jobs-vic", "viewer") as vic:
+            refused = vic.post("/api/jobs", json={"kind": "repair", "plan_id": pid})
+            assert refused.status_code == 403 and "on plan" in refused.json()["error"]["message"]
+            c.put(f"/api/plans/{pid}/members/jobs-vic", json={"role": "scientist"}).raise_for_status()
+            assert vic.post("/api/jobs", json={"kind": "repair", "plan_id": pid}).status_code == 202
+        assert c.post("/api/jobs", json={"kind": "detect", "plan_id": 10**9}).status_code == 404

@@ -140,7 +140,15 @@ def _worker() -> int:
     with startup_lock(settings.database_url):
         migrate(settings.database_url)
     engine = make_engine(settings.database_url)
-    runner = JobRunner(session_factory(engine), settings.data_dir, KINDS, database_url=settings.database_url)
+    publisher = None
+    if settings.database_url.startswith("postgresql"):  # plan jobs' progress, to the servers' plan sockets
+        from .api.presence import Presence
+        from .storage.notify import Publisher
+
+        publisher = Publisher(settings.database_url).start()
+    on_change = Presence(publish=publisher.publish).job_changed if publisher else None
+    runner = JobRunner(session_factory(engine), settings.data_dir, KINDS, database_url=settings.database_url,
+                       on_change=on_change)
     stop = threading.Event()
     for sig in (signal.SIGTERM, signal.SIGINT):
         signal.signal(sig, lambda *_: stop.set())
@@ -151,6 +159,8 @@ def _worker() -> int:
         if runner.alive:
             alive.touch()
     runner.stop()
+    if publisher:
+        publisher.stop()
     engine.dispose()
     return EXIT_OK
 

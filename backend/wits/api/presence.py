@@ -93,7 +93,14 @@ class PresenceLeft(BaseModel):
     id: str
 
 
-MESSAGES = (PresenceIn, PresenceAll, PresenceChanged, PresenceLeft)  # documented as schema components
+class JobChanged(BaseModel):
+    """A job of the plan started, progressed or ended (a ``JobOut``): sent to the plan's presence sockets."""
+
+    type: Literal["job"]
+    job: dict
+
+
+MESSAGES = (PresenceIn, PresenceAll, PresenceChanged, PresenceLeft, JobChanged)  # documented as schema components
 
 
 def parse(text: str) -> dict | None:
@@ -121,6 +128,18 @@ class Presence:
         self._outboxes: dict[int, dict[str, tuple[deque, asyncio.Event]]] = defaultdict(dict)
         self._lock = threading.Lock()
         self._loop: asyncio.AbstractEventLoop | None = None
+
+    def job_changed(self, plan_id: int, job: dict) -> None:
+        """A job of the plan started, progressed or ended (from a runner's thread): tell the plan's
+        sockets ``{"type": "job", "job"}``, and the other processes."""
+        if self._loop is not None:
+            self._loop.call_soon_threadsafe(self._send_job, plan_id, job)
+        if self._publish:
+            self._publish(json.dumps({"plan_id": plan_id, "job": job, "from": PROCESS}))
+
+    def _send_job(self, plan_id: int, job: dict) -> None:
+        with self._lock:
+            self._send(plan_id, {"type": "job", "job": job})
 
     def publish_to(self, publish) -> None:
         """Send this process's changes to the others with ``publish(payload)`` (PostgreSQL NOTIFY)."""
@@ -161,6 +180,10 @@ class Presence:
             plan_id, member = int(note["plan_id"]), note.get("member")
             gone = note.get("gone")
         except (ValueError, KeyError, TypeError):
+            return
+        if "job" in note:
+            if note.get("from") != PROCESS and self._loop is not None:
+                self._loop.call_soon_threadsafe(self._send_job, plan_id, note["job"])
             return
         if note.get("hello") and self._loop is not None:
             self._loop.call_soon_threadsafe(self._announce, plan_id)

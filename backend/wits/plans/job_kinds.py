@@ -3,6 +3,8 @@ returns the job's result, calling ``ctx.progress(fraction)`` as it goes (where a
 """
 from __future__ import annotations
 
+from ..errors import NotFoundError
+from ..storage import jobs as jobs_store
 from ..storage import plans as store
 from ..terrain import Terrain
 from ..terrain.published import prepare_version
@@ -27,4 +29,31 @@ def synthetic_terrain(ctx, params: dict) -> dict:
         return {"terrain_id": record.id}
 
 
-KINDS = {"synthetic_terrain": synthetic_terrain}
+def _with_plan(ctx, work):
+    """``work(db, plan, runner)`` on the job's plan as it is when the job runs (read in one transaction)."""
+    runner = ctx.runner.plans
+    with ctx.sessions.begin() as db:
+        plan_id = jobs_store.get_job(db, ctx.job_id).plan_id
+        if plan_id is None:
+            raise NotFoundError("the job's plan was deleted", field="plan_id")
+        plan = store.get_plan(db, plan_id)
+        runner.terrain(db, plan.terrain_id)
+        ctx.progress(0.2)  # the terrain is loaded: the rest is the work itself
+        return work(db, plan, runner).model_dump(mode="json")
+
+
+def detect(ctx, params: dict) -> dict:
+    """Hazards the plan's terrain suggests for its rover (nothing is stored): the ``DetectOut``."""
+    from .detection import DetectIn
+
+    return _with_plan(ctx, lambda db, plan, runner: runner.detect(db, plan, DetectIn(**params)))
+
+
+def repair(ctx, params: dict) -> dict:
+    """A safe path for the plan (nothing is stored): the ``Proposal``, to accept at its revision."""
+    from .repair import RepairIn
+
+    return _with_plan(ctx, lambda db, plan, runner: runner.repair(db, plan, RepairIn(**params)))
+
+
+KINDS = {"synthetic_terrain": synthetic_terrain, "detect": detect, "repair": repair}

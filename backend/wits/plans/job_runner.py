@@ -19,6 +19,7 @@ from ..errors import WitsError
 from ..storage import job_queue
 from ..storage import jobs as store
 from ..storage.models import utcnow
+from .jobs import job_out
 from .preparation import clean_error
 
 log = logging.getLogger("wits.jobs")
@@ -34,8 +35,9 @@ class JobContext:
     """What a job's work gets: ``progress(fraction)`` (raises :class:`Stopped` once it should stop)."""
 
     def __init__(self, runner: "JobRunner", job_id: int, user_id: int | None):
-        self.runner, self.job_id, self.user_id = runner, job_id, user_id
+        self.runner, self.job_id, self.user_id = runner, job_id, user_id  # runner.plans: a PlanRunner
         self.fraction = 0.0
+        self.told = 0.0  # the progress last told to the plan's sockets
         self.stop = threading.Event()
 
     @property
@@ -55,9 +57,14 @@ class JobContext:
 class JobRunner:
     """The process's job runner: ``kick()`` after a commit that queued a job; ``start()`` / ``stop()``."""
 
-    def __init__(self, sessions, data_dir, kinds: dict, stale_s: float | None = None, database_url: str = ""):
+    def __init__(self, sessions, data_dir, kinds: dict, stale_s: float | None = None, database_url: str = "",
+                 on_change=None):
         self.sessions, self.data_dir, self.kinds = sessions, data_dir, kinds
+        self.on_change = on_change  # on_change(plan_id, job JSON): a plan's job started, progressed or ended
         self.queue_url = database_url if database_url.startswith("postgresql") else ""  # pgqueuer's database
+        from .running import PlanRunner
+
+        self.plans = PlanRunner(data_dir)  # the terrain and result caches of plan jobs (detect, repair)
         self.stale_s = stale_s if stale_s is not None else float(os.environ.get("WITS_JOB_STALE_S", "30"))
         self.name = f"{os.getpid()}-{os.urandom(3).hex()}"
         self._wake = threading.Event()
@@ -143,6 +150,7 @@ class JobRunner:
 
     def _execute(self, job_id: int, kind: str, params: dict, user_id: int | None) -> None:
         ctx = JobContext(self, job_id, user_id)
+        self._tell(job_id)  # running
         beating = threading.Thread(target=self._beat, args=(ctx,), name=f"wits-job-{job_id}", daemon=True)
         beating.start()
         try:
@@ -160,6 +168,19 @@ class JobRunner:
             beating.join(5)
         with self.sessions.begin() as db:
             store.finish(db, job_id, self.name, **outcome)
+        self._tell(job_id)
+
+    def _tell(self, job_id: int) -> None:
+        """A plan's job changed: say so to the plan's live sockets (``on_change``: api/presence.py)."""
+        if self.on_change is None:
+            return
+        try:
+            with self.sessions() as db:
+                job = store.get_job(db, job_id)
+                if job.plan_id is not None:
+                    self.on_change(job.plan_id, job_out(job).model_dump(mode="json"))
+        except Exception:  # noqa: BLE001 - progress shown late is no failure of the job
+            log.warning("job %s: progress not told", job_id, exc_info=True)
 
     def _beat(self, ctx: JobContext) -> None:
         """While the job runs: its progress and a heartbeat every BEAT_S; a cancel request stops it."""
@@ -168,5 +189,8 @@ class JobRunner:
                 with self.sessions.begin() as db:
                     if not store.beat(db, ctx.job_id, self.name, ctx.fraction):
                         ctx.stop.set()  # cancelled, or given to another runner
+                if ctx.fraction != ctx.told:
+                    ctx.told = ctx.fraction
+                    self._tell(ctx.job_id)
             except Exception:  # noqa: BLE001 - one missed beat is not fatal; stale_s allows for several
                 log.warning("job %s: heartbeat failed", ctx.job_id, exc_info=True)

@@ -8,6 +8,8 @@ from typing import Annotated, Literal, Union
 from pydantic import BaseModel, Field, ValidationInfo, field_validator
 
 from ..traverse.settings import JsonInt, StrictIn
+from .detection import DetectIn
+from .repair import RepairIn
 from .schema import NO_NUL
 
 JOB_MAX_SYNTHETIC_M = 2000.0
@@ -34,9 +36,27 @@ class SyntheticTerrainJob(StrictIn):
         return cell_size
 
 
-JobIn = Annotated[Union[SyntheticTerrainJob], Field(discriminator="kind")]
+class DetectJob(DetectIn):
+    """``POST /api/plans/{plan_id}/detect`` as a job: hazards the plan's terrain suggests (a whole mission
+    DEM takes minutes). The result is the ``DetectOut``; its progress is on the plan's event socket."""
 
-ROLE_OF_KIND = {"synthetic_terrain": "planner"}  # the role each kind needs (that of the same work done at once)
+    kind: Literal["detect"]
+    plan_id: JsonInt = Field(ge=1)
+
+
+class RepairJob(StrictIn):
+    """``POST /api/plans/{plan_id}/repair`` as a job: a safe path over a big area. The result is the ``Proposal``."""
+
+    kind: Literal["repair"]
+    plan_id: JsonInt = Field(ge=1)
+    keep_waypoints: bool = RepairIn.model_fields["keep_waypoints"]
+
+
+JobIn = Annotated[Union[SyntheticTerrainJob, DetectJob, RepairJob], Field(discriminator="kind")]
+
+# The role each kind needs: that of the same work done at once (on the job's plan, for a plan's job).
+ROLE_OF_KIND = {"synthetic_terrain": "planner", "detect": "scientist", "repair": "scientist"}
+PLAN_KINDS = ("detect", "repair")
 
 
 class JobOut(BaseModel):

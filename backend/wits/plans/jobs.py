@@ -12,10 +12,10 @@ from ..errors import NotFoundError, RateLimitedError
 from ..storage import job_queue
 from ..storage import jobs as store
 from ..storage.models import utcnow
-from .job_schema import ROLE_OF_KIND, JobIn, JobOut, SyntheticTerrainJob
+from .job_schema import PLAN_KINDS, ROLE_OF_KIND, JobIn, JobOut, SyntheticTerrainJob
 
-__all__ = ["JobIn", "JobOut", "ROLE_OF_KIND", "SyntheticTerrainJob", "cancel", "job_out", "jobs_per_user", "submit",
-           "visible"]
+__all__ = ["JobIn", "JobOut", "PLAN_KINDS", "ROLE_OF_KIND", "SyntheticTerrainJob", "cancel", "job_out",
+           "jobs_per_user", "submit", "visible"]
 
 
 def jobs_per_user() -> int:
@@ -43,7 +43,9 @@ def submit(db, data, user):
     if store.active_count(db, user.id) >= limit:
         raise RateLimitedError(f"you have {limit} jobs queued or running; wait for one to end, or cancel one",
                                retry_after=5, field="kind")
-    record = store.add_job(db, kind=data.kind, params=data.model_dump(exclude={"kind"}), user_id=user.id)
+    plan_id = getattr(data, "plan_id", None)
+    record = store.add_job(db, kind=data.kind, params=data.model_dump(exclude={"kind", "plan_id"}), user_id=user.id,
+                           plan_id=plan_id)
     job_queue.enqueue(db, record.id)  # PostgreSQL: in this transaction, so it is queued exactly if it is stored
     return record
 

@@ -997,6 +997,50 @@ export interface components {
             window_m?: number | null;
         };
         /**
+         * DetectJob
+         * @description ``POST /api/plans/{plan_id}/detect`` as a job: hazards the plan's terrain suggests (a whole mission
+         *     DEM takes minutes). The result is the ``DetectOut``; its progress is on the plan's event socket.
+         */
+        DetectJob: {
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            kind: "detect";
+            /** Plan Id */
+            plan_id: number;
+            /**
+             * Region
+             * @description [x_min, y_min, x_max, y_max] inside the terrain
+             */
+            region?: number[] | null;
+            /**
+             * Rock Fraction
+             * @description rock height / wheel diameter
+             */
+            rock_fraction?: number | null;
+            /**
+             * Roughness M
+             * @description RMS residual of that fit [m]
+             */
+            roughness_m?: number | null;
+            /**
+             * Slope Deg
+             * @description slope of the rover-sized plane fit [°]
+             */
+            slope_deg?: number | null;
+            /**
+             * Step M
+             * @description height range under a wheel-sized square [m]
+             */
+            step_m?: number | null;
+            /**
+             * Window M
+             * @description side of the rover-sized square [m]
+             */
+            window_m?: number | null;
+        };
+        /**
          * DetectOut
          * @description The suggestions of one detection run, most severe first, and the thresholds it used.
          */
@@ -1295,6 +1339,21 @@ export interface components {
             token: string;
             /** Username */
             username: string;
+        };
+        /**
+         * JobChanged
+         * @description A job of the plan started, progressed or ended (a ``JobOut``): sent to the plan's presence sockets.
+         */
+        JobChanged: {
+            /** Job */
+            job: {
+                [key: string]: unknown;
+            };
+            /**
+             * Type
+             * @constant
+             */
+            type: "job";
         };
         /**
          * JobOut
@@ -1807,6 +1866,25 @@ export interface components {
              * @default false
              */
             keep_waypoints: boolean;
+        };
+        /**
+         * RepairJob
+         * @description ``POST /api/plans/{plan_id}/repair`` as a job: a safe path over a big area. The result is the ``Proposal``.
+         */
+        RepairJob: {
+            /**
+             * Keep Waypoints
+             * @description pass through every intermediate waypoint too
+             * @default false
+             */
+            keep_waypoints: boolean;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            kind: "repair";
+            /** Plan Id */
+            plan_id: number;
         };
         /** RestoreIn */
         RestoreIn: {
@@ -2788,7 +2866,7 @@ export interface operations {
         };
         requestBody: {
             content: {
-                "application/json": components["schemas"]["SyntheticTerrainJob"];
+                "application/json": components["schemas"]["SyntheticTerrainJob"] | components["schemas"]["DetectJob"] | components["schemas"]["RepairJob"];
             };
         };
         responses: {

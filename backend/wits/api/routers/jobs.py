@@ -4,7 +4,8 @@ from ...accounts import at_least
 from ...errors import ForbiddenError
 from ...plans import jobs
 from ...storage import jobs as store
-from ..deps import CurrentUser, DbSession
+from ...storage import plans as plans_store
+from ..deps import CurrentUser, DbSession, effective_role
 from ..resource_headers import LOCATED, located
 
 router = APIRouter(prefix="/api/jobs", tags=["jobs"])
@@ -21,8 +22,12 @@ def submit_job(data: jobs.JobIn, db: DbSession, user: CurrentUser, request: Requ
     the role its work needs done at once, and caps what one job may ask for (422 beyond it).
     """
     needed = jobs.ROLE_OF_KIND[data.kind]
-    if not at_least(user.role, needed):
-        raise ForbiddenError(f"a {data.kind} job needs the {needed} role", field="kind")
+    # A plan's job needs the role on that plan (a grant on it counts), as the same work done at once.
+    role = effective_role(db, plans_store.get_plan(db, data.plan_id), user) if data.kind in jobs.PLAN_KINDS \
+        else user.role
+    if not at_least(role, needed):
+        where = f" on plan {data.plan_id}" if data.kind in jobs.PLAN_KINDS else ""
+        raise ForbiddenError(f"a {data.kind} job needs the {needed} role{where}; you are a {role}", field="kind")
     record = jobs.submit(db, data, user)
     request.state.kick_jobs = True  # the runner looks once the transaction has committed (api/deps.py)
     located(response, f"/api/jobs/{record.id}")
