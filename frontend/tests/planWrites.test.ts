@@ -8,6 +8,7 @@ import type { PlanContext } from "../src/state/context";
 import { History } from "../src/state/history";
 import { applyEvent, reload, write } from "../src/state/planWrites";
 import { Playback } from "../src/state/playback";
+import { PlanJobs } from "../src/state/jobs";
 import { Presence } from "../src/state/presence";
 import { type PlanView, Store } from "../src/state/store";
 import { WrittenVersions } from "../src/state/written";
@@ -114,7 +115,7 @@ function open(server: ModelServer, choices: Choice[] = []): PlanContext & { aske
     conflicts.answer(choices.shift() ?? "theirs");
   });
   return { api: server.api as Api, store, history: new History(), playback: new Playback(), conflicts,
-    written: new WrittenVersions(), presence: new Presence(), asked };
+    written: new WrittenVersions(), presence: new Presence(), jobs: new PlanJobs(server.api as Api), asked };
 }
 
 describe("a write", () => {

@@ -131,3 +131,27 @@ def test_an_exported_plan_imports_as_a_new_plan_and_a_bad_one_lists_its_entries(
     expect(importer.get_by_role("list", name="Bad entries").get_by_role("listitem")).to_have_count(1)
     expect(importer.get_by_role("listitem")).to_contain_text(re.compile(r"line \d+ \(hazards\[0\]\.radius\)"))
     assert len(api(server, "/api/plans")) == before
+
+
+def test_detection_on_a_big_terrain_runs_as_a_job_with_progress_and_cancel(browser, server):
+    """A 400 m terrain at 10 cm (16 M cells): detection takes seconds, so the panel shows the job's
+    progress bar and Cancel; a cancelled detection keeps nothing."""
+    with server.client() as c:
+        terrain = c.post("/api/terrains/synthetic", json={"name": "Big detect terrain", "seed": 8, "size_m": 400,
+                                                          "cell_size": 0.1}).json()
+        plan = c.post("/api/plans", json={"name": "Big detect drive", "terrain_id": terrain["id"]}).json()
+        c.put(f"/api/plans/{plan['id']}/waypoints", json={"waypoints": [{"x": 50, "y": 50}, {"x": 350, "y": 300}]},
+              headers={"If-Match": f'"v{plan["waypoints_version"]}"'}).raise_for_status()
+    page = browser.new_page(viewport={"width": 1400, "height": 1000})
+    ui.open_plan(page, server, "pat", "Big detect drive")
+    panel = page.get_by_role("region", name="Suggested hazards")
+    panel.get_by_role("button", name="Detect hazards").click()
+    bar = panel.get_by_role("progressbar", name="Detection progress")
+    expect(bar).to_be_visible()
+    panel.get_by_role("button", name="Cancel").click()
+    expect(panel.get_by_role("status")).to_have_text("Detection cancelled.", timeout=60_000)
+    expect(bar).to_be_hidden()
+    expect(panel.get_by_role("list", name="Suggestions").get_by_role("listitem")).to_have_count(0)
+    with server.client() as c:
+        jobs = [j for j in c.get("/api/jobs").json() if j["plan_id"] == plan["id"]]
+    assert [j["state"] for j in jobs] == ["cancelled"] and jobs[0]["result"] is None

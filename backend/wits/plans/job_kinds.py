@@ -39,7 +39,9 @@ def _with_plan(ctx, work):
         plan = store.get_plan(db, plan_id)
         runner.terrain(db, plan.terrain_id)
         ctx.progress(0.2)  # the terrain is loaded: the rest is the work itself
-        return work(db, plan, runner).model_dump(mode="json")
+        result = work(db, plan, runner).model_dump(mode="json")
+    ctx.progress(1.0)  # a cancel asked during the work takes effect here: its result is not kept
+    return result
 
 
 def detect(ctx, params: dict) -> dict:

@@ -4,7 +4,7 @@ import type { components } from "./schema";
 
 const BINARY = { accept: `${ARROW}, application/json;q=0.5` };
 
-type Schemas = components["schemas"];
+export type Schemas = components["schemas"];
 
 export type Plan = Schemas["Plan"];
 export type PlanSettings = Schemas["PlanSettings"];
@@ -23,6 +23,7 @@ export type Suggestion = Schemas["Suggestion"];
 export type Thresholds = Schemas["Thresholds"];
 /** A repaired route (POST /api/plans/{id}/repair); nothing changes until it is accepted. */
 export type Proposal = Schemas["Proposal"];
+export type JobOut = Schemas["JobOut"];
 export type Session = Schemas["Session"];
 export type TilesInfo = Schemas["TilesInfo"];
 /** An OGC TileMatrixSet (JSON, morecantile): the tile grids of the overhead and 3D views. */
@@ -168,6 +169,11 @@ export class Api {
       `/api/plans/${planId}/detect`, thresholds);
   repair = (planId: number, keepWaypoints: boolean) =>
     this.request<Proposal>("POST", `/api/plans/${planId}/repair`, { keep_waypoints: keepWaypoints });
+  /** Long work in the background (docs/design.md §8.7): 202 with the job; its progress arrives on the plan's socket. */
+  startJob = (job: Schemas["SyntheticTerrainJob"] | Schemas["DetectJob"] | Schemas["RepairJob"]) =>
+    this.request<Schemas["JobOut"]>("POST", "/api/jobs", job);
+  job = (id: number) => this.request<Schemas["JobOut"]>("GET", `/api/jobs/${id}`);
+  cancelJob = (id: number) => this.request<Schemas["JobOut"]>("DELETE", `/api/jobs/${id}`);
   importPlan = (document: unknown) => this.request<Plan>("POST", "/api/plans/import", document);
   exportUrl = (planId: number, name: string) => `/api/plans/${planId}/export/${name}`;
   /** Add the hazards of a CSV or GeoJSON file (``version`` null), or replace the waypoints by a file's. */

@@ -1,7 +1,7 @@
 // A plan's page: the toolbar, the overhead and 3D views, playback with the pose and the plots, and
 // the side panels. This is where the plan context is made and handed to every mount; the views and
 // panels never see each other, only the store, the history and the one playback clock.
-import { ApiError, type Hazard, type HazardIn } from "../api/client";
+import { ApiError, type Hazard, type HazardIn, type JobOut } from "../api/client";
 import { subscribePlan } from "../api/live";
 import { mountConflictDialog } from "../panels/conflictDialog";
 import { mountHazardDialog } from "../panels/hazardDialog";
@@ -18,6 +18,7 @@ import type { AppContext, PlanContext } from "../state/context";
 import { History } from "../state/history";
 import { Playback } from "../state/playback";
 import { applyEvent, reload } from "../state/planWrites";
+import { PlanJobs } from "../state/jobs";
 import { Presence, type PresenceMessage } from "../state/presence";
 import { WrittenVersions } from "../state/written";
 import type { Panel } from "../ui/dom";
@@ -52,7 +53,7 @@ export async function mountPlanView(root: HTMLElement, app: AppContext, planId: 
     void reload(api, store);
   });
   const ctx: PlanContext = { api, store, history, playback: new Playback(), conflicts: new Conflicts(),
-    written: new WrittenVersions(), presence: new Presence() };
+    written: new WrittenVersions(), presence: new Presence(), jobs: new PlanJobs(api) };
   const page = mountPlanPage(root, ctx, store.get().view!.plan.name);
   const panels: Panel[] = [
     mountToolbar(page.head, ctx),
@@ -69,7 +70,10 @@ export async function mountPlanView(root: HTMLElement, app: AppContext, planId: 
 
   // From the event that made the state shown: a change committed since, before the socket opened, still comes.
   const stream = subscribePlan(planId, state.event_id || null, (event) => void applyEvent(ctx, event),
-    (message) => ctx.presence.apply(message as unknown as PresenceMessage), () => ctx.presence.attach(stream.send));
+    (message) => {
+      if (message.type === "job") ctx.jobs.apply(message.job as JobOut); // a job of this plan moved
+      else ctx.presence.apply(message as unknown as PresenceMessage);
+    }, () => ctx.presence.attach(stream.send));
   // What this user has open is theirs to show: the hazard in the Hazard window.
   const unsubscribeEditing = store.subscribe((state) => {
     const hazard = state.view?.editing?.hazard;
@@ -82,6 +86,7 @@ export async function mountPlanView(root: HTMLElement, app: AppContext, planId: 
       ctx.presence.dispose();
       ctx.playback.dispose();
       ctx.conflicts.dispose();
+      ctx.jobs.dispose();
       for (const p of panels) p.dispose();
       page.dispose();
     },

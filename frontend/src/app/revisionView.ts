@@ -8,6 +8,7 @@ import { Conflicts } from "../state/conflicts";
 import type { AppContext, PlanContext } from "../state/context";
 import { History } from "../state/history";
 import { Playback } from "../state/playback";
+import { PlanJobs } from "../state/jobs";
 import { Presence } from "../state/presence";
 import { WrittenVersions } from "../state/written";
 import { el, type Panel } from "../ui/dom";
@@ -17,7 +18,7 @@ export async function mountRevisionView(root: HTMLElement, app: AppContext, plan
   const { api, store } = app;
   await showState(app, await api.planAt(planId, revision), true);
   const ctx: PlanContext = { api, store, history: new History(), playback: new Playback(), conflicts: new Conflicts(),
-    written: new WrittenVersions(), presence: new Presence() };
+    written: new WrittenVersions(), presence: new Presence(), jobs: new PlanJobs(api) };
   const page = mountPlanPage(root, ctx, `${store.get().view!.plan.name}: revision ${revision}`);
   const restore = el("button", { type: "button" }, "Restore this revision");
   const status = el("span", { role: "status" });

@@ -1,20 +1,23 @@
 // "Route repair": ask for a safe route between the same start and goal; it is drawn as a ghost
-// path and becomes the plan's waypoints only when accepted (one undoable command).
-import { ApiError } from "../api/client";
+// path and becomes the plan's waypoints only when accepted (one undoable command). The search runs
+// as a job on the server (a big area takes long): a progress bar and Cancel while it runs.
+import { ApiError, type Proposal } from "../api/client";
 import { editWaypoints } from "../state/commands";
 import type { PlanContext } from "../state/context";
-import { el, Panel } from "../ui/dom";
+import { JobEnded } from "../state/jobs";
+import { el, jobProgress, Panel } from "../ui/dom";
 
 export function mountRepair(root: HTMLElement, ctx: PlanContext): Panel {
-  const { api, store, history } = ctx;
+  const { store, history } = ctx;
   const keep = el("input", { type: "checkbox", id: "repair-keep" });
   const propose = el("button", { type: "button" }, "Propose a safe route");
   const accept = el("button", { type: "button" }, "Accept route");
   const discard = el("button", { type: "button", class: "secondary" }, "Discard");
   const status = el("p", { role: "status" });
+  const progress = jobProgress("Route search progress", (id) => void ctx.jobs.cancel(id));
   const section = el("section", { "aria-label": "Route repair", class: "card" }, el("h3", {}, "Route repair"),
     el("label", { class: "check" }, keep, " Keep intermediate waypoints"), el("div", { class: "buttons" }, propose),
-    status, el("div", { class: "buttons" }, accept, discard));
+    progress.row, status, el("div", { class: "buttons" }, accept, discard));
   root.append(section);
 
   propose.addEventListener("click", async () => {
@@ -23,12 +26,15 @@ export function mountRepair(root: HTMLElement, ctx: PlanContext): Panel {
     propose.disabled = true;
     status.textContent = "Searching for a safe route…";
     try {
-      const proposal = await api.repair(view.plan.id, keep.checked);
+      const proposal = await ctx.jobs.run({ kind: "repair", plan_id: view.plan.id, keep_waypoints: keep.checked },
+        (job) => progress.show(job)) as Proposal;
       store.view({ proposal });
     } catch (e) {
       store.view({ proposal: null });
-      status.textContent = e instanceof ApiError ? e.message : "the server cannot be reached";
+      status.textContent = e instanceof JobEnded ? (e.job.state === "cancelled" ? "Search cancelled." : e.message)
+        : e instanceof ApiError ? e.message : "the server cannot be reached";
     } finally {
+      progress.show(null);
       propose.disabled = false;
     }
   });

@@ -1,25 +1,27 @@
 // "Suggested hazards": the terrain's own hazard suggestions (steps, slopes, rough ground, rocks),
 // shown dashed on the map until a person accepts (as an ordinary hazard marked auto), edits or
 // rejects each one. The thresholds start from the rover's limits and can be changed here.
-import { ApiError, Suggestion } from "../api/client";
+import { ApiError, type Schemas, Suggestion } from "../api/client";
 import { addHazard } from "../state/commands";
 import type { PlanContext } from "../state/context";
-import { el, field, Panel } from "../ui/dom";
+import { JobEnded } from "../state/jobs";
+import { el, field, jobProgress, Panel } from "../ui/dom";
 
 const THRESHOLDS = [["step_m", "Step (m)"], ["slope_deg", "Slope (°)"], ["roughness_m", "Roughness (m)"],
   ["rock_fraction", "Rock (× wheel Ø)"]] as const;
 
 export function mountSuggestions(root: HTMLElement, ctx: PlanContext): Panel {
-  const { api, store, history } = ctx;
+  const { store, history } = ctx;
   const inputs = Object.fromEntries(THRESHOLDS.map(([key]) =>
     [key, el("input", { type: "number", step: "any", min: "0" })])) as Record<string, HTMLInputElement>;
   const fields = THRESHOLDS.map(([key, label]) => ({ key, ...field(label, inputs[key]) }));
   const detect = el("button", { type: "button" }, "Detect hazards");
   const acceptAll = el("button", { type: "button", class: "secondary" }, "Accept all");
   const status = el("p", { role: "status" });
+  const progress = jobProgress("Detection progress", (id) => void ctx.jobs.cancel(id));
   const list = el("ul", { class: "rows", "aria-label": "Suggestions" });
   const section = el("section", { "aria-label": "Suggested hazards", class: "card" }, el("h3", {}, "Suggested hazards"),
-    ...fields.map((f) => f.row), el("div", { class: "buttons" }, detect, acceptAll), status, list);
+    ...fields.map((f) => f.row), el("div", { class: "buttons" }, detect, acceptAll), progress.row, status, list);
   root.append(section);
   let shown: Suggestion[] | null = null;
 
@@ -38,7 +40,9 @@ export function mountSuggestions(root: HTMLElement, ctx: PlanContext): Panel {
     detect.disabled = true;
     status.textContent = "Looking at the terrain…";
     try {
-      const r = await api.detect(view.plan.id, thresholds);
+      // A job on the server: a whole mission DEM takes long (a progress bar and Cancel meanwhile).
+      const r = await ctx.jobs.run({ kind: "detect", plan_id: view.plan.id, ...thresholds },
+        (job) => progress.show(job)) as Schemas["DetectOut"];
       for (const f of fields) if (inputs[f.key].value.trim() === "" && r.thresholds[f.key] !== undefined) {
         inputs[f.key].placeholder = String(Number(r.thresholds[f.key].toPrecision(3)));
       }
@@ -47,8 +51,10 @@ export function mountSuggestions(root: HTMLElement, ctx: PlanContext): Panel {
     } catch (e) {
       const target = e instanceof ApiError ? fields.find((f) => f.key === e.field) : undefined;
       if (target) target.error.textContent = (e as ApiError).message;
-      status.textContent = e instanceof ApiError ? (target ? "" : e.message) : "the server cannot be reached";
+      status.textContent = e instanceof JobEnded ? (e.job.state === "cancelled" ? "Detection cancelled." : e.message)
+        : e instanceof ApiError ? (target ? "" : e.message) : "the server cannot be reached";
     } finally {
+      progress.show(null);
       detect.disabled = false;
     }
   });

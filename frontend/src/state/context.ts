@@ -2,6 +2,7 @@
 // arguments: the server, the store, and for an open plan its undo history and playback clock.
 import type { Api } from "../api/client";
 import type { Conflicts } from "./conflicts";
+import type { PlanJobs } from "./jobs";
 import type { Presence } from "./presence";
 import type { History } from "./history";
 import type { Playback } from "./playback";
@@ -24,4 +25,5 @@ export interface PlanContext extends AppContext {
   conflicts: Conflicts;
   written: WrittenVersions;
   presence: Presence;
+  jobs: PlanJobs;
 }

@@ -47,3 +47,25 @@ export function readNumbers<K extends string>(inputs: Record<K, HTMLInputElement
 export function badRows(rows: { line: number; message: string; field?: string }[]): HTMLElement[] {
   return rows.map((r) => el("li", {}, `line ${r.line}${r.field ? ` (${r.field})` : ""}: ${r.message}`));
 }
+
+/**
+ * A job's progress bar with its Cancel button (hidden while no job runs). ``show(job)`` updates it;
+ * ``null`` hides it. The bar is labelled, so screen readers and tests find it by name.
+ */
+export function jobProgress(label: string, onCancel: (id: number) => void):
+  { row: HTMLElement; show(job: { id: number; state: string; progress: number } | null): void } {
+  const bar = el("progress", { max: "1", value: "0", "aria-label": label });
+  const cancel = el("button", { type: "button", class: "secondary" }, "Cancel");
+  const row = el("div", { class: "job", hidden: "" }, bar, cancel);
+  let id: number | null = null;
+  cancel.addEventListener("click", () => { if (id !== null) onCancel(id); });
+  return {
+    row,
+    show(job) {
+      row.hidden = !job || ["done", "failed", "cancelled"].includes(job.state);
+      id = job?.id ?? null;
+      if (job) bar.value = job.progress;
+      cancel.disabled = !job || job.state === "cancelled";
+    },
+  };
+}
