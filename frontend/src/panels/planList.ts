@@ -68,7 +68,9 @@ export function mountPlanList(root: HTMLElement, { api }: AppContext): Panel & {
     const text = t.status === "preparing"
       ? ` — terrain preparing ${Math.round(t.progress * 100)} %`
       : ` — terrain preparation failed: ${t.error ?? "unknown error"}`;
-    return [el("span", { class: `terrain-${t.status}`, "data-testid": "terrain-status", role: "status" }, text)];
+    const bar = t.status === "preparing"
+      ? [el("progress", { max: "1", value: String(t.progress), "aria-label": `Preparation of ${t.name}` })] : [];
+    return [el("span", { class: `terrain-${t.status}`, "data-testid": "terrain-status", role: "status" }, text), ...bar];
   };
   const render = (plans: Plan[], terrains: TerrainOut[]) => {
     plansShown = plans;
