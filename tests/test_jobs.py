@@ -10,7 +10,7 @@ import pytest
 
 from server import Server
 
-STALE_S = "3"
+STALE_S = "6"  # beats come every second: a busy machine must not make a live runner look dead
 
 
 @pytest.fixture(scope="module", params=["sqlite", "postgresql"])
