@@ -83,8 +83,9 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     app.state.runner = PlanRunner(settings.data_dir)  # the terrain and simulation caches (api/deps.py Runner)
     app.state.preparer = Preparer(sessions, settings.data_dir)
     app.state.presence = Presence()  # who is on each plan: over the event socket, never stored
+    # Long work in the background (plans/jobs.py), with this process's terrain and result caches.
     app.state.jobs = JobRunner(sessions, settings.data_dir, KINDS, database_url=settings.database_url,
-                               on_change=app.state.presence.job_changed)  # long work in the background (plans/jobs.py)
+                               on_change=app.state.presence.job_changed, plans=app.state.runner)
     app.state.images = ImageCache()
     app.state.wakeups = wakeups
     app.state.feeds = PlanFeeds(lambda plan_id, after: events.read_events(sessions, plan_id, after),

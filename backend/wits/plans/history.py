@@ -61,10 +61,8 @@ def summary(kind: str, payload: dict) -> str:
 
 def entries(db, plan, before: int | None = None, limit: int = 200) -> list[HistoryEntry]:
     """The plan's changes, newest first: at most ``limit``, older than revision ``before`` if given."""
-    events = store.events_after(db, plan.id, 0)
-    chosen = [e for e in events if before is None or e.revision < before][-limit:]
     return [HistoryEntry(revision=e.revision, kind=e.kind, author=e.author, created_at=e.created_at,
-                         summary=summary(e.kind, e.payload)) for e in reversed(chosen)]
+                         summary=summary(e.kind, e.payload)) for e in store.events_before(db, plan.id, before, limit)]
 
 
 def _stored_rover(rover) -> dict:
@@ -80,9 +78,7 @@ def at_revision(db, plan, revision: int):
                            name=plan.name, rover=plan.rover, settings=plan.settings, waypoints=[], version=1,
                            settings_version=1, waypoints_version=1, updated_at=plan.created_at)
     hazards: dict[int, dict] = {}
-    for e in store.events_after(db, plan.id, 0):
-        if e.revision > revision:
-            break
+    for e in store.events_up_to(db, plan.id, revision):
         p, r = e.payload, e.revision
         past.updated_at = e.created_at
         if e.kind in ("plan_created", "plan_restored"):
@@ -136,7 +132,7 @@ def restore(db, plan, terrain, revision: int, basis: Basis | None, user):
     """Make the plan what it was at ``revision``, as one new revision (a planner's; refused if anything
     changed after the basis, like a deletion). Hazards still there keep their ids; deleted ones come
     back with new ids."""
-    from .service import _check_on_terrain, hazard_out, plan_out
+    from .service import _check_on_terrain, hazard_out, plan_now, plan_out
 
     if revision >= plan.revision:
         raise InputError(f"revision {revision} is not a past revision of plan {plan.id} (it is at {plan.revision})",
@@ -145,7 +141,7 @@ def restore(db, plan, terrain, revision: int, basis: Basis | None, user):
     for h in past.hazards:
         _check_on_terrain(terrain, h.x, h.y, "revision")
     new = advance(db, plan, required(basis))
-    unchanged(db, plan, basis, "plan", plan.revision - 1, lambda: plan_out(plan).model_dump(mode="json"))
+    unchanged(db, plan, basis, "plan", plan.revision - 1, lambda: plan_now(plan))
     if (plan.name, plan.rover) != (past.name, past.rover):
         plan.name, plan.rover, plan.version = past.name, past.rover, new
     if plan.settings != past.settings:

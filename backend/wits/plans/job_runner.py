@@ -18,7 +18,6 @@ import threading
 from ..errors import WitsError
 from ..storage import job_queue
 from ..storage import jobs as store
-from ..storage.models import utcnow
 from .jobs import job_out
 from .preparation import clean_error
 
@@ -58,13 +57,15 @@ class JobRunner:
     """The process's job runner: ``kick()`` after a commit that queued a job; ``start()`` / ``stop()``."""
 
     def __init__(self, sessions, data_dir, kinds: dict, stale_s: float | None = None, database_url: str = "",
-                 on_change=None):
+                 on_change=None, plans=None):
         self.sessions, self.data_dir, self.kinds = sessions, data_dir, kinds
         self.on_change = on_change  # on_change(plan_id, job JSON): a plan's job started, progressed or ended
         self.queue_url = database_url if database_url.startswith("postgresql") else ""  # pgqueuer's database
         from .running import PlanRunner
 
-        self.plans = PlanRunner(data_dir)  # the terrain and result caches of plan jobs (detect, repair)
+        # The terrain and result caches of plan jobs (detect, repair): a server's own, so that a mission
+        # terrain is held once per process; a worker makes its own.
+        self.plans = plans if plans is not None else PlanRunner(data_dir)
         self.stale_s = stale_s if stale_s is not None else float(os.environ.get("WITS_JOB_STALE_S", "30"))
         self.name = f"{os.getpid()}-{os.urandom(3).hex()}"
         self._wake = threading.Event()
@@ -131,12 +132,7 @@ class JobRunner:
     def _recover(self) -> None:
         """Jobs of runners not heard of for ``stale_s``: back to the queue, or failed after MAX_ATTEMPTS."""
         with self.sessions.begin() as db:
-            for job in store.stale(db, self.stale_s):
-                if job.attempts < MAX_ATTEMPTS:
-                    job.state, job.worker, job.progress = "queued", None, 0.0
-                else:
-                    job.state, job.finished_at = "failed", utcnow()
-                    job.error = f"its runner stopped {job.attempts} times (the process was killed or lost)"
+            store.requeue_stale(db, self.stale_s, MAX_ATTEMPTS)
 
     def _run_next(self) -> bool:
         with self.sessions.begin() as db:

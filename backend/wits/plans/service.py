@@ -41,7 +41,7 @@ def hazard_out(record) -> Hazard:
                   created_at=record.created_at, updated_at=record.updated_at)
 
 
-def _plan_now(plan) -> dict:
+def plan_now(plan) -> dict:
     """The plan as a conflict answer shows it: as it was before the refused write raised its revision."""
     return plan_out(plan).model_dump(mode="json") | {"revision": plan.revision - 1}
 
@@ -123,10 +123,10 @@ def update_plan(db, plan, data: PlanUpdate, basis: Basis | None, user):
     revision = advance(db, plan, required(basis))  # then the revision: it locks the plan row
     changes = {}
     if data.name is not None or rover is not None:
-        unchanged(db, plan, basis, "plan", plan.version, lambda: _plan_now(plan))
+        unchanged(db, plan, basis, "plan", plan.version, lambda: plan_now(plan))
         plan.version = revision
     if data.settings is not None:
-        unchanged(db, plan, basis, "settings", plan.settings_version, lambda: _plan_now(plan))
+        unchanged(db, plan, basis, "settings", plan.settings_version, lambda: plan_now(plan))
         plan.settings_version = revision
     if data.name is not None:
         plan.name = changes["name"] = data.name
@@ -225,7 +225,7 @@ def set_waypoints(db, plan, terrain: Terrain, data: WaypointsIn, basis: Basis | 
 def delete_plan(db, plan, basis: Basis | None) -> None:
     """Deleting changes everything: refused if anything changed after the basis (in either form)."""
     advance(db, plan, required(basis))  # a stale delete is refused like any write
-    unchanged(db, plan, basis, "plan", plan.revision - 1, lambda: _plan_now(plan))
+    unchanged(db, plan, basis, "plan", plan.revision - 1, lambda: plan_now(plan))
     store.delete_plan(db, plan)
 
 

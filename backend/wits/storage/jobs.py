@@ -69,10 +69,21 @@ def finish(db: Session, job_id: int, worker: str, **fields) -> bool:
     return result.rowcount == 1
 
 
-def stale(db: Session, older_than_s: float) -> list[JobRecord]:
-    """Running jobs whose worker has not been heard of for ``older_than_s`` (it died: killed, or lost)."""
-    cutoff = utcnow() - timedelta(seconds=older_than_s)
-    return list(db.scalars(select(JobRecord).where(JobRecord.state == "running", JobRecord.heartbeat_at < cutoff)))
+def _give_up(job: JobRecord, now) -> None:
+    job.state, job.finished_at = "failed", now
+    job.error = f"its runner stopped {job.attempts} times (the process was killed or lost)"
+
+
+def requeue_stale(db: Session, older_than_s: float, max_attempts: int) -> None:
+    """Running jobs whose runner has not been heard of for ``older_than_s`` (it died: killed, or lost) go
+    back to the queue, or fail once tried ``max_attempts`` times."""
+    now = utcnow()
+    cutoff = now - timedelta(seconds=older_than_s)
+    for job in db.scalars(select(JobRecord).where(JobRecord.state == "running", JobRecord.heartbeat_at < cutoff)):
+        if job.attempts < max_attempts:
+            job.state, job.worker, job.progress = "queued", None, 0.0
+        else:
+            _give_up(job, now)
 
 
 def take(db: Session, job_id: int, worker: str, max_attempts: int) -> JobRecord | None:
@@ -83,8 +94,7 @@ def take(db: Session, job_id: int, worker: str, max_attempts: int) -> JobRecord 
         return None
     now = utcnow()
     if job.attempts >= max_attempts:
-        job.state, job.finished_at = "failed", now
-        job.error = f"its runner stopped {job.attempts} times (the process was killed or lost)"
+        _give_up(job, now)
         return None
     job.state, job.worker, job.attempts, job.started_at, job.heartbeat_at = "running", worker, job.attempts + 1, now, now
     return job

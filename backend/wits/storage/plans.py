@@ -1,7 +1,7 @@
 """Terrains, plans, hazards and the change log; every plan change bumps its revision atomically."""
 from __future__ import annotations
 
-from sqlalchemy import false, insert, select, update
+from sqlalchemy import false, func, insert, select, true, update
 from sqlalchemy.orm import Session
 
 from ..errors import ConflictError, NotFoundError
@@ -95,6 +95,25 @@ def event_at(db: Session, plan_id: int, revision: int) -> PlanEvent | None:
     """The change that made ``revision`` of the plan (who, what, when)."""
     return db.scalar(select(PlanEvent).where(PlanEvent.plan_id == plan_id, PlanEvent.revision == revision)
                      .order_by(PlanEvent.id.desc()).limit(1))
+
+
+def newest_event_id(db: Session, plan_id: int) -> int:
+    """The id of the plan's newest event (0: none)."""
+    return db.scalar(select(func.max(PlanEvent.id)).where(PlanEvent.plan_id == plan_id)) or 0
+
+
+def events_up_to(db: Session, plan_id: int, revision: int) -> list[PlanEvent]:
+    """The plan's events up to and including ``revision``, in order."""
+    return list(db.scalars(select(PlanEvent).where(PlanEvent.plan_id == plan_id, PlanEvent.revision <= revision)
+                           .order_by(PlanEvent.id)))
+
+
+def events_before(db: Session, plan_id: int, revision: int | None, limit: int) -> list[PlanEvent]:
+    """At most ``limit`` of the plan's events, newest first, older than ``revision`` if given."""
+    query = select(PlanEvent).where(PlanEvent.plan_id == plan_id)
+    if revision is not None:
+        query = query.where(PlanEvent.revision < revision if storable(revision) else true())
+    return list(db.scalars(query.order_by(PlanEvent.id.desc()).limit(limit)))
 
 
 def events_after(db: Session, plan_id: int, event_id: int) -> list[PlanEvent]:

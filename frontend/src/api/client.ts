@@ -164,11 +164,6 @@ export class Api {
     this.write<Schemas["Change"]>("PUT", `/api/plans/${planId}/waypoints`, version, { waypoints });
   updatePlan = (planId: number, patch: { settings?: PlanSettings; rover?: string }, version: number) =>
     this.write<Plan>("PATCH", `/api/plans/${planId}`, version, patch);
-  detect = (planId: number, thresholds: Record<string, number> = {}) =>
-    this.request<Schemas["DetectOut"]>("POST",
-      `/api/plans/${planId}/detect`, thresholds);
-  repair = (planId: number, keepWaypoints: boolean) =>
-    this.request<Proposal>("POST", `/api/plans/${planId}/repair`, { keep_waypoints: keepWaypoints });
   /** Long work in the background (docs/design.md §8.7): 202 with the job; its progress arrives on the plan's socket. */
   startJob = (job: Schemas["SyntheticTerrainJob"] | Schemas["DetectJob"] | Schemas["RepairJob"]) =>
     this.request<Schemas["JobOut"]>("POST", "/api/jobs", job);

@@ -5,7 +5,8 @@
 import type { Api, JobOut } from "../api/client";
 
 const POLL_MS = 2000;
-const ENDED = ["done", "failed", "cancelled"];
+/** The states a job ends in. */
+export const ENDED = ["done", "failed", "cancelled"];
 
 /** A job that did not end done: ``job`` says how (cancelled, or failed with its error). */
 export class JobEnded extends Error {

@@ -1,5 +1,6 @@
 // The DOM helpers every view and panel builds with. They live here, not in a panel, so that views
 // and panels depend on ui/ and never on each other.
+import { ENDED } from "../state/jobs";
 
 /** What every mount returns: the view or panel takes itself and its subscriptions down. */
 export interface Panel {
@@ -62,7 +63,7 @@ export function jobProgress(label: string, onCancel: (id: number) => void):
   return {
     row,
     show(job) {
-      row.hidden = !job || ["done", "failed", "cancelled"].includes(job.state);
+      row.hidden = !job || ENDED.includes(job.state);
       id = job?.id ?? null;
       if (job) bar.value = job.progress;
       cancel.disabled = !job || job.state === "cancelled";

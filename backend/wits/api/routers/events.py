@@ -4,11 +4,11 @@ from typing import Annotated
 from fastapi import APIRouter, Query, WebSocket, WebSocketDisconnect
 from starlette.concurrency import run_in_threadpool
 
-from ...accounts import at_least, role_rank
+from ...accounts import at_least
 from ...errors import WitsError
 from ...storage import accounts as users
 from ...storage import plans as store
-from ..deps import SESSION_COOKIE
+from ..deps import SESSION_COOKIE, effective_role
 from ..live import NOTIFIED_POLL_S, POLL_S, event_json, wait
 from ..presence import parse
 
@@ -61,13 +61,10 @@ def _authorise(app, websocket: WebSocket, plan_id: int) -> tuple[int, str, str]:
         if not at_least(user.role, "viewer"):
             raise Refused(FORBIDDEN, "the viewer role is needed")
         try:
-            store.get_plan(db, plan_id)
+            plan = store.get_plan(db, plan_id)
         except WitsError as exc:
             raise Refused(NOT_FOUND, str(exc)) from None
-        events = store.events_after(db, plan_id, 0)
-        granted = store.member_role(db, plan_id, user.id)
-        role = granted if granted and role_rank(granted) > role_rank(user.role) else user.role
-        return (events[-1].id if events else 0), user.username, role
+        return store.newest_event_id(db, plan_id), user.username, effective_role(db, plan, user)
 
 
 def _same_origin(websocket: WebSocket) -> bool:
