@@ -14,7 +14,7 @@ from .encoded import GZIP_LEVEL, GZIP_MIN_BYTES
 from ..warmup import warm_up
 from ..plans.job_kinds import KINDS
 from ..plans.job_runner import JobRunner
-from ..plans.preparation import Preparer
+from ..plans import preparation
 from ..plans.running import PlanRunner
 from ..plans.uploads import sweep_incoming
 from .images import ImageCache
@@ -60,7 +60,9 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     async def lifespan(_app):
         # Compile the solvers while nobody waits; a request that comes first compiles them itself.
         threading.Thread(target=warm_up, name="wits-warm-up", daemon=True).start()
-        _app.state.preparer.resume()  # terrains left preparing by a dead process, or by migration 0003
+        # Terrains left preparing without a job (recorded before jobs prepared them, or by migration 0003).
+        if preparation.resume(sessions, settings.data_dir):
+            _app.state.jobs.kick()
         _app.state.jobs.start()
         # On PostgreSQL other server processes' writes arrive by NOTIFY; polling stays as the fallback.
         listener = publisher = None
@@ -81,7 +83,6 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     app.state.engine = engine
     app.state.sessions = sessions
     app.state.runner = PlanRunner(settings.data_dir)  # the terrain and simulation caches (api/deps.py Runner)
-    app.state.preparer = Preparer(sessions, settings.data_dir)
     app.state.presence = Presence()  # who is on each plan: over the event socket, never stored
     # Long work in the background (plans/jobs.py), with this process's terrain and result caches.
     app.state.jobs = JobRunner(sessions, settings.data_dir, KINDS, database_url=settings.database_url,

@@ -3,7 +3,7 @@ returns the job's result, calling ``ctx.progress(fraction)`` as it goes (where a
 """
 from __future__ import annotations
 
-from ..errors import NotFoundError
+from ..errors import NotFoundError, TerrainError
 from ..storage import jobs as jobs_store
 from ..storage import plans as store
 from ..terrain import Terrain
@@ -58,4 +58,18 @@ def repair(ctx, params: dict) -> dict:
     return _with_plan(ctx, lambda db, plan, runner: runner.repair(db, plan, RepairIn(**params)))
 
 
-KINDS = {"synthetic_terrain": synthetic_terrain, "detect": detect, "repair": repair}
+def prepare_terrain(ctx, params: dict) -> dict:
+    """A terrain record's tile files; a failure fails the job with the record's reason."""
+    from .job_runner import Stopped
+    from .preparation import prepare_record
+
+    terrain_id = params["terrain_id"]
+    status = prepare_record(ctx.sessions, ctx.data_dir, terrain_id, progress=ctx.progress, pass_through=(Stopped,))
+    if status != "ready":
+        with ctx.sessions() as db:
+            raise TerrainError(store.get_terrain(db, terrain_id).error or "the preparation failed", field="terrain_id")
+    return {"terrain_id": terrain_id}
+
+
+KINDS = {"synthetic_terrain": synthetic_terrain, "detect": detect, "repair": repair,
+         "prepare_terrain": prepare_terrain}

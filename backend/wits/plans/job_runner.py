@@ -6,7 +6,7 @@ NOTIFY, taking jobs with SKIP LOCKED; a job whose worker stops beating (SIGKILLe
 after ``stale_s``. On SQLite, runners take the oldest queued job with one conditional UPDATE and give
 a dead runner's job back after ``stale_s``. Either way a job is run at most ``MAX_ATTEMPTS`` times,
 then failed: never left "running" for ever. A cancel sets ``cancel_requested``; the job stops at its
-next progress step.
+next progress step, as does a job that has run longer than ``WITS_JOB_MAX_S`` (it fails, saying so).
 """
 from __future__ import annotations
 
@@ -14,6 +14,7 @@ import asyncio
 import logging
 import os
 import threading
+import time
 
 from ..errors import WitsError
 from ..storage import job_queue
@@ -24,6 +25,11 @@ from .preparation import clean_error
 log = logging.getLogger("wits.jobs")
 MAX_ATTEMPTS = 2
 BEAT_S = 1.0
+
+
+def job_max_s() -> float:
+    """How long one job may run (``WITS_JOB_MAX_S``, default 7200 s): longer, it is stopped and failed."""
+    return max(1.0, float(os.environ.get("WITS_JOB_MAX_S", "7200")))
 
 
 class Stopped(Exception):
@@ -38,6 +44,8 @@ class JobContext:
         self.fraction = 0.0
         self.told = 0.0  # the progress last told to the plan's sockets
         self.stop = threading.Event()
+        self.started = time.monotonic()
+        self.over_time = False
 
     @property
     def sessions(self):
@@ -67,6 +75,7 @@ class JobRunner:
         # terrain is held once per process; a worker makes its own.
         self.plans = plans if plans is not None else PlanRunner(data_dir)
         self.stale_s = stale_s if stale_s is not None else float(os.environ.get("WITS_JOB_STALE_S", "30"))
+        self.max_s = job_max_s()
         self.name = f"{os.getpid()}-{os.urandom(3).hex()}"
         self._wake = threading.Event()
         self._stopping = threading.Event()
@@ -153,7 +162,9 @@ class JobRunner:
             result = self.kinds[kind](ctx, params)
             outcome = {"state": "done", "progress": 1.0, "result": result}
         except Stopped:
-            outcome = {"state": "cancelled"}
+            outcome = {"state": "cancelled"} if not ctx.over_time else {
+                "state": "failed", "error": f"stopped after {self.max_s:g} s, the longest a job may run "
+                                            "(WITS_JOB_MAX_S): ask for less at once"}
         except WitsError as exc:
             outcome = {"state": "failed", "error": clean_error(str(exc), self.data_dir)}
         except Exception as exc:  # noqa: BLE001 - a job's failure is its outcome, never the runner's end
@@ -181,6 +192,10 @@ class JobRunner:
     def _beat(self, ctx: JobContext) -> None:
         """While the job runs: its progress and a heartbeat every BEAT_S; a cancel request stops it."""
         while not ctx.stop.wait(BEAT_S):
+            if time.monotonic() - ctx.started > self.max_s:
+                ctx.over_time = True
+                ctx.stop.set()
+                return
             try:
                 with self.sessions.begin() as db:
                     if not store.beat(db, ctx.job_id, self.name, ctx.fraction):

@@ -52,10 +52,20 @@ class RepairJob(StrictIn):
     keep_waypoints: bool = RepairIn.model_fields["keep_waypoints"]
 
 
-JobIn = Annotated[Union[SyntheticTerrainJob, DetectJob, RepairJob], Field(discriminator="kind")]
+class PrepareTerrainJob(StrictIn):
+    """A terrain's tile files (pyramid, overhead and 3D tiles). Uploading or registering a terrain starts
+    one (``TerrainOut.job_id``); this starts it again for a terrain whose preparation failed or was
+    cancelled. The result is ``{terrain_id}``."""
+
+    kind: Literal["prepare_terrain"]
+    terrain_id: JsonInt = Field(ge=1)
+
+
+JobIn = Annotated[Union[SyntheticTerrainJob, DetectJob, RepairJob, PrepareTerrainJob], Field(discriminator="kind")]
 
 # The role each kind needs: that of the same work done at once (on the job's plan, for a plan's job).
-ROLE_OF_KIND = {"synthetic_terrain": "planner", "detect": "scientist", "repair": "scientist"}
+ROLE_OF_KIND = {"synthetic_terrain": "planner", "detect": "scientist", "repair": "scientist",
+                "prepare_terrain": "planner"}
 PLAN_KINDS = ("detect", "repair")
 
 

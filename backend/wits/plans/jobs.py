@@ -14,8 +14,8 @@ from ..storage import jobs as store
 from ..storage.models import utcnow
 from .job_schema import PLAN_KINDS, ROLE_OF_KIND, JobIn, JobOut, SyntheticTerrainJob
 
-__all__ = ["JobIn", "JobOut", "PLAN_KINDS", "ROLE_OF_KIND", "SyntheticTerrainJob", "cancel", "job_out",
-           "jobs_per_user", "submit", "visible"]
+__all__ = ["JobIn", "JobOut", "PLAN_KINDS", "ROLE_OF_KIND", "SyntheticTerrainJob", "cancel", "check_room",
+           "job_out", "jobs_per_user", "submit", "visible"]
 
 
 def jobs_per_user() -> int:
@@ -26,7 +26,7 @@ def jobs_per_user() -> int:
 def _link(kind: str, result: dict | None) -> str | None:
     if not result:
         return None
-    return f"/api/terrains/{result['terrain_id']}" if kind == "synthetic_terrain" else None
+    return f"/api/terrains/{result['terrain_id']}" if kind in ("synthetic_terrain", "prepare_terrain") else None
 
 
 def job_out(record) -> JobOut:
@@ -37,15 +37,29 @@ def job_out(record) -> JobOut:
                   finished_at=record.finished_at)
 
 
-def submit(db, data, user):
-    """Store a new ``queued`` job of ``data`` for ``user``, unless they already have as many as allowed."""
+def check_room(db, user, field: str = "kind") -> None:
+    """Refuse (429) a user who already has as many jobs queued or running as allowed."""
     limit = jobs_per_user()
     if store.active_count(db, user.id) >= limit:
         raise RateLimitedError(f"you have {limit} jobs queued or running; wait for one to end, or cancel one",
-                               retry_after=5, field="kind")
-    plan_id = getattr(data, "plan_id", None)
-    record = store.add_job(db, kind=data.kind, params=data.model_dump(exclude={"kind", "plan_id"}), user_id=user.id,
-                           plan_id=plan_id)
+                               retry_after=5, field=field)
+
+
+def submit(db, data, user, room_checked: bool = False):
+    """Store a new ``queued`` job of ``data`` for ``user``, unless they already have as many as allowed.
+
+    A ``prepare_terrain`` job prepares its terrain again: one whose preparation failed or was cancelled
+    (plans/preparation.py ``reopen``).
+    """
+    if not room_checked:
+        check_room(db, user)
+    if data.kind == "prepare_terrain":
+        from .preparation import reopen
+
+        reopen(db, data.terrain_id)
+    record = store.add_job(db, kind=data.kind, params=data.model_dump(exclude={"kind", "plan_id"}),
+                           user_id=user.id if user else None, plan_id=getattr(data, "plan_id", None),
+                           terrain_id=getattr(data, "terrain_id", None))
     job_queue.enqueue(db, record.id)  # PostgreSQL: in this transaction, so it is queued exactly if it is stored
     return record
 

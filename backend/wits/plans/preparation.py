@@ -1,9 +1,11 @@
-"""Preparing terrain records' tile files in the background: one worker thread per server process.
+"""Preparing terrain records' tile files: a ``prepare_terrain`` job per record (docs/design.md §8.7).
 
 A record is ``preparing`` until its files are written (:func:`wits.terrain.prepare.prepare_terrain`),
-then ``ready``, or ``failed`` with the reason. Several processes sharing the data directory take turns
-through an ``flock`` per version, so a version is prepared once; a process that dies leaves its
-records ``preparing`` and the next server start (:meth:`Preparer.resume`) finishes them.
+then ``ready``, or ``failed`` with the reason. Its job gives it progress, a cancel, the per-user limit
+and the time cap; a job that ends without preparing it (cancelled, or its runner killed too often)
+makes it ``failed`` as shown (:func:`shown_status`), and a new job can prepare it again
+(:func:`reopen`). Several processes sharing the data directory take turns through an ``flock`` per
+version, so a version is prepared once.
 """
 from __future__ import annotations
 
@@ -17,7 +19,9 @@ from contextlib import contextmanager
 from pathlib import Path
 from types import SimpleNamespace
 
-from ..errors import NotFoundError, WitsError
+from ..errors import AlreadyExistsError, NotFoundError, NotReadyError, WitsError
+from ..storage import job_queue
+from ..storage import jobs as jobs_store
 from ..storage import plans as store
 from ..terrain.prepare import sweep_partial
 from ..terrain.published import prepare_version
@@ -55,8 +59,11 @@ def clean_error(message: str, data_dir) -> str:
                                                                                           "the data directory")
 
 
-def prepare_record(sessions, data_dir, terrain_id: int, progress=None) -> str:
+def prepare_record(sessions, data_dir, terrain_id: int, progress=None, pass_through: tuple = ()) -> str:
     """Prepare one record's files and store the outcome; returns its final status.
+
+    An exception of a ``pass_through`` type (a job's stop, raised by ``progress``) ends the work with
+    the record left as it was.
 
     Examples
     --------
@@ -84,6 +91,8 @@ def prepare_record(sessions, data_dir, terrain_id: int, progress=None) -> str:
             terrain = load(record, data_dir)
             # With a tile store, a version another replica published is used, not prepared again.
             prepare_version(terrain, data_dir, record.version, ortho=ortho_path(record, data_dir), progress=report)
+    except pass_through:
+        raise
     except WitsError as exc:
         _set(sessions, terrain_id, status="failed", error=clean_error(str(exc), data_dir))
         return "failed"
@@ -96,47 +105,48 @@ def prepare_record(sessions, data_dir, terrain_id: int, progress=None) -> str:
     return "ready"
 
 
-class Preparer:
-    """The background worker of one server process: prepares submitted records one after another."""
 
-    def __init__(self, sessions, data_dir):
-        self.sessions, self.data_dir = sessions, Path(data_dir)
-        self._queue: queue.Queue[int] = queue.Queue()
-        self._thread: threading.Thread | None = None
-        self._lock = threading.Lock()
+def queue_preparation(db, record, user):
+    """The job that prepares a new record, stored with it (the caller checked the user's room first)."""
+    from .job_schema import PrepareTerrainJob
+    from .jobs import submit
 
-    def submit(self, terrain_id: int) -> None:
-        with self._lock:  # the same lock as the worker's exit, so no id is left behind in the queue
-            self._queue.put(terrain_id)
-            if self._thread is None:
-                self._thread = threading.Thread(target=self._run, name="wits-prepare", daemon=True)
-                self._thread.start()
+    return submit(db, PrepareTerrainJob(kind="prepare_terrain", terrain_id=record.id), user, room_checked=True)
 
-    def resume(self) -> int:
-        """Queue every record left ``preparing`` (by a dead process, or by the migration); returns how many."""
-        sweep_partial(self.data_dir)
-        with self.sessions.begin() as db:
-            ids = store.preparing_terrain_ids(db)
+
+def reopen(db, terrain_id: int) -> None:
+    """Make a record ``preparing`` again for a new job: refused while it is ready or being prepared."""
+    record = store.get_terrain(db, terrain_id)
+    job = jobs_store.preparations(db, [terrain_id]).get(terrain_id)
+    status = shown_status(record, job)[0]
+    if status == "ready":
+        raise AlreadyExistsError(f"terrain {terrain_id} is ready: its files are prepared", field="terrain_id")
+    if status == "preparing" and job is not None:
+        raise NotReadyError(f"terrain {terrain_id} is being prepared (job {job.id})", field="terrain_id")
+    record.status, record.progress, record.error = "preparing", 0.0, None
+
+
+def shown_status(record, job) -> tuple[str, str | None]:
+    """A record's status and error as users see them: ``failed`` once its preparation job has ended
+    without preparing it (the record still says ``preparing``)."""
+    if record.status == "preparing" and job is not None and job.state in ("failed", "cancelled"):
+        return "failed", job.error or "the preparation was cancelled"
+    return record.status, record.error
+
+
+def resume(sessions, data_dir) -> int:
+    """At a server start: a job for each record left ``preparing`` without one (made before jobs
+    prepared terrains); returns how many. Records with a job are their runners' business."""
+    sweep_partial(data_dir)
+    with sessions.begin() as db:
+        ids = store.preparing_terrain_ids(db)
+        have = jobs_store.preparations(db, ids)
+        queued = 0
         for terrain_id in ids:
-            self.submit(terrain_id)
-        return len(ids)
-
-    def idle(self) -> bool:
-        return self._queue.unfinished_tasks == 0
-
-    def _run(self) -> None:
-        while True:
-            try:
-                terrain_id = self._queue.get(timeout=5)
-            except queue.Empty:
-                with self._lock:
-                    if self._queue.empty():
-                        self._thread = None
-                        return
-                continue
-            try:
-                prepare_record(self.sessions, self.data_dir, terrain_id)
-            except Exception:  # noqa: BLE001 - e.g. the database is gone at shutdown
-                log.exception("preparing terrain %s", terrain_id)
-            finally:
-                self._queue.task_done()
+            if terrain_id not in have:
+                record = store.get_terrain(db, terrain_id)
+                job = jobs_store.add_job(db, kind="prepare_terrain", params={"terrain_id": terrain_id},
+                                         user_id=record.created_by, terrain_id=terrain_id)
+                job_queue.enqueue(db, job.id)
+                queued += 1
+    return queued

@@ -154,6 +154,8 @@ class TerrainOut(BaseModel):
     error: str | None = Field(description="why the preparation failed (names the input), else null")
     version: str = Field(pattern=r"^[0-9a-f]{16}$", description="content version; tile URLs carry it")
     tiles: TilesInfo | None = Field(description="null unless ready")
+    job_id: int | None = Field(None, description="the job preparing its files (GET /api/jobs/{id} for whoever "
+                                                 "added it; DELETE cancels), if one did")
 
 
 class RegisterTerrainIn(_In):

@@ -7,6 +7,7 @@ from __future__ import annotations
 from ..errors import InputError, NotFoundError, WitsError
 from ..rovers import resolve
 from ..storage import accounts as users
+from ..storage import jobs as jobs_store
 from ..storage import plans as store
 from ..storage.models import utcnow
 from ..terrain import Terrain
@@ -15,6 +16,7 @@ from ..terrain.published import local_prepared, prepare_version
 from .basis import Basis, advance, required, unchanged
 from .inputs import rover_of
 from .payloads import Member, MemberRemoved
+from .preparation import shown_status
 from .schema import Hazard, HazardIn, Plan, PlanCreate, PlanSettings, PlanUpdate, TerrainOut, TilesInfo, WaypointsIn
 from .terrains import describe
 from .versions import record_version
@@ -94,12 +96,19 @@ def _meta(data_dir, version: str) -> dict | None:
     return _META[key]
 
 
-def terrain_out(record, data_dir) -> TerrainOut:
-    """The API form of a terrain record (docs/tiles.md "Terrain record")."""
+def terrain_out(record, data_dir, job=None) -> TerrainOut:
+    """The API form of a terrain record (docs/tiles.md "Terrain record"), with its preparation ``job``."""
+    status, error = shown_status(record, job)
     return TerrainOut(id=record.id, name=record.name, kind=record.kind, params=_public(record.params),
-                      info=record.info, created_at=record.created_at, status=record.status,
-                      progress=record.progress, error=record.error, version=record.version,
-                      tiles=tiles_info(record, data_dir))
+                      info=record.info, created_at=record.created_at, status=status,
+                      progress=record.progress, error=error, version=record.version,
+                      tiles=tiles_info(record, data_dir), job_id=job.id if job is not None else None)
+
+
+def terrains_out(db, records, data_dir) -> list[TerrainOut]:
+    """Several records' API form, their preparation jobs read at once."""
+    jobs = jobs_store.preparations(db, [r.id for r in records])
+    return [terrain_out(r, data_dir, jobs.get(r.id)) for r in records]
 
 
 def _public(params: dict) -> dict:

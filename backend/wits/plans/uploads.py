@@ -144,7 +144,7 @@ def record_upload(db, data_dir: Path, name: str, dem, dem_name: str, ortho=None,
                   user=None):
     """Accept an uploaded DEM (± ortho) with :func:`accept_upload` and record it as a terrain to prepare.
 
-    The record is ``status="preparing"``: its tile files are made by the background preparer
+    The record is ``status="preparing"``: its tile files are made by its preparation job
     once the caller has committed it. Examples: ``record_upload(db, data_dir, "Gale", f, "dem.tif")``.
     """
     terrain, dem_file, ortho_file = accept_upload(data_dir, dem, dem_name, ortho, ortho_name)

@@ -14,7 +14,7 @@ from .values import refuse_nul
 # Connections a process keeps open; api/gate.py admits fewer requests than this. They stay open: an
 # overflow connection is closed when it comes back, and under load that meant a new PostgreSQL
 # connection (a backend process forked, authenticated) for many requests. The small overflow is a
-# reserve for what the gate does not count (a socket's authorisation, the terrain preparer).
+# reserve for what the gate does not count (a socket's authorisation, the job runner).
 POOL_SIZE, POOL_OVERFLOW = 20, 5
 POOL_CONNECTIONS = POOL_SIZE
 

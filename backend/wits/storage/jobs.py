@@ -35,6 +35,16 @@ def jobs_of(db: Session, user_id: int | None, limit: int = 100) -> list[JobRecor
     return list(db.scalars(query))
 
 
+def preparations(db: Session, terrain_ids) -> dict[int, JobRecord]:
+    """The newest preparation job of each of ``terrain_ids`` that has one."""
+    ids = [i for i in terrain_ids if storable(i)]
+    if not ids:
+        return {}
+    jobs = db.scalars(select(JobRecord).where(JobRecord.terrain_id.in_(ids), JobRecord.kind == "prepare_terrain")
+                      .order_by(JobRecord.id))
+    return {job.terrain_id: job for job in jobs}  # the newest last, so it stays
+
+
 def active_count(db: Session, user_id: int) -> int:
     return db.scalar(select(func.count()).select_from(JobRecord)
                      .where(JobRecord.user_id == user_id, JobRecord.state.in_(ACTIVE))) or 0

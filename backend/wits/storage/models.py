@@ -164,6 +164,9 @@ class JobRecord(Base):
     error: Mapped[str | None] = mapped_column(Text, default=None)
     user_id: Mapped[int | None] = mapped_column(ForeignKey("users.id", ondelete="SET NULL"), default=None)
     plan_id: Mapped[int | None] = mapped_column(ForeignKey("plans.id", ondelete="CASCADE"), default=None)
+    # The terrain a preparation job prepares (its record's status follows the job: plans/preparation.py).
+    terrain_id: Mapped[int | None] = mapped_column(ForeignKey("terrains.id", ondelete="CASCADE"), default=None,
+                                                   index=True)
     cancel_requested: Mapped[bool] = mapped_column(default=False)
     attempts: Mapped[int] = mapped_column(Integer, default=0)
     worker: Mapped[str | None] = mapped_column(String(40), default=None)

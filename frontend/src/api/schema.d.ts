@@ -639,7 +639,8 @@ export interface paths {
          *
          *     The files are opened as terrain before anything is recorded; a file that does not open is
          *     refused (422) and not kept. The answer is ``status: "preparing"``: the tile files are prepared
-         *     in the background (poll ``GET /api/terrains/{id}`` until ``ready``).
+         *     by a job (``job_id``; it counts towards the uploader's running jobs, so a user with as many as
+         *     allowed is answered 429 and nothing is kept). Poll ``GET /api/terrains/{id}`` until ``ready``.
          */
         post: operations["upload_terrain_api_terrains_post"];
         delete?: never;
@@ -663,7 +664,8 @@ export interface paths {
          *
          *     Checked now (a bad or unreachable file is a 4xx naming ``dem`` or ``ortho``, with nothing kept);
          *     referenced in place, or copied into the data directory with ``"copy": true``. The answer is 202
-         *     with ``status: "preparing"``; poll ``GET /api/terrains/{id}`` for progress until ``ready``.
+         *     with ``status: "preparing"`` and the ``job_id`` preparing it (429 when the caller already has as
+         *     many jobs as allowed); poll ``GET /api/terrains/{id}`` for progress until ``ready``.
          */
         post: operations["register_api_terrains_register_post"];
         delete?: never;
@@ -1702,6 +1704,21 @@ export interface components {
             settings?: components["schemas"]["PlanSettings"] | null;
         };
         /**
+         * PrepareTerrainJob
+         * @description A terrain's tile files (pyramid, overhead and 3D tiles). Uploading or registering a terrain starts
+         *     one (``TerrainOut.job_id``); this starts it again for a terrain whose preparation failed or was
+         *     cancelled. The result is ``{terrain_id}``.
+         */
+        PrepareTerrainJob: {
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            kind: "prepare_terrain";
+            /** Terrain Id */
+            terrain_id: number;
+        };
+        /**
          * PresenceAll
          * @description The socket's first presence message: who is on the plan, and which member is this socket (``you``).
          */
@@ -2320,6 +2337,11 @@ export interface components {
                 [key: string]: unknown;
             };
             /**
+             * Job Id
+             * @description the job preparing its files (GET /api/jobs/{id} for whoever added it; DELETE cancels), if one did
+             */
+            job_id?: number | null;
+            /**
              * Kind
              * @enum {string}
              */
@@ -2866,7 +2888,7 @@ export interface operations {
         };
         requestBody: {
             content: {
-                "application/json": components["schemas"]["SyntheticTerrainJob"] | components["schemas"]["DetectJob"] | components["schemas"]["RepairJob"];
+                "application/json": components["schemas"]["SyntheticTerrainJob"] | components["schemas"]["DetectJob"] | components["schemas"]["RepairJob"] | components["schemas"]["PrepareTerrainJob"];
             };
         };
         responses: {

@@ -4,6 +4,8 @@ from fastapi import APIRouter, Depends, File, Form, Query, Request, Response, Up
 from starlette.concurrency import run_in_threadpool
 
 from ...plans import service
+from ...plans.jobs import check_room
+from ...plans.preparation import queue_preparation
 from ...plans.registration import register_terrain
 from ...plans.terrains import heights_level
 from ...plans.uploads import record_upload
@@ -19,19 +21,19 @@ router = APIRouter(prefix="/api/terrains", tags=["terrains"])
 Admin = Annotated[User, Depends(require("admin"))]
 
 
-def _out(request: Request, record) -> TerrainOut:
-    return service.terrain_out(record, request.app.state.settings.data_dir)
+def _out(request: Request, db, record) -> TerrainOut:
+    return service.terrains_out(db, [record], request.app.state.settings.data_dir)[0]
 
 
-def _prepare_later(request: Request, db, record) -> None:
-    """Queue the record for the background worker once the row is committed (the worker reads it)."""
-    db.commit()
-    request.app.state.preparer.submit(record.id)
+def _prepare_later(request: Request, db, record, user) -> None:
+    """The preparation job, stored with the record; the runner looks once both are committed."""
+    queue_preparation(db, record, user)
+    request.state.kick_jobs = True
 
 
 @router.get("")
 def list_terrains(request: Request, db: DbSession, _user: Viewer) -> list[TerrainOut]:
-    return [_out(request, r) for r in store.list_terrains(db)]
+    return service.terrains_out(db, store.list_terrains(db), request.app.state.settings.data_dir)
 
 
 @router.post("", status_code=201, responses=LOCATED)
@@ -43,14 +45,16 @@ async def upload_terrain(request: Request, db: DbSession, user: Planner, respons
 
     The files are opened as terrain before anything is recorded; a file that does not open is
     refused (422) and not kept. The answer is ``status: "preparing"``: the tile files are prepared
-    in the background (poll ``GET /api/terrains/{id}`` until ``ready``).
+    by a job (``job_id``; it counts towards the uploader's running jobs, so a user with as many as
+    allowed is answered 429 and nothing is kept). Poll ``GET /api/terrains/{id}`` until ``ready``.
     """
+    check_room(db, user, field="dem")
     record = await run_in_threadpool(record_upload, db, request.app.state.settings.data_dir, name, dem.file,
                                      dem.filename, ortho.file if ortho else None, ortho.filename if ortho else None,
                                      user)
-    _prepare_later(request, db, record)
+    _prepare_later(request, db, record, user)
     located(response, f"/api/terrains/{record.id}")
-    return _out(request, record)
+    return _out(request, db, record)
 
 
 @router.post("/register", status_code=202)
@@ -59,14 +63,16 @@ def register(data: RegisterTerrainIn, request: Request, db: DbSession, user: Adm
 
     Checked now (a bad or unreachable file is a 4xx naming ``dem`` or ``ortho``, with nothing kept);
     referenced in place, or copied into the data directory with ``"copy": true``. The answer is 202
-    with ``status: "preparing"``; poll ``GET /api/terrains/{id}`` for progress until ``ready``.
+    with ``status: "preparing"`` and the ``job_id`` preparing it (429 when the caller already has as
+    many jobs as allowed); poll ``GET /api/terrains/{id}`` for progress until ``ready``.
     """
+    check_room(db, user, field="dem")
     settings = request.app.state.settings
     roots = roots_from_env({"WITS_TERRAIN_ROOTS": settings.terrain_roots or ""}, settings.data_dir)
     record = register_terrain(db, settings.data_dir, roots, name=data.name, dem=data.dem, ortho=data.ortho,
                               copy=data.copy_files, user=user)
-    _prepare_later(request, db, record)
-    return _out(request, record)
+    _prepare_later(request, db, record, user)
+    return _out(request, db, record)
 
 
 @router.post("/synthetic", status_code=201, responses=LOCATED)
@@ -74,12 +80,12 @@ def create_synthetic(data: SyntheticTerrainIn, request: Request, db: DbSession, 
                      response: Response) -> TerrainOut:
     record = service.create_synthetic_terrain(db, data, user, request.app.state.settings.data_dir)
     located(response, f"/api/terrains/{record.id}")
-    return _out(request, record)
+    return _out(request, db, record)
 
 
 @router.get("/{terrain_id:int}")  # int: /api/terrains/synthetic is not a terrain id
 def get_terrain(terrain_id: int, request: Request, db: DbSession, _user: Viewer) -> TerrainOut:
-    return _out(request, store.get_terrain(db, terrain_id))
+    return _out(request, db, store.get_terrain(db, terrain_id))
 
 
 @router.get("/{terrain_id}/heights", response_class=Response,
