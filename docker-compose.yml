@@ -12,6 +12,8 @@ x-wits-env: &wits-env
   WITS_DATABASE_URL: postgresql+psycopg://${POSTGRES_USER:-wits}:${POSTGRES_PASSWORD:?set POSTGRES_PASSWORD in .env}@postgres:5432/${POSTGRES_DB:-wits}
   WITS_BOOTSTRAP_TOKEN: ${WITS_BOOTSTRAP_TOKEN:-}
   WITS_MAX_UPLOAD_MB: ${WITS_MAX_UPLOAD_MB:-2048}
+  WITS_JOBS_PER_USER: ${WITS_JOBS_PER_USER:-2}
+  WITS_JOB_MAX_S: ${WITS_JOB_MAX_S:-7200}
   # Only the proxy reaches the replicas (no published port), so its X-Forwarded-* headers are
   # trusted: client addresses (login rate limits) and https (Secure cookies) come through.
   FORWARDED_ALLOW_IPS: "*"

@@ -140,3 +140,38 @@ def test_a_bad_ortho_is_explained_next_to_the_ortho_field(page, server, tmp_path
         re.compile("unsupported file type"))
     expect(page.get_by_label("DEM file")).to_have_accessible_description("")
     assert counts(server) == before
+
+
+@pytest.fixture
+def big_dem(tmp_path):
+    """A 6000 x 6000 DEM (36 M cells; deflated, so a small upload) whose preparation takes seconds."""
+    import rasterio
+    from rasterio.transform import Affine
+
+    y = np.linspace(0, 40, 6000, dtype=np.float32)
+    z = (np.sin(y)[:, None] * np.cos(y)[None, :] * 5).astype(np.float32)
+    path = tmp_path / "wide_dem.tif"
+    with rasterio.open(path, "w", driver="GTiff", width=6000, height=6000, count=1, dtype="float32",
+                       crs="EPSG:32611", transform=Affine(1, 0, 400000, 0, -1, 4006000), tiled=True,
+                       compress="deflate", predictor=3) as out:
+        out.write(z, 1)
+    return path
+
+
+def test_a_terrain_preparation_shows_its_progress_can_be_cancelled_and_prepared_again(page, big_dem):
+    choose_upload(page, "Wide plain")
+    page.get_by_label("DEM file").set_input_files(big_dem)
+    page.get_by_role("button", name="Create plan").click()
+
+    item = page.get_by_role("list", name="Plans").get_by_role("listitem").filter(has_text="Wide plain")
+    expect(item.get_by_role("progressbar", name="Preparation of wide_dem.tif")).to_be_visible(timeout=30_000)
+    item.get_by_role("button", name="Cancel preparation of wide_dem.tif").click()
+    expect(item.get_by_role("status")).to_contain_text("preparation failed: the preparation was cancelled",
+                                                       timeout=30_000)
+    expect(item.get_by_role("progressbar")).to_have_count(0)
+
+    item.get_by_role("button", name="Prepare wide_dem.tif again").click()
+    expect(item.get_by_role("progressbar", name="Preparation of wide_dem.tif")).to_be_visible()
+    expect(item.get_by_role("status")).to_have_count(0, timeout=120_000)  # ready: no state shown
+    item.get_by_role("link", name="Wide plain").click()
+    expect(page.get_by_test_id("overhead-view")).to_be_visible()

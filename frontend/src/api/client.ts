@@ -165,7 +165,8 @@ export class Api {
   updatePlan = (planId: number, patch: { settings?: PlanSettings; rover?: string }, version: number) =>
     this.write<Plan>("PATCH", `/api/plans/${planId}`, version, patch);
   /** Long work in the background (docs/design.md §8.7): 202 with the job; its progress arrives on the plan's socket. */
-  startJob = (job: Schemas["SyntheticTerrainJob"] | Schemas["DetectJob"] | Schemas["RepairJob"]) =>
+  startJob = (job: Schemas["SyntheticTerrainJob"] | Schemas["DetectJob"] | Schemas["RepairJob"]
+    | Schemas["PrepareTerrainJob"]) =>
     this.request<Schemas["JobOut"]>("POST", "/api/jobs", job);
   job = (id: number) => this.request<Schemas["JobOut"]>("GET", `/api/jobs/${id}`);
   cancelJob = (id: number) => this.request<Schemas["JobOut"]>("DELETE", `/api/jobs/${id}`);

@@ -42,7 +42,8 @@ export function mountPlanList(root: HTMLElement, { api }: AppContext): Panel & {
   const create = el("button", { type: "submit" }, "Create plan");
   const form = el("form", { class: "card", "aria-label": "New plan" }, el("h2", {}, "New plan"), nameField.row,
     terrainKind, seedField.row, demField.row, orthoField.row, progress, roverField.row, create);
-  const section = el("section", { "aria-label": "Plan list", class: "card" }, el("h2", {}, "Plans"), list);
+  const listMessage = el("p", { class: "error", role: "alert" });
+  const section = el("section", { "aria-label": "Plan list", class: "card" }, el("h2", {}, "Plans"), list, listMessage);
   root.replaceChildren(section, form);
   let alive = true;
   // The terrain from an upload whose plan could not be created (say, a refused plan name): trying
@@ -70,7 +71,33 @@ export function mountPlanList(root: HTMLElement, { api }: AppContext): Panel & {
       : ` — terrain preparation failed: ${t.error ?? "unknown error"}`;
     const bar = t.status === "preparing"
       ? [el("progress", { max: "1", value: String(t.progress), "aria-label": `Preparation of ${t.name}` })] : [];
-    return [el("span", { class: `terrain-${t.status}`, "data-testid": "terrain-status", role: "status" }, text), ...bar];
+    // A preparation is a job (docs/design.md §8.7): whoever added the terrain may cancel it, a planner
+    // may run a failed or cancelled one again.
+    const action = t.status === "preparing" && t.job_id != null
+      ? button(`Cancel preparation of ${t.name}`, "Cancel", () => onTerrain(t, "cancel"))
+      : t.status === "failed" ? button(`Prepare ${t.name} again`, "Prepare again", () => onTerrain(t, "again")) : null;
+    return [el("span", { class: `terrain-${t.status}`, "data-testid": "terrain-status", role: "status" }, text), ...bar,
+      ...(action ? [action] : [])];
+  };
+  const button = (label: string, text: string, onClick: () => void) => {
+    const b = el("button", { type: "button", class: "inline", "aria-label": label }, text);
+    b.addEventListener("click", onClick);
+    return b;
+  };
+  const onTerrain = async (t: TerrainOut, what: "cancel" | "again") => {
+    listMessage.textContent = "";
+    try {
+      if (what === "cancel" && t.job_id != null) await api.cancelJob(t.job_id);
+      else await api.startJob({ kind: "prepare_terrain", terrain_id: t.id });
+      const fresh = await api.terrain(t.id);
+      if (!alive) return;
+      terrainsById.set(fresh.id, fresh);
+      render(plansShown, [...terrainsById.values()]);
+    } catch (e) {
+      listMessage.textContent = e instanceof ApiError && e.status === 404 && what === "cancel"
+        ? `Only whoever added ${t.name}, or an admin, can cancel its preparation.`
+        : e instanceof ApiError ? e.message : "cannot reach the server";
+    }
   };
   const render = (plans: Plan[], terrains: TerrainOut[]) => {
     plansShown = plans;
