@@ -342,3 +342,27 @@ def test_a_limit_keeps_the_most_severe_and_counts_them_all():
     assert total == len(everything) > 1000
     assert kept == everything[:25]
     assert find_hazards(terrain, "m2020", **tiny) == (everything, total)
+
+
+def test_progress_comes_band_by_band_and_what_it_raises_stops_the_search():
+    z = np.zeros((1300, 1300))
+    z[100, 100] = z[1200, 1200] = 0.4  # a rock in the first band of tiles and one in the last
+    terrain = wits.Terrain.from_array(z, cell_size=0.1)
+    seen = []
+    found, total = wits.detect.hazards.find_hazards(terrain, "m2020", progress=seen.append)
+    assert total == 2 and [s.comment for s in found] == ["rock 0.40 m"] * 2
+    assert len(seen) >= 3 and seen == sorted(seen) and 0 < seen[0] < seen[-1] <= 1, seen
+
+    class Enough(Exception):
+        pass
+
+    calls = []
+
+    def stop_at_the_second(fraction):
+        calls.append(fraction)
+        if len(calls) == 2:
+            raise Enough()
+
+    with pytest.raises(Enough):
+        wits.detect.hazards.find_hazards(terrain, "m2020", progress=stop_at_the_second)
+    assert len(calls) == 2

@@ -224,3 +224,32 @@ def test_plan_jobs_tell_their_progress_on_the_plan_socket_and_answer_as_the_work
             c.put(f"/api/plans/{pid}/members/jobs-vic", json={"role": "scientist"}).raise_for_status()
             assert vic.post("/api/jobs", json={"kind": "repair", "plan_id": pid}).status_code == 202
         assert c.post("/api/jobs", json={"kind": "detect", "plan_id": 10**9}).status_code == 404
+
+
+def test_a_detection_job_tells_its_progress_through_the_work_and_stops_when_cancelled(admin):
+    """16 M cells: detection goes band by band, so the job's progress moves inside the work (not only
+    0.2 when the terrain is loaded and 1 at the end), and a cancel stops it before the end."""
+    terrain = admin.post("/api/terrains/synthetic", json={"name": "jobs big", "seed": 8, "size_m": 400,
+                                                           "cell_size": 0.1}, timeout=300)
+    assert terrain.status_code == 201, terrain.text
+    plan = admin.post("/api/plans", json={"name": "jobs big plan", "terrain_id": terrain.json()["id"]}).json()
+
+    def watch(job_id, cancel_when=None):
+        seen, cancelled = [], False
+        while True:
+            j = admin.get(f"/api/jobs/{job_id}").json()
+            seen.append(j["progress"])
+            if cancel_when and not cancelled and cancel_when(j):
+                admin.delete(f"/api/jobs/{job_id}")
+                cancelled = True
+            if j["state"] not in ("queued", "running"):
+                return j, seen
+            time.sleep(0.05)
+
+    job = admin.post("/api/jobs", json={"kind": "detect", "plan_id": plan["id"]}).json()
+    done, seen = watch(job["id"])
+    assert done["state"] == "done", done
+    assert any(0.2 < p < 1 for p in seen), seen
+    job = admin.post("/api/jobs", json={"kind": "detect", "plan_id": plan["id"]}).json()
+    ended, seen = watch(job["id"], cancel_when=lambda j: 0.2 < j["progress"] < 0.7)
+    assert ended["state"] == "cancelled" and ended["result"] is None and max(seen) < 1, (ended, seen)

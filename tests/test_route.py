@@ -176,3 +176,21 @@ def test_bad_input_names_its_field(kwargs, field):
     with pytest.raises(wits.InputError) as err:
         wits.repair_route(FLAT, ROVER, **args)
     assert err.value.field == field
+
+
+def test_progress_moves_forward_and_what_it_raises_stops_the_repair():
+    boulder = [wits.Hazard(x=20, y=20, radius=2.0)]
+    seen = []
+    fix = wits.repair_route(FLAT, ROVER, [(10, 20), (30, 20)], boulder, step=0.05, progress=seen.append)
+    assert fix.ok and seen == sorted(seen) and seen[0] == 0.05 and seen[-1] == 0.9, seen
+    assert any(0.05 < f < 0.85 for f in seen), seen  # inside the leg: its cost map
+
+    class Enough(Exception):
+        pass
+
+    def stop(fraction):
+        if fraction > 0.05:
+            raise Enough()
+
+    with pytest.raises(Enough):
+        wits.repair_route(FLAT, ROVER, [(10, 20), (30, 20)], boulder, step=0.05, progress=stop)

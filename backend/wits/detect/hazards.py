@@ -79,11 +79,13 @@ def detect_hazards(terrain, rover, *, step_m=None, slope_deg=None, roughness_m=N
 
 
 def find_hazards(terrain, rover, *, step_m=None, slope_deg=None, roughness_m=None, rock_fraction=None,
-                 window_m=None, region=None, limit=None) -> tuple[list[Suggestion], int]:
+                 window_m=None, region=None, limit=None, progress=None) -> tuple[list[Suggestion], int]:
     """:func:`detect_hazards` keeping only the ``limit`` most severe, and the count of all found.
 
     Thresholds far below the rover's can flag hundreds of thousands of regions on a small DEM;
-    only the kept ones are made into :class:`~wits.detect.Suggestion` objects.
+    only the kept ones are made into :class:`~wits.detect.Suggestion` objects. ``progress(fraction)``,
+    if given, is called after each band of tiles (a mission DEM has hundreds); what it raises ends
+    the search.
 
     Examples
     --------
@@ -95,7 +97,7 @@ def find_hazards(terrain, rover, *, step_m=None, slope_deg=None, roughness_m=Non
     """
     thresholds, windows, rect = _setup(terrain, rover, step_m, slope_deg, roughness_m, rock_fraction,
                                        window_m, region)
-    mask, values, _ = _scan(terrain, thresholds, windows, rect, keep_maps=False)
+    mask, values, _ = _scan(terrain, thresholds, windows, rect, keep_maps=False, progress=progress)
     return suggest(mask, values, thresholds, _rect_origin(terrain, rect), terrain.resolution, terrain, limit)
 
 
@@ -170,7 +172,7 @@ def _rect_origin(terrain, rect) -> tuple[float, float]:
     return ox + rect[2] * dx, oy - rect[0] * dy
 
 
-def _scan(terrain, thresholds, windows, rect, keep_maps):
+def _scan(terrain, thresholds, windows, rect, keep_maps, progress=None):
     """Measures tile by tile: the hazard mask, the measures at hazardous cells, optionally the maps.
 
     Tiles are read with a halo of half a window; each band of tiles is assembled before its
@@ -204,4 +206,6 @@ def _scan(terrain, thresholds, windows, rect, keep_maps):
             values[measure].append(band[measure][hazard])
             if keep_maps:
                 maps[measure][b0 - r0:b1 - r0] = band[measure]
+        if progress is not None:
+            progress(0.95 * (b1 - r0) / max(r1 - r0, 1))  # the regions are made from the mask after
     return mask, {m: np.concatenate(values.pop(m)) for m in MEASURES}, maps  # one at a time: half the peak

@@ -46,14 +46,15 @@ class DetectOut(BaseModel):
     truncated: bool
 
 
-def detect_for_plan(plan, terrain, data: DetectIn | None) -> DetectOut:
+def detect_for_plan(plan, terrain, data: DetectIn | None, progress=None) -> DetectOut:
     """Suggestions for the plan's terrain and rover, with the thresholds they used."""
     from ..detect.hazards import cell_rect, find_hazards  # the numba kernels: not for reading a DetectOut
 
     data = data or DetectIn()
     rover = rover_of(plan)
     limits = data.model_dump(exclude={"region"})
-    found, total = find_hazards(terrain, rover, region=data.region, limit=MAX_SUGGESTIONS, **limits)
+    found, total = find_hazards(terrain, rover, region=data.region, limit=MAX_SUGGESTIONS, progress=progress,
+                                **limits)
     r0, r1, c0, c1 = cell_rect(terrain, data.region)
     return DetectOut(suggestions=found, thresholds=Thresholds.for_rover(resolve(rover), **limits),
                      cells=(r1 - r0) * (c1 - c0), total=total, truncated=total > MAX_SUGGESTIONS)

@@ -30,7 +30,8 @@ def synthetic_terrain(ctx, params: dict) -> dict:
 
 
 def _with_plan(ctx, work):
-    """``work(db, plan, runner)`` on the job's plan as it is when the job runs (read in one transaction)."""
+    """``work(db, plan, runner, progress)`` on the job's plan as it is when the job runs (read in one
+    transaction); the work's own progress fills 0.2–1."""
     runner = ctx.runner.plans
     with ctx.sessions.begin() as db:
         plan_id = jobs_store.get_job(db, ctx.job_id).plan_id
@@ -39,7 +40,7 @@ def _with_plan(ctx, work):
         plan = store.get_plan(db, plan_id)
         runner.terrain(db, plan.terrain_id)
         ctx.progress(0.2)  # the terrain is loaded: the rest is the work itself
-        result = work(db, plan, runner).model_dump(mode="json")
+        result = work(db, plan, runner, lambda f: ctx.progress(0.2 + 0.79 * f)).model_dump(mode="json")
     ctx.progress(1.0)  # a cancel asked during the work takes effect here: its result is not kept
     return result
 
@@ -48,14 +49,14 @@ def detect(ctx, params: dict) -> dict:
     """Hazards the plan's terrain suggests for its rover (nothing is stored): the ``DetectOut``."""
     from .detection import DetectIn
 
-    return _with_plan(ctx, lambda db, plan, runner: runner.detect(db, plan, DetectIn(**params)))
+    return _with_plan(ctx, lambda db, plan, runner, progress: runner.detect(db, plan, DetectIn(**params), progress))
 
 
 def repair(ctx, params: dict) -> dict:
     """A safe path for the plan (nothing is stored): the ``Proposal``, to accept at its revision."""
     from .repair import RepairIn
 
-    return _with_plan(ctx, lambda db, plan, runner: runner.repair(db, plan, RepairIn(**params)))
+    return _with_plan(ctx, lambda db, plan, runner, progress: runner.repair(db, plan, RepairIn(**params), progress))
 
 
 def prepare_terrain(ctx, params: dict) -> dict:

@@ -219,11 +219,11 @@ class PlanRunner:
                           engine_hazards(data.hazards), **data.model_dump(include=SETTINGS))
         return SimulationRun(*to_parts(result))
 
-    def detect(self, db, plan, data: DetectIn | None) -> DetectOut:
+    def detect(self, db, plan, data: DetectIn | None, progress=None) -> DetectOut:
         """Suggested hazards on the plan's terrain for its rover (nothing is stored)."""
-        return detect_for_plan(plan, self.terrain(db, plan.terrain_id), data)
+        return detect_for_plan(plan, self.terrain(db, plan.terrain_id), data, progress)
 
-    def repair(self, db, plan, data: RepairIn | None) -> Proposal:
+    def repair(self, db, plan, data: RepairIn | None, progress=None) -> Proposal:
         """A safe path between the plan's start and goal, with its rover, hazards and settings (not stored).
 
         A plan with fewer than two waypoints is a :class:`wits.InputError` naming ``waypoints``.
@@ -233,6 +233,6 @@ class PlanRunner:
         from ..route.repair import repair_route  # scipy's graphs and filters: loaded by the first repair
 
         fix = repair_route(self.terrain(db, plan.terrain_id), inputs.rover, inputs.waypoints, inputs.hazards,
-                           keep_waypoints=data.keep_waypoints, **inputs.engine_kwargs())
+                           keep_waypoints=data.keep_waypoints, progress=progress, **inputs.engine_kwargs())
         return proposal(fix, plan.revision)
 

@@ -102,7 +102,10 @@ def corridor_grid(segments: np.ndarray, anchor, cell: float, half_width: float, 
     return float(x0), float(y0), inside, boundary
 
 
-def build_costmap(checker, segments, anchor, cell: float, half_width: float) -> CostMap:
+CHUNK_NODES = 50_000  # nodes solved at once: a progress step, and bounded temporaries
+
+
+def build_costmap(checker, segments, anchor, cell: float, half_width: float, progress=None) -> CostMap:
     """Solve every corridor node at the eight headings: margins and pose flags.
 
     Parameters
@@ -115,6 +118,8 @@ def build_costmap(checker, segments, anchor, cell: float, half_width: float) -> 
         A point that becomes a node (the drive's start).
     cell, half_width : float
         Grid spacing and corridor half-width [m].
+    progress : callable, optional
+        ``progress(fraction)`` after each chunk of nodes; what it raises ends the build.
 
     Examples
     --------
@@ -133,7 +138,12 @@ def build_costmap(checker, segments, anchor, cell: float, half_width: float) -> 
     margin = np.full((8,) + inside.shape, -np.inf)
     pose_ok = np.zeros((8,) + inside.shape, dtype=bool)
     # Margins far above the safe distance only need to be known as "far enough" for the move bound.
-    m, ok = checker.states(x[None, :], y[None, :], HEADINGS_DEG[:, None], slack=3.0 * cell + checker.turn_error45)
-    margin[:, ii, jj] = m
-    pose_ok[:, ii, jj] = ok
+    for start in range(0, len(x), CHUNK_NODES):
+        part = slice(start, start + CHUNK_NODES)
+        m, ok = checker.states(x[None, part], y[None, part], HEADINGS_DEG[:, None],
+                               slack=3.0 * cell + checker.turn_error45)
+        margin[:, ii[part], jj[part]] = m
+        pose_ok[:, ii[part], jj[part]] = ok
+        if progress is not None:
+            progress(min(1.0, (start + CHUNK_NODES) / len(x)))
     return CostMap(x0, y0, cell, half_width, inside, margin, pose_ok, boundary)

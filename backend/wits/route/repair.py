@@ -52,7 +52,7 @@ def default_grid(geometry, terrain: Terrain) -> float:
 
 def repair_route(terrain: Terrain, rover, waypoints, hazards=(), *, step: float = 0.05, safe_distance: float = 1.0,
                  collision_distance: float = 0.3, mode: str = "small_angle", keep_waypoints: bool = False,
-                 grid_m: float | None = None) -> RepairResult:
+                 grid_m: float | None = None, progress=None) -> RepairResult:
     """Propose a path from the first to the last waypoint that ``wits.simulate`` finds all safe.
 
     A least-cost search over a lattice of grid nodes × eight headings (hazard margins and poses
@@ -66,6 +66,9 @@ def repair_route(terrain: Terrain, rover, waypoints, hazards=(), *, step: float 
         Pass through every intermediate waypoint too (each leg is repaired on its own).
     grid_m : float, optional
         Planning grid spacing [m]; default a sixth of the rover's width.
+    progress : callable, optional
+        ``progress(fraction)`` as the work goes (each leg, and chunks of its cost map); what it
+        raises ends the repair.
 
     Examples
     --------
@@ -89,6 +92,7 @@ def repair_route(terrain: Terrain, rover, waypoints, hazards=(), *, step: float 
     original = float(np.hypot(*np.diff(pts, axis=0).T).sum())
     stops = pts if keep_waypoints else pts[[0, -1]]
     checker = LegChecker(terrain, geometry, zones, step, safe, mode)
+    tell = progress if progress is not None else (lambda fraction: None)
 
     def no_path(place, why: str) -> RepairResult:
         return RepairResult(False, [], None, (float(place[0]), float(place[1])), f"no safe path: {why}", None,
@@ -106,15 +110,19 @@ def repair_route(terrain: Terrain, rover, waypoints, hazards=(), *, step: float 
     half_width = max(10.0, 3.0 * (fx1 - fx0), 0.15 * float(np.hypot(*(stops[-1] - stops[0]))))
     lattice = None
     polyline, keep, heading_in = [stops[0]], [True], math.nan
-    for a, b in zip(stops[:-1], stops[1:]):
+    tell(0.05)
+    share = 0.8 / (len(stops) - 1)  # of the whole, per leg: its cost map (most of it), then its search
+    for k, (a, b) in enumerate(zip(stops[:-1], stops[1:])):
+        begun = 0.05 + k * share
         if checker.legs(a[None], b[None], [heading_in]).ok[0]:
             section = np.array([a, b])
         else:
             while True:
                 if lattice is None:
                     cell = max(cell, _cell_for(terrain, route_m, half_width))
-                    lattice = Lattice(build_costmap(checker, corridor, stops[0], cell, half_width), safe,
-                                      checker.turn_error45)
+                    costmap = build_costmap(checker, corridor, stops[0], cell, half_width,
+                                            progress=lambda f, begun=begun: tell(begun + 0.7 * share * f))
+                    lattice = Lattice(costmap, safe, checker.turn_error45)
                 found = find_section(lattice, checker, a, b, heading_in)
                 if found.vertices is not None:
                     section = found.vertices
@@ -125,10 +133,12 @@ def repair_route(terrain: Terrain, rover, waypoints, hazards=(), *, step: float 
         polyline.extend(section[1:])
         keep.extend([False] * (len(section) - 2) + [True])
         heading_in = float(compass_heading(*(section[-1] - section[-2])))
+        tell(begun + share)
     vertices = np.array(polyline)
     keep = np.array(keep)
     kept = shorten(checker, vertices, keep)
     final = tighten(checker, vertices[kept], keep[kept])
+    tell(0.9)
     for candidate in (final, vertices):  # the shortened path, else every verified vertex
         result = simulate(terrain, geometry, candidate, zones, step=step, safe_distance=safe,
                           collision_distance=collision, mode=mode)
