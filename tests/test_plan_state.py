@@ -103,23 +103,28 @@ def test_the_state_of_a_plan_that_is_not_there_is_404(admin):
 
 
 @pytest.mark.parametrize("path", ["state", "simulation"])
-def test_cached_answers_are_sent_compressed_only_to_who_accepts_gzip(server, admin, terrain, path):
+@pytest.mark.parametrize("accept, coding", [("gzip", "gzip"), ("gzip, deflate, br, zstd", "zstd"),
+                                            ("zstd;q=0, gzip", "gzip")])
+def test_cached_answers_are_sent_compressed_only_to_who_accepts_it(server, admin, terrain, path, accept, coding):
+    """zstd to who accepts it (browsers do; it costs a third of gzip's CPU), else gzip, else as it is."""
     import gzip
     import json
 
     import httpx
+    import zstandard
 
-    pid = new_plan(admin, terrain, f"state.gzip.{path}")
+    pid = new_plan(admin, terrain, f"state.{coding}.{path}.{len(accept)}")
     url = f"{server.url}/api/plans/{pid}/{path}"
     auth = {"Authorization": f"Bearer {server.token}"}
     plain = httpx.get(url, headers={**auth, "Accept-Encoding": "identity"})
     assert plain.status_code == 200 and "content-encoding" not in plain.headers
+    decode = gzip.decompress if coding == "gzip" else lambda b: zstandard.ZstdDecompressor().decompressobj().decompress(b)
     for _ in range(2):  # compressed once, then the same bytes again
-        with httpx.stream("GET", url, headers={**auth, "Accept-Encoding": "gzip"}) as packed:
+        with httpx.stream("GET", url, headers={**auth, "Accept-Encoding": accept}) as packed:
             raw = b"".join(packed.iter_raw())
-        assert packed.headers["content-encoding"] == "gzip" and "Accept-Encoding" in packed.headers["vary"]
+        assert packed.headers["content-encoding"] == coding and "Accept-Encoding" in packed.headers["vary"]
         assert len(raw) < len(plain.content) / 2
-        assert json.loads(gzip.decompress(raw)) == plain.json()
+        assert json.loads(decode(raw)) == plain.json()
 
 
 def test_a_new_plan_under_a_deleted_plans_id_gets_its_own_answers(server, admin, terrain):
@@ -161,3 +166,31 @@ def test_the_state_names_the_event_of_its_revision_so_a_stream_from_it_misses_no
     with connect(url + f"?after={state['event_id']}", additional_headers=headers, open_timeout=10) as ws:
         missed = json.loads(ws.recv(timeout=10))
     assert missed["kind"] == "hazard_added" and missed["revision"] == state["revision"] + 1
+
+
+def test_a_plans_new_simulation_is_made_before_the_web_app_asks(admin, terrain, server):
+    """After a change, the server makes the simulation of a plan that a web-app socket (?presence=1)
+    follows, since all of them ask for it at once; one followed only by a plain event stream (a
+    script's) or by nobody is made on its first read."""
+    import time
+
+    from websockets.sync.client import connect
+
+    arrow = {"Accept": "application/vnd.apache.arrow.stream"}
+    app_plan, stream_plan, alone = (new_plan(admin, terrain, f"state.warm.{k}") for k in ("app", "stream", "alone"))
+    ws_url = server.url.replace("http", "ws") + "/api/plans/{}/events"
+    auth = {"Authorization": f"Bearer {server.token}"}
+    with connect(ws_url.format(app_plan) + "?presence=1", additional_headers=auth, open_timeout=10) as app_ws, \
+            connect(ws_url.format(stream_plan), additional_headers=auth, open_timeout=10) as stream_ws:
+        for pid in (app_plan, stream_plan, alone):
+            admin.post(f"/api/plans/{pid}/hazards", json={"x": 25, "y": 12, "radius": 1}).raise_for_status()
+        stream_ws.recv(timeout=10)  # the change, as followers hear of it
+        time.sleep(1.0)  # it is made in the background (or being made: then the read waits for it)
+        first = {pid: admin.get(f"/api/plans/{pid}/simulation", headers=arrow) for pid in (app_plan, stream_plan, alone)}
+    assert [first[p].headers["x-cache"] for p in (app_plan, stream_plan, alone)] == ["hit", "miss", "miss"]
+    assert admin.get(f"/api/plans/{alone}/simulation", headers=arrow).headers["x-cache"] == "hit"
+    from wits.plans.columnar import from_arrow
+
+    made_ahead = from_arrow(first[app_plan].content)  # the plan's simulation of its new revision
+    assert made_ahead["revision"] == admin.get(f"/api/plans/{app_plan}").json()["revision"]
+    assert made_ahead["summary"] == admin.get(f"/api/plans/{app_plan}/simulation").json()["summary"]

@@ -2,6 +2,7 @@
 their role, their pointer, what they select and drag, on SQLite and across two server processes on one
 PostgreSQL. Never stored, and never sent to a socket that did not ask for it."""
 import json
+import time
 
 import pytest
 from websockets.sync.client import connect
@@ -113,3 +114,18 @@ def test_a_socket_without_presence_gets_events_only_and_presence_is_not_stored(s
 def _log(server, plan_id, token, count):
     with socket(server, plan_id, token, query="?after=0") as ws:
         return [json.loads(ws.recv(timeout=10)) for _ in range(count)]
+
+
+def test_a_web_app_socket_on_another_process_gets_the_new_simulation_made_there(servers, setup):
+    """A change written through one process is made ready on the process whose web-app socket follows
+    the plan (NOTIFY on PostgreSQL): its followers' reads are sent from the cache."""
+    plan_id, tokens = setup
+    writer, follower = servers[0], servers[1]
+    with socket(follower, plan_id, tokens["pia"]) as ws, writer.client() as admin:
+        next_message(ws, lambda m: m.get("type") == "presence_all")
+        admin.post(f"/api/plans/{plan_id}/hazards", json={"x": 30, "y": 40, "radius": 1}).raise_for_status()
+        event = next_message(ws, lambda m: m.get("kind") == "hazard_added")
+        time.sleep(1.0)  # made in the background (or being made: the read then waits for it)
+        with follower.client() as reader:
+            r = reader.get(f"/api/plans/{plan_id}/simulation")
+    assert r.headers["x-cache"] == "hit" and r.json()["revision"] == event["revision"]

@@ -16,6 +16,7 @@ from ..plans.job_kinds import KINDS
 from ..plans.job_runner import JobRunner
 from ..plans import preparation
 from ..plans.running import PlanRunner
+from ..plans.warming import Warmer, warming_enabled
 from ..plans.uploads import sweep_incoming
 from .images import ImageCache
 from ..settings import Settings
@@ -69,9 +70,10 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
         if engine.dialect.name == "postgresql":
             publisher = Publisher(settings.database_url).start()
             _app.state.presence.publish_to(publisher.publish)
-            listener = Listener(settings.database_url, wakeups.notify, _app.state.presence.heard).start()
+            listener = Listener(settings.database_url, plan_changed, _app.state.presence.heard).start()
         yield
         _app.state.jobs.stop()
+        warmer.stop()
         if listener:
             listener.stop()
             publisher.stop()
@@ -89,6 +91,17 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
                                on_change=app.state.presence.job_changed, plans=app.state.runner)
     app.state.images = ImageCache()
     app.state.wakeups = wakeups
+    warmer = Warmer(sessions, app.state.runner, GZIP_MIN_BYTES)
+    warm = warming_enabled()
+
+    def plan_changed(plan_id: int) -> None:
+        """A plan changed (committed here, or NOTIFY from another process): wake its sockets here, and
+        make its new simulation now if a web-app socket here follows it (they all ask for it at once)."""
+        wakeups.notify(plan_id)
+        if warm and app.state.presence.followed_here(plan_id):
+            warmer.submit(plan_id)
+
+    app.state.plan_changed = plan_changed
     app.state.feeds = PlanFeeds(lambda plan_id, after: events.read_events(sessions, plan_id, after),
                                 slots=STREAM_CONNECTIONS)
     errors.install(app)

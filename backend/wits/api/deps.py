@@ -64,7 +64,7 @@ def get_db(request: Request, notify: Notify):
     finally:
         db.close()
     for plan_id in notify.plan_ids:  # committed: wake this process's live subscribers of the plan
-        request.app.state.wakeups.notify(plan_id)
+        request.app.state.plan_changed(plan_id)
     if getattr(request.state, "kick_jobs", False):  # committed: a job was queued (api/routers/jobs.py)
         request.app.state.jobs.kick()
 

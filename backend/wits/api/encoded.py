@@ -1,12 +1,13 @@
 """Answers that are already encoded: a cached simulation or plan state goes out as its bytes, in the form
 the client asked for (JSON by default, the Arrow stream of its columns with ``Accept:
-application/vnd.apache.arrow.stream``) and gzip-compressed when it accepts gzip, each form made once."""
+application/vnd.apache.arrow.stream``), compressed with zstd or gzip when it accepts one (zstd
+first: the same size for a third of the CPU), each form made once."""
 from __future__ import annotations
 
 from fastapi import Request, Response
 
 from ..plans.columnar import MEDIA_TYPE as ARROW
-from ..plans.running import GZIP_LEVEL, EncodedJson  # noqa: F401 (GZIP_LEVEL: the middleware's too)
+from ..plans.running import CODINGS, GZIP_LEVEL, EncodedJson  # noqa: F401 (GZIP_LEVEL: the middleware's too)
 
 GZIP_MIN_BYTES = 4096  # smaller answers are not worth compressing (the GZip middleware's threshold too)
 
@@ -16,8 +17,28 @@ ARROW_TOO = {200: {"content": {ARROW: {"schema": {"type": "string", "format": "b
     "the JSON document in the schema metadata 'wits:document' (docs/design.md §8.4)")}}}}}
 
 
-def accepts_gzip(request: Request) -> bool:
-    return "gzip" in request.headers.get("accept-encoding", "")
+def coding_for(request: Request) -> str | None:
+    """The content coding to send: zstd if the client accepts it, else gzip, else None.
+
+    Examples
+    --------
+    >>> from starlette.requests import Request
+    >>> ask = lambda value: Request({"type": "http", "headers": [(b"accept-encoding", value.encode())]})
+    >>> coding_for(ask("gzip, deflate, br, zstd")), coding_for(ask("gzip")), coding_for(ask("zstd;q=0, gzip"))
+    ('zstd', 'gzip', 'gzip')
+    >>> coding_for(ask("identity")) is None
+    True
+    """
+    accepted = set()
+    for item in request.headers.get("accept-encoding", "").split(","):
+        name, _, params = item.strip().partition(";")
+        q = params.strip().removeprefix("q=") if params.strip().startswith("q=") else "1"
+        try:
+            if float(q) > 0:
+                accepted.add(name.strip().lower())
+        except ValueError:
+            continue
+    return next((c for c in ("zstd", "gzip") if c in accepted), None)
 
 
 def wants_arrow(request: Request) -> bool:
@@ -33,7 +54,8 @@ def encoded_json(request: Request, answer: EncodedJson) -> Response:
     kind, media = ("arrow", ARROW) if wants_arrow(request) else ("json", "application/json")
     headers = {"Vary": "Accept, Accept-Encoding"}
     body = answer.form(kind)
-    if len(body) >= GZIP_MIN_BYTES and accepts_gzip(request):
-        body = answer.form(kind, gzipped=True)
-        headers["Content-Encoding"] = "gzip"
+    coding = coding_for(request)
+    if len(body) >= GZIP_MIN_BYTES and coding:
+        body = answer.form(kind, coding)
+        headers["Content-Encoding"] = coding
     return Response(body, media_type=media, headers=headers)

@@ -129,6 +129,11 @@ class Presence:
         self._lock = threading.Lock()
         self._loop: asyncio.AbstractEventLoop | None = None
 
+    def followed_here(self, plan_id: int) -> bool:
+        """Whether a web-app socket (``?presence=1``) of this process is on the plan."""
+        with self._lock:
+            return bool(self._outboxes.get(plan_id))
+
     def job_changed(self, plan_id: int, job: dict) -> None:
         """A job of the plan started, progressed or ended (from a runner's thread): tell the plan's
         sockets ``{"type": "job", "job"}``, and the other processes."""

@@ -36,12 +36,28 @@ SETTINGS = set(PlanSettings.model_fields)  # the part of a SimulateIn that is a 
 # 32 ms for 297 kB, level 6 50 ms for 295 kB. At 1 the CPU saved outweighs the 8 % more bytes even at
 # 10 Mbit/s; a stateless simulate spent 58 % of its CPU in gzip at level 6.
 GZIP_LEVEL = 1
+# zstd (Content-Encoding: zstd, sent by browsers and by httpx with zstandard installed), level 3: a
+# plan's Arrow stream of 361 kB becomes 245 kB in 2.5 ms, where gzip at level 1 takes 8.2 ms for the
+# same size; its JSON of 416 kB 154 kB in 3.3 ms (gzip: 163 kB in 4.4 ms).
+ZSTD_LEVEL = 3
+CODINGS = ("gzip", "zstd")
+
+
+def compress(data: bytes, coding: str) -> bytes:
+    """``data`` in the HTTP content coding ``coding`` ("gzip" or "zstd")."""
+    if coding == "gzip":
+        return gzip.compress(data, compresslevel=GZIP_LEVEL, mtime=0)
+    if coding == "zstd":
+        import zstandard
+
+        return zstandard.ZstdCompressor(level=ZSTD_LEVEL).compress(data)
+    raise ValueError(f"no content coding {coding!r}")
 
 
 class EncodedJson:
     """An answer in the forms a client may ask for, each made once, when first asked for: its JSON
     (``body``), its Arrow stream (:mod:`~wits.plans.columnar`, the sample columns at ``columns_at``),
-    and the gzip of each. A cached answer is then sent as bytes, not validated, encoded and compressed
+    and the gzip or zstd of each. A cached answer is then sent as bytes, not validated, encoded and compressed
     again per request (gzip of a ~1 MB simulation costs more CPU than the request's other work together).
 
     ``json`` and ``arrow`` make those two forms.
@@ -52,7 +68,7 @@ class EncodedJson:
     >>> from wits.plans.columnar import columns_to_arrow, from_arrow
     >>> answer = EncodedJson(json=lambda: b'{"a": 1, "samples": null}',
     ...                      arrow=lambda: columns_to_arrow(None, {"a": 1, "samples": None}))
-    >>> gzip.decompress(answer.form("json", gzipped=True)) == answer.body
+    >>> gzip.decompress(answer.form("json", "gzip")) == answer.body
     True
     >>> from_arrow(answer.form("arrow"))
     {'a': 1, 'samples': None}
@@ -68,17 +84,16 @@ class EncodedJson:
         """The JSON form."""
         return self.form("json")
 
-    def form(self, kind: str, gzipped: bool = False) -> bytes:
-        """The answer as ``"json"`` or ``"arrow"``, gzip-compressed or not."""
-        key = (kind, gzipped)
+    def form(self, kind: str, coding: str | None = None) -> bytes:
+        """The answer as ``"json"`` or ``"arrow"``, in the content ``coding`` "gzip" or "zstd", or as it is."""
+        key = (kind, coding)
         if key in self._forms:
             return self._forms[key]
         if kind not in self._makers:
             raise ValueError(f"no form {kind!r}")
         with self._lock:
             if key not in self._forms:
-                self._forms[key] = gzip.compress(self.form(kind), compresslevel=GZIP_LEVEL, mtime=0) if gzipped \
-                    else self._makers[kind]()
+                self._forms[key] = compress(self.form(kind), coding) if coding else self._makers[kind]()
         return self._forms[key]
 
 
@@ -133,6 +148,12 @@ class ResultCache:
             self._items[key] = value
             while len(self._items) > self.size:
                 self._items.popitem(last=False)
+
+    def has(self, key) -> bool:
+        """Whether the answer is made, or being made by another request (so asking for it waits no
+        longer than that)."""
+        with self._lock:
+            return key in self._items or key in self._making
 
     def get_or_make(self, key, make):
         """The answer under ``key``, made by ``make()`` if missing, once however many ask at the same time.
@@ -212,6 +233,10 @@ class PlanRunner:
                                arrow=lambda: rewrap(simulation.form("arrow"), document, STATE_COLUMNS))
 
         return self.states.get_or_make(plan_key(plan), make)
+
+    def simulation_made(self, plan) -> bool:
+        """Whether the plan's current simulation is cached (or being made): ``X-Cache`` of ``…/simulation``."""
+        return self.results.has(plan_key(plan))
 
     def simulate(self, db, data: SimulateIn) -> SimulationRun:
         """The stateless ``POST /api/simulate``: ``wits.simulate`` on a stored terrain, nothing kept."""

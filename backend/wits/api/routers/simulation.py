@@ -27,8 +27,14 @@ def export_geojson(plan: PlanDep, db: DbSession, runner: Runner) -> Response:
 
 @router.get("/api/plans/{plan_id}/simulation", response_model=Simulation, responses=ARROW_TOO)
 def plan_simulation(plan: PlanDep, db: DbSession, runner: Runner, request: Request) -> Response:
-    """The plan's simulation at its current revision (computed, encoded and compressed once per revision)."""
-    return encoded_json(request, runner.simulation(db, plan))
+    """The plan's simulation at its current revision (computed, encoded and compressed once per revision).
+
+    ``X-Cache: hit`` when it was made before this request asked: after a change, the server makes it
+    for the web-app sockets following the plan, which all ask for it at once."""
+    made = runner.simulation_made(plan)
+    response = encoded_json(request, runner.simulation(db, plan))
+    response.headers["X-Cache"] = "hit" if made else "miss"
+    return response
 
 
 @router.post("/api/simulate", response_model=Simulation, responses=ARROW_TOO)
