@@ -21,6 +21,7 @@ import asyncio
 import os
 import random
 import shutil
+import ssl
 import sys
 import tempfile
 import time
@@ -84,8 +85,10 @@ async def session(users: list[User], seconds: float, think_s: float) -> float:
     stop, opened = asyncio.Event(), [asyncio.Event() for _ in users]
     streams = [asyncio.create_task(u.stream(o, stop)) for u, o in zip(users, opened)]
     await asyncio.gather(*(o.wait() for o in opened))
+    shared_tls = ssl.create_default_context()
+    clients = [u.client(shared_tls) for u in users]  # before the clock: see User.client
     t0 = time.monotonic()
-    await asyncio.gather(*(u.run(t0 + seconds, think_s) for u in users))
+    await asyncio.gather(*(u.run(t0 + seconds, think_s, http=c) for u, c in zip(users, clients)))
     wall = time.monotonic() - t0
     await asyncio.sleep(2.0)  # events of the last writes still on their way
     stop.set()

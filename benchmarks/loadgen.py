@@ -106,9 +106,16 @@ class User:
             opened.set()
 
     # -- the loop ---------------------------------------------------------------------------------
-    async def run(self, deadline: float, think_s: float, mix=MIX) -> None:
+    def client(self, ssl_context=None) -> httpx.AsyncClient:
+        """This user's HTTP client. Made before the clock starts: making one costs ~40 ms of CPU (its TLS
+        context, even for http), and 50 made at once would stall the generator's loop for seconds, timed
+        as the server's latency. ``ssl_context``: one shared by every user."""
         limits = httpx.Limits(max_connections=4, max_keepalive_connections=4)
-        async with httpx.AsyncClient(base_url=self.base_url, headers=self.headers, timeout=60, limits=limits) as http:
+        return httpx.AsyncClient(base_url=self.base_url, headers=self.headers, timeout=60, limits=limits,
+                                 verify=ssl_context if ssl_context is not None else True)
+
+    async def run(self, deadline: float, think_s: float, mix=MIX, http: httpx.AsyncClient | None = None) -> None:
+        async with (http if http is not None else self.client()) as http:
             if think_s:  # people arrive over a think time, not all in the same millisecond (that burst: bench_ops)
                 await asyncio.sleep(self.rng.uniform(0, 2 * think_s))
             await self.timed("open plan", http)

@@ -11,7 +11,7 @@ from fastapi.staticfiles import StaticFiles
 from ..version import __version__
 from ..bootstrap import first_start
 from .encoded import GZIP_LEVEL, GZIP_MIN_BYTES
-from ..warmup import warm_up
+from ..warmup import warm_up_and_settle
 from ..plans.job_kinds import KINDS
 from ..plans.job_runner import JobRunner
 from ..plans import preparation
@@ -60,7 +60,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     @asynccontextmanager
     async def lifespan(_app):
         # Compile the solvers while nobody waits; a request that comes first compiles them itself.
-        threading.Thread(target=warm_up, name="wits-warm-up", daemon=True).start()
+        threading.Thread(target=warm_up_and_settle, name="wits-warm-up", daemon=True).start()
         # Terrains left preparing without a job (recorded before jobs prepared them, or by migration 0003).
         if preparation.resume(sessions, settings.data_dir):
             _app.state.jobs.kick()
