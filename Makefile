@@ -64,6 +64,8 @@ bench: setup $(FRONTEND_BUILD)
 	$(PY) benchmarks/bench_service.py
 	$(PY) benchmarks/bench_ops.py
 	$(PY) benchmarks/bench_load.py
+	@# The same 50 users at 0-4 s think time (the targets: every p99 < 250 ms; at 0-1 s above, < 1 s).
+	WITS_LOAD_THINK_S=2.0 $(PY) benchmarks/bench_load.py
 	@# The same load with the whole-plan rule of older clients: the baseline of its conflicts per edit.
 	WITS_LOAD_BASIS=revision $(PY) benchmarks/bench_load.py
 	$(PY) benchmarks/bench_detect.py

@@ -51,7 +51,9 @@ def server(request, tmp_path_factory):
     url = request.getfixturevalue("postgres").new_database() if request.param == "postgresql" else None
     data = tmp_path_factory.mktemp("wits-fuzz")
     # Jobs the fuzzer submits stay queued: a 2000 m terrain would take the CPU for minutes.
-    s = Server(data, database_url=url, WITS_JOB_RUNNER="0")
+    # No runner, so jobs (terrain preparations too) stay queued: a limit the fuzzing would reach at once
+    # would answer every later upload and job 429 (documented) and leave their other answers untried.
+    s = Server(data, database_url=url, WITS_JOB_RUNNER="0", WITS_JOBS_PER_USER="1000000")
     with s.client() as admin:
         served = admin.get("/api/openapi.json")
         assert served.status_code == 200

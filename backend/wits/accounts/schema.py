@@ -4,10 +4,10 @@ The API takes and answers these and :class:`wits.Client` returns them (one class
 """
 from __future__ import annotations
 
-from datetime import datetime
+from datetime import datetime, timedelta, timezone
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from ..validation import NO_NUL
 
@@ -55,6 +55,15 @@ UserOut = User  # its former name
 class TokenIn(BaseModel):
     model_config = ConfigDict(extra="forbid")
     name: str = Field("", max_length=100, pattern=NO_NUL)
+    expires_in_days: int | None = Field(None, ge=1, le=3650, description="valid this many days; null: until revoked")
+
+    @field_validator("expires_in_days", mode="before")
+    @classmethod
+    def _integral(cls, value):
+        return int(value) if isinstance(value, float) and value.is_integer() else value
+
+    def expires_at(self) -> datetime | None:
+        return None if self.expires_in_days is None else datetime.now(timezone.utc) + timedelta(days=self.expires_in_days)
 
 
 class Token(BaseModel):
@@ -62,14 +71,19 @@ class Token(BaseModel):
 
     id: int
     name: str
+    prefix: str = Field(description="its first characters (\"wits_3fQa\"), to tell it apart; empty for tokens "
+                                    "made before tokens had a prefix")
     created_at: datetime
+    expires_at: datetime | None = Field(description="when it stops working; null: until revoked")
     revoked: bool
 
 
 class NewToken(BaseModel):
-    """A new API token: the secret, shown this once (only its hash is stored)."""
+    """A new API token: the secret (``wits_`` and 40 base62 characters), shown this once (only its hash
+    is stored)."""
 
     token: str
+    expires_at: datetime | None = None
 
 
 class IssuedToken(NewToken):

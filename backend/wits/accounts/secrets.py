@@ -45,6 +45,25 @@ def new_secret(nbytes: int = 32) -> str:
             return secret
 
 
+TOKEN_PREFIX = "wits_"
+_BASE62 = "0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+
+
+def new_api_token(length: int = 40) -> str:
+    """An API token: ``wits_`` and ``length`` base62 characters (238 bits at 40).
+
+    The fixed prefix lets secret scanners find a leaked token (and people tell it from a password);
+    base62 never starts with ``-``, which a command line would take for an option.
+
+    Examples
+    --------
+    >>> t = new_api_token()
+    >>> t.startswith("wits_"), len(t), t[5:].isalnum()
+    (True, 45, True)
+    """
+    return TOKEN_PREFIX + "".join(secrets.choice(_BASE62) for _ in range(length))
+
+
 def hash_password(password: str) -> str:
     """The argon2id hash of ``password`` in PHC format (``$argon2id$v=19$m=…,t=…,p=…$salt$hash``).
 

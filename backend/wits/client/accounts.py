@@ -21,9 +21,11 @@ class AccountMethods:
         """This user's API tokens (never their secrets)."""
         return [Token.model_validate(t) for t in self._t.json("GET", "/api/me/tokens")]
 
-    def create_token(self, name: str = "") -> str:
-        """A new API token for this user; the secret is returned this once."""
-        return self._t.json("POST", "/api/me/tokens", json={"name": name})["token"]
+    def create_token(self, name: str = "", expires_in_days: int | None = None) -> str:
+        """A new API token for this user (``wits_…``; valid ``expires_in_days``, or until revoked); the
+        secret is returned this once."""
+        body = {"name": name, **({"expires_in_days": expires_in_days} if expires_in_days is not None else {})}
+        return self._t.json("POST", "/api/me/tokens", json=body)["token"]
 
     def revoke_token(self, token_id: int) -> None:
         self._t.json("DELETE", f"/api/me/tokens/{int(token_id)}")
@@ -34,9 +36,10 @@ class AccountMethods:
         body = {"username": username, "password": password, "role": role}
         return User.model_validate(self._t.json("POST", "/api/users", json=body))
 
-    def issue_token(self, username: str, name: str = "") -> str:
+    def issue_token(self, username: str, name: str = "", expires_in_days: int | None = None) -> str:
         """Admin: a new API token for another user; the secret is returned this once."""
-        return self._t.json("POST", f"/api/users/{username}/tokens", json={"name": name})["token"]
+        body = {"name": name, **({"expires_in_days": expires_in_days} if expires_in_days is not None else {})}
+        return self._t.json("POST", f"/api/users/{username}/tokens", json=body)["token"]
 
     def members(self, plan_id: int) -> list[Member]:
         """Roles granted on one plan, on top of each user's global role."""

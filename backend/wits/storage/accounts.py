@@ -1,10 +1,12 @@
 """Users and API tokens in the database (secrets only ever stored hashed)."""
 from __future__ import annotations
 
+from datetime import timezone
+
 from sqlalchemy import func, select
 from sqlalchemy.orm import Session, joinedload
 
-from ..accounts import hash_password, hash_token, needs_rehash, new_secret, verify_password
+from ..accounts import hash_password, hash_token, needs_rehash, new_api_token, new_secret, verify_password
 from ..errors import AlreadyExistsError
 from .values import storable
 from .models import ApiToken, LoginSession, User, utcnow
@@ -47,10 +49,13 @@ def authenticate(db: Session, username: str, password: str) -> User | None:
     return user
 
 
-def issue_token(db: Session, user: User, name: str = "", secret: str | None = None) -> str:
-    """Create an API token for ``user``; returns the secret (shown once, stored hashed)."""
-    secret = secret or new_secret()
-    db.add(ApiToken(user_id=user.id, name=name, token_hash=hash_token(secret)))
+def issue_token(db: Session, user: User, name: str = "", secret: str | None = None,
+                expires_at=None) -> str:
+    """Create an API token for ``user`` (valid until ``expires_at``, or for ever); returns the secret
+    (shown once, stored hashed; its first 9 characters are kept to tell tokens apart)."""
+    secret = secret or new_api_token()
+    db.add(ApiToken(user_id=user.id, name=name, token_hash=hash_token(secret), prefix=secret[:9],
+                    expires_at=expires_at))
     db.flush()
     return secret
 
@@ -59,9 +64,14 @@ def user_for_token(db: Session, secret: str) -> User | None:
     # One statement for the token and its user: every request with a token starts here.
     token = db.scalar(select(ApiToken).options(joinedload(ApiToken.user))
                       .where(ApiToken.token_hash == hash_token(secret), ApiToken.revoked_at.is_(None)))
-    if token is None or token.user.disabled:
+    if token is None or token.user.disabled or (token.expires_at is not None and _aware(token.expires_at) <= utcnow()):
         return None
     return token.user
+
+
+def _aware(moment):
+    """SQLite gives back naive datetimes (stored as UTC)."""
+    return moment if moment.tzinfo else moment.replace(tzinfo=timezone.utc)
 
 
 def revoke_token(db: Session, user: User, token_id: int) -> bool:

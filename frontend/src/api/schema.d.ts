@@ -163,7 +163,8 @@ export interface paths {
         put?: never;
         /**
          * New Token
-         * @description A new API token for scripts; the secret is shown this once and stored hashed.
+         * @description A new API token for scripts (``wits_`` and 40 base62 characters); the secret is shown this once
+         *     and stored hashed. ``expires_in_days`` limits how long it works.
          */
         post: operations["new_token_api_me_tokens_post"];
         delete?: never;
@@ -497,6 +498,9 @@ export interface paths {
         /**
          * Plan Simulation
          * @description The plan's simulation at its current revision (computed, encoded and compressed once per revision).
+         *
+         *     ``X-Cache: hit`` when it was made before this request asked: after a change, the server makes it
+         *     for the web-app sockets following the plan, which all ask for it at once.
          */
         get: operations["plan_simulation_api_plans__plan_id__simulation_get"];
         put?: never;
@@ -1337,6 +1341,8 @@ export interface components {
          * @description An API token an admin made for another user.
          */
         IssuedToken: {
+            /** Expires At */
+            expires_at?: string | null;
             /** Token */
             token: string;
             /** Username */
@@ -1474,9 +1480,12 @@ export interface components {
         };
         /**
          * NewToken
-         * @description A new API token: the secret, shown this once (only its hash is stored).
+         * @description A new API token: the secret (``wits_`` and 40 base62 characters), shown this once (only its hash
+         *     is stored).
          */
         NewToken: {
+            /** Expires At */
+            expires_at?: string | null;
             /** Token */
             token: string;
         };
@@ -2522,15 +2531,30 @@ export interface components {
              * Format: date-time
              */
             created_at: string;
+            /**
+             * Expires At
+             * @description when it stops working; null: until revoked
+             */
+            expires_at: string | null;
             /** Id */
             id: number;
             /** Name */
             name: string;
+            /**
+             * Prefix
+             * @description its first characters ("wits_3fQa"), to tell it apart; empty for tokens made before tokens had a prefix
+             */
+            prefix: string;
             /** Revoked */
             revoked: boolean;
         };
         /** TokenIn */
         TokenIn: {
+            /**
+             * Expires In Days
+             * @description valid this many days; null: until revoked
+             */
+            expires_in_days?: number | null;
             /**
              * Name
              * @default
@@ -2907,6 +2931,15 @@ export interface operations {
             401: components["responses"]["Unauthorized"];
             403: components["responses"]["Forbidden"];
             404: components["responses"]["NotFound"];
+            /** @description prepare_terrain: the terrain is ready (exists) or being prepared (not_ready) */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             413: components["responses"]["RequestEntityTooLarge"];
             422: components["responses"]["UnprocessableEntity"];
             /** @description the caller already has WITS_JOBS_PER_USER jobs queued or running (Retry-After) */
@@ -4051,6 +4084,15 @@ export interface operations {
             404: components["responses"]["NotFound"];
             413: components["responses"]["RequestEntityTooLarge"];
             422: components["responses"]["UnprocessableEntity"];
+            /** @description the caller already has WITS_JOBS_PER_USER jobs queued or running (Retry-After); nothing is kept */
+            429: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
         };
     };
     register_api_terrains_register_post: {
@@ -4081,6 +4123,15 @@ export interface operations {
             404: components["responses"]["NotFound"];
             413: components["responses"]["RequestEntityTooLarge"];
             422: components["responses"]["UnprocessableEntity"];
+            /** @description the caller already has WITS_JOBS_PER_USER jobs queued or running (Retry-After); nothing is kept */
+            429: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
         };
     };
     create_synthetic_api_terrains_synthetic_post: {

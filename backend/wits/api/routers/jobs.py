@@ -11,7 +11,8 @@ from ..resource_headers import LOCATED, located
 router = APIRouter(prefix="/api/jobs", tags=["jobs"])
 
 
-TOO_MANY = {429: {"description": "the caller already has WITS_JOBS_PER_USER jobs queued or running (Retry-After)"}}
+TOO_MANY = {429: {"description": "the caller already has WITS_JOBS_PER_USER jobs queued or running (Retry-After)"},
+            409: {"description": "prepare_terrain: the terrain is ready (exists) or being prepared (not_ready)"}}
 
 
 @router.post("", status_code=202, responses={202: LOCATED[201], **TOO_MANY})

@@ -18,6 +18,9 @@ from ..deps import DbSession, Planner, Runner, Viewer, require
 from ..images import png
 
 router = APIRouter(prefix="/api/terrains", tags=["terrains"])
+# Its preparation is a job, which counts towards the caller's (plans/jobs.py).
+TOO_MANY = {429: {"description": "the caller already has WITS_JOBS_PER_USER jobs queued or running (Retry-After); "
+                                 "nothing is kept"}}
 Admin = Annotated[User, Depends(require("admin"))]
 
 
@@ -36,7 +39,7 @@ def list_terrains(request: Request, db: DbSession, _user: Viewer) -> list[Terrai
     return service.terrains_out(db, store.list_terrains(db), request.app.state.settings.data_dir)
 
 
-@router.post("", status_code=201, responses=LOCATED)
+@router.post("", status_code=201, responses={**LOCATED, **TOO_MANY})
 async def upload_terrain(request: Request, db: DbSession, user: Planner, response: Response,
                          name: Annotated[str, Form(min_length=1, max_length=200, pattern=NO_NUL)],
                          dem: Annotated[UploadFile, File()],
@@ -57,7 +60,7 @@ async def upload_terrain(request: Request, db: DbSession, user: Planner, respons
     return _out(request, db, record)
 
 
-@router.post("/register", status_code=202)
+@router.post("/register", status_code=202, responses=TOO_MANY)
 def register(data: RegisterTerrainIn, request: Request, db: DbSession, user: Admin) -> TerrainOut:
     """Register a DEM (and ortho) already on the server (under ``WITS_TERRAIN_ROOTS``) or in S3.
 

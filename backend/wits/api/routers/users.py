@@ -20,7 +20,9 @@ def issue_token_for(username: str, data: TokenIn, db: DbSession) -> IssuedToken:
     user = users.get_user(db, username)
     if user is None:
         raise NotFoundError(f"no user {username!r}", field="username")
-    return IssuedToken(token=users.issue_token(db, user, data.name), username=username)
+    expires = data.expires_at()
+    return IssuedToken(token=users.issue_token(db, user, data.name, expires_at=expires), username=username,
+                       expires_at=expires)
 
 
 @router.get("/api/me")
@@ -30,14 +32,16 @@ def me(user: CurrentUser) -> User:
 
 @router.get("/api/me/tokens")
 def my_tokens(user: CurrentUser, db: DbSession) -> list[Token]:
-    return [Token(id=t.id, name=t.name, created_at=t.created_at, revoked=t.revoked_at is not None)
-            for t in users.list_tokens(db, user)]
+    return [Token(id=t.id, name=t.name, prefix=t.prefix, created_at=t.created_at, expires_at=t.expires_at,
+                  revoked=t.revoked_at is not None) for t in users.list_tokens(db, user)]
 
 
 @router.post("/api/me/tokens", status_code=201)
 def new_token(data: TokenIn, user: CurrentUser, db: DbSession) -> NewToken:
-    """A new API token for scripts; the secret is shown this once and stored hashed."""
-    return NewToken(token=users.issue_token(db, user, data.name))
+    """A new API token for scripts (``wits_`` and 40 base62 characters); the secret is shown this once
+    and stored hashed. ``expires_in_days`` limits how long it works."""
+    expires = data.expires_at()
+    return NewToken(token=users.issue_token(db, user, data.name, expires_at=expires), expires_at=expires)
 
 
 @router.delete("/api/me/tokens/{token_id}")
