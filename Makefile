@@ -60,6 +60,7 @@ fuzz: setup
 
 bench: setup $(FRONTEND_BUILD)
 	$(PY) benchmarks/bench_core.py
+	$(PY) benchmarks/bench_accuracy.py
 	$(PY) benchmarks/bench_terrain.py
 	$(PY) benchmarks/bench_service.py
 	$(PY) benchmarks/bench_ops.py

@@ -69,7 +69,8 @@ def read_poses(path: Path) -> tuple[list[dict], dict]:
 
 def test_a_clear_path_exits_0_and_the_poses_follow_the_plane(files):
     far = hazards_csv(files, "far.csv", [(X0 + 50, ROUTE_Y + 30, 2.0, "far away")])
-    run = wits_simulate(files, "--waypoints", "wp.csv", "--hazards", far, "--poses", "poses.csv", process=True)
+    run = wits_simulate(files, "--waypoints", "wp.csv", "--hazards", far, "--poses", "poses.csv", "--mode",
+                        "small_angle", process=True)
     assert run.returncode == 0, run.stderr
     assert "80.00 m in 1601 samples" in run.stdout and "verdict      safe (exit 0)" in run.stdout
     table, col = read_poses(files / "poses.csv")
@@ -87,8 +88,8 @@ def test_a_clear_path_exits_0_and_the_poses_follow_the_plane(files):
     for w, axle in zip(WHEELS, [ROVER.wheels.front, ROVER.wheels.middle, ROVER.wheels.rear] * 2):
         ground = Z0 + SLOPE * (col["x"] + axle.x - X0)
         assert np.allclose(col[f"wheel_z_{w}"], ground + ROVER.wheel_radius, atol=1e-4), w
-    # The exact solver: on a plane the body pitches by the plane's angle, atan(slope).
-    run = wits_simulate(files, "--waypoints", "wp.csv", "--mode", "exact", "--poses", "exact.csv")
+    # The exact solver, the default: on a plane the body pitches by the plane's angle, atan(slope).
+    run = wits_simulate(files, "--waypoints", "wp.csv", "--poses", "exact.csv")
     assert run.returncode == 0, run.stderr
     _, exact = read_poses(files / "exact.csv")
     assert np.allclose(exact["pitch_deg"], math.degrees(math.atan(SLOPE)), atol=1e-5)

@@ -36,7 +36,8 @@ def add_parser(sub) -> None:
     p.add_argument("--step", type=float, default=0.05, help="largest sampling interval along a leg [m] (0.05)")
     p.add_argument("--safe-distance", type=float, default=1.0, help="margin above which a sample is safe [m]")
     p.add_argument("--collision-distance", type=float, default=0.3, help="margin at or below which it collides")
-    p.add_argument("--mode", choices=("small_angle", "exact"), default="small_angle", help="pose solver")
+    p.add_argument("--mode", choices=("small_angle", "exact"), default="exact",
+                   help="pose solver (default exact; small_angle: the seed's faster approximation)")
     p.add_argument("--poses", metavar="OUT.csv", help="write every sample's pose and classification as CSV")
     p.add_argument("--json", action="store_true", help="print the result as JSON instead of text")
     p.set_defaults(handler=run)

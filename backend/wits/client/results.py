@@ -71,7 +71,7 @@ class ResultMethods:
         return PlanState.from_arrow(r.content) if _is_arrow(r) else PlanState.from_json(_json(r))
 
     def simulate(self, terrain_id: int, waypoints, hazards=(), *, rover="m2020", step: float = 0.05,
-                 safe_distance: float = 1.0, collision_distance: float = 0.3, mode: str = "small_angle"
+                 safe_distance: float = 1.0, collision_distance: float = 0.3, mode: str = "exact"
                  ) -> Simulation:
         """``wits.simulate`` on a stored terrain, run by the server; nothing is saved."""
         body = {"terrain_id": int(terrain_id), "rover": _dump(rover), "waypoints": points(waypoints),

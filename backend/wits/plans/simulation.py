@@ -99,6 +99,7 @@ class SimulationSummary(_Out):
     flag_counts: FlagCounts
     worst_class: HazardClass = Field(description="the worst class anywhere, turns in place included")
     turns: TurnCounts
+    mode: Literal["small_angle", "exact"] = Field(description="the pose solver that produced these poses")
 
 
 class Turn(_Out):

@@ -51,7 +51,7 @@ def default_grid(geometry, terrain: Terrain) -> float:
 
 
 def repair_route(terrain: Terrain, rover, waypoints, hazards=(), *, step: float = 0.05, safe_distance: float = 1.0,
-                 collision_distance: float = 0.3, mode: str = "small_angle", keep_waypoints: bool = False,
+                 collision_distance: float = 0.3, mode: str = "exact", keep_waypoints: bool = False,
                  grid_m: float | None = None, progress=None) -> RepairResult:
     """Propose a path from the first to the last waypoint that ``wits.simulate`` finds all safe.
 

@@ -112,7 +112,7 @@ def _solve(kernel, terrain, rover, k, xs, ys, hs, block, wheel_z, flags):
            k.geometry, k.belly_x, k.belly_y, k.belly_z, k.limits, block, wheel_z, flags)
 
 
-def solve_poses(terrain: Terrain, rover: RoverGeometry, x, y, heading_deg, mode: str = "small_angle") -> Poses:
+def solve_poses(terrain: Terrain, rover: RoverGeometry, x, y, heading_deg, mode: str = "exact") -> Poses:
     """Solve the rover's pose at every (x, y, heading).
 
     Parameters

@@ -39,7 +39,7 @@ def checked_drive(terrain, rover, mode: str, safe_distance, collision_distance):
 
 
 def simulate(terrain: Terrain, rover, waypoints, hazards=(), step: float = 0.05, safe_distance: float = 1.0,
-             collision_distance: float = 0.3, mode: str = "small_angle") -> SimulationResult:
+             collision_distance: float = 0.3, mode: str = "exact") -> SimulationResult:
     """Simulate a drive through ``waypoints`` and classify it against ``hazards``.
 
     Parameters
@@ -54,7 +54,10 @@ def simulate(terrain: Terrain, rover, waypoints, hazards=(), step: float = 0.05,
         Largest sampling interval along a leg [m].
     safe_distance, collision_distance : float
         Margins [m] separating safe / risky / collision.
-    mode : {"small_angle", "exact"}
+    mode : {"exact", "small_angle"}
+        The pose solver: ``"exact"`` (the default) solves the linkage's closure equations;
+        ``"small_angle"`` is the seed's linearised method, 2–8× faster, whose error grows with tilt
+        (docs/engine.md "Small angle against exact"). ``summary["mode"]`` says which one ran.
 
     Examples
     --------
@@ -89,7 +92,7 @@ def simulate(terrain: Terrain, rover, waypoints, hazards=(), step: float = 0.05,
     ]
     violations.sort(key=lambda v: (v["start_s"], v["flag"]))
     turns = check_turns(terrain, geometry, path, index, lambda m: classify(m, safe, collision), mode)
-    summary = _summary(path.s, hazard_class, poses.flags, turns)
+    summary = {**_summary(path.s, hazard_class, poses.flags, turns), "mode": mode}
     return SimulationResult(samples, segments, violations, summary, zones, turns)
 
 

@@ -80,7 +80,8 @@ class PlanSettings(StrictIn):
     step: float = Field(0.05, gt=0, le=10, description="largest sampling interval along a leg [m]")
     safe_distance: float = Field(1.0, ge=-100, le=1000)
     collision_distance: float = Field(0.3, ge=-100, le=1000)
-    mode: Literal["small_angle", "exact"] = "small_angle"
+    mode: Literal["small_angle", "exact"] = Field("exact", description="pose solver: exact (the default), or "
+                                                                       "small_angle, the seed's approximation")
 
     @model_validator(mode="after")
     def _ordered(self):

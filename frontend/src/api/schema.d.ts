@@ -1664,7 +1664,8 @@ export interface components {
             collision_distance: number;
             /**
              * Mode
-             * @default small_angle
+             * @description pose solver: exact (the default), or small_angle, the seed's approximation
+             * @default exact
              * @enum {string}
              */
             mode: "small_angle" | "exact";
@@ -2024,7 +2025,8 @@ export interface components {
             hazards?: components["schemas"]["HazardIn"][];
             /**
              * Mode
-             * @default small_angle
+             * @description pose solver: exact (the default), or small_angle, the seed's approximation
+             * @default exact
              * @enum {string}
              */
             mode: "small_angle" | "exact";
@@ -2213,6 +2215,12 @@ export interface components {
             flag_counts: components["schemas"]["FlagCounts"];
             /** Length M */
             length_m: number;
+            /**
+             * Mode
+             * @description the pose solver that produced these poses
+             * @enum {string}
+             */
+            mode: "small_angle" | "exact";
             /** Risky M */
             risky_m: number;
             /** Safe M */

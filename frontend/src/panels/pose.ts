@@ -6,7 +6,15 @@ import { el, Panel } from "../ui/dom";
 const ROWS = [
   ["distance", "Distance"], ["pitch", "Pitch"], ["roll", "Roll"], ["tilt", "Tilt"], ["rockerLeft", "Rocker L"],
   ["rockerRight", "Rocker R"], ["bogieLeft", "Bogie L"], ["bogieRight", "Bogie R"], ["clearance", "Clearance"],
+  ["solver", "Solver"],
 ] as const;
+
+/** Which pose solver made the numbers: the plan's, or the small-angle preview of a drag. */
+export function solverText(mode: string | undefined, planMode: string | undefined): string {
+  if (!mode) return "—";
+  const name = mode === "exact" ? "exact" : "small angle";
+  return planMode && mode !== planMode ? `${name} (preview while dragging)` : name;
+}
 
 export function mountPose(root: HTMLElement, { store, playback }: PlanContext): Panel {
   const values = new Map<string, HTMLElement>();
@@ -33,6 +41,8 @@ export function mountPose(root: HTMLElement, { store, playback }: PlanContext): 
     values.get("bogieLeft")!.textContent = deg(pose?.bogieLeft);
     values.get("bogieRight")!.textContent = deg(pose?.bogieRight);
     values.get("clearance")!.textContent = pose?.clearance == null ? "—" : `${pose.clearance.toFixed(3)} m`;
+    const view = store.get().view;
+    values.get("solver")!.textContent = solverText(view?.simulation?.summary?.mode, view?.plan.settings.mode);
     note.textContent = !columns ? "no path yet" : !pose ? "no pose here (off the terrain or unreachable)"
       : pose.flags.length ? `limits exceeded: ${pose.flags.join(", ")}` : "";
   };

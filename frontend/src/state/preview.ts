@@ -39,7 +39,9 @@ export class Previewer {
       const s = view.plan.settings;
       const result = await this.api.simulate({
         terrain_id: view.terrain.id, rover: view.plan.rover, waypoints: draft.waypoints, hazards: draft.hazards, step: s.step,
-        safe_distance: s.safe_distance, collision_distance: s.collision_distance, mode: s.mode,
+        // The seed's small-angle solver while dragging: 2-8x faster, and the plan's own simulation
+        // (exact by default) replaces it when the drag ends. The Pose readout says which one it shows.
+        safe_distance: s.safe_distance, collision_distance: s.collision_distance, mode: "small_angle",
       });
       const now = this.store.get().view;
       if (generation !== this.generation || !now) return;
