@@ -39,7 +39,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "e2e"))
 from browser import launch  # noqa: E402
 from playwright.sync_api import expect, sync_playwright  # noqa: E402
 from page_orbit import orbit_in_page  # noqa: E402
-from ui import log_in, server_with_users  # noqa: E402
+from server import Server  # noqa: E402
+from ui import PASSWORD, log_in  # noqa: E402
 
 VIEWPORT = {"width": 1600, "height": 1000}
 OPENS, DRAG_STEPS, DRAG_PX, ORBIT_S = 7, 40, 2.0, 4.0
@@ -200,8 +201,11 @@ def orbit(page, url, pid):
 
 def main():
     with tempfile.TemporaryDirectory() as data:
-        server = server_with_users(data, bench="planner")
+        server = Server(data)
         try:
+            with server.client() as admin:
+                admin.post("/api/users", json={"username": "bench", "password": PASSWORD, "role": "planner"}
+                           ).raise_for_status()
             with server.client() as c, sync_playwright() as p:
                 pid, waypoints, bounds = make_plan(c, "Open 200 m", 7, 200, 200, 10)
                 big = make_plan(c, "Orbit 1024", 8, 102.4, 60, 0)[0]

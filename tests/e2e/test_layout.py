@@ -1,0 +1,97 @@
+"""A steady layout (issue 15): the overhead and 3D views keep their size and scale when the path, the
+plots and the lists fill in, and the plan page and the plan list fit 1280 x 720 and 2560 x 1440 with no
+element wider than its container and no horizontal scrollbar."""
+import re
+
+import pytest
+from playwright.sync_api import expect
+
+from ui import make_plan, open_plan, server_with_users
+
+SIZES = [(1280, 720), (2560, 1440)]
+
+# Elements sticking out of their parent, which clips or scrolls them (a scroll container's content
+# may be wider than the container: that is what it scrolls). Map and chart internals are left out:
+# OpenLayers and uPlot size their own layers to their viewport.
+OVERFLOWING = """() => {
+  const out = [];
+  const skip = (e) => e.closest('.ol-viewport, .uplot, canvas, svg');
+  for (const e of document.querySelectorAll('body *')) {
+    const parent = e.parentElement;
+    if (!parent || skip(e) || e.getClientRects().length === 0) continue;
+    const style = getComputedStyle(parent);
+    if (/(auto|scroll)/.test(style.overflowX)) continue;
+    const a = e.getBoundingClientRect(), b = parent.getBoundingClientRect();
+    if (a.width > 0 && (a.right > b.right + 1 || a.left < b.left - 1)) {
+      out.push(`${e.tagName.toLowerCase()}${e.getAttribute('aria-label') ? '[' + e.getAttribute('aria-label') + ']' : ''}` +
+               `.${e.className} in ${parent.tagName.toLowerCase()}.${parent.className}: ` +
+               `${Math.round(a.left)}..${Math.round(a.right)} outside ${Math.round(b.left)}..${Math.round(b.right)}`);
+    }
+  }
+  return {overflowing: out.slice(0, 10), scrollWidth: document.documentElement.scrollWidth, width: innerWidth};
+}"""
+
+
+@pytest.fixture(scope="module")
+def server(request):
+    return server_with_users(request, lia="planner")
+
+
+def boxes(page):
+    return {name: page.get_by_test_id(test_id).bounding_box() for name, test_id in
+            (("overhead", "overhead-view"), ("scene", "scene-3d"))}
+
+
+def readout_at(page, sx, sy):
+    page.mouse.move(sx, sy)
+    readout = page.get_by_test_id("cursor-readout")
+    expect(readout).to_contain_text(re.compile(r"-?\d+\.\d+"))
+    return [float(v) for v in re.findall(r"-?\d+\.\d+", readout.inner_text())[:2]]
+
+
+def assert_fits(page, where):
+    found = page.evaluate(OVERFLOWING)
+    assert found["scrollWidth"] <= found["width"], f"{where}: a horizontal scrollbar ({found})"
+    assert found["overflowing"] == [], f"{where}: {found['overflowing']}"
+
+
+@pytest.mark.parametrize("width, height", SIZES, ids=["1280x720", "2560x1440"])
+def test_the_views_keep_their_size_and_scale_as_the_plan_fills_in(server, browser, width, height):
+    plan = make_plan(server, f"Layout fill {width}", [])
+    page = browser.new_page(viewport={"width": width, "height": height})
+    open_plan(page, server, "lia", plan["name"])
+    expect(page.get_by_role("region", name="Angle plots")).to_contain_text("appear once the path")
+    before = boxes(page)
+    canvas = page.get_by_role("img", name="Overhead view of the terrain").bounding_box()
+    probe = (canvas["x"] + canvas["width"] * 0.3, canvas["y"] + canvas["height"] * 0.6)
+    seen = readout_at(page, *probe)
+    assert_fits(page, f"{width}x{height}, empty plan")
+
+    # A colleague adds hazards and a route: the path, the path check, the plots and the lists fill in.
+    with server.client() as c:
+        revision = c.get(f"/api/plans/{plan['id']}").json()["revision"]
+        for k in range(8):
+            revision = c.post(f"/api/plans/{plan['id']}/hazards", json={
+                "x": 15 + 9 * k, "y": 20 + 6 * k, "radius": 1.5, "comment": f"a rock with a long comment, number {k}",
+                "revision": revision}).json()["revision"]
+        c.put(f"/api/plans/{plan['id']}/waypoints", json={"revision": revision, "waypoints": [
+            {"x": 8 + 10 * k, "y": 10 + 8 * k} for k in range(9)]}).raise_for_status()
+    expect(page.get_by_role("region", name="Angle plots")).to_have_attribute("data-ready", "true", timeout=60_000)
+    expect(page.get_by_role("region", name="Path check")).to_contain_text(re.compile(r"\d+\.\d m: "))
+    page.wait_for_timeout(500)  # any layout change would have happened
+    assert boxes(page) == before
+    assert readout_at(page, *probe) == seen  # the same pixel is the same place: the scale did not move
+    assert_fits(page, f"{width}x{height}, full plan")
+    page.close()
+
+
+@pytest.mark.parametrize("width, height", SIZES, ids=["1280x720", "2560x1440"])
+def test_the_plan_list_fits(server, browser, width, height):
+    from ui import log_in
+
+    page = browser.new_page(viewport={"width": width, "height": height})
+    page.goto(server.url)
+    log_in(page, "lia")
+    expect(page.get_by_role("list", name="Plans")).to_contain_text("First drive")
+    assert_fits(page, f"{width}x{height}, plan list")
+    page.close()
