@@ -50,3 +50,41 @@ def test_a_scientist_cannot_create_plans_and_is_told_why(page):
     page.get_by_label("Plan name").fill("Not mine to make")
     page.get_by_role("button", name="Create plan").click()
     expect(page.get_by_role("alert").filter(has_text="planner")).to_be_visible()
+
+
+def test_a_new_plan_reuses_an_identical_synthetic_terrain_or_takes_an_existing_one(page, server):
+    log_in(page, "pat")
+    plans = page.get_by_role("list", name="Plans")
+    expect(plans).to_contain_text("First drive")
+    for name in ("Reuse one", "Reuse two"):  # seed 4321: made by the first, reused by the second
+        page.get_by_label("Plan name").fill(name)
+        page.get_by_label("Terrain seed").fill("4321")
+        page.get_by_role("button", name="Create plan").click()
+        expect(plans.get_by_role("listitem").filter(has_text=name)).to_contain_text("on Synthetic (seed 4321)")
+    page.get_by_role("group", name="Terrain").get_by_label("Existing").check()
+    expect(page.get_by_label("Terrain seed")).to_be_hidden()
+    page.get_by_label("Existing terrain").select_option(label="Synthetic (seed 4321) (synthetic)")
+    page.get_by_label("Plan name").fill("Reuse three")
+    page.get_by_role("button", name="Create plan").click()
+    expect(plans.get_by_role("listitem").filter(has_text="Reuse three")).to_contain_text("on Synthetic (seed 4321)")
+    with server.client() as admin:
+        made = [p for p in admin.get("/api/plans").json() if p["name"].startswith("Reuse ")]
+        same_seed = [t for t in admin.get("/api/terrains").json() if t["params"].get("seed") == 4321]
+    assert len(made) == 3 and len({p["terrain_id"] for p in made}) == 1 and len(same_seed) == 1
+
+
+def test_opening_a_plan_asks_for_each_image_and_grid_once(page, server):
+    from ui import make_plan
+
+    make_plan(server, "Requests once", [(10, 10), (60, 50)], [(30, 25, 2, "rock")])
+    log_in(page, "pat")
+    asked = []
+    page.on("request", lambda r: asked.append(r.url))
+    page.get_by_role("link", name="Requests once").click()
+    expect(page.get_by_role("region", name="Path check")).to_contain_text(re.compile(r"\d+\.\d m: "), timeout=60_000)
+    page.wait_for_timeout(1500)  # the tiles of the first views
+    pictures = [u for u in asked if re.search(r"/image|/hillshade/|/ortho/|/heights", u)]
+    import collections
+
+    twice = [u for u, n in collections.Counter(pictures).items() if n > 1]
+    assert pictures and twice == [], twice

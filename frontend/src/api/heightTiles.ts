@@ -40,9 +40,33 @@ export async function heightTile(tiles: TilesInfo, z: number, x: number, y: numb
   return new Float32Array(buffer);
 }
 
+// Image tiles by URL, as the overhead and the 3D view both ask for them: one request each, whoever
+// asks first; the last RECENT stay, since both views want the same coarse tiles as a plan opens.
+const RECENT = 64;
+const imageBlobs = new Map<string, Promise<Blob>>();
+
+/** The image tile at ``url`` as a Blob: one request for every view that asks for it at about the same time. */
+export function imageBlob(url: string): Promise<Blob> {
+  let blob = imageBlobs.get(url);
+  if (blob) {
+    imageBlobs.delete(url); // the most recently used last
+    imageBlobs.set(url, blob);
+    return blob;
+  }
+  blob = get(url).then((r) => r.blob());
+  blob.catch(() => imageBlobs.delete(url)); // a failed tile is asked for again next time
+  imageBlobs.set(url, blob);
+  while (imageBlobs.size > RECENT) imageBlobs.delete(imageBlobs.keys().next().value!);
+  return blob;
+}
+
+/** The URL of an image tile of ``layer``. */
+export function imageTileUrl(tiles: TilesInfo, layer: string, z: number, x: number, y: number): string {
+  return tileUrl(tiles.image, z, x, y, layer, tiles.formats[layer] ?? "png");
+}
+
 /** An image tile, decoded off the main thread, ready for a WebGL texture (not flipped). */
-export async function imageTile(tiles: TilesInfo, layer: string, z: number, x: number, y: number,
-  signal?: AbortSignal): Promise<ImageBitmap> {
-  const response = await get(tileUrl(tiles.image, z, x, y, layer, tiles.formats[layer] ?? "png"), signal);
-  return createImageBitmap(await response.blob(), { imageOrientation: "none", premultiplyAlpha: "none" });
+export async function imageTile(tiles: TilesInfo, layer: string, z: number, x: number, y: number): Promise<ImageBitmap> {
+  const blob = await imageBlob(imageTileUrl(tiles, layer, z, x, y));
+  return createImageBitmap(blob, { imageOrientation: "none", premultiplyAlpha: "none" });
 }

@@ -27,21 +27,25 @@ export function mountPlanList(root: HTMLElement, { api }: AppContext): Panel & {
   const dem = el("input", { type: "file", accept: DEM_TYPES });
   const ortho = el("input", { type: "file", accept: ORTHO_TYPES });
   const rover = el("select", {});
+  const existing = el("select", {});
   const nameField = field("Plan name", name);
+  const existingField = field("Existing terrain", existing);
   const seedField = field("Terrain seed", seed);
   const demField = field("DEM file", dem);
   const orthoField = field("Orthoimage (optional)", ortho);
   const roverField = field("Rover", rover);
   const group = `terrain-${Math.random().toString(36).slice(2, 9)}`;
   const synthetic = choice(group, "synthetic", "Synthetic", true);
+  const reused = choice(group, "existing", "Existing", false);
   const uploaded = choice(group, "upload", "Upload a DEM", false);
-  const terrainKind = el("fieldset", { class: "terrain-kind" }, el("legend", {}, "Terrain"), synthetic.row, uploaded.row);
+  const terrainKind = el("fieldset", { class: "terrain-kind" }, el("legend", {}, "Terrain"), synthetic.row, reused.row,
+    uploaded.row);
   // Shown only while files are being sent; its value is the fraction of the request body sent.
   const progress = el("progress", { "aria-label": "Upload progress", max: "1", value: "0" });
   progress.hidden = true;
   const create = el("button", { type: "submit" }, "Create plan");
   const form = el("form", { class: "card", "aria-label": "New plan" }, el("h2", {}, "New plan"), nameField.row,
-    terrainKind, seedField.row, demField.row, orthoField.row, progress, roverField.row, create);
+    terrainKind, seedField.row, existingField.row, demField.row, orthoField.row, progress, roverField.row, create);
   const listMessage = el("p", { class: "error", role: "alert" });
   const section = el("section", { "aria-label": "Plan list", class: "card" }, el("h2", {}, "Plans"), list, listMessage);
   root.replaceChildren(section, form);
@@ -52,7 +56,8 @@ export function mountPlanList(root: HTMLElement, { api }: AppContext): Panel & {
 
   const isUpload = () => uploaded.input.checked;
   const showKind = () => {
-    seedField.row.hidden = isUpload();
+    seedField.row.hidden = !synthetic.input.checked;
+    existingField.row.hidden = !reused.input.checked;
     demField.row.hidden = orthoField.row.hidden = !isUpload();
     // A hidden required input would block the synthetic form, so "required" follows the choice.
     dem.required = isUpload();
@@ -102,6 +107,7 @@ export function mountPlanList(root: HTMLElement, { api }: AppContext): Panel & {
   const render = (plans: Plan[], terrains: TerrainOut[]) => {
     plansShown = plans;
     terrainsById = new Map(terrains.map((t) => [t.id, t]));
+    showTerrains(terrains);
     list.replaceChildren(
       ...plans.map((p) =>
         el("li", {}, el("a", { href: `#/plans/${p.id}` }, el("strong", {}, p.name)),
@@ -126,6 +132,20 @@ export function mountPlanList(root: HTMLElement, { api }: AppContext): Panel & {
         if (alive) schedulePoll();
       }
     }, 1500);
+  };
+  /** The terrains a plan can be made on now, for the Existing choice (kept as chosen across refreshes). */
+  const showTerrains = (terrains: TerrainOut[]) => {
+    const chosen = existing.value;
+    const usable = terrains.filter((t) => t.status !== "failed");
+    existing.replaceChildren(...usable.map((t) => el("option", { value: String(t.id) },
+      `${t.name} (${t.kind}${t.status === "preparing" ? ", preparing" : ""})`)));
+    if (usable.some((t) => String(t.id) === chosen)) existing.value = chosen;
+  };
+  /** The synthetic terrain of this seed: an identical one if it exists (its files are prepared already), else a new one. */
+  const syntheticTerrain = async (seedValue: number): Promise<TerrainOut> => {
+    const same = [...terrainsById.values()].find((t) => t.kind === "synthetic" && t.status !== "failed"
+      && t.params.seed === seedValue && t.params.size_m === 100 && t.params.cell_size === 0.1);
+    return same ?? api.createSynthetic(seedValue, 100);
   };
   const refresh = async () => {
     const [plans, terrains] = await Promise.all([api.plans(), api.terrains()]);
@@ -171,7 +191,9 @@ export function mountPlanList(root: HTMLElement, { api }: AppContext): Panel & {
     let stage: "terrain" | "plan" = "terrain";
     const upload = isUpload();
     try {
-      const terrain = upload ? await uploadChosen() : await api.createSynthetic(Number(seed.value), 100);
+      const terrain = upload ? await uploadChosen()
+        : reused.input.checked ? terrainsById.get(Number(existing.value)) ?? await api.terrain(Number(existing.value))
+        : await syntheticTerrain(Number(seed.value));
       stage = "plan";
       await api.createPlan(name.value, terrain.id, rover.value);
       pending = null;

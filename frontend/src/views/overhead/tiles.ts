@@ -1,16 +1,20 @@
 // The terrain imagery under the vector layers: the ortho (or the hillshade synthesized from the DEM)
 // as 256² tiles of the terrain's own TileMatrixSet once the terrain is prepared (docs/tiles.md), or
-// the single overhead image of at most 2048 pixels over the bounds while it has no tiles. OpenLayers
-// loads the tile images by URL itself (same origin: the session cookie goes with them, and the
-// canvas stays readable); the TileMatrixSet JSON comes through api/ with the plan (the store's `tms`).
+// the single overhead image of at most 2048 pixels over the bounds while it has no tiles. The images
+// come through api/ (imageBlob), which the 3D view shares, so a tile or image both views want is
+// requested once; the TileMatrixSet JSON comes through api/ with the plan (the store's `tms`).
+import type ImageWrapper from "ol/Image";
+import type ImageTile from "ol/ImageTile";
 import ImageLayer from "ol/layer/Image";
 import type Layer from "ol/layer/Layer";
 import TileLayer from "ol/layer/Tile";
 import type Projection from "ol/proj/Projection";
 import ImageStatic from "ol/source/ImageStatic";
 import TileImage from "ol/source/TileImage";
+import TileState from "ol/TileState";
 import TileGrid from "ol/tilegrid/TileGrid";
 import type { Api, TerrainOut, TileMatrixSet, TilesInfo } from "../../api/client";
+import { imageBlob } from "../../api/heightTiles";
 import { terrainBounds } from "./map";
 import { gridOptions, tileUrl } from "./tileGrid";
 
@@ -24,7 +28,8 @@ export function finestResolution(t: TerrainOut): number {
 /** The single overhead image over the terrain's bounds (the fallback while there are no tiles). */
 export function staticLayer(api: Api, t: TerrainOut, projection: Projection): ImageLayer<ImageStatic> {
   return new ImageLayer({
-    source: new ImageStatic({ url: api.imageUrl(t.id), imageExtent: terrainBounds(t), projection }),
+    source: new ImageStatic({ url: api.imageUrl(t.id), imageExtent: terrainBounds(t), projection,
+      imageLoadFunction: (image, src) => fromBlob((image as ImageWrapper).getImage() as HTMLImageElement, src) }),
   });
 }
 
@@ -37,6 +42,9 @@ export function tiledLayer(t: TerrainOut, tiles: TilesInfo, tms: TileMatrixSet, 
     projection,
     tileGrid: new TileGrid({ ...grid, extent: terrainBounds(t), minZoom: tiles.minzoom }),
     tileUrlFunction: (coord) => tileUrl(tiles.image, layer, format, coord[0], coord[1], coord[2]),
+    // Through api/, so a tile the 3D view asks for too is requested once (imageBlob).
+    tileLoadFunction: (tile, src) => fromBlob((tile as ImageTile).getImage() as HTMLImageElement, src,
+      () => tile.setState(TileState.ERROR)),
     transition: 0, // tiles appear whole: a half-faded tile is neither what was there nor what is
   });
   // Below the finest zoom OpenLayers magnifies the finest tiles (overzoom) rather than asking for more.
@@ -52,4 +60,13 @@ export function baseLayer(api: Api, t: TerrainOut, tms: TileMatrixSet | null, pr
     // fall through to the single image
   }
   return staticLayer(api, t, projection);
+}
+
+/** Show the image at ``src`` in ``img``, fetched through api/ (one request for every view that wants it). */
+function fromBlob(img: HTMLImageElement, src: string, failed: () => void = () => img.dispatchEvent(new Event("error"))): void {
+  imageBlob(src).then((blob) => {
+    const url = URL.createObjectURL(blob);
+    img.addEventListener("load", () => URL.revokeObjectURL(url), { once: true });
+    img.src = url;
+  }, failed);
 }

@@ -4,7 +4,7 @@
 // draped where nothing finer is.
 import * as THREE from "three";
 import type { Api, Heights, TerrainOut } from "../../api/client";
-import { tileMatrixSet, type TilesInfo, tilesOf } from "../../api/heightTiles";
+import { imageBlob, tileMatrixSet, type TilesInfo, tilesOf } from "../../api/heightTiles";
 import { heightAt } from "../../state/heights";
 import { drapeHeight } from "./changes";
 import { ChunkedTerrain, gridOf, terrainCamera } from "./chunks";
@@ -43,7 +43,17 @@ export class SceneGround {
         on.changed();
       }, on.failed);
     } else {
-      const texture = this.texture = new THREE.TextureLoader().load(api.imageUrl(terrain.id), () => on.changed());
+      // Through api/'s imageBlob: the overhead view asks for the same image at the same moment, and it
+      // is requested once for both.
+      const texture = this.texture = new THREE.Texture();
+      void imageBlob(api.imageUrl(terrain.id)).then((blob) => createImageBitmap(blob, { imageOrientation: "flipY" }))
+        .then((bitmap) => {
+          if (!this.alive) { bitmap.close(); return; }
+          texture.image = bitmap;
+          texture.flipY = false; // flipped while decoded: an ImageBitmap is never flipped on upload
+          texture.needsUpdate = true;
+          on.changed();
+        }, on.failed);
       texture.colorSpace = THREE.NoColorSpace;
       texture.anisotropy = 1;
       texture.generateMipmaps = false; texture.minFilter = THREE.LinearFilter;
