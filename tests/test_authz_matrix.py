@@ -86,6 +86,13 @@ def body(**kwargs):
     return lambda w, _who: ({}, kwargs)
 
 
+def own_password(w, who):
+    """The caller's own password change: set to a known one by the admin first, then back to PASSWORD."""
+    if who != "none":
+        w.admin.patch(f"/api/users/{who}", json={"password": "a temporary password"}).raise_for_status()
+    return {}, {"json": {"current_password": "a temporary password", "new_password": PASSWORD}}
+
+
 def own_token(w, who):
     return {"token_id": w.token_of("viewer" if who == "none" else who)}, {}
 
@@ -107,6 +114,10 @@ MATRIX = {
                                                    lambda w, _: ({}, {"json": {"username": w.unique("new"),
                                                                                "password": PASSWORD,
                                                                                "role": "viewer"}})),
+    ("GET", "/api/users"):                        ("401 403 403 403 200 403 403", body()),
+    ("PATCH", "/api/users/{username}"):           ("401 403 403 403 200 403 403",
+                                                   lambda w, _: ({"username": "bystander"}, {"json": {"disabled": False}})),
+    ("POST", "/api/me/password"):                 ("401 200 200 200 200 200 200", own_password),
     ("POST", "/api/users/{username}/tokens"):     ("401 403 403 403 201 403 403",
                                                    lambda w, _: ({"username": "bystander"}, {"json": {}})),
     ("GET", "/api/rovers"):                       ("401 200 200 200 200 200 200", body()),

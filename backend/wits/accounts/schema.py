@@ -49,6 +49,36 @@ class User(BaseModel):
     role: Role
 
 
+class Account(User):
+    """An account as an admin sees it (``GET /api/users``)."""
+
+    disabled: bool
+    created_at: datetime
+
+
+class AccountChange(BaseModel):
+    """``PATCH /api/users/{username}`` (admin): any of a new global role, disabled or not, a new password.
+    Disabling an account or setting its password closes its browser sessions."""
+
+    model_config = ConfigDict(extra="forbid")
+    role: Role | None = None
+    disabled: bool | None = None
+    password: str | None = Field(None, min_length=10, max_length=200)
+
+
+class PasswordChange(BaseModel):
+    """``POST /api/me/password``: the current password, and the new one (10 characters or more)."""
+
+    model_config = ConfigDict(extra="forbid")
+    current_password: str = Field(min_length=1, max_length=200)
+    new_password: str = Field(min_length=10, max_length=200)
+
+
+class PasswordChanged(BaseModel):
+    changed: bool
+    sessions_closed: int = Field(description="the other browser sessions of this account, now closed")
+
+
 UserOut = User  # its former name
 
 

@@ -7,7 +7,7 @@ from sqlalchemy import func, select
 from sqlalchemy.orm import Session, joinedload
 
 from ..accounts import hash_password, hash_token, needs_rehash, new_api_token, new_secret, verify_password
-from ..errors import AlreadyExistsError
+from ..errors import AlreadyExistsError, ForbiddenError, InputError, NotFoundError
 from .values import storable
 from .models import ApiToken, LoginSession, User, utcnow
 
@@ -114,3 +114,53 @@ def close_session(db: Session, secret: str) -> None:
     record = db.scalar(select(LoginSession).where(LoginSession.session_hash == hash_token(secret)))
     if record is not None:
         db.delete(record)
+
+
+def list_users(db: Session) -> list[User]:
+    return list(db.scalars(select(User).order_by(User.username)))
+
+
+def close_sessions(db: Session, user: User, keep_secret: str | None = None) -> int:
+    """Close the user's browser sessions but the one of ``keep_secret``; returns how many were closed."""
+    keep = hash_token(keep_secret) if keep_secret else None
+    closed = 0
+    for record in db.scalars(select(LoginSession).where(LoginSession.user_id == user.id)):
+        if record.session_hash != keep:
+            db.delete(record)
+            closed += 1
+    return closed
+
+
+def set_password(db: Session, user: User, password: str) -> None:
+    user.password_hash = hash_password(password)
+
+
+def change_password(db: Session, user: User, current: str, new: str, keep_secret: str | None) -> int:
+    """The user's own password change: ``current`` must be right (an InputError naming
+    ``current_password`` if not); every other browser session of theirs is closed. Returns how many."""
+    if not verify_password(current, user.password_hash):
+        raise InputError("that is not your current password", field="current_password")
+    if new == current:
+        raise InputError("the new password is the current one", field="new_password")
+    set_password(db, user, new)
+    return close_sessions(db, user, keep_secret)
+
+
+def change_account(db: Session, admin: User, username: str, role=None, disabled=None, password=None) -> User:
+    """An admin's change of another account (global role, disabled, a new password). An admin cannot
+    demote or disable themselves (another admin can), so a team never locks out its last admin by a
+    slip. Disabling or a new password closes the account's browser sessions."""
+    user = get_user(db, username)
+    if user is None:
+        raise NotFoundError(f"no user {username!r}", field="username")
+    if user.id == admin.id and ((role is not None and role != "admin") or disabled):
+        raise ForbiddenError("you cannot demote or disable your own account; another admin can", field="username")
+    if role is not None:
+        user.role = role
+    if disabled is not None:
+        user.disabled = disabled
+    if password is not None:
+        set_password(db, user, password)
+    if disabled or password is not None:
+        close_sessions(db, user)
+    return user

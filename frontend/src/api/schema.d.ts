@@ -151,6 +151,28 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/me/password": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Change My Password
+         * @description Change your own password (the current one is required: 422 naming ``current_password`` if wrong).
+         *     Your browser sessions elsewhere are closed; this one stays. API tokens are not touched: revoke
+         *     them under ``/api/me/tokens``.
+         */
+        post: operations["change_my_password_api_me_password_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/me/tokens": {
         parameters: {
             query?: never;
@@ -847,7 +869,11 @@ export interface paths {
             path?: never;
             cookie?: never;
         };
-        get?: never;
+        /**
+         * List Users
+         * @description Every account, by name (admin).
+         */
+        get: operations["list_users_api_users_get"];
         put?: never;
         /** Create User */
         post: operations["create_user_api_users_post"];
@@ -855,6 +881,28 @@ export interface paths {
         options?: never;
         head?: never;
         patch?: never;
+        trace?: never;
+    };
+    "/api/users/{username}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        /**
+         * Change User
+         * @description Change an account's global role, disable or enable it, or set a new password (admin). Disabling it
+         *     or a new password closes its browser sessions; a disabled account's API tokens are refused too.
+         *     An admin cannot demote or disable their own account (403).
+         */
+        patch: operations["change_user_api_users__username__patch"];
         trace?: never;
     };
     "/api/users/{username}/tokens": {
@@ -878,6 +926,39 @@ export interface paths {
 export type webhooks = Record<string, never>;
 export interface components {
     schemas: {
+        /**
+         * Account
+         * @description An account as an admin sees it (``GET /api/users``).
+         */
+        Account: {
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /** Disabled */
+            disabled: boolean;
+            /**
+             * Role
+             * @enum {string}
+             */
+            role: "viewer" | "scientist" | "planner" | "admin";
+            /** Username */
+            username: string;
+        };
+        /**
+         * AccountChange
+         * @description ``PATCH /api/users/{username}`` (admin): any of a new global role, disabled or not, a new password.
+         *     Disabling an account or setting its password closes its browser sessions.
+         */
+        AccountChange: {
+            /** Disabled */
+            disabled?: boolean | null;
+            /** Password */
+            password?: string | null;
+            /** Role */
+            role?: ("viewer" | "scientist" | "planner" | "admin") | null;
+        };
         /** Axle */
         Axle: {
             /** X */
@@ -1488,6 +1569,26 @@ export interface components {
             expires_at?: string | null;
             /** Token */
             token: string;
+        };
+        /**
+         * PasswordChange
+         * @description ``POST /api/me/password``: the current password, and the new one (10 characters or more).
+         */
+        PasswordChange: {
+            /** Current Password */
+            current_password: string;
+            /** New Password */
+            new_password: string;
+        };
+        /** PasswordChanged */
+        PasswordChanged: {
+            /** Changed */
+            changed: boolean;
+            /**
+             * Sessions Closed
+             * @description the other browser sessions of this account, now closed
+             */
+            sessions_closed: number;
         };
         /** PivotXZ */
         PivotXZ: {
@@ -3036,6 +3137,36 @@ export interface operations {
             422: components["responses"]["UnprocessableEntity"];
         };
     };
+    change_my_password_api_me_password_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["PasswordChange"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["PasswordChanged"];
+                };
+            };
+            400: components["responses"]["BadRequest"];
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            413: components["responses"]["RequestEntityTooLarge"];
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
     my_tokens_api_me_tokens_get: {
         parameters: {
             query?: never;
@@ -4475,6 +4606,29 @@ export interface operations {
             422: components["responses"]["UnprocessableEntity"];
         };
     };
+    list_users_api_users_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Account"][];
+                };
+            };
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
     create_user_api_users_post: {
         parameters: {
             query?: never;
@@ -4510,6 +4664,38 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorOut"];
                 };
             };
+            413: components["responses"]["RequestEntityTooLarge"];
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
+    change_user_api_users__username__patch: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                username: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["AccountChange"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Account"];
+                };
+            };
+            400: components["responses"]["BadRequest"];
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
             413: components["responses"]["RequestEntityTooLarge"];
             422: components["responses"]["UnprocessableEntity"];
         };

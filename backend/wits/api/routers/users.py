@@ -1,11 +1,44 @@
-from fastapi import APIRouter, Depends
+from typing import Annotated
 
-from ...accounts.schema import IssuedToken, NewToken, Revoked, Token, TokenIn, User, UserIn
+from fastapi import APIRouter, Depends, Request
+
+from ...accounts.schema import (Account, AccountChange, IssuedToken, NewToken, PasswordChange, PasswordChanged,
+                                Revoked, Token, TokenIn, User, UserIn)
 from ...errors import NotFoundError
 from ...storage import accounts as users
-from ..deps import CurrentUser, DbSession, require
+from ...storage.models import User as UserRecord
+from ..deps import SESSION_COOKIE, CurrentUser, DbSession, require
 
 router = APIRouter(tags=["accounts"])
+Admin = Annotated[UserRecord, Depends(require("admin"))]
+
+
+def _account(user) -> Account:
+    return Account(username=user.username, role=user.role, disabled=user.disabled, created_at=user.created_at)
+
+
+@router.get("/api/users")
+def list_users(db: DbSession, _admin: Admin) -> list[Account]:
+    """Every account, by name (admin)."""
+    return [_account(u) for u in users.list_users(db)]
+
+
+@router.patch("/api/users/{username}")
+def change_user(username: str, data: AccountChange, db: DbSession, admin: Admin) -> Account:
+    """Change an account's global role, disable or enable it, or set a new password (admin). Disabling it
+    or a new password closes its browser sessions; a disabled account's API tokens are refused too.
+    An admin cannot demote or disable their own account (403)."""
+    return _account(users.change_account(db, admin, username, data.role, data.disabled, data.password))
+
+
+@router.post("/api/me/password")
+def change_my_password(data: PasswordChange, db: DbSession, user: CurrentUser, request: Request) -> PasswordChanged:
+    """Change your own password (the current one is required: 422 naming ``current_password`` if wrong).
+    Your browser sessions elsewhere are closed; this one stays. API tokens are not touched: revoke
+    them under ``/api/me/tokens``."""
+    closed = users.change_password(db, user, data.current_password, data.new_password,
+                                   request.cookies.get(SESSION_COOKIE))
+    return PasswordChanged(changed=True, sessions_closed=closed)
 
 
 @router.post("/api/users", status_code=201, dependencies=[Depends(require("admin"))],
