@@ -4,12 +4,14 @@ import "./styles.css";
 import { Api } from "./api/client";
 import { mountPlanView } from "./app/planView";
 import { mountRevisionView } from "./app/revisionView";
+import { mountAccount } from "./panels/account";
+import { mountAdmin } from "./panels/admin";
 import { mountLogin } from "./panels/login";
 import { mountPlanImport } from "./panels/planImport";
 import { mountPlanList } from "./panels/planList";
 import type { AppContext } from "./state/context";
 import { Store } from "./state/store";
-import type { Panel } from "./ui/dom";
+import { el, type Panel } from "./ui/dom";
 
 const ctx: AppContext = { api: new Api(), store: new Store() };
 const { api, store } = ctx;
@@ -38,9 +40,15 @@ function show(): void {
     await api.logout();
     store.set({ session: null });
   });
-  who.append(`${session.username} (${session.role}) `, logout);
+  const links = [el("a", { href: "#/" }, "Plans"), el("a", { href: "#/account" }, "Account"),
+    ...(session.role === "admin" ? [el("a", { href: "#/admin" }, "Admin")] : [])];
+  who.append(el("nav", { class: "top-links", "aria-label": "Pages" }, ...links), `${session.username} (${session.role}) `, logout);
   const route = store.get().route;
-  if (route.name === "plan" || route.name === "revision") {
+  if (route.name === "account") {
+    current = mountAccount(app, ctx);
+  } else if (route.name === "admin" && session.role === "admin") {
+    current = mountAdmin(app, ctx);
+  } else if (route.name === "plan" || route.name === "revision") {
     const pending = route.name === "plan" ? mountPlanView(app, ctx, route.id)
       : mountRevisionView(app, ctx, route.id, route.revision);
     current = { dispose: () => void pending.then((panel) => panel.dispose()) };
@@ -53,7 +61,9 @@ function routeFromHash(): void {
   const plan = /^#\/plans\/(\d+)$/.exec(location.hash);
   const past = /^#\/plans\/(\d+)\/revisions\/(\d+)$/.exec(location.hash);
   store.set({ route: plan ? { name: "plan", id: Number(plan[1]) }
-    : past ? { name: "revision", id: Number(past[1]), revision: Number(past[2]) } : { name: "plans" } });
+    : past ? { name: "revision", id: Number(past[1]), revision: Number(past[2]) }
+    : location.hash === "#/account" ? { name: "account" } : location.hash === "#/admin" ? { name: "admin" }
+    : { name: "plans" } });
 }
 window.addEventListener("hashchange", routeFromHash);
 

@@ -34,7 +34,7 @@ OVERFLOWING = """() => {
 
 @pytest.fixture(scope="module")
 def server(request):
-    return server_with_users(request, lia="planner")
+    return server_with_users(request, lia="planner", lay_admin="admin")
 
 
 def boxes(page):
@@ -86,12 +86,18 @@ def test_the_views_keep_their_size_and_scale_as_the_plan_fills_in(server, browse
 
 
 @pytest.mark.parametrize("width, height", SIZES, ids=["1280x720", "2560x1440"])
-def test_the_plan_list_fits(server, browser, width, height):
+def test_the_plan_list_the_account_and_the_admin_page_fit(server, browser, width, height):
     from ui import log_in
 
     page = browser.new_page(viewport={"width": width, "height": height})
     page.goto(server.url)
-    log_in(page, "lia")
+    log_in(page, "lay_admin")
     expect(page.get_by_role("list", name="Plans")).to_contain_text("First drive")
     assert_fits(page, f"{width}x{height}, plan list")
+    page.get_by_role("link", name="Account").click()
+    expect(page.get_by_role("button", name="Create token")).to_be_visible()
+    assert_fits(page, f"{width}x{height}, account")
+    page.get_by_role("link", name="Admin").click()
+    expect(page.get_by_role("table", name="Users")).to_contain_text("lay_admin")
+    assert_fits(page, f"{width}x{height}, admin")
     page.close()

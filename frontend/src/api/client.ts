@@ -134,6 +134,26 @@ export class Api {
 
   plans = () => this.request<Plan[]>("GET", "/api/plans");
   terrains = () => this.request<TerrainOut[]>("GET", "/api/terrains");
+  // Accounts (docs/security.md): one's own password and tokens; an admin's users and plan members.
+  changePassword = (current: string, next: string) =>
+    this.request<Schemas["PasswordChanged"]>("POST", "/api/me/password", { current_password: current, new_password: next });
+  myTokens = () => this.request<Schemas["Token"][]>("GET", "/api/me/tokens");
+  createToken = (name: string, expiresInDays: number | null) => this.request<Schemas["NewToken"]>("POST", "/api/me/tokens",
+    { name, ...(expiresInDays === null ? {} : { expires_in_days: expiresInDays }) });
+  revokeToken = (id: number) => this.request<Schemas["Revoked"]>("DELETE", `/api/me/tokens/${id}`);
+  users = () => this.request<Schemas["Account"][]>("GET", "/api/users");
+  createUser = (username: string, password: string, role: string) =>
+    this.request<Schemas["User"]>("POST", "/api/users", { username, password, role });
+  changeUser = (username: string, change: Schemas["AccountChange"]) =>
+    this.request<Schemas["Account"]>("PATCH", `/api/users/${encodeURIComponent(username)}`, change);
+  issueToken = (username: string, name: string, expiresInDays: number | null) =>
+    this.request<Schemas["IssuedToken"]>("POST", `/api/users/${encodeURIComponent(username)}/tokens`,
+      { name, ...(expiresInDays === null ? {} : { expires_in_days: expiresInDays }) });
+  members = (planId: number) => this.request<Schemas["Member"][]>("GET", `/api/plans/${planId}/members`);
+  setMember = (planId: number, username: string, role: string) =>
+    this.request<Schemas["Member"]>("PUT", `/api/plans/${planId}/members/${encodeURIComponent(username)}`, { role });
+  removeMember = (planId: number, username: string) =>
+    this.request<Schemas["MemberRemoved"]>("DELETE", `/api/plans/${planId}/members/${encodeURIComponent(username)}`);
   rovers = () => this.request<RoverGeometry[]>("GET", "/api/rovers");
   createSynthetic = (seed: number, sizeM: number) =>
     this.request<TerrainOut>("POST", "/api/terrains/synthetic", { seed, size_m: sizeM, name: `Synthetic (seed ${seed})` });

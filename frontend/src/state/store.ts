@@ -27,7 +27,8 @@ export interface PlanView {
 
 export interface AppState {
   session: { username: string; role: string } | null;
-  route: { name: "plans" } | { name: "plan"; id: number } | { name: "revision"; id: number; revision: number };
+  route: { name: "plans" } | { name: "account" } | { name: "admin" } | { name: "plan"; id: number }
+    | { name: "revision"; id: number; revision: number };
   view: PlanView | null;
 }
 
