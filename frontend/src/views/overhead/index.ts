@@ -22,7 +22,9 @@ export function mountOverhead(root: HTMLElement, ctx: PlanContext): Panel {
   const { api, store, playback } = ctx;
   let view = store.get().view!;
   // The map's element is what people and tests see as the view: its box is the map's canvas.
-  const target = el("div", { class: "map", tabindex: "0", role: "img", "aria-label": "Overhead view of the terrain" });
+  const target = el("div", { class: "map", tabindex: "0", role: "img", "aria-label": "Overhead view of the terrain",
+    "aria-keyshortcuts": "Enter ArrowUp ArrowDown ArrowLeft ArrowRight + -",
+    "aria-description": "arrow keys pan, + and - zoom; in Add hazard or Add waypoints mode Enter acts at the centre" });
   const readout = el("div", { class: "readout", "data-testid": "cursor-readout" }, "move over the terrain");
   const wrap = el("div", { class: "overhead", "data-testid": "overhead-view", "data-ready": "false" }, target, readout);
   root.append(wrap);

@@ -64,6 +64,22 @@ export function addEditing(map: Map, layers: OverheadLayers, ctx: PlanContext): 
     else void history.run(editWaypoints(ctx, (list) => [...list, action.append]));
   });
 
+  // The keyboard's click: Enter (or Space) on the focused map in Add hazard or Add waypoints mode acts at
+  // the map's centre, which the arrow keys move (OpenLayers' keyboard pan); the Hazard window then
+  // takes typed coordinates as well.
+  const target = map.getTargetElement()!;
+  const onKey = (e: KeyboardEvent) => {
+    const mode = view().mode;
+    if ((e.key !== "Enter" && e.key !== " ") || mode === "pan" || view().editing) return;
+    const centre = map.getView().getCenter();
+    if (!centre) return;
+    e.preventDefault();
+    const action = clickAction(mode, { x: centre[0], y: centre[1] });
+    if ("openHazardAt" in action) store.view({ editing: { hazard: null, ...action.openHazardAt } });
+    else void history.run(editWaypoints(ctx, (list) => [...list, action.append]));
+  };
+  target.addEventListener("keydown", onKey);
+
   const select = new Select({ layers: [layers.hazardLayer, layers.suggestionLayer], condition: click, style: null, hitTolerance: 4 });
   select.on("select", (e) => {
     const f = e.selected[0];
@@ -140,6 +156,7 @@ export function addEditing(map: Map, layers: OverheadLayers, ctx: PlanContext): 
     setMode: (mode) => { for (const [name, i] of all) i.setActive(isActive(name, mode)); },
     dispose: () => {
       previewer.stop();
+      target.removeEventListener("keydown", onKey);
       layers.route.getGeometry()!.un("change", followRoute);
       for (const [, i] of all) map.removeInteraction(i);
     },
