@@ -101,3 +101,33 @@ def test_the_plan_list_the_account_and_the_admin_page_fit(server, browser, width
     expect(page.get_by_role("table", name="Users")).to_contain_text("lay_admin")
     assert_fits(page, f"{width}x{height}, admin")
     page.close()
+
+
+SKY_ROWS = """() => {
+  const c = document.querySelector('[data-testid=scene-3d] canvas');
+  const gl = c.getContext('webgl2');
+  const px = new Uint8Array(c.width * c.height * 4);
+  gl.readPixels(0, 0, c.width, c.height, gl.RGBA, gl.UNSIGNED_BYTE, px);
+  let empty = 0;
+  for (let y = 0; y < c.height; y++) {
+    let all = true;
+    for (let x = 0; x < c.width && all; x++) {
+      const i = 4 * (y * c.width + x);
+      all = Math.abs(px[i] - 26) < 3 && Math.abs(px[i + 1] - 19) < 3 && Math.abs(px[i + 2] - 16) < 3;
+    }
+    if (all) empty++;
+  }
+  return [empty, c.height];
+}"""
+
+
+@pytest.mark.parametrize("width, height", SIZES, ids=["1280x720", "2560x1440"])
+def test_the_3d_view_frames_the_terrain_not_the_sky(server, browser, width, height):
+    plan = make_plan(server, f"Layout sky {width}", [(10, 10), (60, 50)])
+    page = browser.new_page(viewport={"width": width, "height": height})
+    open_plan(page, server, "lia", plan["name"])
+    expect(page.get_by_test_id("scene-3d")).to_have_attribute("data-ready", "true", timeout=60_000)
+    page.wait_for_timeout(500)
+    empty, rows = page.evaluate(SKY_ROWS)
+    assert empty / rows < 0.05, f"{empty} of {rows} pixel rows are background"
+    page.close()

@@ -11,7 +11,7 @@ import { DrapeThrottle, FrameRequests, heightsArrived, isReady } from "./changes
 import { SceneGround, worldFrame } from "./ground";
 import { disposeTree, Drapes } from "./overlays";
 import { RoverRig } from "./roverRig";
-import { createStage, fitStage, pickHazards } from "./stage";
+import { createStage, fitStage, frameTerrain, pickHazards } from "./stage";
 
 export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanContext): Panel {
   const follow = el("button", { type: "button", "aria-pressed": "false", class: "secondary" }, "Follow camera");
@@ -32,7 +32,8 @@ export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanCo
     coarseLoaded: () => { followCamera(); sync(true); },
     failed: () => wrap.append(el("p", { class: "problem" }, "The terrain heights cannot be loaded.")),
   });
-  const drapes = new Drapes(scene, origin, Math.max(0.25, size / 600));
+  // Wide enough to read at the framed zoom (about 2 px a metre on a 100 m terrain in a 500 px view).
+  const drapes = new Drapes(scene, origin, Math.max(0.5, size / 120));
   const rover = new RoverRig(stage, origin);
   const drape = new DrapeThrottle();
   let drawn = 0, drapeTimer = 0;
@@ -81,7 +82,16 @@ export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanCo
   controls.addEventListener("change", requestRender);
   pickHazards(stage, () => drapes.hazards, (id) => view.hazards.find((h) => h.id === id),
     (hazard) => store.view({ editing: { hazard, x: hazard.x, y: hazard.y } }));
-  const observer = new ResizeObserver(() => { fitStage(stage, wrap); requestRender(); });
+  // The terrain framed at first and on each resize until the user moves the camera.
+  let moved = false;
+  controls.addEventListener("start", () => { moved = true; });
+  const relief = (() => { const zr = (view.terrain.info as { z_range?: [number, number] }).z_range;
+    return zr ? zr[1] - zr[0] : 0; })();
+  const observer = new ResizeObserver(() => {
+    fitStage(stage, wrap);
+    if (!moved && !rover.following) frameTerrain(stage, size, relief);
+    requestRender();
+  });
   observer.observe(wrap);
   const loadRover = () => { if (rover.load(view.rover)) placeRover(); };
   const unsubscribeStore = store.subscribe((state) => {
@@ -95,6 +105,7 @@ export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanCo
   const unsubscribeClock = playback.subscribe(placeRover);
   loadRover();
   fitStage(stage, wrap);
+  frameTerrain(stage, size, relief);
   requestRender();
   return {
     dispose: () => {
