@@ -95,8 +95,11 @@ def test_seeking_moves_the_rover_in_3d_but_not_the_camera(page):
 
 def test_follow_camera_keeps_the_rover_in_view(page):
     follow = page.get_by_role("button", name="Follow camera")
-    follow.click()
-    expect(follow).to_have_attribute("aria-pressed", "true")
+    expect(follow).to_have_attribute("aria-pressed", "true")  # on by default: it joins the rover on Play
+    page.get_by_role("combobox", name="Playback speed").select_option("20")
+    page.get_by_role("button", name="Play").click()
+    page.wait_for_function("() => Number(document.querySelector('input[aria-label=\"Playback position\"]').value) > 5")
+    page.get_by_role("button", name="Pause").click()
     seek_and_render(page, 30)
     a = scene_pixels(page)
     seek_and_render(page, 50)
@@ -104,6 +107,14 @@ def test_follow_camera_keeps_the_rover_in_view(page):
     changed = sum(1 for i in range(0, len(a), 4) if abs(a[i] - b[i]) > 30)
     assert changed > len(a) // 4 * 0.05  # the whole view moved along with the rover
     screenshot(page.get_by_test_id("scene-3d"), "scene-3d-follow")
+    follow.click()  # off: the camera stays where it is while the rover moves on
+    expect(follow).to_have_attribute("aria-pressed", "false")
+    seek_and_render(page, 40)
+    c = scene_pixels(page)
+    seek_and_render(page, 45)
+    d = scene_pixels(page)
+    moved = sum(1 for i in range(0, len(c), 4) if abs(c[i] - d[i]) > 30)
+    assert moved < len(c) // 4 * 0.05, moved
 
 
 def test_a_path_check_row_and_a_plot_click_seek_playback(page):

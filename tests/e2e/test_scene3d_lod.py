@@ -157,6 +157,8 @@ def test_with_an_ortho_the_rovers_ground_drapes_the_orthos_finest_tiles(tmp_path
     assert not [u for u in requested if "/hillshade/" in u]
     screenshot(page.get_by_test_id("scene-3d"), "scene-3d-lod-ortho")
     before = int(stats(page)["frames"])
-    page.get_by_role("button", name="Follow camera").click()  # close to the rover: 1 m checks, crisp, no seams
+    follow = page.get_by_role("button", name="Follow camera")  # on by default, joining the rover on Play:
+    follow.click()  # off, and on again: close to the rover now (1 m checks, crisp, no seams)
+    follow.click()
     settle(page, tiles["height_zoom"], before)
     screenshot(page.get_by_test_id("scene-3d"), "scene-3d-lod-ortho-near")

@@ -14,7 +14,7 @@ import { RoverRig } from "./roverRig";
 import { createStage, fitStage, frameTerrain, pickHazards } from "./stage";
 
 export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanContext): Panel {
-  const follow = el("button", { type: "button", "aria-pressed": "false", class: "secondary" }, "Follow camera");
+  const follow = el("button", { type: "button", "aria-pressed": "true", class: "secondary" }, "Follow camera");
   const wrap = el("div", { class: "scene3d", "data-testid": "scene-3d", "data-ready": "false", "data-frames": "0" }, follow);
   root.append(wrap);
   let view = store.get().view!;
@@ -89,7 +89,7 @@ export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanCo
     return zr ? zr[1] - zr[0] : 0; })();
   const observer = new ResizeObserver(() => {
     fitStage(stage, wrap);
-    if (!moved && !rover.following) frameTerrain(stage, size, relief);
+    if (!moved && !rover.engaged) frameTerrain(stage, size, relief);
     requestRender();
   });
   observer.observe(wrap);
@@ -102,7 +102,10 @@ export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanCo
     if (arrived) { ground.setFine(view.heights!); followCamera(); }
     sync(arrived); // re-drape the path and hazards on the finer surface
   });
-  const unsubscribeClock = playback.subscribe(placeRover);
+  const unsubscribeClock = playback.subscribe((p) => {
+    if (p.playing && rover.following && !rover.engaged) rover.engage(); // the drive is played: join the rover
+    placeRover();
+  });
   loadRover();
   fitStage(stage, wrap);
   frameTerrain(stage, size, relief);

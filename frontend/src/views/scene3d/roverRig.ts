@@ -1,6 +1,8 @@
 // The rover in the scene and the follow camera: the model is rebuilt only for another geometry,
 // posed at the playback position, and when following, the camera is carried along with it so that
-// the user can still orbit around the rover.
+// the user can still orbit around the rover. Following is on by default: the camera joins the rover
+// when the drive is played (before that the view shows the whole terrain), or at once when the user
+// turns it on.
 import type * as THREE from "three";
 import type { RoverGeometry } from "../../api/client";
 import type { Pose } from "../../state/samples";
@@ -11,7 +13,8 @@ import type { Stage } from "./stage";
 
 export class RoverRig {
   model: RoverModel | null = null;
-  following = false;
+  following = true; // the user's choice (the Follow camera button)
+  engaged = false; // the camera is with the rover now
   private geometry: RoverGeometry | null = null;
 
   constructor(private stage: Stage, private origin: THREE.Vector3) {}
@@ -32,7 +35,7 @@ export class RoverRig {
     if (!m) return;
     const before = m.root.position.clone();
     m.setPose(pose, this.origin);
-    if (!this.following || !pose) return;
+    if (!this.engaged || !pose) return;
     const { camera, controls } = this.stage;
     camera.position.add(m.root.position.clone().sub(before));
     controls.target.copy(m.root.position);
@@ -42,14 +45,20 @@ export class RoverRig {
   /** Turn the follow camera on or off; on, it starts behind the rover, looking at it. */
   toggleFollow(): boolean {
     this.following = !this.following;
-    const m = this.model;
-    if (this.following && m?.root.visible) {
-      const { camera, controls } = this.stage;
-      camera.position.set(...behindRover(m.root.position, m.root.rotation.z, m.span));
-      controls.target.copy(m.root.position);
-      controls.update();
-    }
+    if (this.following) this.engage();
+    else this.engaged = false;
     return this.following;
+  }
+
+  /** Put the camera behind the rover, looking at it, and carry it along from now on. */
+  engage(): void {
+    const m = this.model;
+    if (!m?.root.visible) return;
+    const { camera, controls } = this.stage;
+    camera.position.set(...behindRover(m.root.position, m.root.rotation.z, m.span));
+    controls.target.copy(m.root.position);
+    controls.update();
+    this.engaged = true;
   }
 
   /** Where the rover stands, in terrain coordinates (null while it is not shown). */
