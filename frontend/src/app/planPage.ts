@@ -8,6 +8,7 @@ import { mountPlaybackBar } from "../panels/playbackBar";
 import { mountPose } from "../panels/pose";
 import type { AppContext, PlanContext } from "../state/context";
 import { el, Panel } from "../ui/dom";
+import { mountCloseup } from "../views/closeup";
 import { mountOverhead } from "../views/overhead";
 import { mountPlots } from "../views/plots";
 import { mountScene3d } from "../views/scene3d";
@@ -42,8 +43,8 @@ export function mountPlanPage(root: HTMLElement, ctx: PlanContext, title: string
   const side = el("div", { class: "side" });
   const layout = el("div", { class: "plan" }, head, el("div", { class: "views" }, overheadStage, sceneStage), bottom, side);
   root.replaceChildren(layout);
-  const panels: Panel[] = [mountOverhead(overheadStage, ctx), mountScene3d(sceneStage, ctx), mountPlaybackBar(bottom, ctx),
-    mountPathCheck(side, ctx)];
+  const panels: Panel[] = [mountOverhead(overheadStage, ctx), mountScene3d(sceneStage, ctx), mountCloseup(sceneStage, ctx),
+    mountPlaybackBar(bottom, ctx), mountPathCheck(side, ctx)];
   bottom.append(poseAndPlots);
   panels.push(mountPose(poseAndPlots, ctx), mountPlots(poseAndPlots, ctx));
   const unsubscribeRover = followRover(ctx);

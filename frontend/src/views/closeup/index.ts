@@ -1,0 +1,86 @@
+// The "Rover close-up": the articulated rover at the playback position, big, from its left side and
+// from behind, over the ground profile under its wheels, with the pitch, roll, rocker and bogie
+// angles labelled; a label whose limit the pose exceeds is red. An inset over the 3D view (same
+// clock, same store), drawn as SVG: it is a diagram, so it needs no WebGL.
+import type { RoverGeometry } from "../../api/client";
+import type { PlanContext } from "../../state/context";
+import { heightAt } from "../../state/heights";
+import { type Pose, poseAt } from "../../state/samples";
+import { el, Panel } from "../../ui/dom";
+import { backView, LIMIT_OF, sideView, type XZ } from "./linkage";
+
+const NS = "http://www.w3.org/2000/svg";
+const svg = (tag: string, attrs: Record<string, string | number>, ...children: Node[]) => {
+  const node = document.createElementNS(NS, tag);
+  for (const [k, v] of Object.entries(attrs)) node.setAttribute(k, String(v));
+  node.append(...children);
+  return node;
+};
+const line = (points: XZ[]) => points.map(([x, z]) => `${x.toFixed(3)},${(-z).toFixed(3)}`).join(" ");
+
+export function mountCloseup(root: HTMLElement, { store, playback }: PlanContext): Panel {
+  const side = svg("svg", { role: "img", "aria-label": "The rover from its left side" });
+  const back = svg("svg", { role: "img", "aria-label": "The rover from behind" });
+  const labels = el("p", { class: "closeup-labels" });
+  const section = el("section", { class: "closeup", "aria-label": "Rover close-up", "data-testid": "rover-closeup" },
+    side as unknown as HTMLElement, back as unknown as HTMLElement, labels);
+  root.append(section);
+
+  const render = () => {
+    const view = store.get().view;
+    const columns = view?.simulation?.samples;
+    const pose = columns ? poseAt(columns, playback.get().s) : null;
+    section.hidden = !pose || !view?.rover;
+    if (!pose || !view?.rover) return;
+    const g = view.rover;
+    // The ground under the left wheels along the heading, and across under the middle axles.
+    const ground = (u: number, v: number) => {
+      const h = (pose.heading * Math.PI) / 180; // compass: 0 north, 90 east
+      const fx = Math.sin(h), fy = Math.cos(h); // forward
+      const x = pose.x + fx * u + fy * v, y = pose.y + fy * u - fx * v; // v: to the left
+      const z = heightAt(view.heights, x, y);
+      return z === null ? null : z - pose.z;
+    };
+    draw(side, g, sideView(g, pose), (u) => ground(u, g.wheels.front.y), "side");
+    draw(back, g, backView(g, pose), (u) => ground(0, -u), "back");
+    labels.replaceChildren(...label(pose));
+  };
+  const unsubscribeStore = store.subscribe(render);
+  const unsubscribeClock = playback.subscribe(render);
+  render();
+  return { dispose: () => { unsubscribeStore(); unsubscribeClock(); section.remove(); } };
+}
+
+/** One drawing: the ground profile, then the body, links and wheels, fitted to the rover's size. */
+function draw(target: SVGElement, g: RoverGeometry, shape: { body: XZ[]; wheels: XZ[]; rocker?: XZ[]; bogie?: XZ[] },
+  groundAt: (u: number) => number | null, kind: "side" | "back"): void {
+  const r = g.wheel_radius;
+  const span = kind === "side" ? Math.max(-g.wheels.rear.x, g.wheels.front.x) + 2 * r
+    : Math.max(g.wheels.middle.y, g.body.y_half) + 2 * r;
+  const top = g.body.z_top + 0.4, bottom = Math.min(...shape.wheels.map(([, z]) => z)) - 2 * r;
+  target.setAttribute("viewBox", `${-span} ${-top} ${2 * span} ${top - bottom}`);
+  const profile: XZ[] = [];
+  for (let i = 0; i <= 60; i++) {
+    const u = -span + (2 * span * i) / 60, z = groundAt(u);
+    if (z !== null) profile.push([u, z]);
+  }
+  const parts: Node[] = [];
+  if (profile.length > 1) {
+    parts.push(svg("polygon", { class: "ground", points: line([...profile, [span, bottom], [-span, bottom]]) }));
+  }
+  parts.push(svg("polygon", { class: "body", points: line(shape.body), "data-part": "body" }));
+  for (const link of [shape.rocker, shape.bogie]) {
+    if (link) parts.push(svg("polyline", { class: "link", points: line(link), "stroke-width": r / 4 }));
+  }
+  for (const [x, z] of shape.wheels) parts.push(svg("circle", { class: "wheel", cx: x, cy: -z, r, "stroke-width": r / 6 }));
+  target.replaceChildren(...parts);
+}
+
+/** The labelled angles; red where the pose exceeds the limit behind them. */
+function label(pose: Pose): HTMLElement[] {
+  const rows: [string, string, number][] = [["pitch", "pitch", pose.pitch], ["roll", "roll", pose.roll],
+    ["rocker", "rocker", pose.rockerLeft], ["bogie", "bogie L", pose.bogieLeft], ["bogie", "bogie R", pose.bogieRight]];
+  return rows.map(([limit, name, value]) => el("span", {
+    class: pose.flags.includes(LIMIT_OF[limit]) ? "over-limit" : "",
+  }, `${name} ${value.toFixed(1)}°`));
+}
