@@ -6,20 +6,12 @@ from contextlib import contextmanager
 import httpx
 import pytest
 
-from server import shared_server
+from server import shared_plan_fixtures
 
 PASSWORD = "an accounts password"
 
 
-@pytest.fixture(scope="module", params=["sqlite", "postgresql"])
-def server(request):
-    return shared_server(request, request.param)
-
-
-@pytest.fixture(scope="module")
-def admin(server):
-    with server.client() as c:
-        yield c
+server, admin, _terrain = shared_plan_fixtures("accounts.terrain", 13)
 
 
 @contextmanager
