@@ -4,7 +4,6 @@ On the worker's shared servers (SQLite and PostgreSQL), with real browser-style 
 from contextlib import contextmanager
 
 import httpx
-import pytest
 
 from server import shared_plan_fixtures
 
