@@ -1,5 +1,5 @@
 // What is drawn on the terrain: the path as a ribbon coloured per sample class, and the hazards as
-// yellow discs at their centre height with a stem down to the ground.
+// translucent yellow cylinders from the ground up to their height, their circle on the ground.
 import * as THREE from "three";
 import type { Simulation } from "../../api/client";
 import type { components } from "../../api/schema";
@@ -8,7 +8,8 @@ import { type Built, rebuildFor } from "./changes";
 
 const CLASS_RGB: Record<string, [number, number, number]> = Object.fromEntries(
   Object.entries(CLASS_COLOURS).map(([k, hex]) => [k, rgb(hex)]));
-const LIFT = 0.06; // metres above the ground, so the ribbon does not flicker into the mesh
+const LIFT = 0.06;
+const MIN_TALL = 0.5; // metres: a hazard at ground level still stands out // metres above the ground, so the ribbon does not flicker into the mesh
 
 /** A flat ribbon along the samples, ``width`` metres wide, draped on ``heights``. */
 export type Ground = (x: number, y: number) => number | null;
@@ -51,9 +52,9 @@ export function pathRibbon(sim: Simulation, ground: Ground, origin: THREE.Vector
 export type HazardShape = components["schemas"]["SimulatedHazard"] & { id?: number };
 
 /**
- * One group holding every hazard: a translucent yellow wall round its radius, centred on its
- * centre height (a flat disc would vanish into the terrain it lies on), a rim on top, and a stem
- * from the ground when the centre is above it.
+ * One group holding every hazard: a translucent yellow cylinder of its radius from the ground up to
+ * its height (a flat disc would vanish into the terrain it lies on), with its circle drawn on the
+ * ground and a rim on top.
  */
 export function hazardGroup(hazards: HazardShape[], groundAt: Ground, origin: THREE.Vector3): THREE.Group {
   const group = new THREE.Group();
@@ -65,25 +66,23 @@ export function hazardGroup(hazards: HazardShape[], groundAt: Ground, origin: TH
     depthWrite: false });
   for (const h of hazards) {
     const ground = groundAt(h.x, h.y);
-    const z = (h.z ?? ground ?? origin.z) - origin.z;
-    const tall = Math.max(0.3, Math.min(1.0, h.radius * 0.5));
+    const centre = (h.z ?? ground ?? origin.z) - origin.z;
+    // From the ground up to the hazard's height (at least MIN_TALL, so one at ground level still shows).
+    const base = Math.min(ground === null ? centre : ground - origin.z, centre);
+    const tall = Math.max(MIN_TALL, centre - base);
     const cylinder = new THREE.Mesh(new THREE.CylinderGeometry(h.radius, h.radius, tall, 48, 1, true), wall);
     cylinder.rotation.x = Math.PI / 2; // cylinders stand along +y; ours stand along +z
-    cylinder.position.set(h.x - origin.x, h.y - origin.y, z);
+    cylinder.position.set(h.x - origin.x, h.y - origin.y, base + tall / 2);
     cylinder.userData.hazardId = h.id;
-    const floor = new THREE.Mesh(new THREE.CircleGeometry(h.radius, 48), faint); // for pointing from above
-    floor.position.set(h.x - origin.x, h.y - origin.y, z);
+    const floor = new THREE.Mesh(new THREE.CircleGeometry(h.radius, 48), faint); // the circle on the ground
+    floor.position.set(h.x - origin.x, h.y - origin.y, base + 0.02);
     floor.userData.hazardId = h.id;
-    const ring = new THREE.Mesh(new THREE.TorusGeometry(h.radius, Math.max(0.02, h.radius * 0.02), 6, 48), rim);
-    ring.position.set(h.x - origin.x, h.y - origin.y, z + tall / 2);
-    group.add(cylinder, floor, ring);
-    if (ground !== null && z - (ground - origin.z) > tall / 2) {
-      const height = z - (ground - origin.z);
-      const stem = new THREE.Mesh(new THREE.CylinderGeometry(0.03, 0.03, height, 6), rim);
-      stem.rotation.x = Math.PI / 2;
-      stem.position.set(h.x - origin.x, h.y - origin.y, ground - origin.z + height / 2);
-      group.add(stem);
-    }
+    const edge = Math.max(0.02, h.radius * 0.02);
+    const groundRing = new THREE.Mesh(new THREE.TorusGeometry(h.radius, edge, 6, 48), rim);
+    groundRing.position.set(h.x - origin.x, h.y - origin.y, base + 0.02);
+    const topRing = new THREE.Mesh(new THREE.TorusGeometry(h.radius, edge, 6, 48), rim);
+    topRing.position.set(h.x - origin.x, h.y - origin.y, base + tall);
+    group.add(cylinder, floor, groundRing, topRing);
   }
   return group;
 }
