@@ -226,9 +226,14 @@ def test_plan_jobs_tell_their_progress_on_the_plan_socket_and_answer_as_the_work
         assert c.post("/api/jobs", json={"kind": "detect", "plan_id": 10**9}).status_code == 404
 
 
-def test_a_detection_job_tells_its_progress_through_the_work_and_stops_when_cancelled(admin):
+def test_a_detection_job_tells_its_progress_through_the_work_and_stops_when_cancelled(servers):
     """16 M cells: detection goes band by band, so the job's progress moves inside the work (not only
     0.2 when the terrain is loaded and 1 at the end), and a cancel stops it before the end."""
+    with servers[0].client() as admin:  # a fresh client: a server killed above came back on another port
+        detection_progress_and_cancel(admin)
+
+
+def detection_progress_and_cancel(admin):
     terrain = admin.post("/api/terrains/synthetic", json={"name": "jobs big", "seed": 8, "size_m": 400,
                                                            "cell_size": 0.1}, timeout=300)
     assert terrain.status_code == 201, terrain.text

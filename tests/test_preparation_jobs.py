@@ -1,6 +1,6 @@
 """A terrain's preparation is a job (docs/design.md §8.7): registering or uploading a terrain answers its
 ``job_id``; the job shows progress, can be cancelled (the terrain then shows failed) and run again,
-counts towards the per-user limit (an upload beyond it is 429 and keeps nothing), stops at the time cap,
+is queued whatever the per-user limit but counts towards it, stops at the time cap,
 and a terrain recorded before preparations were jobs gets one at the next start.
 
 SQLite with the server's own runner, and PostgreSQL as docker-compose runs it: a web server that runs no
@@ -128,28 +128,25 @@ def test_a_cancelled_preparation_shows_failed_and_can_be_run_again(admin, roots)
     assert ready["status"] == "ready" and ready["error"] is None and ready["job_id"] == job["id"]
 
 
-def test_an_upload_beyond_the_per_user_limit_is_429_and_keeps_nothing(admin, setup, roots):
-    server, data = setup[1], setup[2]
+def test_an_upload_is_queued_whatever_the_limit_and_counts_towards_it(admin, setup, roots):
+    """An upload's preparation is never refused (the file is here already), but it is one of the
+    uploader's jobs: with it queued, the next job they start is 429."""
+    server = setup[1]
     admin.post("/api/users", json={"username": "prep-pam", "password": "a long enough password",
                                    "role": "planner"})
     token = admin.post("/api/users/prep-pam/tokens", json={"name": "t"}).json()["token"]
     with server.client(token=token) as pam:
         busy = pam.post("/api/jobs", json={"kind": "synthetic_terrain", "size_m": 400, "cell_size": 0.5})
-        assert busy.status_code == 202, busy.text
-        stored = sorted(p.name for p in (data / "terrains").iterdir()) if (data / "terrains").exists() else []
+        assert busy.status_code == 202, busy.text  # the one job the limit (1) allows
         with open(roots / "small.tif", "rb") as f:
-            r = pam.post("/api/terrains", data={"name": "prep refused"}, files={"dem": ("small.tif", f)})
-        assert r.status_code == 429 and r.json()["error"]["field"] == "dem", r.text
-        assert "prep refused" not in [t["name"] for t in pam.get("/api/terrains").json()]
-        assert (sorted(p.name for p in (data / "terrains").iterdir()) if (data / "terrains").exists() else []) \
-            == stored
+            r = pam.post("/api/terrains", data={"name": "prep queued"}, files={"dem": ("small.tif", f)})
+        assert r.status_code == 201 and r.json()["job_id"] is not None, r.text
+        refused = pam.post("/api/jobs", json={"kind": "synthetic_terrain", "size_m": 20, "cell_size": 0.5})
+        assert refused.status_code == 429 and refused.json()["error"]["code"] == "rate_limited", refused.text
         pam.delete(f"/api/jobs/{busy.json()['id']}")
-        until(pam, f"/api/jobs/{busy.json()['id']}", lambda j: j["state"] in ENDED)
-        with open(roots / "small.tif", "rb") as f:
-            r = pam.post("/api/terrains", data={"name": "prep accepted"}, files={"dem": ("small.tif", f)})
-        assert r.status_code == 201, r.text
         job = until(pam, f"/api/jobs/{r.json()['job_id']}", lambda j: j["state"] in ENDED)
         assert job["state"] == "done", job
+        assert pam.get(f"/api/terrains/{r.json()['id']}").json()["status"] == "ready"
 
 
 def test_a_job_over_the_time_cap_fails_saying_so_and_old_records_get_a_job_at_start(tmp_path, roots):

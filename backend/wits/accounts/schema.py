@@ -62,7 +62,7 @@ class AccountChange(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
     role: Role | None = None
-    disabled: bool | None = None
+    disabled: bool | None = Field(None, strict=True)  # true or false, not "yes" or 1
     password: str | None = Field(None, min_length=10, max_length=200)
 
 

@@ -107,7 +107,8 @@ def prepare_record(sessions, data_dir, terrain_id: int, progress=None, pass_thro
 
 
 def queue_preparation(db, record, user):
-    """The job that prepares a new record, stored with it (the caller checked the user's room first)."""
+    """The job that prepares a new record, stored with it. Never refused for the user's job limit: the
+    files are received and checked already, and refusing now would only make them send them again."""
     from .job_schema import PrepareTerrainJob
     from .jobs import submit
 

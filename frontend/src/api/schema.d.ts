@@ -665,8 +665,9 @@ export interface paths {
          *
          *     The files are opened as terrain before anything is recorded; a file that does not open is
          *     refused (422) and not kept. The answer is ``status: "preparing"``: the tile files are prepared
-         *     by a job (``job_id``; it counts towards the uploader's running jobs, so a user with as many as
-         *     allowed is answered 429 and nothing is kept). Poll ``GET /api/terrains/{id}`` until ``ready``.
+         *     by a job (``job_id``): queued even when the uploader has as many jobs as allowed (the file is here
+         *     already), and counted towards their limit for the jobs they start next. Poll ``GET
+         *     /api/terrains/{id}`` until ``ready``.
          */
         post: operations["upload_terrain_api_terrains_post"];
         delete?: never;
@@ -690,8 +691,8 @@ export interface paths {
          *
          *     Checked now (a bad or unreachable file is a 4xx naming ``dem`` or ``ortho``, with nothing kept);
          *     referenced in place, or copied into the data directory with ``"copy": true``. The answer is 202
-         *     with ``status: "preparing"`` and the ``job_id`` preparing it (429 when the caller already has as
-         *     many jobs as allowed); poll ``GET /api/terrains/{id}`` for progress until ``ready``.
+         *     with ``status: "preparing"`` and the ``job_id`` preparing it (queued whatever the caller's job
+         *     limit, as an upload's); poll ``GET /api/terrains/{id}`` for progress until ``ready``.
          */
         post: operations["register_api_terrains_register_post"];
         delete?: never;
@@ -4223,15 +4224,6 @@ export interface operations {
             404: components["responses"]["NotFound"];
             413: components["responses"]["RequestEntityTooLarge"];
             422: components["responses"]["UnprocessableEntity"];
-            /** @description the caller already has WITS_JOBS_PER_USER jobs queued or running (Retry-After); nothing is kept */
-            429: {
-                headers: {
-                    [name: string]: unknown;
-                };
-                content: {
-                    "application/json": components["schemas"]["ErrorOut"];
-                };
-            };
         };
     };
     register_api_terrains_register_post: {
@@ -4262,15 +4254,6 @@ export interface operations {
             404: components["responses"]["NotFound"];
             413: components["responses"]["RequestEntityTooLarge"];
             422: components["responses"]["UnprocessableEntity"];
-            /** @description the caller already has WITS_JOBS_PER_USER jobs queued or running (Retry-After); nothing is kept */
-            429: {
-                headers: {
-                    [name: string]: unknown;
-                };
-                content: {
-                    "application/json": components["schemas"]["ErrorOut"];
-                };
-            };
         };
     };
     create_synthetic_api_terrains_synthetic_post: {

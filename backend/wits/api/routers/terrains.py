@@ -4,7 +4,6 @@ from fastapi import APIRouter, Depends, File, Form, Query, Request, Response, Up
 from starlette.concurrency import run_in_threadpool
 
 from ...plans import service
-from ...plans.jobs import check_room
 from ...plans.preparation import queue_preparation
 from ...plans.registration import register_terrain
 from ...plans.terrains import heights_level
@@ -18,9 +17,6 @@ from ..deps import DbSession, Planner, Runner, Viewer, require
 from ..images import png
 
 router = APIRouter(prefix="/api/terrains", tags=["terrains"])
-# Its preparation is a job, which counts towards the caller's (plans/jobs.py).
-TOO_MANY = {429: {"description": "the caller already has WITS_JOBS_PER_USER jobs queued or running (Retry-After); "
-                                 "nothing is kept"}}
 Admin = Annotated[User, Depends(require("admin"))]
 
 
@@ -39,7 +35,7 @@ def list_terrains(request: Request, db: DbSession, _user: Viewer) -> list[Terrai
     return service.terrains_out(db, store.list_terrains(db), request.app.state.settings.data_dir)
 
 
-@router.post("", status_code=201, responses={**LOCATED, **TOO_MANY})
+@router.post("", status_code=201, responses=LOCATED)
 async def upload_terrain(request: Request, db: DbSession, user: Planner, response: Response,
                          name: Annotated[str, Form(min_length=1, max_length=200, pattern=NO_NUL)],
                          dem: Annotated[UploadFile, File()],
@@ -48,10 +44,10 @@ async def upload_terrain(request: Request, db: DbSession, user: Planner, respons
 
     The files are opened as terrain before anything is recorded; a file that does not open is
     refused (422) and not kept. The answer is ``status: "preparing"``: the tile files are prepared
-    by a job (``job_id``; it counts towards the uploader's running jobs, so a user with as many as
-    allowed is answered 429 and nothing is kept). Poll ``GET /api/terrains/{id}`` until ``ready``.
+    by a job (``job_id``): queued even when the uploader has as many jobs as allowed (the file is here
+    already), and counted towards their limit for the jobs they start next. Poll ``GET
+    /api/terrains/{id}`` until ``ready``.
     """
-    check_room(db, user, field="dem")
     record = await run_in_threadpool(record_upload, db, request.app.state.settings.data_dir, name, dem.file,
                                      dem.filename, ortho.file if ortho else None, ortho.filename if ortho else None,
                                      user)
@@ -60,16 +56,15 @@ async def upload_terrain(request: Request, db: DbSession, user: Planner, respons
     return _out(request, db, record)
 
 
-@router.post("/register", status_code=202, responses=TOO_MANY)
+@router.post("/register", status_code=202)
 def register(data: RegisterTerrainIn, request: Request, db: DbSession, user: Admin) -> TerrainOut:
     """Register a DEM (and ortho) already on the server (under ``WITS_TERRAIN_ROOTS``) or in S3.
 
     Checked now (a bad or unreachable file is a 4xx naming ``dem`` or ``ortho``, with nothing kept);
     referenced in place, or copied into the data directory with ``"copy": true``. The answer is 202
-    with ``status: "preparing"`` and the ``job_id`` preparing it (429 when the caller already has as
-    many jobs as allowed); poll ``GET /api/terrains/{id}`` for progress until ``ready``.
+    with ``status: "preparing"`` and the ``job_id`` preparing it (queued whatever the caller's job
+    limit, as an upload's); poll ``GET /api/terrains/{id}`` for progress until ``ready``.
     """
-    check_room(db, user, field="dem")
     settings = request.app.state.settings
     roots = roots_from_env({"WITS_TERRAIN_ROOTS": settings.terrain_roots or ""}, settings.data_dir)
     record = register_terrain(db, settings.data_dir, roots, name=data.name, dem=data.dem, ortho=data.ortho,
