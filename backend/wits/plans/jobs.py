@@ -14,8 +14,8 @@ from ..storage import jobs as store
 from ..storage.models import utcnow
 from .job_schema import PLAN_KINDS, ROLE_OF_KIND, JobIn, JobOut, SyntheticTerrainJob
 
-__all__ = ["JobIn", "JobOut", "PLAN_KINDS", "ROLE_OF_KIND", "SyntheticTerrainJob", "cancel", "check_room",
-           "job_out", "jobs_per_user", "submit", "visible"]
+__all__ = ["JobIn", "JobOut", "PLAN_KINDS", "ROLE_OF_KIND", "SyntheticTerrainJob", "cancel", "job_out",
+           "jobs_per_user", "store_job", "submit", "visible"]
 
 
 def jobs_per_user() -> int:
@@ -37,28 +37,28 @@ def job_out(record) -> JobOut:
                   finished_at=record.finished_at)
 
 
-def check_room(db, user, field: str = "kind") -> None:
-    """Refuse (429) a user who already has as many jobs queued or running as allowed."""
+def submit(db, data, user):
+    """Store a new ``queued`` job of ``data`` for ``user``, unless they already have as many as allowed (429)."""
     limit = jobs_per_user()
     if store.active_count(db, user.id) >= limit:
         raise RateLimitedError(f"you have {limit} jobs queued or running; wait for one to end, or cancel one",
-                               retry_after=5, field=field)
+                               retry_after=5, field="kind")
+    return store_job(db, data, user.id)
 
 
-def submit(db, data, user, room_checked: bool = False):
-    """Store a new ``queued`` job of ``data`` for ``user``, unless they already have as many as allowed.
+def store_job(db, data, user_id: int | None):
+    """Store and enqueue a new ``queued`` job of ``data`` for ``user_id``, whatever their limit (``submit``
+    checks it; a terrain's preparation is queued anyway, plans/preparation.py).
 
     A ``prepare_terrain`` job prepares its terrain again: one whose preparation failed or was cancelled
     (plans/preparation.py ``reopen``).
     """
-    if not room_checked:
-        check_room(db, user)
     if data.kind == "prepare_terrain":
         from .preparation import reopen
 
         reopen(db, data.terrain_id)
     record = store.add_job(db, kind=data.kind, params=data.model_dump(exclude={"kind", "plan_id"}),
-                           user_id=user.id if user else None, plan_id=getattr(data, "plan_id", None),
+                           user_id=user_id, plan_id=getattr(data, "plan_id", None),
                            terrain_id=getattr(data, "terrain_id", None))
     job_queue.enqueue(db, record.id)  # PostgreSQL: in this transaction, so it is queued exactly if it is stored
     return record

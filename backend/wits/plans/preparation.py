@@ -12,15 +12,12 @@ from __future__ import annotations
 import fcntl
 import logging
 import os
-import queue
-import threading
 import time
 from contextlib import contextmanager
 from pathlib import Path
 from types import SimpleNamespace
 
 from ..errors import AlreadyExistsError, NotFoundError, NotReadyError, WitsError
-from ..storage import job_queue
 from ..storage import jobs as jobs_store
 from ..storage import plans as store
 from ..terrain.prepare import sweep_partial
@@ -105,14 +102,13 @@ def prepare_record(sessions, data_dir, terrain_id: int, progress=None, pass_thro
     return "ready"
 
 
-
-def queue_preparation(db, record, user):
-    """The job that prepares a new record, stored with it. Never refused for the user's job limit: the
+def queue_preparation(db, record, user_id: int | None):
+    """The job that prepares a record, stored with it. Never refused for the user's job limit: the
     files are received and checked already, and refusing now would only make them send them again."""
     from .job_schema import PrepareTerrainJob
-    from .jobs import submit
+    from .jobs import store_job
 
-    return submit(db, PrepareTerrainJob(kind="prepare_terrain", terrain_id=record.id), user, room_checked=True)
+    return store_job(db, PrepareTerrainJob(kind="prepare_terrain", terrain_id=record.id), user_id)
 
 
 def reopen(db, terrain_id: int) -> None:
@@ -142,12 +138,7 @@ def resume(sessions, data_dir) -> int:
     with sessions.begin() as db:
         ids = store.preparing_terrain_ids(db)
         have = jobs_store.preparations(db, ids)
-        queued = 0
-        for terrain_id in ids:
-            if terrain_id not in have:
-                record = store.get_terrain(db, terrain_id)
-                job = jobs_store.add_job(db, kind="prepare_terrain", params={"terrain_id": terrain_id},
-                                         user_id=record.created_by, terrain_id=terrain_id)
-                job_queue.enqueue(db, job.id)
-                queued += 1
-    return queued
+        orphans = [store.get_terrain(db, terrain_id) for terrain_id in ids if terrain_id not in have]
+        for record in orphans:
+            queue_preparation(db, record, record.created_by)
+    return len(orphans)

@@ -30,8 +30,8 @@ def warming_enabled() -> bool:
 class Warmer:
     """``submit(plan_id)`` after a plan changed; ``stop()`` at shutdown."""
 
-    def __init__(self, sessions, runner: PlanRunner, gzip_min: int, forms=(("arrow", "zstd"),)):
-        self.sessions, self.runner, self.gzip_min, self.forms = sessions, runner, gzip_min, forms
+    def __init__(self, sessions, runner: PlanRunner, compress_from: int):
+        self.sessions, self.runner, self.compress_from = sessions, runner, compress_from  # bytes
         self._pending: dict[int, None] = {}  # insertion-ordered: the oldest change first
         self._cond = threading.Condition()
         self._stopping = False
@@ -76,7 +76,5 @@ class Warmer:
             read_snapshot(db)  # the plan and its hazards of one revision, as a read request's
             plan = store.get_plan(db, plan_id)
             run = self.runner.simulation(db, plan)
-        for kind, coding in self.forms:
-            body = run.form(kind)
-            if coding and len(body) >= self.gzip_min:
-                run.form(kind, coding)
+        if len(run.form("arrow")) >= self.compress_from:  # smaller answers go out as they are
+            run.form("arrow", "zstd")

@@ -1,8 +1,6 @@
 """Users and API tokens in the database (secrets only ever stored hashed)."""
 from __future__ import annotations
 
-from datetime import timezone
-
 from sqlalchemy import func, select
 from sqlalchemy.orm import Session, joinedload
 
@@ -64,14 +62,9 @@ def user_for_token(db: Session, secret: str) -> User | None:
     # One statement for the token and its user: every request with a token starts here.
     token = db.scalar(select(ApiToken).options(joinedload(ApiToken.user))
                       .where(ApiToken.token_hash == hash_token(secret), ApiToken.revoked_at.is_(None)))
-    if token is None or token.user.disabled or (token.expires_at is not None and _aware(token.expires_at) <= utcnow()):
+    if token is None or token.user.disabled or (token.expires_at is not None and token.expires_at <= utcnow()):
         return None
     return token.user
-
-
-def _aware(moment):
-    """SQLite gives back naive datetimes (stored as UTC)."""
-    return moment if moment.tzinfo else moment.replace(tzinfo=timezone.utc)
 
 
 def revoke_token(db: Session, user: User, token_id: int) -> bool:

@@ -26,7 +26,7 @@ def _out(request: Request, db, record) -> TerrainOut:
 
 def _prepare_later(request: Request, db, record, user) -> None:
     """The preparation job, stored with the record; the runner looks once both are committed."""
-    queue_preparation(db, record, user)
+    queue_preparation(db, record, user.id)
     request.state.kick_jobs = True
 
 
