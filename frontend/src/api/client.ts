@@ -71,6 +71,11 @@ export class ApiError extends Error {
   }
 }
 
+/** What to tell the user about a failed request: the server's message, or that it cannot be reached. */
+export function errorMessage(e: unknown): string {
+  return e instanceof ApiError ? e.message : "cannot reach the server";
+}
+
 export class Api {
   private csrf: string | null = null;
 

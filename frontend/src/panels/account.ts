@@ -1,11 +1,10 @@
 // The "Account" page (every user): change one's own password (the current one is required, and one's
 // other browser sessions are closed), and one's API tokens: made with a name and an expiry, the
 // secret shown once, listed by their first characters, revoked.
-import { ApiError } from "../api/client";
+import { ApiError, errorMessage } from "../api/client";
 import type { AppContext } from "../state/context";
 import { el, field, Panel } from "../ui/dom";
 
-const message = (e: unknown) => (e instanceof ApiError ? e.message : "cannot reach the server");
 
 export function mountAccount(root: HTMLElement, { api }: AppContext): Panel {
   const passwordCard = mountPasswordForm(api);
@@ -52,7 +51,7 @@ export function mountAccount(root: HTMLElement, { api }: AppContext): Panel {
       name.value = days.value = "";
       await refresh();
     } catch (e) {
-      (e instanceof ApiError && e.field === "expires_in_days" ? daysField : nameField).error.textContent = message(e);
+      (e instanceof ApiError && e.field === "expires_in_days" ? daysField : nameField).error.textContent = errorMessage(e);
     }
   });
   void refresh();
@@ -83,7 +82,7 @@ function mountPasswordForm(api: AppContext["api"]): HTMLElement {
       status.textContent = `Password changed; ${done.sessions_closed} other session(s) closed.`;
     } catch (e) {
       const target = e instanceof ApiError && e.field === "current_password" ? fields.current : fields.next;
-      target.error.textContent = message(e);
+      target.error.textContent = errorMessage(e);
     }
   });
   return form;

@@ -1,12 +1,11 @@
 // The "Admin" page (admins): the users (create; global role; disable; set a new password; issue an
 // API token, shown once) and the members of a plan (their role on it, added and removed).
-import { ApiError, type Schemas } from "../api/client";
+import { ApiError, errorMessage, type Schemas } from "../api/client";
 import type { AppContext } from "../state/context";
 import { el, field, Panel } from "../ui/dom";
 
 const ROLES = ["viewer", "scientist", "planner", "admin"];
 const PLAN_ROLES = ["viewer", "scientist", "planner"];
-const message = (e: unknown) => (e instanceof ApiError ? e.message : "cannot reach the server");
 
 function select(options: string[], value: string, label: string): HTMLSelectElement {
   const s = el("select", { "aria-label": label }, ...options.map((o) => el("option", { value: o }, o)));
@@ -42,7 +41,7 @@ function mountUsers({ api }: AppContext): { card: HTMLElement; dispose(): void }
       await api.changeUser(user, patch);
       status.textContent = done;
     } catch (e) {
-      status.textContent = message(e);
+      status.textContent = errorMessage(e);
     }
     await refresh();
   };
@@ -67,7 +66,7 @@ function mountUsers({ api }: AppContext): { card: HTMLElement; dispose(): void }
         secret.hidden = false;
         status.textContent = `A token for ${a.username}, shown this once: copy it now.`;
       } catch (e) {
-        status.textContent = message(e);
+        status.textContent = errorMessage(e);
       }
     });
     return el("tr", {}, el("td", {}, a.username), el("td", {}, roleOf), el("td", {}, off),
@@ -86,7 +85,7 @@ function mountUsers({ api }: AppContext): { card: HTMLElement; dispose(): void }
       name.value = password.value = "";
       await refresh();
     } catch (e) {
-      (e instanceof ApiError && e.field === "password" ? f.password : f.name).error.textContent = message(e);
+      (e instanceof ApiError && e.field === "password" ? f.password : f.name).error.textContent = errorMessage(e);
     }
   });
   void refresh();
@@ -113,7 +112,7 @@ function mountMembers({ api }: AppContext): { card: HTMLElement; dispose(): void
       await work();
       status.textContent = done;
     } catch (e) {
-      status.textContent = message(e);
+      status.textContent = errorMessage(e);
     }
     await showMembers();
   };

@@ -1,5 +1,5 @@
 // The seed's hazard window: centre, height, radius and comment; Save, Cancel, Delete.
-import { ApiError, HazardIn } from "../api/client";
+import { ApiError, errorMessage, HazardIn } from "../api/client";
 import { addHazard, deleteHazard, editHazard, hazardIn } from "../state/commands";
 import { EditAgain, KeptTheirs } from "../state/conflicts";
 import type { PlanContext } from "../state/context";
@@ -60,7 +60,7 @@ export function mountHazardDialog(root: HTMLElement, ctx: PlanContext): Panel {
       if (e instanceof EditAgain) return; // the window shows the user's edit again, on the colleague's hazard
       if (e instanceof KeptTheirs) { close(); return; } // the user chose the colleague's hazard over this edit
       const key = e instanceof ApiError && e.field && e.field in fields ? (e.field as keyof typeof fields) : "comment";
-      fields[key].error.textContent = e instanceof ApiError ? e.message : "cannot reach the server";
+      fields[key].error.textContent = errorMessage(e);
     }
   });
   cancel.addEventListener("click", close);

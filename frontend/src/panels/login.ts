@@ -1,4 +1,4 @@
-import { ApiError } from "../api/client";
+import { errorMessage } from "../api/client";
 import type { AppContext } from "../state/context";
 import { el, field, Panel } from "../ui/dom";
 
@@ -19,7 +19,7 @@ export function mountLogin(root: HTMLElement, { api, store }: AppContext): Panel
       const session = await api.login(user.value, password.value);
       store.set({ session: { username: session.username, role: session.role } });
     } catch (e) {
-      passwordField.error.textContent = e instanceof ApiError ? e.message : "cannot reach the server";
+      passwordField.error.textContent = errorMessage(e);
     } finally {
       submit.disabled = false;
     }

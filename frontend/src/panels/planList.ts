@@ -1,4 +1,4 @@
-import { ApiError, Plan, TerrainOut } from "../api/client";
+import { ApiError, errorMessage, Plan, TerrainOut } from "../api/client";
 import { uploadTerrain } from "../api/upload";
 import type { AppContext } from "../state/context";
 import { el, field, Panel } from "../ui/dom";
@@ -101,7 +101,7 @@ export function mountPlanList(root: HTMLElement, { api }: AppContext): Panel & {
     } catch (e) {
       listMessage.textContent = e instanceof ApiError && e.status === 404 && what === "cancel"
         ? `Only whoever added ${t.name}, or an admin, can cancel its preparation.`
-        : e instanceof ApiError ? e.message : "cannot reach the server";
+        : errorMessage(e);
     }
   };
   const render = (plans: Plan[], terrains: TerrainOut[]) => {
@@ -204,7 +204,7 @@ export function mountPlanList(root: HTMLElement, { api }: AppContext): Panel & {
       const target = stage === "terrain" && upload ? uploadErrorField(e)
         : e instanceof ApiError && e.field === "seed" ? seedField
         : e instanceof ApiError && e.field === "rover" ? roverField : nameField;
-      target.error.textContent = e instanceof ApiError ? e.message : "cannot reach the server";
+      target.error.textContent = errorMessage(e);
     } finally {
       create.disabled = false;
     }

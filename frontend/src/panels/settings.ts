@@ -1,5 +1,5 @@
 // The plan's settings: safe and collision distance, step, rover preset, solver mode.
-import { ApiError } from "../api/client";
+import { ApiError, errorMessage } from "../api/client";
 import { editSettings } from "../state/commands";
 import { KeptTheirs } from "../state/conflicts";
 import type { PlanContext } from "../state/context";
@@ -59,7 +59,7 @@ export function mountSettings(root: HTMLElement, ctx: PlanContext): Panel {
     } catch (e) {
       if (e instanceof KeptTheirs) return; // the colleague's settings are shown
       const key = e instanceof ApiError && e.field ? (e.field.split(".").pop() as keyof typeof fields) : "step";
-      (fields[key] ?? fields.step).error.textContent = e instanceof ApiError ? e.message : "cannot reach the server";
+      (fields[key] ?? fields.step).error.textContent = errorMessage(e);
     }
   });
   let shownPlan: unknown = null;
