@@ -2,6 +2,7 @@
 // pixel centres and a one-pixel border, row 0 north, NaN = nodata; docs/tiles.md). Pure TypeScript,
 // so Vitest checks the arithmetic; chunks.ts wraps the arrays in three.js objects.
 import { Chunk, chunkBounds, chunkError, resolution, TileGrid } from "./quadtree";
+import { gridShades } from "./relief";
 
 export const SAMPLES = 258; // a height tile's side, border included
 
@@ -20,6 +21,7 @@ export function imageTileOf(g: TileGrid, c: Chunk): Chunk {
 export interface ChunkArrays {
   positions: Float32Array; // metres, relative to ``centre`` (float32 keeps sub-millimetres)
   uvs: Float32Array; // in the image tile, v = 0 at its north edge (textures are not flipped)
+  shades: Float32Array; // relief brightness per vertex (relief.ts); a skirt's is its edge vertex's
   index: Uint16Array | Uint32Array;
   centre: [number, number, number]; // terrain coordinates of the mesh's origin
   triangles: number;
@@ -65,6 +67,9 @@ export function chunkArrays(g: TileGrid, c: Chunk, samples: Float32Array, quads:
       uvs[2 * k + 1] = (img[3] - y) / (img[3] - img[1]);
     }
   }
+  const shades = new Float32Array(top + 4 * side);
+  shades.set(gridShades(samples, { width: SAMPLES, height: SAMPLES, row0: row0 + 1, col0: col0 + 1, step,
+    rows: side, cols: side, dx: res, dy: res }));
   const index: number[] = [];
   for (let j = 0; j < q; j++) {
     for (let i = 0; i < q; i++) {
@@ -88,6 +93,7 @@ export function chunkArrays(g: TileGrid, c: Chunk, samples: Float32Array, quads:
     for (const k of loop) {
       positions.set([positions[3 * k], positions[3 * k + 1], positions[3 * k + 2] - depth], 3 * next);
       uvs.set([uvs[2 * k], uvs[2 * k + 1]], 2 * next);
+      shades[next] = shades[k];
       next++;
     }
     for (let m = 0; m + 1 < loop.length; m++) {
@@ -97,7 +103,7 @@ export function chunkArrays(g: TileGrid, c: Chunk, samples: Float32Array, quads:
   }
   const vertices = top + 4 * side;
   return {
-    positions, uvs, index: vertices > 65535 ? Uint32Array.from(index) : Uint16Array.from(index),
+    positions, uvs, shades, index: vertices > 65535 ? Uint32Array.from(index) : Uint16Array.from(index),
     centre: [cx, cy, zBase], triangles: index.length / 3,
     zMin: zMin === Infinity ? NaN : zMin, zMax: zMax === -Infinity ? NaN : zMax,
   };

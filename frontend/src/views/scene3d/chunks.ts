@@ -6,6 +6,7 @@ import * as THREE from "three";
 import { heightTile, imageTile, TileMatrixSet, TilesInfo } from "../../api/heightTiles";
 import { chunkArrays, heightTileOf, imageTileOf, tileHeight } from "./chunkGeometry";
 import { Camera, Chunk, chunkBounds, cover, key, matrixSize, Options, select, Selection, TileGrid } from "./quadtree";
+import { greyColours } from "./relief";
 
 // A software renderer (SwiftShader) pays per vertex and per draw: 16 quads a side (2 · 16² + 128
 // skirt triangles) fit the screen-space error more tightly than 32 for fewer triangles in all
@@ -68,6 +69,9 @@ export class ChunkedTerrain {
   private merged = new Map<string, THREE.Mesh>(); // the drawn chunks of one image tile as one mesh, by their names
   private alive = true;
   readonly layer: string;
+  /** Relief shading in the vertices (relief.ts): on an ortho, not on a hillshade, which has its own. */
+  readonly lit: boolean;
+  private shading = true; // the vertices' shades are drawn (the user can turn them off)
   /** Counts the height tiles at height_zoom loaded: what is draped on the ground follows them. */
   finestHeights = 0;
   private roots: string[] = [];
@@ -76,6 +80,7 @@ export class ChunkedTerrain {
   constructor(private tiles: TilesInfo, readonly grid: TileGrid, private origin: THREE.Vector3,
     private changed: () => void) {
     this.layer = tiles.layers.includes("ortho") ? "ortho" : "hillshade";
+    this.lit = this.layer === "ortho";
     this.group.name = "terrain chunks";
     const [w, h] = matrixSize(grid, grid.minzoom);
     for (let y = 0; y < h; y++) for (let x = 0; x < w; x++) this.roots.push(key({ z: grid.minzoom, x, y }));
@@ -117,6 +122,12 @@ export class ChunkedTerrain {
     return samples ? tileHeight(g, t, samples, x, y) : null;
   }
 
+  /** Draw the vertices' relief shading or the image alone (a shader change: no chunk is rebuilt). */
+  setShading(on: boolean): void {
+    this.shading = on;
+    for (const s of this.skins.values()) { s.material.vertexColors = this.lit && on; s.material.needsUpdate = true; }
+  }
+
   dispose(): void {
     this.alive = false;
     for (const r of this.resident.values()) r.mesh.geometry.dispose();
@@ -151,6 +162,7 @@ export class ChunkedTerrain {
       const geometry = new THREE.BufferGeometry();
       geometry.setAttribute("position", new THREE.BufferAttribute(a.positions, 3));
       geometry.setAttribute("uv", new THREE.BufferAttribute(a.uvs, 2));
+      if (this.lit) geometry.setAttribute("color", new THREE.BufferAttribute(greyColours(a.shades), 3));
       geometry.setIndex(new THREE.BufferAttribute(a.index, 1));
       geometry.computeBoundingSphere();
       const skin = this.skins.get(image)!;
@@ -224,8 +236,9 @@ export class ChunkedTerrain {
     texture.minFilter = THREE.LinearFilter;
     texture.generateMipmaps = false;
     texture.needsUpdate = true;
-    // Unlit: the ortho, or the hillshade synthesized from the DEM, carries its own shading.
-    this.skins.set(k, { texture, material: new THREE.MeshBasicMaterial({ map: texture }), users: 0 });
+    // No light per pixel: an ortho is shaded by its vertices' colours, a hillshade by itself.
+    const material = new THREE.MeshBasicMaterial({ map: texture, vertexColors: this.lit && this.shading });
+    this.skins.set(k, { texture, material, users: 0 });
     return k;
   }
 
@@ -283,6 +296,8 @@ function mergeMeshes(meshes: THREE.Mesh[]): THREE.Mesh {
   let vertices = 0, indices = 0;
   for (const m of meshes) { vertices += m.geometry.attributes.position.count; indices += m.geometry.index!.count; }
   const positions = new Float32Array(vertices * 3), uvs = new Float32Array(vertices * 2);
+  const lit = meshes[0].geometry.attributes.color !== undefined;
+  const colours = lit ? new Float32Array(vertices * 3) : null;
   const index = vertices > 65535 ? new Uint32Array(indices) : new Uint16Array(indices);
   let v = 0, i = 0;
   for (const m of meshes) {
@@ -294,6 +309,7 @@ function mergeMeshes(meshes: THREE.Mesh[]): THREE.Mesh {
       positions[3 * (v + k) + 2] = p[3 * k + 2] + dz;
     }
     uvs.set(g.attributes.uv.array as Float32Array, 2 * v);
+    colours?.set(g.attributes.color.array as Float32Array, 3 * v);
     const src = g.index!.array;
     for (let k = 0; k < src.length; k++) index[i + k] = src[k] + v;
     v += n; i += src.length;
@@ -301,6 +317,7 @@ function mergeMeshes(meshes: THREE.Mesh[]): THREE.Mesh {
   const geometry = new THREE.BufferGeometry();
   geometry.setAttribute("position", new THREE.BufferAttribute(positions, 3));
   geometry.setAttribute("uv", new THREE.BufferAttribute(uvs, 2));
+  if (colours) geometry.setAttribute("color", new THREE.BufferAttribute(colours, 3));
   geometry.setIndex(new THREE.BufferAttribute(index, 1));
   geometry.computeBoundingSphere();
   const mesh = new THREE.Mesh(geometry, meshes[0].material);

@@ -29,16 +29,24 @@ export class SceneGround {
   private lod: TerrainLod | null = null;
   private texture: THREE.Texture | null = null;
   private alive = true;
+  /** The terrain has an ortho, so its vertices carry relief shades (relief.ts). */
+  readonly shadable: boolean;
+  private shading = true;
+  private material: THREE.MeshBasicMaterial | null = null;
 
   constructor(api: Api, terrain: TerrainOut, private origin: THREE.Vector3, scene: THREE.Scene,
     private planHeights: () => Heights | null, on: GroundEvents) {
     const bounds = terrain.info.bounds as Bounds;
     const zr = (terrain.info as { z_range?: [number, number] }).z_range;
     const tiles = this.tiles = tilesOf(terrain);
+    // No light per pixel (a software renderer cannot afford it): an ortho is shaded by its
+    // vertices' colours (relief.ts), the hillshade synthesized from the DEM by itself.
+    const lit = this.shadable = Boolean((terrain.params as { ortho?: unknown } | null)?.ortho);
     if (tiles) {
       void tileMatrixSet(tiles).then((tms) => {
         if (!this.alive) return;
         this.chunked = new ChunkedTerrain(tiles, gridOf(tiles, tms, bounds, zr ?? [0, 0]), origin, on.changed);
+        this.chunked.setShading(this.shading);
         scene.add(this.chunked.group);
         on.changed();
       }, on.failed);
@@ -64,10 +72,8 @@ export class SceneGround {
       if (!this.alive) return;
       this.coarse = thin(c, COARSE_SIDE);
       if (!tiles) {
-        // Unlit: the overhead image (an ortho, or the hillshade synthesized from the DEM) carries
-        // its own shading, and a software renderer saves the lighting work per vertex and pixel.
-        const ground = new THREE.MeshBasicMaterial({ map: this.texture });
-        this.lod = new TerrainLod(this.coarse, bounds, origin, ground, PATCH_CELLS);
+        const ground = this.material = new THREE.MeshBasicMaterial({ map: this.texture, vertexColors: lit && this.shading });
+        this.lod = new TerrainLod(this.coarse, bounds, origin, ground, PATCH_CELLS, lit);
         const fine = planHeights();
         if (fine) this.lod.setFine(fine);
         scene.add(this.lod.group);
@@ -108,6 +114,18 @@ export class SceneGround {
     return null;
   }
 
+  /** The relief is shaded in the vertices (an ortho), not by the draped image alone. */
+  get lit(): boolean {
+    return this.shading && (this.chunked ? this.chunked.lit : this.shadable);
+  }
+
+  /** Shade the relief, or show the draped image as it is (its radiometry untouched). */
+  setShading(on: boolean): void {
+    this.shading = on;
+    this.chunked?.setShading(on);
+    if (this.material) { this.material.vertexColors = this.shadable && on; this.material.needsUpdate = true; }
+  }
+
   /** The terrain is drawn whole: every chunk wanted, or the overhead image loaded. */
   get drawn(): boolean {
     return this.chunked ? this.chunked.complete : Boolean(this.texture?.image);
@@ -116,6 +134,7 @@ export class SceneGround {
   dispose(): void {
     this.alive = false;
     this.texture?.dispose();
+    this.material?.dispose();
     this.lod?.dispose();
     this.chunked?.dispose();
   }

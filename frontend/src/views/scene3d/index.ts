@@ -15,7 +15,9 @@ import { createStage, fitStage, frameTerrain, pickHazards } from "./stage";
 
 export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanContext): Panel {
   const follow = el("button", { type: "button", "aria-pressed": "true", class: "secondary" }, "Follow camera");
-  const wrap = el("div", { class: "scene3d", "data-testid": "scene-3d", "data-ready": "false", "data-frames": "0" }, follow);
+  const shade = el("button", { type: "button", "aria-pressed": "true", class: "secondary", hidden: "" }, "Shade relief");
+  const buttons = el("div", { class: "scene3d-buttons" }, shade, follow);
+  const wrap = el("div", { class: "scene3d", "data-testid": "scene-3d", "data-ready": "false", "data-frames": "0" }, buttons);
   root.append(wrap);
   let view = store.get().view!;
   const { origin, size } = worldFrame(view.terrain);
@@ -64,6 +66,7 @@ export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanCo
     followCamera();
     renderer.render(scene, camera);
     wrap.dataset.frames = String(++drawn);
+    wrap.dataset.relief = ground.lit ? "vertex" : "image"; // who shades the relief (relief.ts)
     if (ground.chunked) {
       wrap.dataset.triangles = String(renderer.info.render.triangles); // drawn in this frame
       wrap.dataset.complete = String(ground.chunked.complete); // every chunk wanted is drawn
@@ -75,6 +78,13 @@ export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanCo
     }
   }
 
+  shade.hidden = !ground.shadable; // a hillshade carries its own shading
+  shade.addEventListener("click", () => {
+    const on = shade.getAttribute("aria-pressed") !== "true";
+    shade.setAttribute("aria-pressed", String(on));
+    ground.setShading(on);
+    requestRender();
+  });
   follow.addEventListener("click", () => {
     follow.setAttribute("aria-pressed", String(rover.toggleFollow()));
     requestRender();

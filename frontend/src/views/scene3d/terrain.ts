@@ -2,11 +2,14 @@
 // over the terrain's bounds, triangles only where all corners have a height (nodata stays a hole).
 import * as THREE from "three";
 import type { Heights } from "../../api/client";
+import { greyColours, gridShades } from "./relief";
 
 export type Bounds = [number, number, number, number];
 type CellFilter = (row: number, col: number) => boolean;
 
-export function terrainMesh(h: Heights, bounds: Bounds, origin: THREE.Vector3, material: THREE.Material): THREE.Mesh {
+/** ``lit``: relief shading in vertex colours (relief.ts), for a material with ``vertexColors``. */
+export function terrainMesh(h: Heights, bounds: Bounds, origin: THREE.Vector3, material: THREE.Material,
+  lit = false): THREE.Mesh {
   const { rows, cols } = h;
   const positions = new Float32Array(rows * cols * 3);
   const uvs = new Float32Array(rows * cols * 2);
@@ -27,6 +30,11 @@ export function terrainMesh(h: Heights, bounds: Bounds, origin: THREE.Vector3, m
   const geometry = new THREE.BufferGeometry();
   geometry.setAttribute("position", new THREE.BufferAttribute(positions, 3));
   geometry.setAttribute("uv", new THREE.BufferAttribute(uvs, 2));
+  if (lit) {
+    const shades = gridShades(h.z, { width: cols, height: rows, row0: 0, col0: 0, step: 1, rows, cols,
+      dx: h.cell[0], dy: h.cell[1] });
+    geometry.setAttribute("color", new THREE.BufferAttribute(greyColours(shades), 3));
+  }
   setCells(geometry, h, () => true);
   geometry.computeBoundingSphere();
   const mesh = new THREE.Mesh(geometry, material);
@@ -70,8 +78,8 @@ export class TerrainLod {
   private fine: Heights | null = null;
 
   constructor(private coarse: Heights, private bounds: Bounds, private origin: THREE.Vector3,
-    private material: THREE.Material, private patchCells = 160) {
-    this.coarseMesh = terrainMesh(coarse, bounds, origin, material);
+    private material: THREE.Material, private patchCells = 160, private lit = false) {
+    this.coarseMesh = terrainMesh(coarse, bounds, origin, material, lit);
     this.group.add(this.coarseMesh);
   }
 
@@ -89,7 +97,7 @@ export class TerrainLod {
     if (p && Math.hypot(targetX - p.centre[0], targetY - p.centre[1]) < span / 4) return false;
     this.dropPatch();
     const grid = crop(fine, targetX, targetY, this.patchCells);
-    const mesh = terrainMesh(grid, this.bounds, this.origin, this.material);
+    const mesh = terrainMesh(grid, this.bounds, this.origin, this.material, this.lit);
     mesh.renderOrder = 1;
     this.group.add(mesh);
     this.patch = { mesh, grid, centre: [targetX, targetY] };
