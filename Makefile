@@ -72,6 +72,7 @@ bench: setup $(FRONTEND_BUILD)
 	$(PY) benchmarks/bench_detect.py
 	$(PY) benchmarks/bench_route.py
 	$(PY) benchmarks/bench_web.py
+	$(PY) benchmarks/bench_web_fresh.py
 	$(PY) benchmarks/bench_mission.py
 	$(PY) benchmarks/bench_mission_web.py
 
