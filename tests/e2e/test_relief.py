@@ -8,7 +8,7 @@ import pytest
 from playwright.sync_api import expect
 
 from server import upload_ready
-from ui import make_plan, open_plan, server_with_users
+from ui import PASSWORD, make_plan, open_plan, server_with_users
 
 GREY, N, CELL, GRADE = 128, 240, 0.25, 0.4  # 60 m square; faces of atan(0.4) = 21.8 degrees
 WEST, NORTH = 500000.0, 4000060.0
@@ -30,16 +30,27 @@ def write(path, data, dtype):
     return path
 
 
-def ridge_plan(server, tmp_path):
+def ridge_files(tmp_path):
     east = (np.arange(N) + 0.5) * CELL
     z = np.repeat((GRADE * (30 - np.abs(east - 30)))[None, :], N, axis=0)  # highest along x = 30 m
-    dem = write(tmp_path / "ridge.tif", z, "float32")
-    ortho = write(tmp_path / "grey.tif", np.full((2 * N, 2 * N), GREY), "uint8")
+    return {"dem": write(tmp_path / "ridge.tif", z, "float32"),
+            "ortho": write(tmp_path / "grey.tif", np.full((2 * N, 2 * N), GREY), "uint8")}
+
+
+def ridge_plan(server, tmp_path):
     with server.client() as c:
-        terrain = upload_ready(c, "Relief ridge", {"dem": dem, "ortho": ortho})
+        terrain = upload_ready(c, "Relief ridge", ridge_files(tmp_path))
         assert "ortho" in terrain["tiles"]["layers"], terrain["tiles"]
         plan = c.post("/api/plans", json={"name": "Relief ridge", "terrain_id": terrain["id"]}).json()
     return plan
+
+
+def assert_shaded(page):
+    """West face brighter than the ortho's grey, east face darker (the camera looks north)."""
+    west, east = brightness(page, 0.25, 0.4, 0.45, 0.65), brightness(page, 0.6, 0.75, 0.45, 0.65)
+    # Expected from Lambert's cosine under a sun at azimuth 315, altitude 35 (docs/webapp.md):
+    # 1.16 x grey on the west face, 0.77 x on the east face.
+    assert west > GREY * 1.08 and east < GREY * 0.85, (west, east)
 
 
 def brightness(page, x0, x1, y0, y1):
@@ -64,11 +75,7 @@ def test_an_ortho_is_shaded_by_the_slopes_under_it(server, browser, tmp_path):
     scene = page.get_by_test_id("scene-3d")
     expect(scene).to_have_attribute("data-ready", "true", timeout=60_000)
     expect(scene).to_have_attribute("data-relief", "vertex")
-    # The camera looks north over the terrain: west is on the left of the frame, east on the right.
-    west, east = brightness(page, 0.25, 0.4, 0.45, 0.65), brightness(page, 0.6, 0.75, 0.45, 0.65)
-    # Expected from Lambert's cosine under a sun at azimuth 315, altitude 35 (docs/webapp.md):
-    # 1.16 x grey on the west face, 0.77 x on the east face.
-    assert west > GREY * 1.08 and east < GREY * 0.85, (west, east)
+    assert_shaded(page)
 
     # Turned off, the ortho is shown as it is: its own grey on both faces.
     shade = page.get_by_role("button", name="Shade relief")
@@ -94,3 +101,29 @@ def test_a_hillshade_is_not_shaded_twice(server, browser):
     expect(scene).to_have_attribute("data-relief", "image")
     expect(page.get_by_role("button", name="Shade relief")).to_be_hidden()
     page.close()
+
+
+def test_before_its_tiles_exist_the_terrain_is_shaded_too(browser, tmp_path):
+    """A terrain still being prepared is drawn from its height pyramid with the single overhead
+    image (docs/webapp.md "3D terrain"): a server that runs no jobs keeps it there."""
+    from server import Server
+
+    (tmp_path / "data").mkdir()
+    server = Server(tmp_path / "data", WITS_JOB_RUNNER="0")
+    try:
+        with server.client() as c:
+            c.post("/api/users", json={"username": "dana", "password": PASSWORD, "role": "planner"}).raise_for_status()
+            handles = {k: (p.name, p.read_bytes(), "image/tiff") for k, p in ridge_files(tmp_path).items()}
+            terrain = c.post("/api/terrains", data={"name": "Relief preparing"}, files=handles).json()
+            assert terrain["status"] == "preparing", terrain
+            c.post("/api/plans", json={"name": "Relief preparing", "terrain_id": terrain["id"]}).raise_for_status()
+        page = browser.new_page(viewport={"width": 1400, "height": 900})
+        open_plan(page, server, "dana", "Relief preparing")
+        scene = page.get_by_test_id("scene-3d")
+        expect(scene).to_have_attribute("data-ready", "true", timeout=60_000)
+        expect(scene).to_have_attribute("data-relief", "vertex")
+        assert scene.get_attribute("data-chunks") is None  # not the chunked terrain
+        assert_shaded(page)
+        page.close()
+    finally:
+        server.stop()
