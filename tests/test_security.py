@@ -113,6 +113,28 @@ def test_a_success_forgets_only_its_own_failures(servers):
         assert login(a, "carol").status_code == 429
 
 
+def test_wrong_current_passwords_count_as_failed_logins(servers):
+    """Guessing through POST /api/me/password (a stolen session or token) is limited like logins are."""
+    first, second, data = servers
+    with first.client() as admin:
+        assert admin.post("/api/users", json={"username": "gus", "password": PASSWORD,
+                                              "role": "scientist"}).status_code == 201
+    before = stored_hash(data, "gus")
+    with browser(first, "127.0.0.7") as a, browser(second, "127.0.0.8") as b:
+        r = login(a, "gus")
+        assert r.status_code == 200
+        a.headers["X-CSRF-Token"] = r.json()["csrf_token"]
+        for k in range(5):
+            wrong = a.post("/api/me/password", json={"current_password": f"guess {k}", "new_password": "x" * 16})
+            assert wrong.status_code == 422 and wrong.json()["error"]["field"] == "current_password", wrong.text
+        r = a.post("/api/me/password", json={"current_password": PASSWORD, "new_password": "x" * 16})
+        assert r.status_code == 429, r.text  # even the right one waits
+        assert r.json()["error"]["code"] == "rate_limited" and r.json()["error"]["field"] == "current_password"
+        assert 1 <= int(r.headers["retry-after"]) <= 60
+        assert login(b, "gus").status_code == 429  # the same count as logins, in every process
+    assert stored_hash(data, "gus") == before  # nothing changed
+
+
 @pytest.fixture(scope="module")
 def small(tmp_path_factory):
     """A server with a 2 s login window and a 1 MB body limit."""

@@ -8,6 +8,7 @@ from fastapi import Depends, Header, Path, Request
 from sqlalchemy.orm import Session
 
 from ..accounts import at_least
+from ..accounts.throttle import LoginLimits
 from ..errors import AuthError, ForbiddenError, InputError
 from ..plans.basis import TAG, Basis, combined
 from ..plans.running import PlanRunner
@@ -99,6 +100,17 @@ def current_user(request: Request, db: DbSession) -> User:
 
 
 CurrentUser = Annotated[User, Depends(current_user)]
+
+
+class LoginAttempt:
+    """Where a password attempt comes from and the limits it is counted under (docs/security.md)."""
+
+    def __init__(self, request: Request):
+        self.address = request.client.host if request.client else "unknown"
+        self.limits = LoginLimits(window_s=request.app.state.settings.login_window_s)
+
+
+Attempt = Annotated[LoginAttempt, Depends(LoginAttempt)]
 
 
 def require(role: str):

@@ -1,11 +1,14 @@
-"""Failed logins in the database: what the login rate limit counts, across every server process."""
+"""Failed logins in the database: what the login rate limit counts, across every server process.
+
+A wrong current password given to change one's own password counts as a failed login for that name:
+it is the same guess, made through a session or token that may have been stolen."""
 from __future__ import annotations
 
 from sqlalchemy import delete, select
 from sqlalchemy.orm import Session, sessionmaker
 
 from ..accounts.throttle import LIMITS, LoginLimits, seconds_to_wait
-from ..errors import AuthError, RateLimitedError
+from ..errors import AuthError, InputError, RateLimitedError
 from . import accounts
 from .models import LoginFailure, User, utcnow
 
@@ -63,3 +66,29 @@ def log_in(db: Session, sessions: sessionmaker[Session], username: str, password
     forget_failures(db, username, address)
     secret, csrf = accounts.open_session(db, user)
     return user, secret, csrf
+
+
+def change_password(db: Session, sessions: sessionmaker[Session], user: User, current: str, new: str,
+                    keep_secret: str | None, address: str, limits: LoginLimits = LIMITS) -> int:
+    """:func:`accounts.change_password` under the login rate limit: refused with
+    :class:`~wits.errors.RateLimitedError` while ``user``'s name or ``address`` has failed too often;
+    a wrong ``current`` is counted as a failed login (in a transaction of its own). Returns the
+    number of the user's other browser sessions closed.
+
+    Examples
+    --------
+    >>> change_password(db, sessions, user, "old secret", "new secret", cookie, "127.0.0.1")  # doctest: +SKIP
+    1
+    """
+    wait = wait_seconds(db, user.username, address, limits)
+    if wait is not None:
+        raise RateLimitedError(f"too many failed password attempts; try again in {wait} s", retry_after=wait,
+                               field="current_password")
+    try:
+        closed = accounts.change_password(db, user, current, new, keep_secret)
+    except InputError as e:
+        if e.field == "current_password":
+            record_failure(sessions, user.username, address, limits)
+        raise
+    forget_failures(db, user.username, address)
+    return closed

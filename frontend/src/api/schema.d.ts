@@ -164,7 +164,8 @@ export interface paths {
          * Change My Password
          * @description Change your own password (the current one is required: 422 naming ``current_password`` if wrong).
          *     Your browser sessions elsewhere are closed; this one stays. API tokens are not touched: revoke
-         *     them under ``/api/me/tokens``.
+         *     them under ``/api/me/tokens``. A wrong current password counts as a failed login, under the same
+         *     limit (docs/security.md).
          */
         post: operations["change_my_password_api_me_password_post"];
         delete?: never;
@@ -3166,6 +3167,15 @@ export interface operations {
             404: components["responses"]["NotFound"];
             413: components["responses"]["RequestEntityTooLarge"];
             422: components["responses"]["UnprocessableEntity"];
+            /** @description too many failed logins or wrong current passwords for this user name or from this address; the Retry-After header says when to try again */
+            429: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
         };
     };
     my_tokens_api_me_tokens_get: {

@@ -1,10 +1,9 @@
 from fastapi import APIRouter, Request, Response
 
 from ...accounts.schema import LoggedOut, LoginIn, Session
-from ...accounts.throttle import LoginLimits
 from ...storage import accounts as users
 from ...storage import logins
-from ..deps import SESSION_COOKIE, CurrentUser, DbSession
+from ..deps import SESSION_COOKIE, Attempt, CurrentUser, DbSession
 
 router = APIRouter(prefix="/api/auth", tags=["accounts"])
 
@@ -14,13 +13,12 @@ _LIMITED = {429: {"description": "too many failed logins for this user name or f
 
 
 @router.post("/login", responses=_LIMITED)
-def login(data: LoginIn, db: DbSession, request: Request, response: Response) -> Session:
+def login(data: LoginIn, db: DbSession, request: Request, response: Response, attempt: Attempt) -> Session:
     """Browser login: sets an HttpOnly, SameSite=Strict session cookie; returns the CSRF token.
 
     Failed logins are limited per user name and per client address (docs/security.md)."""
-    address = request.client.host if request.client else "unknown"
-    limits = LoginLimits(window_s=request.app.state.settings.login_window_s)
-    user, secret, csrf = logins.log_in(db, request.app.state.sessions, data.username, data.password, address, limits)
+    user, secret, csrf = logins.log_in(db, request.app.state.sessions, data.username, data.password,
+                                       attempt.address, attempt.limits)
     response.set_cookie(SESSION_COOKIE, secret, httponly=True, samesite="strict", path="/",
                         secure=request.url.scheme == "https", max_age=users.SESSION_HOURS * 3600)
     return Session(username=user.username, role=user.role, csrf_token=csrf)

@@ -6,8 +6,9 @@ from ...accounts.schema import (Account, AccountChange, IssuedToken, NewToken, P
                                 Revoked, Token, TokenIn, User, UserIn)
 from ...errors import NotFoundError
 from ...storage import accounts as users
+from ...storage import logins
 from ...storage.models import User as UserRecord
-from ..deps import SESSION_COOKIE, CurrentUser, DbSession, require
+from ..deps import SESSION_COOKIE, Attempt, CurrentUser, DbSession, require
 
 router = APIRouter(tags=["accounts"])
 Admin = Annotated[UserRecord, Depends(require("admin"))]
@@ -31,13 +32,17 @@ def change_user(username: str, data: AccountChange, db: DbSession, admin: Admin)
     return _account(users.change_account(db, admin, username, data.role, data.disabled, data.password))
 
 
-@router.post("/api/me/password")
-def change_my_password(data: PasswordChange, db: DbSession, user: CurrentUser, request: Request) -> PasswordChanged:
+@router.post("/api/me/password", responses={429: {
+    "description": "too many failed logins or wrong current passwords for this user name or from this "
+                   "address; the Retry-After header says when to try again"}})
+def change_my_password(data: PasswordChange, db: DbSession, user: CurrentUser, request: Request,
+                       attempt: Attempt) -> PasswordChanged:
     """Change your own password (the current one is required: 422 naming ``current_password`` if wrong).
     Your browser sessions elsewhere are closed; this one stays. API tokens are not touched: revoke
-    them under ``/api/me/tokens``."""
-    closed = users.change_password(db, user, data.current_password, data.new_password,
-                                   request.cookies.get(SESSION_COOKIE))
+    them under ``/api/me/tokens``. A wrong current password counts as a failed login, under the same
+    limit (docs/security.md)."""
+    closed = logins.change_password(db, request.app.state.sessions, user, data.current_password, data.new_password,
+                                    request.cookies.get(SESSION_COOKIE), attempt.address, attempt.limits)
     return PasswordChanged(changed=True, sessions_closed=closed)
 
 
