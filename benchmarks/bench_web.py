@@ -17,8 +17,9 @@ against a real server on loopback, viewport 1600x1000. Three figures:
    app renders on demand and counts frames in `data-frames`;
    fps = frames / seconds between the first and last frame of the drag (timed in the page), and
    the median time between frames; target >= 30 fps. Baseline: the same orbit on a
-   256² terrain (25.6 m), so the difference is what the terrain size costs. The WebGL renderer is
-   printed: headless Chromium without a GPU draws with SwiftShader, on the CPU.
+   256² terrain (25.6 m), so the difference is what the terrain size costs; and the 1024² orbit
+   with the rover close-up folded away (its inset over the canvas costs frames). The WebGL renderer
+   is printed: headless Chromium without a GPU draws with SwiftShader, on the CPU.
 
 The overhead view keeps the fit it made when it first drew, even if its canvas grows later, so the
 waypoint's screen position is checked against the app's cursor readout (and taken from it).
@@ -187,7 +188,7 @@ def bench_drag(page, client, pid, waypoints, bounds):
           f"(the browser adds {(statistics.median(times) - base) * 1e3:.1f} ms)")
 
 
-def orbit(page, url, pid):
+def orbit(page, url, pid, fold=False):
     """Frames rendered per second during a continuous orbit of ORBIT_S seconds, and the median
     time between frames (from the changes of `data-frames`, timed in the page).
 
@@ -195,6 +196,8 @@ def orbit(page, url, pid):
     mouse moves wait for a round trip each and arrive at ~30 a second on this machine, which
     would measure the test driver, not the app's rendering."""
     open_fresh(page, url, pid)
+    if fold:
+        page.get_by_role("button", name="Hide close-up").click()
     page.wait_for_timeout(500)  # let the loading frames settle
     return orbit_in_page(page, ORBIT_S)[:3]
 
@@ -220,10 +223,11 @@ def main():
                     bench_open(page, server.url, pid)
                     bench_drag(page, c, pid, waypoints, bounds)
                     print(f"orbit the 3D view, {ORBIT_S:.0f} s left-button drag (WebGL: {gl}):")
-                    for label, plan in (("1024² terrain", big), ("baseline 256²", small)):
-                        fps, gap, size = orbit(page, server.url, plan)
+                    for label, plan, fold in (("1024² terrain", big, False), ("baseline 256²", small, False),
+                                              ("1024², close-up folded", big, True)):
+                        fps, gap, size = orbit(page, server.url, plan, fold)
                         print(f"  {label}  {fps:6.1f} fps, median {gap:5.1f} ms between frames ({size} px canvas)"
-                              + ("   (target >= 30 fps)" if plan == big else ""))
+                              + ("   (target >= 30 fps)" if plan == big and not fold else ""))
                 finally:
                     browser.close()
         finally:

@@ -60,6 +60,18 @@ def test_the_close_up_shows_the_rover_tilted_by_the_ground(server, browser, tmp_
     expect(closeup.locator(".over-limit")).to_have_count(0)
     shot = page.get_by_test_id("rover-closeup").screenshot()
     assert len(shot) > 2000  # something is drawn (the body, links and wheels over the ground)
+
+    # Folded away to its button, for the part of the scene it covers; unfolded, drawn at the new pose.
+    side = page.get_by_role("img", name="The rover from its left side")
+    page.get_by_role("button", name="Hide close-up").click()
+    expect(side).to_be_hidden()
+    unfold = page.get_by_role("button", name="Show close-up")
+    expect(unfold).to_have_attribute("aria-expanded", "false")
+    page.get_by_role("slider", name="Playback position").fill("20")
+    unfold.click()
+    expect(side).to_be_visible()
+    expect(closeup).to_contain_text(re.compile(r"pitch 11\.3°"))
+    expect(page.get_by_role("button", name="Hide close-up")).to_have_attribute("aria-expanded", "true")
     page.close()
 
 

@@ -1,7 +1,8 @@
 // The "Rover close-up": the articulated rover at the playback position, big, from its left side and
 // from behind, over the ground profile under its wheels, with the pitch, roll, rocker and bogie
 // angles labelled; a label whose limit the pose exceeds is red. An inset over the 3D view (same
-// clock, same store), drawn as SVG: it is a diagram, so it needs no WebGL.
+// clock, same store), drawn as SVG: it is a diagram, so it needs no WebGL. It can be folded away to
+// its button, for the part of the scene it covers (and the frames it costs the 3D view).
 import type { RoverGeometry } from "../../api/client";
 import type { PlanContext } from "../../state/context";
 import { heightAt } from "../../state/heights";
@@ -22,16 +23,27 @@ export function mountCloseup(root: HTMLElement, { store, playback }: PlanContext
   const side = svg("svg", { role: "img", "aria-label": "The rover from its left side" });
   const back = svg("svg", { role: "img", "aria-label": "The rover from behind" });
   const labels = el("p", { class: "closeup-labels" });
-  const section = el("section", { class: "closeup", "aria-label": "Rover close-up", "data-testid": "rover-closeup" },
+  const body = el("div", { class: "closeup-body", id: "closeup-body" },
     side as unknown as HTMLElement, back as unknown as HTMLElement, labels);
+  const fold = el("button", { type: "button", class: "secondary closeup-fold", "aria-expanded": "true",
+    "aria-controls": "closeup-body" }, "Hide close-up");
+  const section = el("section", { class: "closeup", "aria-label": "Rover close-up", "data-testid": "rover-closeup" },
+    fold, body);
   root.append(section);
+  fold.addEventListener("click", () => {
+    const open = fold.getAttribute("aria-expanded") !== "true";
+    fold.setAttribute("aria-expanded", String(open));
+    fold.textContent = open ? "Hide close-up" : "Show close-up";
+    body.hidden = !open;
+    if (open) render();
+  });
 
   const render = () => {
     const view = store.get().view;
     const columns = view?.simulation?.samples;
     const pose = columns ? poseAt(columns, playback.get().s) : null;
     section.hidden = !pose || !view?.rover;
-    if (!pose || !view?.rover) return;
+    if (!pose || !view?.rover || body.hidden) return; // folded: nothing to draw
     const g = view.rover;
     // The ground under the left wheels along the heading, and across under the middle axles.
     const ground = (u: number, v: number) => {
