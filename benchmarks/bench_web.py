@@ -32,6 +32,7 @@ import statistics
 import sys
 import tempfile
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
@@ -202,36 +203,42 @@ def orbit(page, url, pid, fold=False):
     return orbit_in_page(page, ORBIT_S)[:3]
 
 
-def main():
+@contextmanager
+def bench_browser():
+    """A real server in a temporary data folder with the planner "bench": (server, an admin client,
+    a page of headless Chromium at VIEWPORT, on the app)."""
     with tempfile.TemporaryDirectory() as data:
         server = Server(data)
         try:
-            with server.client() as admin:
-                admin.post("/api/users", json={"username": "bench", "password": PASSWORD, "role": "planner"}
-                           ).raise_for_status()
             with server.client() as c, sync_playwright() as p:
-                pid, waypoints, bounds = make_plan(c, "Open 200 m", 7, 200, 200, 10)
-                big = make_plan(c, "Orbit 1024", 8, 102.4, 60, 0)[0]
-                small = make_plan(c, "Orbit 256", 9, 25.6, 15, 0)[0]
+                check(c.post("/api/users", json={"username": "bench", "password": PASSWORD, "role": "planner"}), 201)
                 browser = launch(p)
                 try:
                     page = browser.new_page(viewport=VIEWPORT)
                     page.goto(server.url)
-                    gl = page.evaluate("""() => { const gl = document.createElement("canvas").getContext("webgl2");
-                        const info = gl && gl.getExtension("WEBGL_debug_renderer_info");
-                        return gl ? gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER) : "none"; }""")
-                    bench_open(page, server.url, pid)
-                    bench_drag(page, c, pid, waypoints, bounds)
-                    print(f"orbit the 3D view, {ORBIT_S:.0f} s left-button drag (WebGL: {gl}):")
-                    for label, plan, fold in (("1024² terrain", big, False), ("baseline 256²", small, False),
-                                              ("1024², close-up folded", big, True)):
-                        fps, gap, size = orbit(page, server.url, plan, fold)
-                        print(f"  {label}  {fps:6.1f} fps, median {gap:5.1f} ms between frames ({size} px canvas)"
-                              + ("   (target >= 30 fps)" if plan == big and not fold else ""))
+                    yield server, c, page
                 finally:
                     browser.close()
         finally:
             server.stop()
+
+
+def main():
+    with bench_browser() as (server, c, page):
+        pid, waypoints, bounds = make_plan(c, "Open 200 m", 7, 200, 200, 10)
+        big = make_plan(c, "Orbit 1024", 8, 102.4, 60, 0)[0]
+        small = make_plan(c, "Orbit 256", 9, 25.6, 15, 0)[0]
+        gl = page.evaluate("""() => { const gl = document.createElement("canvas").getContext("webgl2");
+            const info = gl && gl.getExtension("WEBGL_debug_renderer_info");
+            return gl ? gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER) : "none"; }""")
+        bench_open(page, server.url, pid)
+        bench_drag(page, c, pid, waypoints, bounds)
+        print(f"orbit the 3D view, {ORBIT_S:.0f} s left-button drag (WebGL: {gl}):")
+        for label, plan, fold in (("1024² terrain", big, False), ("baseline 256²", small, False),
+                                  ("1024², close-up folded", big, True)):
+            fps, gap, size = orbit(page, server.url, plan, fold)
+            print(f"  {label}  {fps:6.1f} fps, median {gap:5.1f} ms between frames ({size} px canvas)"
+                  + ("   (target >= 30 fps)" if plan == big and not fold else ""))
 
 
 if __name__ == "__main__":

@@ -19,7 +19,6 @@ from __future__ import annotations
 import re
 import statistics
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -28,12 +27,11 @@ sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parent / "tests"))
 sys.path.insert(0, str(HERE.parent / "tests" / "e2e"))
 
-from bench_web import VIEWPORT, open_fresh  # noqa: E402
-from browser import launch  # noqa: E402
+from bench_web import bench_browser, open_fresh  # noqa: E402
 from page_orbit import orbit_in_page  # noqa: E402
-from playwright.sync_api import expect, sync_playwright  # noqa: E402
-from server import Server, upload_ready  # noqa: E402
-from ui import PASSWORD, log_in  # noqa: E402
+from playwright.sync_api import expect  # noqa: E402
+from server import upload_ready  # noqa: E402
+from ui import log_in  # noqa: E402
 
 FRESH, ORBIT_S = 5, 4.0
 GALE = HERE.parent / "tests" / "data" / "gale"
@@ -112,26 +110,12 @@ def bench_relief(page, url, pid):
 
 
 def main():
-    with tempfile.TemporaryDirectory() as data:
-        server = Server(data)
-        try:
-            with server.client() as admin:
-                admin.post("/api/users", json={"username": "bench", "password": PASSWORD, "role": "planner"}
-                           ).raise_for_status()
-            with server.client() as c, sync_playwright() as p:
-                gale = upload_ready(c, "Gale", {"dem": GALE / "gale_dem_1m.tif", "ortho": GALE / "gale_ortho_0.5m.tif"})
-                plan = c.post("/api/plans", json={"name": "Gale relief", "terrain_id": gale["id"]})
-                plan.raise_for_status()
-                browser = launch(p)
-                try:
-                    page = browser.new_page(viewport=VIEWPORT)
-                    page.goto(server.url)
-                    bench_fresh(page, server.url)
-                    bench_relief(page, server.url, plan.json()["id"])
-                finally:
-                    browser.close()
-        finally:
-            server.stop()
+    with bench_browser() as (server, c, page):
+        gale = upload_ready(c, "Gale", {"dem": GALE / "gale_dem_1m.tif", "ortho": GALE / "gale_ortho_0.5m.tif"})
+        plan = c.post("/api/plans", json={"name": "Gale relief", "terrain_id": gale["id"]})
+        plan.raise_for_status()
+        bench_fresh(page, server.url)
+        bench_relief(page, server.url, plan.json()["id"])
 
 
 if __name__ == "__main__":
