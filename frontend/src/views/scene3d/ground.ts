@@ -41,7 +41,8 @@ export class SceneGround {
     const tiles = this.tiles = tilesOf(terrain);
     // No light per pixel (a software renderer cannot afford it): an ortho is shaded by its
     // vertices' colours (relief.ts), the hillshade synthesized from the DEM by itself.
-    const lit = this.shadable = Boolean((terrain.params as { ortho?: unknown } | null)?.ortho);
+    const lit = this.shadable = tiles ? tiles.layers.includes("ortho")
+      : Boolean((terrain.params as { ortho?: unknown } | null)?.ortho);
     if (tiles) {
       void tileMatrixSet(tiles).then((tms) => {
         if (!this.alive) return;
@@ -116,7 +117,7 @@ export class SceneGround {
 
   /** The relief is shaded in the vertices (an ortho), not by the draped image alone. */
   get lit(): boolean {
-    return this.shading && (this.chunked ? this.chunked.lit : this.shadable);
+    return this.shading && this.shadable;
   }
 
   /** Shade the relief, or show the draped image as it is (its radiometry untouched). */
