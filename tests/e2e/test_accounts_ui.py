@@ -79,11 +79,16 @@ def test_an_admin_manages_users_and_plan_members(server, browser):
     expect(users.get_by_role("status")).to_contain_text("uli is disabled")
     with httpx.Client(base_url=server.url) as c:
         assert c.post("/api/auth/login", json={"username": "uli", "password": "uli's first password"}).status_code == 401
-        users.get_by_label("Disable uli").uncheck()
+        fresh = users.get_by_label("New password for uli")
+        fresh.fill("set by the admin")
+        # The list refreshes after each change: what is being typed in a row survives it.
+        with page.expect_response(lambda r: r.url.endswith("/api/users") and r.request.method == "GET"):
+            users.get_by_label("Disable uli").uncheck()
         expect(users.get_by_role("status")).to_contain_text("uli is enabled again")
-        users.get_by_label("New password for uli").fill("set by the admin")
+        expect(fresh).to_have_value("set by the admin")
         users.get_by_role("row", name=re.compile("^uli")).get_by_role("button", name="Set").click()
         expect(users.get_by_role("status")).to_contain_text("uli's password is set")
+        expect(fresh).to_have_value("")  # set: not left in the field
         r = c.post("/api/auth/login", json={"username": "uli", "password": "set by the admin"})
         assert r.status_code == 200 and r.json()["role"] == "planner"
 

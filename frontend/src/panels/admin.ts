@@ -35,16 +35,22 @@ function mountUsers({ api }: AppContext): { card: HTMLElement; dispose(): void }
     el("div", { class: "table-scroll" }, table), status, form);
   let alive = true;
 
-  const change = async (user: string, patch: Schemas["AccountChange"], done: string) => {
+  const change = async (user: string, patch: Schemas["AccountChange"], done: string): Promise<boolean> => {
     status.textContent = "";
+    let ok = false;
     try {
       await api.changeUser(user, patch);
       status.textContent = done;
+      ok = true;
     } catch (e) {
       status.textContent = errorMessage(e);
     }
     await refresh();
+    return ok;
   };
+  // One row per account, kept across refreshes and updated in place: a password or token being
+  // typed or shown in one row survives a change made in another.
+  const shown = new Map<string, { tr: HTMLElement; update(a: Schemas["Account"]): void }>();
   const row = (a: Schemas["Account"]) => {
     const roleOf = select(ROLES, a.role, `Role of ${a.username}`);
     roleOf.addEventListener("change", () => void change(a.username, { role: roleOf.value as Schemas["Account"]["role"] },
@@ -56,8 +62,11 @@ function mountUsers({ api }: AppContext): { card: HTMLElement; dispose(): void }
     const fresh = el("input", { type: "password", minlength: "10", autocomplete: "new-password",
       "aria-label": `New password for ${a.username}` });
     const set = el("button", { type: "button", class: "secondary" }, "Set");
-    set.addEventListener("click", () => void change(a.username, { password: fresh.value },
-      `${a.username}'s password is set; their sessions are closed.`));
+    set.addEventListener("click", async () => {
+      if (await change(a.username, { password: fresh.value }, `${a.username}'s password is set; their sessions are closed.`)) {
+        fresh.value = "";
+      }
+    });
     const issue = el("button", { type: "button", class: "secondary", "aria-label": `Issue a token for ${a.username}` }, "Issue");
     const secret = el("input", { type: "text", readonly: "", hidden: "", "aria-label": `Token for ${a.username}` });
     issue.addEventListener("click", async () => {
@@ -69,12 +78,22 @@ function mountUsers({ api }: AppContext): { card: HTMLElement; dispose(): void }
         status.textContent = errorMessage(e);
       }
     });
-    return el("tr", {}, el("td", {}, a.username), el("td", {}, roleOf), el("td", {}, off),
+    const tr = el("tr", {}, el("td", {}, a.username), el("td", {}, roleOf), el("td", {}, off),
       el("td", {}, fresh, set), el("td", {}, issue, secret));
+    return { tr, update: (now: Schemas["Account"]) => { roleOf.value = now.role; off.checked = now.disabled; } };
   };
   const refresh = async () => {
-    const all = await api.users().catch(() => []);
-    if (alive) rows.replaceChildren(...all.map(row));
+    const all = await api.users().catch(() => null);
+    if (!alive || !all) return;
+    const names = new Set(all.map((a) => a.username));
+    for (const name of [...shown.keys()]) if (!names.has(name)) shown.delete(name);
+    for (const a of all) {
+      const r = shown.get(a.username);
+      if (r) r.update(a); else shown.set(a.username, row(a));
+    }
+    // The same elements, so what is typed stays; moved only when the order changed (a move blurs).
+    const order = all.map((a) => shown.get(a.username)!.tr);
+    if (order.length !== rows.children.length || order.some((tr, i) => rows.children[i] !== tr)) rows.replaceChildren(...order);
   };
   form.addEventListener("submit", async (event) => {
     event.preventDefault();
