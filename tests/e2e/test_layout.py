@@ -6,31 +6,9 @@ import re
 import pytest
 from playwright.sync_api import expect
 
-from ui import make_plan, open_plan, server_with_users
+from ui import assert_fits, make_plan, open_plan, server_with_users
 
 SIZES = [(1280, 720), (2560, 1440)]
-
-# Elements sticking out of their parent, which clips or scrolls them (a scroll container's content
-# may be wider than the container: that is what it scrolls). Map and chart internals are left out:
-# OpenLayers and uPlot size their own layers to their viewport.
-OVERFLOWING = """() => {
-  const out = [];
-  const skip = (e) => e.closest('.ol-viewport, .uplot, canvas, svg');
-  for (const e of document.querySelectorAll('body *')) {
-    const parent = e.parentElement;
-    if (!parent || skip(e) || e.getClientRects().length === 0) continue;
-    const style = getComputedStyle(parent);
-    if (/(auto|scroll)/.test(style.overflowX)) continue;
-    const a = e.getBoundingClientRect(), b = parent.getBoundingClientRect();
-    if (a.width > 0 && (a.right > b.right + 1 || a.left < b.left - 1)) {
-      out.push(`${e.tagName.toLowerCase()}${e.getAttribute('aria-label') ? '[' + e.getAttribute('aria-label') + ']' : ''}` +
-               `.${e.className} in ${parent.tagName.toLowerCase()}.${parent.className}: ` +
-               `${Math.round(a.left)}..${Math.round(a.right)} outside ${Math.round(b.left)}..${Math.round(b.right)}`);
-    }
-  }
-  return {overflowing: out.slice(0, 10), scrollWidth: document.documentElement.scrollWidth, width: innerWidth};
-}"""
-
 
 @pytest.fixture(scope="module")
 def server(request):
@@ -47,12 +25,6 @@ def readout_at(page, sx, sy):
     readout = page.get_by_test_id("cursor-readout")
     expect(readout).to_contain_text(re.compile(r"-?\d+\.\d+"))
     return [float(v) for v in re.findall(r"-?\d+\.\d+", readout.inner_text())[:2]]
-
-
-def assert_fits(page, where):
-    found = page.evaluate(OVERFLOWING)
-    assert found["scrollWidth"] <= found["width"], f"{where}: a horizontal scrollbar ({found})"
-    assert found["overflowing"] == [], f"{where}: {found['overflowing']}"
 
 
 @pytest.mark.parametrize("width, height", SIZES, ids=["1280x720", "2560x1440"])

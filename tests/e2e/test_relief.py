@@ -8,7 +8,7 @@ import pytest
 from playwright.sync_api import expect
 
 from server import upload_ready
-from ui import PASSWORD, make_plan, open_plan, server_with_users
+from ui import PASSWORD, assert_fits, make_plan, open_plan, server_with_users
 
 GREY, N, CELL, GRADE = 128, 240, 0.25, 0.4  # 60 m square; faces of atan(0.4) = 21.8 degrees
 WEST, NORTH = 500000.0, 4000060.0
@@ -68,9 +68,14 @@ def brightness(page, x0, x1, y0, y1):
     }""", [x0, x1, y0, y1])
 
 
-def test_an_ortho_is_shaded_by_the_slopes_under_it(server, browser, tmp_path):
-    plan = ridge_plan(server, tmp_path)
+@pytest.fixture(scope="module")
+def ridge(server, tmp_path_factory):
+    return ridge_plan(server, tmp_path_factory.mktemp("ridge"))
+
+
+def test_an_ortho_is_shaded_by_the_slopes_under_it(server, browser, ridge):
     page = browser.new_page(viewport={"width": 1400, "height": 900})
+    plan = ridge
     open_plan(page, server, "dana", plan["name"])
     scene = page.get_by_test_id("scene-3d")
     expect(scene).to_have_attribute("data-ready", "true", timeout=60_000)
@@ -89,6 +94,16 @@ def test_an_ortho_is_shaded_by_the_slopes_under_it(server, browser, tmp_path):
         assert abs(face - GREY) <= 3, face
     shade.click()
     expect(scene).to_have_attribute("data-relief", "vertex")
+    page.close()
+
+
+@pytest.mark.parametrize("width, height", [(1280, 720), (2560, 1440)], ids=["1280x720", "2560x1440"])
+def test_the_3d_views_buttons_fit_beside_an_ortho(server, browser, ridge, width, height):
+    page = browser.new_page(viewport={"width": width, "height": height})
+    open_plan(page, server, "dana", ridge["name"])
+    expect(page.get_by_test_id("scene-3d")).to_have_attribute("data-ready", "true", timeout=60_000)
+    expect(page.get_by_role("button", name="Shade relief")).to_be_visible()
+    assert_fits(page, f"the plan page on an ortho at {width}x{height}")
     page.close()
 
 

@@ -99,3 +99,32 @@ def eventually(read, done, timeout=30.0):
         if done(value) or time.monotonic() > deadline:
             return value
         time.sleep(0.1)
+
+
+# Elements sticking out of their parent, which clips or scrolls them (a scroll container's content
+# may be wider than the container: that is what it scrolls). Map and chart internals are left out:
+# OpenLayers and uPlot size their own layers to their viewport.
+OVERFLOWING = """() => {
+  const out = [];
+  const skip = (e) => e.closest('.ol-viewport, .uplot, canvas, svg');
+  for (const e of document.querySelectorAll('body *')) {
+    const parent = e.parentElement;
+    if (!parent || skip(e) || e.getClientRects().length === 0) continue;
+    const style = getComputedStyle(parent);
+    if (/(auto|scroll)/.test(style.overflowX)) continue;
+    const a = e.getBoundingClientRect(), b = parent.getBoundingClientRect();
+    if (a.width > 0 && (a.right > b.right + 1 || a.left < b.left - 1)) {
+      out.push(`${e.tagName.toLowerCase()}${e.getAttribute('aria-label') ? '[' + e.getAttribute('aria-label') + ']' : ''}` +
+               `.${e.className} in ${parent.tagName.toLowerCase()}.${parent.className}: ` +
+               `${Math.round(a.left)}..${Math.round(a.right)} outside ${Math.round(b.left)}..${Math.round(b.right)}`);
+    }
+  }
+  return {overflowing: out.slice(0, 10), scrollWidth: document.documentElement.scrollWidth, width: innerWidth};
+}"""
+
+
+def assert_fits(page, where):
+    """No element wider than its container and no horizontal scrollbar (docs/webapp.md "Layout")."""
+    found = page.evaluate(OVERFLOWING)
+    assert found["scrollWidth"] <= found["width"], f"{where}: a horizontal scrollbar ({found})"
+    assert found["overflowing"] == [], f"{where}: {found['overflowing']}"
