@@ -76,6 +76,10 @@ export function errorMessage(e: unknown): string {
   return e instanceof ApiError ? e.message : "cannot reach the server";
 }
 
+/** A token request: its name, and its expiry unless it never expires (null). */
+const tokenIn = (name: string, expiresInDays: number | null): Schemas["TokenIn"] =>
+  ({ name, ...(expiresInDays === null ? {} : { expires_in_days: expiresInDays }) });
+
 export class Api {
   private csrf: string | null = null;
 
@@ -143,8 +147,8 @@ export class Api {
   changePassword = (current: string, next: string) =>
     this.request<Schemas["PasswordChanged"]>("POST", "/api/me/password", { current_password: current, new_password: next });
   myTokens = () => this.request<Schemas["Token"][]>("GET", "/api/me/tokens");
-  createToken = (name: string, expiresInDays: number | null) => this.request<Schemas["NewToken"]>("POST", "/api/me/tokens",
-    { name, ...(expiresInDays === null ? {} : { expires_in_days: expiresInDays }) });
+  createToken = (name: string, expiresInDays: number | null) =>
+    this.request<Schemas["NewToken"]>("POST", "/api/me/tokens", tokenIn(name, expiresInDays));
   revokeToken = (id: number) => this.request<Schemas["Revoked"]>("DELETE", `/api/me/tokens/${id}`);
   users = () => this.request<Schemas["Account"][]>("GET", "/api/users");
   createUser = (username: string, password: string, role: string) =>
@@ -153,7 +157,7 @@ export class Api {
     this.request<Schemas["Account"]>("PATCH", `/api/users/${encodeURIComponent(username)}`, change);
   issueToken = (username: string, name: string, expiresInDays: number | null) =>
     this.request<Schemas["IssuedToken"]>("POST", `/api/users/${encodeURIComponent(username)}/tokens`,
-      { name, ...(expiresInDays === null ? {} : { expires_in_days: expiresInDays }) });
+      tokenIn(name, expiresInDays));
   members = (planId: number) => this.request<Schemas["Member"][]>("GET", `/api/plans/${planId}/members`);
   setMember = (planId: number, username: string, role: string) =>
     this.request<Schemas["Member"]>("PUT", `/api/plans/${planId}/members/${encodeURIComponent(username)}`, { role });

@@ -13,6 +13,19 @@ function select(options: string[], value: string, label: string): HTMLSelectElem
   return s;
 }
 
+/** Run ``work`` and tell its outcome in ``status``: ``done``, or what went wrong. True if it succeeded. */
+async function reported(status: HTMLElement, work: () => Promise<unknown>, done: string): Promise<boolean> {
+  status.textContent = "";
+  try {
+    await work();
+    status.textContent = done;
+    return true;
+  } catch (e) {
+    status.textContent = errorMessage(e);
+    return false;
+  }
+}
+
 export function mountAdmin(root: HTMLElement, ctx: AppContext): Panel {
   const users = mountUsers(ctx);
   const members = mountMembers(ctx);
@@ -36,15 +49,7 @@ function mountUsers({ api }: AppContext): { card: HTMLElement; dispose(): void }
   let alive = true;
 
   const change = async (user: string, patch: Schemas["AccountChange"], done: string): Promise<boolean> => {
-    status.textContent = "";
-    let ok = false;
-    try {
-      await api.changeUser(user, patch);
-      status.textContent = done;
-      ok = true;
-    } catch (e) {
-      status.textContent = errorMessage(e);
-    }
+    const ok = await reported(status, () => api.changeUser(user, patch), done);
     await refresh();
     return ok;
   };
@@ -69,15 +74,10 @@ function mountUsers({ api }: AppContext): { card: HTMLElement; dispose(): void }
     });
     const issue = el("button", { type: "button", class: "secondary", "aria-label": `Issue a token for ${a.username}` }, "Issue");
     const secret = el("input", { type: "text", readonly: "", hidden: "", "aria-label": `Token for ${a.username}` });
-    issue.addEventListener("click", async () => {
-      try {
-        secret.value = (await api.issueToken(a.username, "issued by an admin", null)).token;
-        secret.hidden = false;
-        status.textContent = `A token for ${a.username}, shown this once: copy it now.`;
-      } catch (e) {
-        status.textContent = errorMessage(e);
-      }
-    });
+    issue.addEventListener("click", () => void reported(status, async () => {
+      secret.value = (await api.issueToken(a.username, "issued by an admin", null)).token;
+      secret.hidden = false;
+    }, `A token for ${a.username}, shown this once: copy it now.`));
     const tr = el("tr", {}, el("td", {}, a.username), el("td", {}, roleOf), el("td", {}, off),
       el("td", {}, fresh, set), el("td", {}, issue, secret));
     return { tr, update: (now: Schemas["Account"]) => { roleOf.value = now.role; off.checked = now.disabled; } };
@@ -126,13 +126,7 @@ function mountMembers({ api }: AppContext): { card: HTMLElement; dispose(): void
   let alive = true;
 
   const act = async (work: () => Promise<unknown>, done: string) => {
-    status.textContent = "";
-    try {
-      await work();
-      status.textContent = done;
-    } catch (e) {
-      status.textContent = errorMessage(e);
-    }
+    await reported(status, work, done);
     await showMembers();
   };
   const showMembers = async () => {

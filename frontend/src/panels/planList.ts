@@ -3,6 +3,9 @@ import { uploadTerrain } from "../api/upload";
 import type { AppContext } from "../state/context";
 import { el, field, Panel } from "../ui/dom";
 
+// The New plan form's synthetic terrain: 100 m at the server's default 0.1 m cells.
+const SYNTHETIC = { sizeM: 100, cellSize: 0.1 };
+
 // Hints for the file pickers only; the server decides what it can open and says why not.
 const DEM_TYPES = ".tif,.tiff,.img,.cub";
 const ORTHO_TYPES = ".tif,.tiff,.jp2,.png,.jpg,.jpeg";
@@ -144,8 +147,8 @@ export function mountPlanList(root: HTMLElement, { api }: AppContext): Panel & {
   /** The synthetic terrain of this seed: an identical one if it exists (its files are prepared already), else a new one. */
   const syntheticTerrain = async (seedValue: number): Promise<TerrainOut> => {
     const same = [...terrainsById.values()].find((t) => t.kind === "synthetic" && t.status !== "failed"
-      && t.params.seed === seedValue && t.params.size_m === 100 && t.params.cell_size === 0.1);
-    return same ?? api.createSynthetic(seedValue, 100);
+      && t.params.seed === seedValue && t.params.size_m === SYNTHETIC.sizeM && t.params.cell_size === SYNTHETIC.cellSize);
+    return same ?? api.createSynthetic(seedValue, SYNTHETIC.sizeM);
   };
   const refresh = async () => {
     const [plans, terrains] = await Promise.all([api.plans(), api.terrains()]);

@@ -55,13 +55,18 @@ export function addEditing(map: Map, layers: OverheadLayers, ctx: PlanContext): 
     if (edit) void history.run(editWaypoints(ctx, () => edit.after, edit.before, dragVersion));
   };
 
-  // A click in Add hazard or Add waypoints mode; nothing is drawn: the store shows the result.
-  const draw = new Draw({ type: "Point", style: new Style({}), stopClick: true });
-  draw.on("drawend", (e) => {
-    const [x, y] = (e.feature.getGeometry() as Point).getCoordinates();
+  // What a click at (x, y) does in Add hazard or Add waypoints mode: open the Hazard window there, or
+  // append a waypoint.
+  const actAt = (x: number, y: number) => {
     const action = clickAction(view().mode, { x, y });
     if ("openHazardAt" in action) store.view({ editing: { hazard: null, ...action.openHazardAt } });
     else void history.run(editWaypoints(ctx, (list) => [...list, action.append]));
+  };
+  // A click in those modes; nothing is drawn: the store shows the result.
+  const draw = new Draw({ type: "Point", style: new Style({}), stopClick: true });
+  draw.on("drawend", (e) => {
+    const [x, y] = (e.feature.getGeometry() as Point).getCoordinates();
+    actAt(x, y);
   });
 
   // The keyboard's click: Enter (or Space) on the focused map in Add hazard or Add waypoints mode acts at
@@ -69,14 +74,11 @@ export function addEditing(map: Map, layers: OverheadLayers, ctx: PlanContext): 
   // takes typed coordinates as well.
   const target = map.getTargetElement()!;
   const onKey = (e: KeyboardEvent) => {
-    const mode = view().mode;
-    if ((e.key !== "Enter" && e.key !== " ") || mode === "pan" || view().editing) return;
+    if ((e.key !== "Enter" && e.key !== " ") || view().mode === "pan" || view().editing) return;
     const centre = map.getView().getCenter();
     if (!centre) return;
     e.preventDefault();
-    const action = clickAction(mode, { x: centre[0], y: centre[1] });
-    if ("openHazardAt" in action) store.view({ editing: { hazard: null, ...action.openHazardAt } });
-    else void history.run(editWaypoints(ctx, (list) => [...list, action.append]));
+    actAt(centre[0], centre[1]);
   };
   target.addEventListener("keydown", onKey);
 

@@ -8,8 +8,8 @@ import { type Built, rebuildFor } from "./changes";
 
 const CLASS_RGB: Record<string, [number, number, number]> = Object.fromEntries(
   Object.entries(CLASS_COLOURS).map(([k, hex]) => [k, rgb(hex)]));
-const LIFT = 0.06;
-const MIN_TALL = 0.5; // metres: a hazard at ground level still stands out // metres above the ground, so the ribbon does not flicker into the mesh
+const LIFT = 0.06; // metres above the ground, so the ribbon does not flicker into the mesh
+const MIN_TALL = 0.5; // metres: a hazard at ground level still stands out
 
 /** A flat ribbon along the samples, ``width`` metres wide, draped on ``heights``. */
 export type Ground = (x: number, y: number) => number | null;
@@ -77,10 +77,10 @@ export function hazardGroup(hazards: HazardShape[], groundAt: Ground, origin: TH
     const floor = new THREE.Mesh(new THREE.CircleGeometry(h.radius, 48), faint); // the circle on the ground
     floor.position.set(h.x - origin.x, h.y - origin.y, base + 0.02);
     floor.userData.hazardId = h.id;
-    const edge = Math.max(0.02, h.radius * 0.02);
-    const groundRing = new THREE.Mesh(new THREE.TorusGeometry(h.radius, edge, 6, 48), rim);
+    const ring = new THREE.TorusGeometry(h.radius, Math.max(0.02, h.radius * 0.02), 6, 48); // both rims
+    const groundRing = new THREE.Mesh(ring, rim);
     groundRing.position.set(h.x - origin.x, h.y - origin.y, base + 0.02);
-    const topRing = new THREE.Mesh(new THREE.TorusGeometry(h.radius, edge, 6, 48), rim);
+    const topRing = new THREE.Mesh(ring, rim);
     topRing.position.set(h.x - origin.x, h.y - origin.y, base + tall);
     group.add(cylinder, floor, groundRing, topRing);
   }
