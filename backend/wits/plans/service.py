@@ -251,16 +251,9 @@ def list_members(db, plan) -> list[Member]:
     return [Member(username=name, role=role) for name, role in store.members(db, plan.id)]
 
 
-def _user(db, username: str):
-    user = users.get_user(db, username)
-    if user is None:
-        raise NotFoundError(f"no user {username!r}", field="username")
-    return user
-
-
 def set_member(db, plan, username: str, role: str) -> Member:
     """Give ``username`` the role viewer, scientist or planner on the plan."""
-    store.set_member(db, plan.id, _user(db, username).id, role)
+    store.set_member(db, plan.id, users.user_named(db, username).id, role)
     return Member(username=username, role=role)
 
 

@@ -28,6 +28,14 @@ def get_user(db: Session, username: str) -> User | None:
     return db.scalar(select(User).where(User.username == username))
 
 
+def user_named(db: Session, username: str) -> User:
+    """The user ``username``, or :class:`~wits.errors.NotFoundError` naming ``username``."""
+    user = get_user(db, username)
+    if user is None:
+        raise NotFoundError(f"no user {username!r}", field="username")
+    return user
+
+
 _NOBODY: list[str] = []  # a hash to check unknown names against, made once with today's parameters
 
 
@@ -143,9 +151,7 @@ def change_account(db: Session, admin: User, username: str, role=None, disabled=
     """An admin's change of another account (global role, disabled, a new password). An admin cannot
     demote or disable themselves (another admin can), so a team never locks out its last admin by a
     slip. Disabling or a new password closes the account's browser sessions."""
-    user = get_user(db, username)
-    if user is None:
-        raise NotFoundError(f"no user {username!r}", field="username")
+    user = user_named(db, username)
     if user.id == admin.id and ((role is not None and role != "admin") or disabled):
         raise ForbiddenError("you cannot demote or disable your own account; another admin can", field="username")
     if role is not None:

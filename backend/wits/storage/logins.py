@@ -30,6 +30,14 @@ def wait_seconds(db: Session, username: str, address: str, limits: LoginLimits =
     return max(waits) if waits else None
 
 
+def refuse_while_locked(db: Session, username: str, address: str, limits: LoginLimits, what: str,
+                        field: str | None = None) -> None:
+    """:class:`~wits.errors.RateLimitedError` while ``username`` or ``address`` has failed too often."""
+    wait = wait_seconds(db, username, address, limits)
+    if wait is not None:
+        raise RateLimitedError(f"too many failed {what}; try again in {wait} s", retry_after=wait, field=field)
+
+
 def record_failure(sessions: sessionmaker[Session], username: str, address: str,
                    limits: LoginLimits = LIMITS) -> None:
     """Count a failed login, in a transaction of its own: the request's own one rolls back with the 401."""
@@ -56,9 +64,7 @@ def log_in(db: Session, sessions: sessionmaker[Session], username: str, password
     --------
     >>> user, secret, csrf = log_in(db, sessions, "admin", password, "127.0.0.1")  # doctest: +SKIP
     """
-    wait = wait_seconds(db, username, address, limits)
-    if wait is not None:
-        raise RateLimitedError(f"too many failed logins; try again in {wait} s", retry_after=wait)
+    refuse_while_locked(db, username, address, limits, "logins")
     user = accounts.authenticate(db, username, password)
     if user is None:
         record_failure(sessions, username, address, limits)
@@ -80,10 +86,7 @@ def change_password(db: Session, sessions: sessionmaker[Session], user: User, cu
     >>> change_password(db, sessions, user, "old secret", "new secret", cookie, "127.0.0.1")  # doctest: +SKIP
     1
     """
-    wait = wait_seconds(db, user.username, address, limits)
-    if wait is not None:
-        raise RateLimitedError(f"too many failed password attempts; try again in {wait} s", retry_after=wait,
-                               field="current_password")
+    refuse_while_locked(db, user.username, address, limits, "password attempts", field="current_password")
     try:
         closed = accounts.change_password(db, user, current, new, keep_secret)
     except InputError as e:

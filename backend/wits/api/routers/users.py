@@ -55,9 +55,7 @@ def create_user(data: UserIn, db: DbSession) -> User:
 
 @router.post("/api/users/{username}/tokens", status_code=201, dependencies=[Depends(require("admin"))])
 def issue_token_for(username: str, data: TokenIn, db: DbSession) -> IssuedToken:
-    user = users.get_user(db, username)
-    if user is None:
-        raise NotFoundError(f"no user {username!r}", field="username")
+    user = users.user_named(db, username)
     expires = data.expires_at()
     return IssuedToken(token=users.issue_token(db, user, data.name, expires_at=expires), username=username,
                        expires_at=expires)
