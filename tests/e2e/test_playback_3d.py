@@ -5,7 +5,7 @@ import re
 import pytest
 from playwright.sync_api import expect
 
-from ui import make_plan, open_plan, screenshot, server_with_users
+from ui import make_plan, open_plan, scene_image, screenshot, server_with_users
 
 # A drive across the default synthetic terrain whose first leg crosses a hazard.
 WAYPOINTS = [(20, 30), (60, 30), (80, 60)]
@@ -41,13 +41,8 @@ def pose(page) -> dict[str, str]:
 
 
 def scene_pixels(page) -> list[int]:
-    """The 3D canvas as RGBA bytes (the renderer keeps its drawing buffer for this)."""
-    return page.evaluate("""() => {
-      const gl = document.querySelector('[data-testid=scene-3d] canvas');
-      const c = document.createElement('canvas'); c.width = gl.width; c.height = gl.height;
-      const ctx = c.getContext('2d'); ctx.drawImage(gl, 0, 0);
-      return Array.from(ctx.getImageData(0, 0, c.width, c.height).data);
-    }""")
+    """The 3D canvas as RGBA bytes, one flat list."""
+    return scene_image(page).ravel().tolist()
 
 
 def seek_and_render(page, s: float):

@@ -8,7 +8,7 @@ import pytest
 from playwright.sync_api import expect
 
 from server import upload_ready
-from ui import PASSWORD, assert_fits, make_plan, open_plan, server_with_users
+from ui import PASSWORD, assert_fits, make_plan, open_plan, scene_image, server_with_users
 
 GREY, N, CELL, GRADE = 128, 240, 0.25, 0.4  # 60 m square; faces of atan(0.4) = 21.8 degrees
 WEST, NORTH = 500000.0, 4000060.0
@@ -55,17 +55,10 @@ def assert_shaded(page):
 
 def brightness(page, x0, x1, y0, y1):
     """Median grey of the 3D canvas over a box given in fractions of its width and height."""
-    return page.evaluate("""([x0, x1, y0, y1]) => {
-      const gl = document.querySelector('[data-testid=scene-3d] canvas');
-      const c = document.createElement('canvas'); c.width = gl.width; c.height = gl.height;
-      const ctx = c.getContext('2d'); ctx.drawImage(gl, 0, 0);
-      const px = ctx.getImageData(Math.round(x0 * c.width), Math.round(y0 * c.height),
-        Math.round((x1 - x0) * c.width), Math.round((y1 - y0) * c.height)).data;
-      const grey = [];
-      for (let k = 0; k < px.length; k += 4) grey.push((px[k] + px[k + 1] + px[k + 2]) / 3);
-      grey.sort((a, b) => a - b);
-      return grey[grey.length >> 1];
-    }""", [x0, x1, y0, y1])
+    image = scene_image(page)
+    rows, cols = image.shape[:2]
+    box = image[round(y0 * rows):round(y1 * rows), round(x0 * cols):round(x1 * cols), :3]
+    return float(np.median(box.mean(axis=2)))
 
 
 @pytest.fixture(scope="module")

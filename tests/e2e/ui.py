@@ -128,3 +128,17 @@ def assert_fits(page, where):
     found = page.evaluate(OVERFLOWING)
     assert found["scrollWidth"] <= found["width"], f"{where}: a horizontal scrollbar ({found})"
     assert found["overflowing"] == [], f"{where}: {found['overflowing']}"
+
+
+def scene_image(page):
+    """The 3D view's canvas as an (rows, cols, 4) array of RGBA values (the renderer keeps its drawing
+    buffer for this)."""
+    import numpy as np
+
+    width, height, data = page.evaluate("""() => {
+      const gl = document.querySelector('[data-testid=scene-3d] canvas');
+      const c = document.createElement('canvas'); c.width = gl.width; c.height = gl.height;
+      const ctx = c.getContext('2d'); ctx.drawImage(gl, 0, 0);
+      return [c.width, c.height, Array.from(ctx.getImageData(0, 0, c.width, c.height).data)];
+    }""")
+    return np.asarray(data, dtype=np.int16).reshape(height, width, 4)
