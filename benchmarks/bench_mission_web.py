@@ -48,7 +48,7 @@ sys.path.insert(0, str(HERE.parent / "tests" / "e2e"))
 
 import mission_data  # noqa: E402
 from bench_mission import register  # noqa: E402
-from bench_web import check, make_plan, open_fresh  # noqa: E402
+from bench_web import check, make_plan, open_fresh, open_times  # noqa: E402
 from page_orbit import orbit_in_page  # noqa: E402
 from browser import launch  # noqa: E402
 from playwright.sync_api import expect, sync_playwright  # noqa: E402
@@ -124,12 +124,9 @@ def opens(page, url, pid) -> tuple[list, list]:
     overhead, scene = [], []
     for _ in range(OPENS):
         open_fresh(page, url, pid)
-        t = page.evaluate("""() => {
-            const one = (name, type) => performance.getEntriesByName(name, type).at(-1);
-            return [one("wits:plan-open", "measure").duration, one("wits:plan-open-start", "mark").startTime,
-                    one("wits:scene-first-frame", "mark").startTime]; }""")
-        overhead.append(t[0] / 1e3)
-        scene.append((t[2] - t[1]) / 1e3)
+        o, s, _ = open_times(page)
+        overhead.append(o)
+        scene.append(s)
     return overhead, scene
 
 

@@ -97,19 +97,26 @@ def open_fresh(page, url, pid):
     expect(page.get_by_test_id("scene-3d")).to_have_attribute("data-ready", "true", timeout=60_000)
 
 
+def open_times(page):
+    """The latest plan open, in seconds: (overhead drawn, 3D first frame, 3D first frame from the
+    navigation's start), from the app's ``wits:*`` user-timing entries."""
+    t = page.evaluate("""() => {
+        const one = (name, type) => performance.getEntriesByName(name, type).at(-1);
+        return [one("wits:plan-open", "measure").duration, one("wits:plan-open-start", "mark").startTime,
+                one("wits:scene-first-frame", "mark").startTime]; }""")
+    return t[0] / 1e3, (t[2] - t[1]) / 1e3, t[2] / 1e3
+
+
 def bench_open(page, url, pid):
     log_in(page, "bench")
     open_fresh(page, url, pid)  # warm-up: the server's first simulation, the browser's caches
     overhead, scene, nav = [], [], []
     for _ in range(OPENS):
         open_fresh(page, url, pid)
-        t = page.evaluate("""() => {
-            const one = (name, type) => performance.getEntriesByName(name, type).at(-1);
-            return [one("wits:plan-open", "measure").duration, one("wits:plan-open-start", "mark").startTime,
-                    one("wits:scene-first-frame", "mark").startTime]; }""")
-        overhead.append(t[0] / 1e3)
-        scene.append((t[2] - t[1]) / 1e3)
-        nav.append(t[2] / 1e3)
+        o, s, n = open_times(page)
+        overhead.append(o)
+        scene.append(s)
+        nav.append(n)
     size = page.evaluate("(c => `${c.width}x${c.height}`)(document.querySelector('[data-testid=scene-3d] canvas'))")
     print(f"plan open (200 m terrain at 0.1 m, 200 m path at 5 cm, 10 hazards; 3D canvas {size} px), "
           f"median of {OPENS}:")

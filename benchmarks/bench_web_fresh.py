@@ -27,7 +27,7 @@ sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parent / "tests"))
 sys.path.insert(0, str(HERE.parent / "tests" / "e2e"))
 
-from bench_web import bench_browser, open_fresh  # noqa: E402
+from bench_web import bench_browser, open_fresh, open_times  # noqa: E402
 from page_orbit import orbit_in_page  # noqa: E402
 from playwright.sync_api import expect  # noqa: E402
 from server import upload_ready  # noqa: E402
@@ -37,15 +37,11 @@ FRESH, ORBIT_S = 5, 4.0
 GALE = HERE.parent / "tests" / "data" / "gale"
 
 
-def open_times(page):
-    """(overhead drawn, 3D first frame) of the latest plan open, in seconds."""
+def drawn_times(page):
+    """(overhead drawn, 3D first frame) of the latest plan open, in seconds, once both are drawn."""
     expect(page.get_by_test_id("overhead-view")).to_have_attribute("data-ready", "true", timeout=60_000)
     expect(page.get_by_test_id("scene-3d")).to_have_attribute("data-ready", "true", timeout=60_000)
-    t = page.evaluate("""() => {
-        const one = (name, type) => performance.getEntriesByName(name, type).at(-1);
-        return [one("wits:plan-open", "measure").duration,
-                one("wits:scene-first-frame", "mark").startTime - one("wits:plan-open-start", "mark").startTime]; }""")
-    return t[0] / 1e3, t[1] / 1e3
+    return open_times(page)[:2]
 
 
 def create_and_open(page, url, name, seed):
@@ -61,7 +57,7 @@ def create_and_open(page, url, name, seed):
     expect(link).to_be_visible(timeout=120_000)
     created = time.perf_counter() - t0
     link.click()
-    return (created, *open_times(page))
+    return (created, *drawn_times(page))
 
 
 def row(label, runs):
@@ -78,7 +74,7 @@ def bench_fresh(page, url):
     again = []
     for _ in range(FRESH):
         open_fresh(page, url, pid)
-        again.append((0.0, *open_times(page)))
+        again.append((0.0, *drawn_times(page)))
     print(f"a new plan from the New plan form (100 m synthetic terrain at 0.1 m), median of {FRESH}:")
     row("new seed (a new terrain)", fresh)
     row("seed used before (terrain reused)", reused)
