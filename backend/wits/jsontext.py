@@ -1,0 +1,73 @@
+"""JSON from outside, parsed within bounds: a nesting depth checked before the parser recurses.
+
+Python's :func:`json.loads` recurses once per nested array or object; text nested a few thousand deep
+raises :class:`RecursionError` (a 500 in a web server, a dropped connection in a thread) and far
+before that costs stack and time. :func:`loads` measures the depth first, on the text alone (strings
+taken out, brackets counted), and refuses deeper text with an :class:`~wits.InputError` naming the
+field. Every document wits parses from a request body or an uploaded file goes through it.
+"""
+from __future__ import annotations
+
+import json
+import re
+
+import numpy as np
+
+from .errors import InputError
+
+MAX_DEPTH = 64  # arrays and objects inside each other; the deepest wits document (GeoJSON) needs 5
+_STRINGS = re.compile(rb'"(?:[^"\\]|\\.)*"', re.DOTALL)
+
+
+def nesting_depth(text: str | bytes) -> int:
+    """The deepest nesting of arrays and objects in JSON ``text`` (0 for a scalar).
+
+    Brackets inside strings do not count. The text need not be valid JSON: an unbalanced one still
+    gets the depth of its deepest opening.
+
+    Examples
+    --------
+    >>> nesting_depth('{"a": [1, [2, "]]]"]]}')
+    3
+    >>> nesting_depth("42")
+    0
+    """
+    raw = text.encode("utf-8", "surrogatepass") if isinstance(text, str) else bytes(text)
+    brackets = np.frombuffer(_STRINGS.sub(b"", raw), dtype=np.uint8)
+    opens = (brackets == ord("[")) | (brackets == ord("{"))
+    closes = (brackets == ord("]")) | (brackets == ord("}"))
+    if not opens.any():
+        return 0
+    level = np.cumsum(opens.astype(np.int32) - closes.astype(np.int32))
+    return int(level.max())
+
+
+def check_depth(text: str | bytes, field: str, max_depth: int = MAX_DEPTH) -> None:
+    """Raise :class:`~wits.InputError` naming ``field`` when ``text`` nests deeper than ``max_depth``.
+
+    Examples
+    --------
+    >>> check_depth("[[[]]]", "body", max_depth=2)
+    Traceback (most recent call last):
+    ...
+    wits.errors.InputError: body: is nested 3 deep; at most 2 levels of arrays and objects are accepted
+    """
+    depth = nesting_depth(text)
+    if depth > max_depth:
+        raise InputError(f"is nested {depth} deep; at most {max_depth} levels of arrays and objects are accepted",
+                         field=field, code="too_deep")
+
+
+def loads(text: str | bytes, field: str, max_depth: int = MAX_DEPTH):
+    """:func:`json.loads` of ``text`` after :func:`check_depth`; bad JSON is an InputError naming ``field``.
+
+    Examples
+    --------
+    >>> loads('{"a": [1, 2]}', "body")
+    {'a': [1, 2]}
+    """
+    check_depth(text, field, max_depth)
+    try:
+        return json.loads(text)
+    except (ValueError, RecursionError) as exc:
+        raise InputError(f"is not valid JSON ({exc})", field=field) from None
