@@ -281,3 +281,28 @@ def test_wits_plan_export_and_import_against_the_server(server, plan, tokens, tm
     assert run.returncode == 3 and "no plan 999999" in run.stderr
     run = _wits("export", str(plan["id"]), "--url", f"http://127.0.0.1:{free_port()}", "--token", "x")
     assert run.returncode == 4 and "cannot reach" in run.stderr
+
+
+FORMULAS = ['=HYPERLINK("http://evil.example/?d="&A2,"open")', "+1+1", "-2 m step", "@SUM(A1:A9)", "\t=1+1",
+            "\r=1+1", "'=already quoted", "''@twice", "'plain quote", "rock = boulder"]
+
+
+def test_csv_exports_are_inert_in_spreadsheets_and_import_back_unchanged(admin, plan):
+    """OWASP's CSV injection advice: a cell a spreadsheet would run as a formula starts with a quote; wits'
+    own import takes it off again, so the round trip keeps every comment."""
+    pid = plan["id"]
+    for i, comment in enumerate(FORMULAS):
+        r = admin.post(f"/api/plans/{pid}/hazards", json={"x": 2 + i, "y": 3, "radius": 0.5, "comment": comment})
+        assert r.status_code == 201, r.text
+    exported = admin.get(f"/api/plans/{pid}/export/hazards.csv").content
+    cells = [row["comment"] for row in csv.DictReader(io.StringIO(exported.decode(), newline=""))][-len(FORMULAS):]
+    for cell, original in zip(cells, FORMULAS):
+        # What a spreadsheet sees: nothing begins with a formula trigger.
+        assert cell[0] not in "=+-@\t\r", cell
+    assert cells[:8] == ["'" + c for c in FORMULAS[:8]] and cells[8:] == FORMULAS[8:]
+
+    other = admin.post("/api/plans", json={"name": "round trip", "terrain_id": plan["terrain_id"]}).json()
+    r = admin.post(f"/api/plans/{other['id']}/hazards/import", files={"file": ("h.csv", exported, "text/csv")},
+                   headers={"If-Match": f'"{other["revision"]}"'})
+    assert r.status_code == 200, r.text
+    assert [h["comment"] for h in _hazards(admin, other["id"])][-len(FORMULAS):] == FORMULAS

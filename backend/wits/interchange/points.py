@@ -13,6 +13,7 @@ import csv
 import io
 import json
 
+from .cells import inert, restore
 from .geo import crs_member, same_crs
 from .jsonlines import dotted
 from .rows import MAX_HAZARDS, MAX_WAYPOINTS, BadRows, decode, hazard_from, waypoint_from
@@ -23,8 +24,13 @@ _KINDS = {"hazards": (HAZARD_COLUMNS, ("x", "y", "radius"), hazard_from, MAX_HAZ
           "waypoints": (WAYPOINT_COLUMNS, ("x", "y"), waypoint_from, MAX_WAYPOINTS)}
 
 
+TEXT_COLUMNS = ("comment", "source")  # written inert for spreadsheets (interchange/cells.py), restored on import
+
+
 def _cell(value) -> str:
-    return "" if value is None else (repr(float(value)) if isinstance(value, (int, float)) else str(value))
+    if value is None:
+        return ""
+    return repr(float(value)) if isinstance(value, (int, float)) else inert(str(value))
 
 
 def _write_csv(rows, columns) -> str:
@@ -92,7 +98,8 @@ def read_csv(data: bytes | str, kind: str, bounds=None, what: str | None = None)
                 bad.add(f"expected {len(header)} values, got {len(record)}", line=first)
                 continue
             problems: list = []
-            item = parse({c: record[i] for c, i in known.items()}, bounds, problems)
+            values = {c: restore(record[i]) if c in TEXT_COLUMNS else record[i] for c, i in known.items()}
+            item = parse(values, bounds, problems)
             for column, message in problems:
                 bad.add(message, line=first, field=column)
             if item is not None:
