@@ -79,7 +79,10 @@ services:
     image: wits:latest
     restart: unless-stopped
     command: ["wits", "worker"]
-    environment: *wits-env
+    environment:
+      <<: *wits-env
+      # The healthcheck's heartbeat, in the container's own /tmp (wits writes it only when asked to).
+      WITS_WORKER_ALIVE_FILE: /tmp/wits-worker.alive
     deploy:
       replicas: 1
     volumes:

@@ -120,15 +120,6 @@ def _serve(args) -> int:
     # Idle keep-alive connections stay open 75 s, longer than clients (httpx 5 s) and the compose proxy
     # (60 s) keep theirs: the client always closes first, so no request goes out on a connection that the
     # server is closing at that moment (uvicorn's 5 s default raced httpx's 5 s under load).
-    import gc, time as _t, os as _o
-    _st = {}
-    def _cb(phase, info):
-        if phase == "start": _st["t"] = _t.perf_counter()
-        else:
-            d = _t.perf_counter() - _st.get("t", _t.perf_counter())
-            if d > 0.01 or info['generation'] == 2:
-                with open(f"/tmp/gc-{_o.getpid()}.log", "a") as f: f.write(f"{_t.time():.1f} gen{info['generation']} {d*1e3:.0f}ms collected {info['collected']} frozen {gc.get_freeze_count()}\n")
-    gc.callbacks.append(_cb)
     uvicorn.run(app, host=settings.host, port=settings.port, log_level="warning", timeout_graceful_shutdown=5,
                 timeout_keep_alive=75)
     return EXIT_OK
@@ -163,8 +154,11 @@ def _worker() -> int:
         signal.signal(sig, lambda *_: stop.set())
     runner.start(always=True)
     print(f"wits: worker {runner.name} taking jobs", flush=True)
-    alive = Path(os.environ.get("WITS_WORKER_ALIVE_FILE", "/tmp/wits-worker.alive"))  # the compose healthcheck's
-    while not stop.wait(10 if alive.parent.is_dir() else 3600):
+    # The compose healthcheck's heartbeat, only where it is asked for: wits writes nothing outside its
+    # data and cache directories of its own accord.
+    alive_file = os.environ.get("WITS_WORKER_ALIVE_FILE")
+    alive = Path(alive_file) if alive_file else None
+    while not stop.wait(10 if alive else 3600):
         if runner.alive:
             alive.touch()
     runner.stop()
