@@ -1,7 +1,7 @@
 import { describe, expect, it } from "vitest";
 import type { RoverGeometry } from "../src/api/client";
 import type { Pose } from "../src/state/samples";
-import { backView, sideView } from "../src/views/closeup/linkage";
+import { backView, groundAt, sideView } from "../src/views/closeup/linkage";
 import m2020json from "./fixtures/m2020.json";
 
 const m2020 = m2020json as unknown as RoverGeometry;
@@ -36,5 +36,31 @@ describe("the close-up's linkage", () => {
     const [left, right] = backView(m2020, { ...level, roll: 8 }).wheels;
     expect(left[0]).toBeLessThan(0);
     expect(right[1]).toBeLessThan(left[1]);
+  });
+});
+
+describe("the close-up's ground", () => {
+  // A plane rising 0.1 m per metre to the east: z = 0.1 x, on cells of 0.5 m around the origin.
+  const cols = 41, rows = 41, cell = 0.5;
+  const z = new Float32Array(rows * cols);
+  for (let r = 0; r < rows; r++) for (let c = 0; c < cols; c++) z[r * cols + c] = 0.1 * (-10 + (c + 0.5) * cell);
+  const plane = { z, rows, cols, cell: [cell, cell] as [number, number], origin: [-10, 10] as [number, number] };
+
+  it("lies higher on the rover's left when the ground rises to its left (heading south: left is east)", () => {
+    const pose = { ...level, heading: 180 };
+    expect(groundAt(plane, pose, 0, 1)).toBeCloseTo(0.1, 5);
+    expect(groundAt(plane, pose, 0, -1)).toBeCloseTo(-0.1, 5);
+    expect(groundAt(plane, pose, 2, 0)).toBeCloseTo(0, 5); // along the heading the plane is level
+  });
+
+  it("lies lower on the left when the rover faces north (left is west) and rises ahead when it faces east", () => {
+    expect(groundAt(plane, level, 0, 1)).toBeCloseTo(-0.1, 5);
+    expect(groundAt(plane, { ...level, heading: 90 }, 2, 0)).toBeCloseTo(0.2, 5);
+    expect(groundAt(plane, { ...level, heading: 90 }, 0, 3)).toBeCloseTo(0, 5);
+  });
+
+  it("is measured from the pose's own height", () => {
+    expect(groundAt(plane, { ...level, x: 4, z: 0.4, heading: 0 }, 0, 0)).toBeCloseTo(0, 5);
+    expect(groundAt(plane, { ...level, x: 100 }, 0, 0)).toBeNull(); // off the terrain
   });
 });

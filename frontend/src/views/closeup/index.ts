@@ -5,10 +5,9 @@
 // its button, for the part of the scene it covers (and the frames it costs the 3D view).
 import type { RoverGeometry } from "../../api/client";
 import type { PlanContext } from "../../state/context";
-import { heightAt } from "../../state/heights";
 import { type Pose, poseAt } from "../../state/samples";
 import { el, Panel } from "../../ui/dom";
-import { backView, LIMIT_OF, sideView, type XZ } from "./linkage";
+import { backView, groundAt, LIMIT_OF, sideView, type XZ } from "./linkage";
 
 const NS = "http://www.w3.org/2000/svg";
 const svg = (tag: string, attrs: Record<string, string | number>, ...children: Node[]) => {
@@ -45,14 +44,9 @@ export function mountCloseup(root: HTMLElement, { store, playback }: PlanContext
     section.hidden = !pose || !view?.rover;
     if (!pose || !view?.rover || body.hidden) return; // folded: nothing to draw
     const g = view.rover;
-    // The ground under the left wheels along the heading, and across under the middle axles.
-    const ground = (u: number, v: number) => {
-      const h = (pose.heading * Math.PI) / 180; // compass: 0 north, 90 east
-      const fx = Math.sin(h), fy = Math.cos(h); // forward
-      const x = pose.x + fx * u + fy * v, y = pose.y + fy * u - fx * v; // v: to the left
-      const z = heightAt(view.heights, x, y);
-      return z === null ? null : z - pose.z;
-    };
+    // The ground under the left wheels along the heading, and across under the middle axles (seen from
+    // behind, the drawing's u runs to the right: the rover's left is at negative u).
+    const ground = (u: number, left: number) => groundAt(view.heights, pose, u, left);
     draw(side, g, sideView(g, pose), (u) => ground(u, g.wheels.front.y), "side");
     draw(back, g, backView(g, pose), (u) => ground(0, -u), "back");
     labels.replaceChildren(...label(pose));

@@ -3,7 +3,8 @@
 // sits at the pose's height. docs/design.md §3 and §5: the rocker turns about the origin (its forward
 // end rises for a positive angle), the bogie about its pivot on the rocker, the body by its pitch
 // (nose up) and roll (right side down).
-import type { RoverGeometry } from "../../api/client";
+import type { Heights, RoverGeometry } from "../../api/client";
+import { heightAt } from "../../state/heights";
 import type { Pose } from "../../state/samples";
 
 export type XZ = [number, number];
@@ -63,3 +64,15 @@ export function backView(g: RoverGeometry, pose: Pose): BackView {
 /** The limit flags that concern each label, so an exceeded angle is shown red. */
 export const LIMIT_OF: Record<string, string> = { pitch: "tilt", roll: "tilt", rocker: "rocker", bogie: "bogie",
   clearance: "clearance" };
+
+/**
+ * The terrain's height relative to the pose, ``forward`` metres along the heading and ``left`` metres to
+ * the rover's left (docs/design.md §3: x east, y north, the heading clockwise from north, so the left
+ * of a forward (sin h, cos h) is (-cos h, sin h)); null off the terrain.
+ */
+export function groundAt(heights: Heights | null, pose: Pose, forward: number, left: number): number | null {
+  const h = rad(pose.heading);
+  const fx = Math.sin(h), fy = Math.cos(h);
+  const z = heightAt(heights, pose.x + fx * forward - fy * left, pose.y + fy * forward + fx * left);
+  return z === null ? null : z - pose.z;
+}
