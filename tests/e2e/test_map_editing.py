@@ -127,7 +127,7 @@ def test_an_edit_of_waypoints_a_colleague_changed_meanwhile_is_the_users_choice(
     colleague_sets([(10, 10), (90, 90)])
     page.get_by_label("Waypoint 2 X (m)").fill("70")
     page.get_by_label("Waypoint 2 X (m)").press("Enter")
-    dialog = page.get_by_role("dialog", name=re.compile("changed this waypoints while you edited it"))
+    dialog = page.get_by_role("dialog", name=re.compile("changed the waypoints while you edited it"))
     expect(dialog).to_be_visible()
     expect(dialog.get_by_role("list", name="Your version")).to_contain_text("2: 70.0, 20.0")
     expect(dialog.get_by_role("list", name="Their version")).to_contain_text("2: 90.0, 90.0")

@@ -1,40 +1,10 @@
 // An edit that ran into a colleague's change of the same object (state/conflicts.ts): the two versions
 // side by side, mine and theirs with who changed it and when, and the choice. Nothing is dropped
 // until the user picks one.
-import type { Hazard, HazardIn, Plan, Waypoint } from "../api/client";
 import type { Choice, Conflict } from "../state/conflicts";
 import type { PlanContext } from "../state/context";
 import { el, Panel } from "../ui/dom";
-
-const NAMES: Record<string, string> = { hazard: "hazard", waypoints: "waypoints", settings: "settings",
-  plan: "plan name and rover" };
-
-const metres = (v: number | null | undefined) => (v === null || v === undefined ? "terrain" : `${v.toFixed(2)} m`);
-
-/** The lines that say what a version of ``what`` is. */
-export function describe(what: string, value: unknown): string[] {
-  if (value === null || value === undefined) return what === "hazard" ? ["deleted"] : ["(nothing)"];
-  if (what === "hazard") {
-    const h = value as HazardIn | Hazard;
-    return [`centre ${h.x.toFixed(2)}, ${h.y.toFixed(2)}`, `height ${metres(h.z)}`, `radius ${metres(h.radius)}`,
-      `comment ${h.comment ? `“${h.comment}”` : "none"}`];
-  }
-  if (what === "waypoints") {
-    const list = (value as { waypoints: Waypoint[] }).waypoints;
-    const shown = list.slice(0, 6).map((w, i) => `${i + 1}: ${w.x.toFixed(1)}, ${w.y.toFixed(1)}`);
-    return [`${list.length} waypoints`, ...shown, ...(list.length > 6 ? ["…"] : [])];
-  }
-  const p = value as Partial<Plan> & { settings?: Plan["settings"] };
-  const lines: string[] = [];
-  if (p.name !== undefined) lines.push(`name ${p.name}`);
-  if (p.rover !== undefined) lines.push(`rover ${typeof p.rover === "string" ? p.rover : p.rover.key}`);
-  if (p.settings) {
-    const s = p.settings;
-    lines.push(`step ${s.step} m`, `safe distance ${s.safe_distance} m`, `collision distance ${s.collision_distance} m`,
-      `poses ${s.mode}`);
-  }
-  return lines;
-}
+import { describe, titleOf } from "./conflictText";
 
 export function mountConflictDialog(root: HTMLElement, ctx: PlanContext): Panel {
   const title = el("h2", { id: "conflict-title" });
@@ -52,9 +22,8 @@ export function mountConflictDialog(root: HTMLElement, ctx: PlanContext): Panel 
 
   const show = (c: Conflict | null) => {
     if (!c) { if (dialog.open) dialog.close(); return; }
-    const name = NAMES[c.what] ?? c.what;
     const when = c.changedAt ? new Date(c.changedAt).toLocaleTimeString() : "";
-    title.textContent = `${c.changedBy ?? "Someone"} changed this ${name} while you edited it`;
+    title.textContent = titleOf(c);
     theirsHead.textContent = `${c.changedBy ?? "Theirs"}${when ? `, ${when}` : ""}`;
     const mineShown = c.what === "settings" || c.what === "plan" ? { ...(c.theirs as object), ...(c.mine as object) } : c.mine;
     mine.replaceChildren(...describe(c.what, mineShown).map((line) => el("li", {}, line)));
