@@ -129,6 +129,24 @@ describe("a write", () => {
     expect([answer.revision, view.revision, view.simulation?.revision, view.waypoints]).toEqual([2, 2, 2, [{ x: 1, y: 1 }]]);
   });
 
+  it("fetches the new revision's simulation once, though its own event asks for it too", async () => {
+    const server = new ModelServer();
+    const ctx = open(server);
+    const fetches = vi.spyOn(server.api, "simulation");
+    const saving = write(ctx, { label: "w", version: 1, mine: null,
+      send: (plan, v) => ctx.api.setWaypoints(plan, [{ x: 1, y: 1 }], v!), shown: (a) => ({ waypoints: a.waypoints }) });
+    const answer = await saving;
+    // The stream brings the same change back (this user's event), before or after the write's fetch ended.
+    await applyEvent(ctx, event("waypoints_set", answer.revision, { waypoints: [{ x: 1, y: 1 }] }));
+    expect(fetches).toHaveBeenCalledTimes(1);
+    const racing = write(ctx, { label: "w", version: 2, mine: null,
+      send: (plan, v) => ctx.api.setWaypoints(plan, [{ x: 2, y: 2 }], v!), shown: (a) => ({ waypoints: a.waypoints }) });
+    await Promise.resolve(); await Promise.resolve(); await Promise.resolve(); // the write answered, its fetch runs
+    await Promise.all([racing, applyEvent(ctx, event("waypoints_set", 3, { waypoints: [{ x: 2, y: 2 }] }))]);
+    expect(fetches).toHaveBeenCalledTimes(2);
+    expect(ctx.store.get().view!.simulation?.revision).toBe(3);
+  });
+
   it("fails without an open plan, sending nothing", async () => {
     const server = new ModelServer();
     const ctx = open(server);

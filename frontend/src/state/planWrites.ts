@@ -49,7 +49,7 @@ export async function write<T extends { revision: number }>(ctx: PlanContext, ch
     }
     const now = store.get().view;
     if (now) store.view({ ...change.shown(answer, now), ...seen(now, answer.revision) });
-    await refreshSimulation(ctx.api, store);
+    await refreshSimulation(ctx.api, store, answer.revision);
     return answer;
   }
 }
@@ -65,15 +65,37 @@ function theirsShown(what: string, current: unknown, view: PlanView): Partial<Pl
   return newerPlan(view, current as Plan);
 }
 
-/** Fetch the plan's simulation; a slow answer about an older revision never replaces a newer one. */
-export async function refreshSimulation(api: Api, store: Store): Promise<void> {
+// The simulation fetch in flight per store and the revision it was asked for: one's own write and its
+// event on the stream both want the new revision's simulation, and one request serves both.
+const inFlight = new WeakMap<Store, { planId: number; revision: number; done: Promise<void> }>();
+
+/**
+ * Fetch the plan's simulation; a slow answer about an older revision never replaces a newer one. With
+ * ``revision``, nothing is fetched when that revision's simulation (or a newer one) is shown or already
+ * on its way.
+ */
+export function refreshSimulation(api: Api, store: Store, revision?: number): Promise<void> {
   const view = store.get().view;
-  if (!view) return;
-  const simulation = await api.simulation(view.plan.id);
+  if (!view) return Promise.resolve();
+  if (revision !== undefined) {
+    if ((view.simulation?.revision ?? -1) >= revision) return Promise.resolve();
+    const pending = inFlight.get(store);
+    if (pending && pending.planId === view.plan.id && pending.revision >= revision) return pending.done;
+  }
+  const asked = { planId: view.plan.id, revision: Math.max(revision ?? 0, view.revision), done: Promise.resolve() };
+  asked.done = fetchSimulation(api, store, view.plan.id).finally(() => {
+    if (inFlight.get(store) === asked) inFlight.delete(store);
+  });
+  inFlight.set(store, asked);
+  return asked.done;
+}
+
+async function fetchSimulation(api: Api, store: Store, planId: number): Promise<void> {
+  const simulation = await api.simulation(planId);
   const now = store.get().view;
   // The plan's simulation always names its revision (only a draft's, POST /api/simulate, has none).
   const revision = simulation.revision ?? 0;
-  if (!now || now.plan.id !== view.plan.id || revision < (now.simulation?.revision ?? 0)) return;
+  if (!now || now.plan.id !== planId || revision < (now.simulation?.revision ?? 0)) return;
   store.view({ simulation, ...seen(now, revision) });
 }
 
@@ -107,5 +129,5 @@ export function applyEvent({ api, store }: AppContext, event: PlanEvent): Promis
     fetched = api.hazards(view.plan.id).then((hazards) => store.view({ hazards }));
   }
   store.view(patch);
-  return Promise.all([fetched, refreshSimulation(api, store)]).then(() => {});
+  return Promise.all([fetched, refreshSimulation(api, store, event.revision)]).then(() => {});
 }
