@@ -14,6 +14,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from ..errors import NotFoundError, WitsError
+from ..jsontext import check_depth
 from ..traverse.settings import PlanSettings, Waypoint
 from ..rover.geometry import RoverGeometry
 from ..rovers import resolve
@@ -103,6 +104,7 @@ def read_plan_json(data: bytes | str, terrain_lookup: Callable[[int], dict] | No
     """
     text = decode(data, "plan file")
     bad = BadRows("plan file", text, field=field)
+    check_depth(text, field)  # before json.loads recurses (wits.jsontext)
     try:
         doc = json.loads(text)
     except json.JSONDecodeError as exc:

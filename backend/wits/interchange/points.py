@@ -13,6 +13,7 @@ import csv
 import io
 import json
 
+from ..jsontext import check_depth
 from .cells import inert, restore
 from .geo import crs_member, same_crs
 from .jsonlines import dotted
@@ -161,6 +162,7 @@ def read_geojson(data: bytes | str, kind: str, bounds=None, crs: str | None = No
     what = what or f"{kind} GeoJSON"
     text = decode(data, what)
     bad = BadRows(what, text)
+    check_depth(text, "file")  # before json.loads recurses (wits.jsontext)
     try:
         doc = json.loads(text)
     except json.JSONDecodeError as exc:
