@@ -13,6 +13,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 from ..errors import InputError
+from ..jsontext import MAX_DEPTH, check_depth
 from .geo import crs_member, from_lonlat, to_lonlat
 from .rows import BadRows, decode
 
@@ -64,6 +65,7 @@ def read_path_geojson(data: bytes | str) -> list[dict]:
     """The spans back from :func:`path_geojson`: ``[{start_s, end_s, class, coordinates}]``."""
     text = decode(data, "path GeoJSON")
     bad = BadRows("path GeoJSON", text)
+    check_depth(text, "file")  # before json.loads recurses (wits.jsontext)
     try:
         doc = json.loads(text)
         features = doc["features"]
@@ -120,11 +122,43 @@ def path_kml(samples, segments, crs: str | None, name: str = "path") -> str:
     return ET.tostring(root, encoding="unicode", xml_declaration=True) + "\n"
 
 
+def _bounded_xml(data: bytes | str, max_depth: int = MAX_DEPTH) -> ET.Element:
+    """The XML tree of ``data``, refused (InputError on ``file``) with a DTD, so with entities of its own
+    (KML has neither), or nested deeper than ``max_depth``, found while parsing in steps.
+
+    >>> _bounded_xml("<a>" * 80 + "</a>" * 80)
+    Traceback (most recent call last):
+    ...
+    wits.errors.InputError: file: is nested over 64 deep; at most 64 levels of elements are accepted
+    """
+    raw = data.encode() if isinstance(data, str) else data
+    if b"<!DOCTYPE" in raw or b"<!ENTITY" in raw:
+        raise InputError("has a DTD (<!DOCTYPE or <!ENTITY); KML needs none", field="file", code="invalid_input")
+    parser = ET.XMLPullParser(events=("start", "end"))
+    depth, root = 0, None
+    for at in range(0, max(len(raw), 1), 1 << 16):
+        parser.feed(raw[at:at + (1 << 16)])
+        for event, element in parser.read_events():
+            root = element if root is None else root
+            depth += 1 if event == "start" else -1
+            if depth > max_depth:
+                raise InputError(f"is nested over {max_depth} deep; at most {max_depth} levels of elements are "
+                                 "accepted", field="file", code="too_deep")
+    parser.close()
+    for _event, element in parser.read_events():
+        root = element if root is None else root
+    if root is None:  # (close() has raised for that already)
+        error = ET.ParseError("no element found")
+        error.position = (1, 0)
+        raise error
+    return root
+
+
 def read_path_kml(data: bytes | str, crs: str | None = None) -> list[dict]:
     """The spans back from :func:`path_kml`; coordinates in lon/lat, or in ``crs`` when given."""
     ns = {"k": KML_NS}
     try:
-        root = ET.fromstring(data)
+        root = _bounded_xml(data)
     except ET.ParseError as exc:
         bad = BadRows("path KML")
         bad.add(f"not valid XML: {exc}", line=exc.position[0])
