@@ -30,6 +30,7 @@ from .gate import RequestGate
 from .openapi import document_errors
 from .security import SecurityHeaders
 from .presence import Presence
+from .following import Accounts
 from .live import PlanFeeds, Wakeups
 from .routers import auth, docs, events, hazards, health, interchange, plans, rovers, simulation, terrains, users
 from .routers import detection
@@ -70,7 +71,8 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
         if engine.dialect.name == "postgresql":
             publisher = Publisher(settings.database_url).start()
             _app.state.presence.publish_to(publisher.publish)
-            listener = Listener(settings.database_url, plan_changed, _app.state.presence.heard).start()
+            listener = Listener(settings.database_url, plan_changed, _app.state.presence.heard,
+                                _app.state.accounts.changed).start()
         yield
         _app.state.jobs.stop()
         warmer.stop()
@@ -91,6 +93,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
                                on_change=app.state.presence.job_changed, plans=app.state.runner)
     app.state.images = ImageCache()
     app.state.wakeups = wakeups
+    app.state.accounts = Accounts()  # the open sockets of each user, checked again when the account changes
     warmer = Warmer(sessions, app.state.runner, GZIP_MIN_BYTES)
     warm = warming_enabled()
 

@@ -14,6 +14,7 @@ from ..plans.basis import TAG, Basis, combined
 from ..plans.running import PlanRunner
 from ..storage import accounts as users
 from ..storage import read_snapshot
+from ..storage.notify import changed_accounts
 from ..storage import plans as store
 from ..storage.models import PlanRecord, User
 from ..terrain import Terrain
@@ -59,6 +60,7 @@ def get_db(request: Request, notify: Notify):
             read_snapshot(db)
         yield db
         db.commit()
+        accounts = changed_accounts(db)
     except BaseException:
         db.rollback()
         raise
@@ -66,6 +68,8 @@ def get_db(request: Request, notify: Notify):
         db.close()
     for plan_id in notify.plan_ids:  # committed: wake this process's live subscribers of the plan
         request.app.state.plan_changed(plan_id)
+    for user_id in accounts:  # committed: this process's sockets of the user check again (api/following.py)
+        request.app.state.accounts.changed(user_id)
     if getattr(request.state, "kick_jobs", False):  # committed: a job was queued (api/routers/jobs.py)
         request.app.state.jobs.kick()
 

@@ -80,12 +80,17 @@ class PlanFeeds:
         return await asyncio.shield(pending)  # one stream going away does not cancel the others' read
 
     async def _one_read(self, plan_id: int, after: int) -> list[dict]:
+        return await self.run(self._read, plan_id, after)
+
+    async def run(self, read, *args):
+        """``read(*args)``, a blocking read of the streams (e.g. a socket checking its credential again,
+        api/following.py), in the thread pool within the same ``slots``."""
         from starlette.concurrency import run_in_threadpool
 
         if self._slots is None:  # made on first use, inside the server's event loop
             self._slots = asyncio.Semaphore(self._slots_n)
         async with self._slots:
-            return await run_in_threadpool(self._read, plan_id, after)
+            return await run_in_threadpool(read, *args)
 
 
 def event_json(event) -> dict:

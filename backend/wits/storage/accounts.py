@@ -1,6 +1,8 @@
 """Users and API tokens in the database (secrets only ever stored hashed)."""
 from __future__ import annotations
 
+from datetime import datetime
+
 from sqlalchemy import func, select
 from sqlalchemy.orm import Session, joinedload
 
@@ -8,6 +10,7 @@ from ..accounts import hash_password, hash_token, needs_rehash, new_api_token, n
 from ..errors import AlreadyExistsError, ForbiddenError, InputError, NotFoundError
 from .values import storable
 from .models import ApiToken, LoginSession, User, utcnow
+from .notify import account_changed
 
 
 def count_users(db: Session) -> int:
@@ -66,13 +69,29 @@ def issue_token(db: Session, user: User, name: str = "", secret: str | None = No
     return secret
 
 
-def user_for_token(db: Session, secret: str) -> User | None:
+def _valid_token(db: Session, secret: str) -> ApiToken | None:
     # One statement for the token and its user: every request with a token starts here.
     token = db.scalar(select(ApiToken).options(joinedload(ApiToken.user))
                       .where(ApiToken.token_hash == hash_token(secret), ApiToken.revoked_at.is_(None)))
     if token is None or token.user.disabled or (token.expires_at is not None and token.expires_at <= utcnow()):
         return None
-    return token.user
+    return token
+
+
+def user_for_token(db: Session, secret: str) -> User | None:
+    token = _valid_token(db, secret)
+    return token.user if token else None
+
+
+def credential(db: Session, kind: str, secret: str) -> tuple[User, datetime | None] | None:
+    """The user an API token (``kind`` ``"token"``) or a browser session secret (``"cookie"``) stands
+    for now, and until when (None: for ever); None if it stands for nobody (unknown, revoked, closed,
+    expired, or the account disabled). What an open event socket checks again (api/routers/events.py)."""
+    if kind == "token":
+        token = _valid_token(db, secret)
+        return (token.user, token.expires_at) if token else None
+    session = session_for(db, secret) if kind == "cookie" else None
+    return (session.user, session.expires_at) if session else None
 
 
 def revoke_token(db: Session, user: User, token_id: int) -> bool:
@@ -82,6 +101,7 @@ def revoke_token(db: Session, user: User, token_id: int) -> bool:
     if token is None or token.revoked_at is not None:
         return False
     token.revoked_at = utcnow()
+    account_changed(db, user.id)
     return True
 
 
@@ -115,6 +135,7 @@ def close_session(db: Session, secret: str) -> None:
     record = db.scalar(select(LoginSession).where(LoginSession.session_hash == hash_token(secret)))
     if record is not None:
         db.delete(record)
+        account_changed(db, record.user_id)
 
 
 def list_users(db: Session) -> list[User]:
@@ -129,6 +150,8 @@ def close_sessions(db: Session, user: User, keep_secret: str | None = None) -> i
         if record.session_hash != keep:
             db.delete(record)
             closed += 1
+    if closed:
+        account_changed(db, user.id)
     return closed
 
 
@@ -162,4 +185,5 @@ def change_account(db: Session, admin: User, username: str, role=None, disabled=
         set_password(db, user, password)
     if disabled or password is not None:
         close_sessions(db, user)
+    account_changed(db, user.id)  # its open event sockets check their rights again
     return user

@@ -1,5 +1,6 @@
-"""PostgreSQL LISTEN/NOTIFY: other server processes hear of a plan change at commit time, and of who is
-on a plan (presence, never stored) as it happens."""
+"""PostgreSQL LISTEN/NOTIFY: other server processes hear of a plan change and of an account change
+(a token revoked, an account disabled, a role changed) at commit time, and of who is on a plan
+(presence, never stored) as it happens."""
 from __future__ import annotations
 
 import logging
@@ -11,6 +12,8 @@ from sqlalchemy.engine import make_url
 
 CHANNEL = "wits_plan_events"
 PRESENCE_CHANNEL = "wits_presence"
+ACCOUNTS_CHANNEL = "wits_accounts"
+_CHANGED = "wits.changed_accounts"  # the users whose rights a session's transaction changed (Session.info)
 log = logging.getLogger("wits.storage")
 
 
@@ -20,18 +23,33 @@ def notify(db, plan_id: int) -> None:
         db.execute(text("SELECT pg_notify(:channel, :payload)"), {"channel": CHANNEL, "payload": str(plan_id)})
 
 
+def account_changed(db, user_id: int) -> None:
+    """Say that ``user_id``'s credentials or rights change in this transaction: their open event sockets
+    check again once it commits (other processes hear of it by NOTIFY, sent on commit, never on rollback;
+    this one through :func:`changed_accounts`)."""
+    db.info.setdefault(_CHANGED, set()).add(user_id)
+    if db.get_bind().dialect.name == "postgresql":
+        db.execute(text("SELECT pg_notify(:channel, :payload)"), {"channel": ACCOUNTS_CHANNEL, "payload": str(user_id)})
+
+
+def changed_accounts(db) -> set[int]:
+    """The users :func:`account_changed` named in ``db``'s transactions so far (and forgets them)."""
+    return db.info.pop(_CHANGED, set())
+
+
 def _dsn(url: str) -> str:
     return make_url(url).set(drivername="postgresql").render_as_string(hide_password=False)
 
 
 class Listener:
-    """A thread that LISTENs and calls ``callback(plan_id)`` for each plan event notification, and
-    ``on_presence(payload)`` for each presence one."""
+    """A thread that LISTENs and calls ``callback(plan_id)`` for each plan event notification,
+    ``on_presence(payload)`` for each presence one and ``on_account(user_id)`` for each account one."""
 
-    def __init__(self, url: str, callback, on_presence=None):
+    def __init__(self, url: str, callback, on_presence=None, on_account=None):
         self.dsn = _dsn(url)
         self.callback = callback
         self.on_presence = on_presence
+        self.on_account = on_account
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="wits-listen", daemon=True)
         self._ready = threading.Event()
@@ -54,11 +72,16 @@ class Listener:
                     conn.execute(f"LISTEN {CHANNEL}")
                     if self.on_presence:
                         conn.execute(f"LISTEN {PRESENCE_CHANNEL}")
+                    if self.on_account:
+                        conn.execute(f"LISTEN {ACCOUNTS_CHANNEL}")
                     self._ready.set()
                     while not self._stop.is_set():
                         for note in conn.notifies(timeout=0.5, stop_after=100):
                             if note.channel == PRESENCE_CHANNEL and self.on_presence:
                                 self.on_presence(note.payload)
+                            elif note.channel == ACCOUNTS_CHANNEL:
+                                if self.on_account and note.payload.isdigit():
+                                    self.on_account(int(note.payload))
                             elif note.payload.isdigit():
                                 self.callback(int(note.payload))
             except Exception:  # the database went away: keep trying; polling covers the gap

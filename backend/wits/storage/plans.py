@@ -7,7 +7,7 @@ from sqlalchemy.orm import Session
 from ..errors import ConflictError, NotFoundError
 from .values import storable
 from .models import HazardRecord, PlanEvent, PlanMember, PlanRecord, TerrainRecord, User, utcnow
-from .notify import notify
+from .notify import account_changed, notify
 
 
 def add_terrain(db: Session, **fields) -> TerrainRecord:
@@ -164,6 +164,7 @@ def set_member(db: Session, plan_id: int, user_id: int, role: str) -> None:
     else:
         record.role = role
     db.flush()
+    account_changed(db, user_id)  # the user's open sockets on the plan take their new role
 
 
 def remove_member(db: Session, plan_id: int, user_id: int) -> bool:
@@ -171,6 +172,7 @@ def remove_member(db: Session, plan_id: int, user_id: int) -> bool:
     if record is None:
         return False
     db.delete(record)
+    account_changed(db, user_id)
     return True
 
 

@@ -9,6 +9,7 @@ from ...errors import WitsError
 from ...storage import accounts as users
 from ...storage import plans as store
 from ..deps import SESSION_COOKIE, effective_role
+from ..following import RECHECK_S, SQLITE_RECHECK_S
 from ..live import NOTIFIED_POLL_S, POLL_S, event_json, wait
 from ..presence import parse
 
@@ -44,27 +45,46 @@ def _credentials(websocket: WebSocket) -> tuple[str, str | None]:
     return "none", None
 
 
-def _authorise(app, websocket: WebSocket, plan_id: int) -> tuple[int, str, str]:
-    """Check the caller and the plan; returns the newest event id (the stream starts after it), the
-    user's name and their role on the plan."""
-    kind, secret = _credentials(websocket)
-    with app.state.sessions() as db:
-        if kind == "token":
-            user = users.user_for_token(db, secret)
-        elif kind == "cookie":
-            session = users.session_for(db, secret)
-            user = session.user if session else None
-        else:
-            user = None
-        if user is None:
-            raise Refused(UNAUTHENTICATED, "authentication required")
-        if not at_least(user.role, "viewer"):
-            raise Refused(FORBIDDEN, "the viewer role is needed")
-        try:
-            plan = store.get_plan(db, plan_id)
-        except WitsError as exc:
-            raise Refused(NOT_FOUND, str(exc)) from None
-        return store.newest_event_id(db, plan_id), user.username, effective_role(db, plan, user)
+class Access:
+    """Who a socket is for, as its credential says now: the user, their role on the plan, and until when
+    the credential holds (None: for ever)."""
+
+    def __init__(self, user, role: str, until):
+        self.user_id, self.username, self.role, self.until = user.id, user.username, role, until
+
+
+GONE = {"token": "the token was revoked or has expired, or its account was disabled",
+        "cookie": "the session was closed or has expired, or its account was disabled"}
+
+
+def _access(db, credentials: tuple[str, str | None], plan_id: int, unknown: str) -> Access:
+    kind, secret = credentials
+    found = users.credential(db, kind, secret) if secret else None
+    if found is None:
+        raise Refused(UNAUTHENTICATED, unknown)
+    user, until = found
+    if not at_least(user.role, "viewer"):
+        raise Refused(FORBIDDEN, "the viewer role is needed")
+    try:
+        plan = store.get_plan(db, plan_id)
+    except WitsError as exc:
+        raise Refused(NOT_FOUND, str(exc)) from None
+    return Access(user, effective_role(db, plan, user), until)
+
+
+def _authorise(sessions, credentials: tuple[str, str | None], plan_id: int) -> tuple[Access, int]:
+    """The handshake's check of the caller and the plan: their :class:`Access`, and the newest event id
+    (the stream starts after it); or :class:`Refused`."""
+    with sessions() as db:
+        access = _access(db, credentials, plan_id, "authentication required")
+        return access, store.newest_event_id(db, plan_id)
+
+
+def check_again(sessions, credentials: tuple[str, str], plan_id: int) -> Access:
+    """An open socket's check (its account changed, or its period or credential ran out): its
+    :class:`Access` now, or :class:`Refused`, and the socket is closed as the handshake would have been."""
+    with sessions() as db:
+        return _access(db, credentials, plan_id, GONE[credentials[0]])
 
 
 def _same_origin(websocket: WebSocket) -> bool:
@@ -98,8 +118,11 @@ async def plan_events(websocket: WebSocket, plan_id: int,
     app = websocket.app
     offered = websocket.scope.get("subprotocols") or []
     protocol = SUBPROTOCOL if SUBPROTOCOL in offered else None
+    notified = app.state.engine.dialect.name == "postgresql"
+    changes = app.state.accounts.changes
     try:
-        newest, username, role = await run_in_threadpool(_authorise, app, websocket, plan_id)
+        credentials = _credentials(websocket)
+        access, newest = await run_in_threadpool(_authorise, app.state.sessions, credentials, plan_id)
     except Refused as refusal:
         # Accepted first so that the close code and reason reach the client (a close before the
         # handshake is an HTTP 403 that says nothing).
@@ -109,11 +132,16 @@ async def plan_events(websocket: WebSocket, plan_id: int,
     await websocket.accept(subprotocol=protocol)
     last = newest if after is None else after
     entry = app.state.wakeups.subscribe(plan_id)
-    poll_s = NOTIFIED_POLL_S if app.state.engine.dialect.name == "postgresql" else POLL_S
+    # The socket follows its account: checked again when it changes (api/following.py).
+    follower = app.state.accounts.follow_after(changes, access.user_id, entry[1],
+                                               RECHECK_S if notified else SQLITE_RECHECK_S)
+    follower.checked(access.until)
+    poll_s = NOTIFIED_POLL_S if notified else POLL_S
     # Listen while we wait, so a client that goes away ends this handler at
     # once (and with it nothing holds up a server shutdown).
     receiver = asyncio.ensure_future(websocket.receive())
-    member, outbox = app.state.presence.join(plan_id, username, role, entry[1]) if presence else (None, ())
+    member, outbox = (app.state.presence.join(plan_id, access.username, access.role, entry[1]) if presence
+                      else (None, ()))
     try:
         while True:
             for message in await app.state.feeds.after(plan_id, last):
@@ -122,6 +150,16 @@ async def plan_events(websocket: WebSocket, plan_id: int,
             while outbox:
                 await websocket.send_json(outbox.popleft())
             await wait(entry[1], receiver, poll_s)
+            if follower.check_now():
+                try:
+                    now = await app.state.feeds.run(check_again, app.state.sessions, credentials, plan_id)
+                except Refused as refusal:
+                    await websocket.close(code=refusal.code, reason=refusal.reason)
+                    break
+                follower.checked(now.until)
+                if member and now.role != access.role:  # a role lowered (or raised): everyone sees it
+                    app.state.presence.update(plan_id, member, {"role": now.role})
+                access = now
             if receiver.done():
                 received = receiver.result()
                 if received["type"] == "websocket.disconnect":
@@ -134,6 +172,7 @@ async def plan_events(websocket: WebSocket, plan_id: int,
         pass
     finally:
         receiver.cancel()
+        app.state.accounts.unfollow(access.user_id, follower)
         app.state.wakeups.unsubscribe(plan_id, entry)
         if member:
             app.state.presence.leave(plan_id, member)
