@@ -14,14 +14,17 @@ ENV PYTHONDONTWRITEBYTECODE=1 \
     PYTHONUNBUFFERED=1 \
     PIP_DISABLE_PIP_VERSION_CHECK=1 \
     PIP_NO_CACHE_DIR=1 \
-    NUMBA_CACHE_DIR=/tmp/numba-cache
+    NUMBA_CACHE_DIR=/app/numba-cache
 WORKDIR /app
 # The lock pins every version; used as constraints it installs exactly the runtime set at those
 # versions (the test tools in the lock - pytest, playwright, schemathesis - stay out of the image).
 COPY backend/requirements.lock backend/pyproject.toml /app/backend/
 COPY backend/wits /app/backend/wits
+# The solvers compiled into the image's numba cache: a replica is ready in a second, not a minute.
 RUN pip install -c /app/backend/requirements.lock /app/backend \
-    && rm -rf /app/backend/build
+    && rm -rf /app/backend/build \
+    && python -c "from wits.warmup import warm_up; warm_up()" \
+    && chmod -R a+rX /app/numba-cache
 COPY --from=frontend /src/frontend/dist /app/frontend/dist
 
 # A user of its own; /data belongs to it, so a fresh named volume mounted there is writable.

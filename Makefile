@@ -26,6 +26,9 @@ $(STAMP): $(LOCK) backend/pyproject.toml
 	@test -x $(PY) || { command -v $(PYTHON) >/dev/null || PYTHON=python3; $(PYTHON) -m venv $(VENV) || python3 -m venv $(VENV); }
 	$(PY) -m pip install --disable-pip-version-check -q -r $(LOCK)
 	$(PY) -m pip install --disable-pip-version-check -q --no-deps --no-build-isolation -e backend
+	@# The solvers compiled once into numba's cache (a minute on a fresh clone), so that the first `make run`
+	@# is ready in seconds; a server compiles what is missing itself, reporting "starting" meanwhile.
+	$(PY) -c "from wits.warmup import warm_up; warm_up()"
 	@touch $(STAMP)
 
 FRONTEND_BUILD := frontend/dist/index.html

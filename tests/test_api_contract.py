@@ -97,7 +97,7 @@ def test_the_document_describes_the_answers_sent(admin):
     assert unprocessable["content"]["application/json"]["schema"] == {"$ref": "#/components/schemas/ErrorOut"}
     assert "HTTPValidationError" not in doc["components"]["schemas"]
     assert set(doc["paths"]["/api/plans/{plan_id}"]["delete"]["responses"]) >= {"404", "409", "428"}
-    assert doc["paths"]["/api/health"]["get"]["responses"].keys() == {"200"}
+    assert doc["paths"]["/api/health"]["get"]["responses"].keys() == {"200", "503"}  # 503: starting
     geojson = doc["paths"]["/api/plans/{plan_id}/export.geojson"]["get"]["responses"]["200"]["content"]
     assert list(geojson) == ["application/geo+json"]  # what it sends; it said application/json
     if_match = next(p for p in doc["paths"]["/api/plans/{plan_id}"]["patch"]["parameters"] if p["in"] == "header")

@@ -1,8 +1,10 @@
 """Compile (or load from numba's cache) the solvers before the first user needs them.
 
-The pose kernels are compiled on first use: about 12 s on a cold cache, a few hundred
-milliseconds from the cache. A server calls :func:`warm_up` in the background at start, so the
-first plan someone opens does not wait for the compiler.
+The numba kernels (poses, hazard margins, height sampling, hillshade, hazard detection) are compiled on
+first use: about a minute on a cold cache, a second from the cache. ``make setup`` runs :func:`warm_up`
+once, so a fresh clone's cache is filled before its first ``make run``; a server runs it again at start
+(loading from the cache) and answers ``/api/health`` with ``starting`` until it is done, so the first
+request after ``ok`` never waits for the compiler.
 """
 from __future__ import annotations
 
@@ -10,18 +12,25 @@ import numpy as np
 
 
 def warm_up() -> None:
-    """Run one tiny simulation in each solver mode, with a hazard, on a flat terrain.
+    """Run every compiled kernel once on a tiny terrain: a simulation in each solver mode with a hazard,
+    height queries, the hillshade, and a hazard detection.
 
     Examples
     --------
     >>> warm_up()
     """
+    from .detect import detect_hazards
     from .terrain.grid import Terrain
     from .traverse import Hazard, simulate
 
-    flat = Terrain.from_array(np.zeros((60, 60)), cell_size=0.5)
+    yy, xx = np.mgrid[0:60, 0:60]
+    bumpy = Terrain.from_array(0.05 * np.sin(xx / 3.0) * np.cos(yy / 4.0), cell_size=0.5)
     for mode in ("small_angle", "exact"):
-        simulate(flat, "m2020", [(8, 8), (20, 8), (20, 20)], [Hazard(x=14, y=10, radius=0.5)], step=0.5, mode=mode)
+        simulate(bumpy, "m2020", [(8, 8), (20, 8), (20, 20)], [Hazard(x=14, y=10, radius=0.5)], step=0.5, mode=mode)
+    bumpy.height(np.array([3.0, 4.5]), np.array([5.0, 6.5]))
+    bumpy.height(3.0, 4.0)
+    bumpy.overhead_image()
+    detect_hazards(bumpy, "m2020")
 
 
 def settle() -> None:
@@ -38,9 +47,3 @@ def settle() -> None:
 
     gc.collect()
     gc.freeze()
-
-
-def warm_up_and_settle() -> None:
-    """:func:`warm_up`, then :func:`settle` (a server's start-up thread)."""
-    warm_up()
-    settle()

@@ -1,7 +1,6 @@
 """The FastAPI application: one router per resource, state built from the settings."""
 from __future__ import annotations
 
-import threading
 from contextlib import asynccontextmanager
 
 from fastapi import FastAPI
@@ -11,7 +10,6 @@ from fastapi.staticfiles import StaticFiles
 from ..version import __version__
 from ..bootstrap import first_start
 from .encoded import GZIP_LEVEL, GZIP_MIN_BYTES
-from ..warmup import warm_up_and_settle
 from ..plans.job_kinds import KINDS
 from ..plans.job_runner import JobRunner
 from ..plans import preparation
@@ -27,6 +25,7 @@ from ..storage.notify import Listener, Publisher
 from . import errors
 from .limits import BodyLimit
 from .gate import RequestGate
+from .startup import Startup
 from .openapi import document_errors
 from .security import SecurityHeaders
 from .presence import Presence
@@ -46,6 +45,8 @@ STREAM_CONNECTIONS = 4  # database connections the event streams' reads share (a
 def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     settings = settings or Settings.from_env()
     settings.data_dir.mkdir(parents=True, exist_ok=True)
+    # The solvers loaded (or compiled) beside the start-up work below; /api/health says "starting" until then.
+    startup = Startup().begin()
     sweep_incoming(settings.data_dir)  # what a crash left of half-received uploads
     # Prepared tiles and uploads in object storage (WITS_TILE_STORE); a bucket that cannot be used stops the start.
     published.configure(settings.data_dir, tilestore.parse(settings.tile_store), check=True)
@@ -60,8 +61,6 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
 
     @asynccontextmanager
     async def lifespan(_app):
-        # Compile the solvers while nobody waits; a request that comes first compiles them itself.
-        threading.Thread(target=warm_up_and_settle, name="wits-warm-up", daemon=True).start()
         # Terrains left preparing without a job (recorded before jobs prepared them, or by migration 0003).
         if preparation.resume(sessions, settings.data_dir):
             _app.state.jobs.kick()
@@ -84,6 +83,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     app = FastAPI(title="wits", version=__version__, openapi_url=None, docs_url=None, redoc_url=None,
                   lifespan=lifespan)
     app.state.settings = settings
+    app.state.startup = startup
     app.state.engine = engine
     app.state.sessions = sessions
     app.state.runner = PlanRunner(settings.data_dir)  # the terrain and simulation caches (api/deps.py Runner)

@@ -1,17 +1,30 @@
-from fastapi import APIRouter
+from typing import Annotated, Literal
+
+from fastapi import APIRouter, Depends, Request
+from fastapi.responses import JSONResponse
 from pydantic import BaseModel
 
 from ... import __version__
+from ..startup import Startup
 
 router = APIRouter(tags=["health"])
 
 
 class Health(BaseModel):
-    status: str
+    status: Literal["ok", "starting"]
     version: str
 
 
-@router.get("/api/health")
-def health() -> Health:
-    """Liveness; the only endpoint that needs no authentication."""
+def startup_of(request: Request) -> Startup:
+    return request.app.state.startup
+
+
+@router.get("/api/health", responses={503: {"model": Health, "description": "still starting: the solvers are "
+                                            "being loaded; try again after Retry-After seconds"}})
+def health(startup: Annotated[Startup, Depends(startup_of)]) -> Health:
+    """Liveness and readiness; the only endpoint that needs no authentication. ``starting`` (503) until the
+    solvers are loaded, then ``ok``."""
+    if not startup.ready:
+        return JSONResponse(Health(status="starting", version=__version__).model_dump(), status_code=503,
+                            headers={"Retry-After": "1"})
     return Health(status="ok", version=__version__)
