@@ -138,8 +138,8 @@ CORPUS = {
     "photo.png": (lambda tmp: raster(np.random.default_rng(1).integers(0, 255, (3, 64, 64), dtype=np.uint8),
                                      driver="PNG", crs=None, transform=None), "not a DEM|image"),
     "grey.png": (lambda tmp: raster(np.arange(64 * 64, dtype=np.uint16).reshape(64, 64), driver="PNG", crs=None,
-                                    transform=None), "no georeferencing"),
-    "bare.tif": (lambda tmp: raster(heights(), crs=None, transform=None), "no georeferencing"),
+                                    transform=None), "not a DEM|no georeferencing"),
+    "bare.tif": (lambda tmp: raster(heights(), crs=None, transform=None), "not a DEM|no georeferencing"),
     "nan.tif": (lambda tmp: raster(np.full((ROWS, COLS), np.nan, np.float32)), "no valid cell"),
     "nodata.tif": (lambda tmp: raster(np.full((ROWS, COLS), -32767, np.float32), nodata=-32767), "no valid cell"),
     # Over 16 M cells: streamed into the cache while read, so a refusal must remove what it streamed.

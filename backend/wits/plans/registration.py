@@ -14,11 +14,12 @@ from pathlib import Path
 from ..errors import TerrainError
 from ..storage import plans as store
 from ..terrain import Terrain
-from ..terrain.io import BIG_CELLS, MAX_CELLS
+from ..terrain.io import BIG_CELLS
 from ..terrain.ortho import check_ortho
 from ..terrain.prepare import content_version
 from ..terrain.published import keep_files
 from ..terrain.sources import resolve
+from ..terrain.untrusted import UnreadableFormat, open_raster
 from .terrains import describe
 from .versions import record_version
 
@@ -26,27 +27,23 @@ from .versions import record_version
 def _header(source, field: str) -> tuple[int, int] | None:
     """Rows and columns from the file's header, refusing one too large; None if GDAL cannot open it.
 
-    A file GDAL cannot open directly may still be a DEM through its label (detached PDS3): the caller
-    then opens it as a DEM, which tries the labels and says what is wrong.
+    The file is opened by :func:`wits.terrain.untrusted.open_raster` (allowed drivers, a label's files kept
+    in its folder, no network but the file itself, the size caps). A DEM in no allowed format may still be
+    one through its label (detached PDS3): the caller then opens it as a DEM, which tries the labels.
     """
-    import rasterio
-    from rasterio.errors import NotGeoreferencedWarning, RasterioError
+    from rasterio.errors import NotGeoreferencedWarning
 
     try:
         with warnings.catch_warnings():  # georeferencing is checked, and said, by the DEM and ortho checks
             warnings.simplefilter("ignore", NotGeoreferencedWarning)
-            with rasterio.Env(CPL_DEBUG=False), rasterio.open(source.gdal_path) as ds:
-                rows, cols = ds.height, ds.width
-    except (RasterioError, OSError) as exc:
+            with open_raster(source.gdal_path, field, field=field, name=source.name) as ds:
+                return ds.height, ds.width
+    except UnreadableFormat as exc:
         if field == "dem":
             return None
-        first = str(exc).strip().splitlines()[0][:160] if str(exc).strip() else type(exc).__name__
-        raise TerrainError(f"{source.uri}: not an image wits can read ({first.replace(source.gdal_path, source.name)})",
-                           field=field) from None
-    if rows * cols > MAX_CELLS:
-        raise TerrainError(f"{source.name}: {rows:,} x {cols:,} cells is too large (over {MAX_CELLS:,} cells)",
-                           field=field)
-    return rows, cols
+        raise TerrainError(exc.message.replace(source.name, source.uri, 1), field=field) from None
+    except TerrainError as exc:
+        raise TerrainError(exc.message.replace(source.gdal_path, source.name), field=field) from None
 
 
 def _open_checked(dem, ortho, cache_dir) -> Terrain:

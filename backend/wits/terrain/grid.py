@@ -392,9 +392,9 @@ class Terrain:
 
 def _ortho_resolution(path, dem_crs) -> float:
     """The orthoimage's pixel size in DEM units (its own units when the CRSs differ)."""
-    import rasterio
+    from .untrusted import open_raster
 
-    with rasterio.open(path) as ds:
+    with open_raster(path, "ortho", field="ortho") as ds:
         return float(min(abs(ds.res[0]), abs(ds.res[1])))
 
 

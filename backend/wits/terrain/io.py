@@ -21,9 +21,9 @@ import numpy as np
 
 from ..errors import TerrainError
 from .crs import METRE_NAMES, body_of, check_metric, local_metric_crs
+from .untrusted import UnreadableFormat, max_pixels, open_raster
 
 BIG_CELLS = 4096 * 4096          # above this a DEM is memory-mapped from a cache file
-MAX_CELLS = 4_000_000_000        # 16 GB of float32; a global 128 px/deg MOLA grid is 1.1e9 cells
 BLOCK_ROWS = 512
 SENTINEL = 1e30                  # float32 special values (ISIS NULL/LRS/HRS, -3.4e38 fills)
 HEIGHT_BAND = re.compile(r"height|elev|dem|dtm|altitude|^z$|topo", re.IGNORECASE)
@@ -63,15 +63,18 @@ def open_dem(path, *, band: int | None = None, cache_dir=None, memory_map: bool 
         ident = f"{p.resolve()}|{st.st_size}|{st.st_mtime_ns}"
     errors = []
     for candidate in ([str(path)] if virtual else _candidates(p)):
+        try:  # the one door for outside rasters: allowed drivers, labels kept in their folder, size caps
+            ds = open_raster(candidate, "dem", field="path", name=PurePosixPath(candidate).name)
+        except UnreadableFormat as exc:  # maybe a raw image: its label beside it is tried next
+            errors.append(exc)
+            continue
         try:
             # A small GDAL block cache: a streamed DEM must not end up held in it.
-            with rasterio.Env(CPL_DEBUG=False, GDAL_CACHEMAX=64 << 20), rasterio.open(candidate) as ds:
+            with rasterio.Env(CPL_DEBUG=False, GDAL_CACHEMAX=64 << 20), ds:
                 return _read(ds, p, band, cache_dir, memory_map, ident)
-        except TerrainError:
-            raise
         except (RasterioError, OSError, ValueError) as exc:
-            errors.append(_gdal_message(exc))
-    raise TerrainError(f"{p.name}: not a raster wits can read ({errors[0]})", field="path")
+            errors.append(TerrainError(f"{p.name}: not a raster wits can read ({_gdal_message(exc)})", field="path"))
+    raise TerrainError(errors[0].message, field="path")
 
 
 def is_virtual(path) -> bool:
@@ -171,8 +174,9 @@ def _read(ds, p: Path, band: int | None, cache_dir, memory_map: bool | None, ide
 
 
 def _check_size(rows: int, cols: int, name: str) -> None:
-    if rows * cols > MAX_CELLS:
-        raise TerrainError(f"{name}: {rows:,} x {cols:,} cells is too large (over {MAX_CELLS:,} cells); "
+    limit = max_pixels("dem")  # WITS_MAX_DEM_CELLS; the header was checked by open_raster, this is the warp's
+    if rows * cols > limit:
+        raise TerrainError(f"{name}: {rows:,} x {cols:,} cells is too large (over {limit:,} cells); "
                            "crop or resample it first", field="path")
 
 

@@ -12,15 +12,15 @@ import warnings
 from pathlib import Path
 
 from ..errors import TerrainError
+from .untrusted import open_raster
 
 
 def _open(path: str):
-    import rasterio
     from rasterio.errors import NotGeoreferencedWarning
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", NotGeoreferencedWarning)
-        src = rasterio.open(path)
+        src = open_raster(path, "ortho", field="ortho")
     if any(w.category is NotGeoreferencedWarning for w in caught) or src.transform.is_identity:
         src.close()
         raise TerrainError(f"{Path(path).name}: the orthoimage has no georeferencing (no geotransform, no world "

@@ -21,6 +21,8 @@ from rasterio.windows import Window
 
 from ..errors import InputError, TerrainError
 from ..validation import finite_float, positive_float
+from .reduced import read_reduced
+from .untrusted import open_raster
 
 # Mars colour ramp, low → high: basaltic sand, rust, ochre, bright dust. Roughly the tones of
 # HiRISE colour / Mastcam mosaics of Gale crater (dark dunes low, dust-mantled highs).
@@ -215,7 +217,10 @@ def register_ortho(path, *, bounds, crs_wkt: str | None, shape: tuple[int, int])
             warnings.simplefilter("ignore", NotGeoreferencedWarning)
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always", NotGeoreferencedWarning)
-                src = rasterio.open(name)
+                try:  # allowed drivers, no references followed, size caps
+                    src = open_raster(name, "ortho", field="ortho")
+                except TerrainError as exc:
+                    raise TerrainError(f"cannot read orthoimage {name!r}: {exc.message}", field="ortho") from None
             for w in caught:
                 if w.category is not NotGeoreferencedWarning:  # pass on anything else
                     warnings.warn(w.message, w.category, stacklevel=2)
@@ -298,7 +303,7 @@ def _read(src, window, out_shape, decimate):
     palette = interp[bands[0] - 1] == ColorInterp.palette
     # Average when decimating (anti-aliasing); palette indices and masks only by nearest.
     rs = Resampling.average if decimate and not palette else Resampling.nearest
-    data = src.read(bands, window=window, out_shape=(len(bands),) + out_shape, resampling=rs)
+    data = read_reduced(src, bands, window, out_shape, rs)  # never the whole window at full resolution
     if a_band is None:  # the dataset mask: nodata value, internal/.msk mask, or all valid
         alpha = src.dataset_mask(window=window, out_shape=out_shape)
     else:  # an alpha band: kept as is if 8-bit (feathered edges), else opaque where > 0

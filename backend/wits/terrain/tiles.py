@@ -262,7 +262,7 @@ _IMPORT = threading.Lock()
 def _open(path: str, tms):
     import warnings
 
-    import rasterio
+    from .untrusted import open_raster
 
     with _IMPORT:
         from rio_tiler.errors import NoOverviewWarning
@@ -273,7 +273,8 @@ def _open(path: str, tms):
         warnings.simplefilter("ignore", NoOverviewWarning)
         # The dataset is opened here, not by the Reader's own context: rasterio's dataset context
         # pushes a GDAL environment on the opening thread, and the pool may close it on another.
-        return Reader(path, dataset=rasterio.open(path), tms=tms)
+        # A referenced ortho is the source file itself (docs/tiles.md): opened as outside content.
+        return Reader(path, dataset=open_raster(path, "ortho", field="ortho"), tms=tms)
 
 
 def _close(reader) -> None:

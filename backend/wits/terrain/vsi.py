@@ -38,7 +38,35 @@ def _gdal():
     lib.VSIGetFileMetadata.restype = ctypes.POINTER(ctypes.c_char_p)
     lib.CSLDestroy.argtypes = [ctypes.POINTER(ctypes.c_char_p)]
     lib.VSICurlPartialClearCache.argtypes = [ctypes.c_char_p]
+    lib.VSIFOpenL.argtypes, lib.VSIFOpenL.restype = [ctypes.c_char_p, ctypes.c_char_p], ctypes.c_void_p
+    lib.VSIFReadL.argtypes = [ctypes.c_void_p, ctypes.c_size_t, ctypes.c_size_t, ctypes.c_void_p]
+    lib.VSIFReadL.restype = ctypes.c_size_t
+    lib.VSIFCloseL.argtypes = [ctypes.c_void_p]
     return lib
+
+
+def read_head(gdal_path: str, size: int) -> bytes:
+    """The first ``size`` bytes of a GDAL virtual file (empty if it cannot be read), one ranged read.
+
+    Examples
+    --------
+    >>> from rasterio.io import MemoryFile
+    >>> with MemoryFile(b"II*\\0rest", filename="x.tif") as f:
+    ...     read_head(f.name, 4)
+    b'II*\\x00'
+    """
+    lib = _gdal()
+    if lib is None:
+        return b""
+    fp = lib.VSIFOpenL(os.fsencode(gdal_path), b"rb")
+    if not fp:
+        return b""
+    try:
+        buf = ctypes.create_string_buffer(size)
+        n = lib.VSIFReadL(buf, 1, size, fp)
+        return buf.raw[:n]
+    finally:
+        lib.VSIFCloseL(fp)
 
 
 def stat(gdal_path: str) -> dict | None:
