@@ -256,5 +256,7 @@ def detection_progress_and_cancel(admin):
     assert done["state"] == "done", done
     assert any(0.2 < p < 1 for p in seen), seen
     job = admin.post("/api/jobs", json={"kind": "detect", "plan_id": plan["id"]}).json()
-    ended, seen = watch(job["id"], cancel_when=lambda j: 0.2 < j["progress"] < 0.7)
+    # Cancelled as soon as the work has begun (a window such as 0.2-0.7 can be jumped over between two
+    # polls on a loaded machine; the job then ran to its end and the test failed).
+    ended, seen = watch(job["id"], cancel_when=lambda j: j["progress"] > 0.2)
     assert ended["state"] == "cancelled" and ended["result"] is None and max(seen) < 1, (ended, seen)

@@ -69,7 +69,8 @@ def member_of(message, user):
 
 def test_colleagues_see_who_is_here_where_they_point_and_what_they_drag(servers, setup):
     plan_id, tokens = setup
-    with socket(servers[0], plan_id, tokens["pia"]) as pia, socket(servers[1], plan_id, tokens["raf"]) as raf:
+    with socket(servers[1], plan_id, tokens["raf"]) as watcher, \
+            socket(servers[0], plan_id, tokens["pia"]) as pia, socket(servers[1], plan_id, tokens["raf"]) as raf:
         hello = next_message(pia, lambda m: m.get("type") == "presence_all")
         pia_id = hello["you"]
         # Raf joined after Pia: she is among those his first message lists, or (another process) his
@@ -93,10 +94,13 @@ def test_colleagues_see_who_is_here_where_they_point_and_what_they_drag(servers,
         pia.send(json.dumps({"type": "presence", "pointer": None}))
         last = next_message(raf, lambda m: m.get("type") == "presence" and m["member"]["user"] == "pia")
         assert last["member"]["pointer"] is None and last["member"]["dragging"] is None
-    # Pia's socket closed: Raf's next join shows only who is still there.
-    with socket(servers[1], plan_id, tokens["raf"]) as raf:
-        members = next_message(raf, lambda m: m.get("type") == "presence_all")["members"]
-        assert "pia" not in {m["user"] for m in members}
+        pia.close()
+        # Her leave reaches the other process by NOTIFY: a socket there that stayed hears it (in its time)...
+        next_message(watcher, lambda m: m.get("type") == "presence_left" and m["id"] == pia_id)
+        # ...and from then on a join there shows only who is still here.
+        with socket(servers[1], plan_id, tokens["raf"]) as again:
+            members = next_message(again, lambda m: m.get("type") == "presence_all")["members"]
+            assert "pia" not in {m["user"] for m in members}
 
 
 def test_a_socket_without_presence_gets_events_only_and_presence_is_not_stored(servers, setup):
