@@ -24,6 +24,7 @@ from ..storage.db import POOL_CONNECTIONS
 from ..storage.notify import Listener, Publisher
 from . import errors
 from .limits import BodyLimit
+from .forwarded import ClientAddress
 from .gate import RequestGate
 from .startup import Startup
 from .openapi import document_errors
@@ -109,14 +110,17 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
                                 slots=STREAM_CONNECTIONS)
     errors.install(app)
     document_errors(app)
-    app.add_middleware(BodyLimit, max_bytes=settings.max_upload_mb * 1024 * 1024)
     app.add_middleware(RequestGate, limit=POOL_CONNECTIONS - STREAM_CONNECTIONS)  # the rest: event streams
+    # Outside the gate: a body is read (or a file body counted) before the request takes a slot.
+    app.add_middleware(BodyLimit, max_bytes=settings.max_upload_mb * 1024 * 1024,
+                       json_bytes=settings.max_json_kb * 1024, timeout_s=settings.body_timeout_s, schema=app.openapi)
     # Large answers compressed for clients that accept gzip, at the level of plans/running.py (the
     # cached simulations and states bring their own gzip). Images are compressed already and float32
     # grids gain little for much CPU: both are sent as they are.
     app.add_middleware(GZipMiddleware, minimum_size=GZIP_MIN_BYTES, compresslevel=GZIP_LEVEL,
                        exclude_content_types=(*DEFAULT_EXCLUDED_CONTENT_TYPES, "application/octet-stream"))
-    app.add_middleware(SecurityHeaders)  # outermost: also on the body limit's 413
+    app.add_middleware(SecurityHeaders)  # also on the body limit's 413
+    app.add_middleware(ClientAddress, trusted=settings.trusted_proxies)  # X-Forwarded-* from the proxies only
     for module in (health, auth, users, rovers, terrains, plans, hazards, simulation, interchange, events, docs):
         app.include_router(module.router)
     app.include_router(detection.router)
