@@ -14,9 +14,9 @@ x-wits-env: &wits-env
   WITS_MAX_UPLOAD_MB: ${WITS_MAX_UPLOAD_MB:-2048}
   WITS_JOBS_PER_USER: ${WITS_JOBS_PER_USER:-2}
   WITS_JOB_MAX_S: ${WITS_JOB_MAX_S:-7200}
-  # Only the proxy reaches the replicas (no published port), so its X-Forwarded-* headers are
-  # trusted: client addresses (login rate limits) and https (Secure cookies) come through.
-  FORWARDED_ALLOW_IPS: "*"
+  # X-Forwarded-* count only from the proxy service (its address, looked up by name), which sends the
+  # address it saw: client addresses (login rate limits) and https (Secure cookies) come through.
+  WITS_TRUSTED_PROXIES: proxy
   # Terrain files in S3-compatible object storage (docs/deployment.md "Object storage"): the
   # standard AWS variables, read by GDAL's /vsis3/; empty ones are ignored.
   WITS_TERRAIN_ROOTS: ${WITS_TERRAIN_ROOTS:-}

@@ -11,7 +11,7 @@ from shared import DATA, need
 
 @pytest.fixture(scope="module")
 def server(tmp_path_factory):
-    s = Server(tmp_path_factory.mktemp("uploads"), WITS_MAX_UPLOAD_MB="2")
+    s = Server(tmp_path_factory.mktemp("uploads"), WITS_MAX_UPLOAD_MB="2", WITS_MAX_JSON_KB="1024")
     yield s
     s.stop()
 
@@ -61,18 +61,18 @@ def test_an_oversize_upload_gets_413(server):
 
 @pytest.mark.parametrize("path", ["/api/plans", "/api/simulate"])
 def test_an_oversize_body_sent_chunked_gets_413(server, path):
-    """Without a Content-Length the limit is counted while the body arrives; the JSON route's body
-    reader (FastAPI's) turned that into 400 "There was an error parsing the body"."""
+    """Without a Content-Length the limit (a JSON route's: WITS_MAX_JSON_KB) is counted while the body
+    arrives; the JSON route's body reader (FastAPI's) turned that into 400 "There was an error parsing the body"."""
     def chunks():
         for _ in range(3 * 16):
-            yield b" " * 65536  # 3 MB of JSON whitespace, over the 2 MB limit
+            yield b" " * 65536  # 3 MB of JSON whitespace, over the 1 MiB limit
 
     with server.client() as c:
         r = c.post(path, content=chunks(), headers={"Content-Type": "application/json"})
         assert "content-length" not in {k.lower() for k in r.request.headers}  # really chunked
         assert r.status_code == 413, r.text
         assert r.json()["error"] == {"code": "too_large", "field": "body",
-                                     "message": "the request body is over the limit of 2,097,152 bytes"}
+                                     "message": "the request body is over the limit of 1,048,576 bytes"}
         assert c.get("/api/health").status_code == 200
 
 

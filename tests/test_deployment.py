@@ -88,7 +88,8 @@ def test_wits_runs_as_scalable_replicas_behind_the_proxy_only(spec):
     env = app["environment"]
     assert env["WITS_HOST"] == "0.0.0.0" and env["WITS_DATA_DIR"] == "/data"
     assert env["WITS_DATABASE_URL"] == "postgresql+psycopg://wits:s3cret-Pw@postgres:5432/wits"
-    assert env["FORWARDED_ALLOW_IPS"] == "*"
+    # X-Forwarded-For from the proxy service only (never FORWARDED_ALLOW_IPS=*: the client writes it).
+    assert env["WITS_TRUSTED_PROXIES"] == "proxy" and "FORWARDED_ALLOW_IPS" not in env
 
 
 def test_the_proxy_listens_on_loopback_unless_told_otherwise(spec):
@@ -137,8 +138,9 @@ def test_the_proxy_config_matches_the_app(spec):
     assert "proxy_set_header Connection $connection_upgrade;" in pattern.group(2)
     # nginx drops server-level proxy_set_header in a location that sets its own: each sets them all.
     for block in re.findall(r"location [^@{]*\{([^}]*)\}", conf):
-        for header in ("Host $http_host", "X-Forwarded-For", "X-Forwarded-Proto $scheme", "X-Real-IP"):
+        for header in ("Host $http_host", "X-Forwarded-For $remote_addr", "X-Forwarded-Proto $scheme", "X-Real-IP"):
             assert f"proxy_set_header {header}" in block
+    assert "$proxy_add_x_forwarded_for" not in conf  # it keeps what the client sent
 
 
 def test_the_tile_cache_covers_the_tiles_and_asks_the_app_who_calls(spec):

@@ -111,6 +111,7 @@ def _serve(args) -> int:
     import uvicorn
 
     from .api import create_app
+    from .api.protocol import head_deadline
     from .settings import Settings
 
     settings = Settings.from_env()
@@ -120,8 +121,10 @@ def _serve(args) -> int:
     # Idle keep-alive connections stay open 75 s, longer than clients (httpx 5 s) and the compose proxy
     # (60 s) keep theirs: the client always closes first, so no request goes out on a connection that the
     # server is closing at that moment (uvicorn's 5 s default raced httpx's 5 s under load).
+    # The request line and headers within WITS_HEADER_TIMEOUT_S (api/protocol.py); X-Forwarded-* only from
+    # WITS_TRUSTED_PROXIES (api/forwarded.py), so uvicorn's own proxy headers (FORWARDED_ALLOW_IPS) are off.
     uvicorn.run(app, host=settings.host, port=settings.port, log_level="warning", timeout_graceful_shutdown=5,
-                timeout_keep_alive=75)
+                timeout_keep_alive=75, http=head_deadline(settings.header_timeout_s), proxy_headers=False)
     return EXIT_OK
 
 
