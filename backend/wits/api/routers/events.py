@@ -108,7 +108,9 @@ async def plan_events(websocket: WebSocket, plan_id: int,
     ``bearer.<token>`` where a client cannot set headers, or (a browser) with the session cookie from
     this server's own pages; never with a token in the URL. A refused socket is accepted and closed
     at once with code 4401 (no valid credentials), 4403 (role) or 4404 (no such plan) and the reason.
-    ``?after=<event_id>`` replays what was missed.
+    ``?after=<event_id>`` replays what was missed. An open socket follows its account
+    (api/following.py): a revoked token, a closed session or a disabled account closes it with 4401
+    and the reason, and a changed role on the plan reaches its presence.
 
     ``?presence=1`` also joins the plan's presence (api/presence.py): the socket first gets
     ``{"type": "presence_all", "you", "members"}``, then ``{"type": "presence", "member"}`` and
