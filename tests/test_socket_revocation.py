@@ -121,7 +121,8 @@ def test_a_revoked_token_closes_its_sockets_on_every_process_and_only_its_own(se
             token = next(t for t in tara.get("/api/me/tokens").json() if t["prefix"] == revoked[:9])
             start = time.monotonic()
             assert tara.delete(f"/api/me/tokens/{token['id']}").status_code == 200
-        for ws, where in ((here, "the same process"), (there, "the other process" if first is not second else "it")):
+        elsewhere = "the other process" if first is not second else "the same process, a second socket"
+        for ws, where in ((here, "the same process"), (there, elsewhere)):
             code, reason, seconds = closed(ws, start)
             assert code == 4401 and "revoked" in reason
             record(servers, f"revoked token, socket on {where}", seconds)
