@@ -75,3 +75,15 @@ def test_an_admin_cannot_lock_themselves_out_and_bad_changes_name_their_field(ad
     for body, field in (({"role": "emperor"}, "role"), ({"password": "short"}, "password"), ({"colour": 1}, "colour")):
         r = admin.patch("/api/users/admin", json=body)
         assert r.status_code == 422 and field in r.json()["error"]["field"], r.text
+
+
+def test_a_new_account_answers_201_with_its_location_which_reads_it_back(server, admin):
+    r = admin.post("/api/users", json={"username": "acc-new.one", "password": PASSWORD, "role": "viewer"})
+    assert r.status_code == 201, r.text
+    assert r.headers["location"] == "/api/users/acc-new.one"
+    read = admin.get(r.headers["location"])
+    assert read.status_code == 200, read.text
+    assert {k: read.json()[k] for k in ("username", "role", "disabled")} == \
+        {"username": "acc-new.one", "role": "viewer", "disabled": False}
+    missing = admin.get("/api/users/nobody-here")
+    assert missing.status_code == 404 and missing.json()["error"]["field"] == "username"

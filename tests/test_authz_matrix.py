@@ -115,6 +115,8 @@ MATRIX = {
                                                                                "password": PASSWORD,
                                                                                "role": "viewer"}})),
     ("GET", "/api/users"):                        ("401 403 403 403 200 403 403", body()),
+    ("GET", "/api/users/{username}"):             ("401 403 403 403 200 403 403",
+                                                   lambda w, _: ({"username": "bystander"}, {})),
     ("PATCH", "/api/users/{username}"):           ("401 403 403 403 200 403 403",
                                                    lambda w, _: ({"username": "bystander"}, {"json": {"disabled": False}})),
     ("POST", "/api/me/password"):                 ("401 200 200 200 200 200 200", own_password),

@@ -1,6 +1,8 @@
 from typing import Annotated
 
-from fastapi import APIRouter, Depends, Request
+from urllib.parse import quote
+
+from fastapi import APIRouter, Depends, Request, Response
 
 from ...accounts.schema import (Account, AccountChange, IssuedToken, NewToken, PasswordChange, PasswordChanged,
                                 Revoked, Token, TokenIn, User, UserIn)
@@ -9,6 +11,7 @@ from ...storage import accounts as users
 from ...storage import logins
 from ...storage.models import User as UserRecord
 from ..deps import SESSION_COOKIE, Attempt, CurrentUser, DbSession, require
+from ..resource_headers import LOCATED, located
 
 router = APIRouter(tags=["accounts"])
 Admin = Annotated[UserRecord, Depends(require("admin"))]
@@ -22,6 +25,12 @@ def _account(user) -> Account:
 def list_users(db: DbSession, _admin: Admin) -> list[Account]:
     """Every account, by name (admin)."""
     return [_account(u) for u in users.list_users(db)]
+
+
+@router.get("/api/users/{username}")
+def get_user(username: str, db: DbSession, _admin: Admin) -> Account:
+    """One account (admin): 404 naming ``username`` if there is none."""
+    return _account(users.user_named(db, username))
 
 
 @router.patch("/api/users/{username}")
@@ -47,9 +56,11 @@ def change_my_password(data: PasswordChange, db: DbSession, user: CurrentUser, r
 
 
 @router.post("/api/users", status_code=201, dependencies=[Depends(require("admin"))],
-             responses={409: {"description": "a user of that name exists (code exists, field username)"}})
-def create_user(data: UserIn, db: DbSession) -> User:
+             responses={**LOCATED, 409: {"description": "a user of that name exists (code exists, field username)"}})
+def create_user(data: UserIn, db: DbSession, response: Response) -> User:
+    """A new account (admin): 201 with ``Location``, the account's URL."""
     user = users.create_user(db, data.username, data.password, data.role)
+    located(response, f"/api/users/{quote(user.username, safe='')}")
     return User(username=user.username, role=user.role)
 
 
