@@ -80,6 +80,31 @@ def child_solve(cache: str, in_memory: bool) -> dict:
             "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
 
 
+def child_safe_open(rounds: int = 60) -> dict:
+    """Median time of ``untrusted.open_raster`` against a plain ``rasterio.open`` of the same file, alternated
+    in one process (header only: open, shape, close), for the big DEM and the real PDS3/ISIS3/PDS4 samples."""
+    import statistics
+
+    import rasterio
+
+    from wits.terrain.untrusted import open_raster
+
+    formats = Path(__file__).resolve().parents[1] / "tests" / "data" / "formats"
+    files = {"GeoTIFF 8192²": DEM, "PDS3": formats / "gale_dem_pds3.IMG", "ISIS3": formats / "gale_dem_isis3.cub",
+             "PDS4": formats / "gale_pds4.xml"}
+    out = {}
+    for label, path in files.items():
+        safe, plain = [], []
+        for _ in range(rounds):
+            for opener, times in ((lambda: open_raster(path, "dem"), safe), (lambda: rasterio.open(path), plain)):
+                t0 = time.perf_counter()
+                with opener() as ds:
+                    ds.shape
+                times.append(time.perf_counter() - t0)
+        out[label] = (statistics.median(safe) * 1e3, statistics.median(plain) * 1e3)
+    return out
+
+
 def run_child(fn: str, *args) -> dict:
     code = f"import json, sys; sys.path.insert(0, {str(Path(__file__).parent)!r}); import bench_terrain as b; " \
            f"print(json.dumps(b.{fn}(*{args!r})))"
@@ -105,6 +130,9 @@ def main():
           f"(peak RSS {mapped['peak_rss_mb']:.0f} MB)")
     print(f"  baseline, DEM in memory                  : {rate_i / 1e6:.2f} M poses/s "
           f"(peak RSS {memory['peak_rss_mb']:.0f} MB) -> mapped runs at {rate_m / rate_i:.2f}x")
+    for label, (safe, plain) in run_child("child_safe_open").items():
+        print(f"safe open of outside content, {label:13}: {safe:.2f} ms median (baseline rasterio.open "
+              f"{plain:.2f} ms, {safe - plain:+.2f} ms)")
 
 
 if __name__ == "__main__":

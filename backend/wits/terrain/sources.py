@@ -256,6 +256,9 @@ def configure_gdal(env=None) -> None:
     """
     from rasterio.env import set_gdal_config
 
+    from .untrusted import max_pixels
+
+    max_pixels("dem", env), max_pixels("ortho", env)  # a bad WITS_MAX_DEM_CELLS / _ORTHO_PIXELS stops the start
     # GDAL's block cache is process-wide and defaults to 5 % of the machine's memory (1.2 GB on
     # 24 GB): tile reads of a server would fill it. An integer is bytes to rasterio.
     set_gdal_config("GDAL_CACHEMAX", gdal_cache_mb(env) << 20)
