@@ -11,7 +11,8 @@
   request gate (api/gate.py). Bodies over :data:`SMALL_BYTES` take turns, :data:`LARGE_AT_ONCE` at a
   time, so parsing them (a JSON text becomes ~25 times its size in Python objects) stays bounded.
 - **File bodies stream** to the app (a terrain upload may be 2 GiB): each chunk within
-  ``WITS_BODY_TIMEOUT_S`` of the last, and the gate counts them only once they have arrived.
+  ``WITS_BODY_TIMEOUT_S`` of the last and on average :data:`MIN_STREAM_RATE` after the first
+  ``WITS_BODY_TIMEOUT_S`` (else 408); the gate counts them only once they have arrived.
 """
 from __future__ import annotations
 
@@ -26,6 +27,7 @@ from ..jsontext import check_depth
 AUTH_BYTES = 16 * 1024      # a user name and a password, with room to spare
 SMALL_BYTES = 64 * 1024     # larger JSON bodies take turns ...
 LARGE_AT_ONCE = 2           # ... this many at once per process
+MIN_STREAM_RATE = 16 * 1024  # bytes a second, on average, of a file body (after its first timeout_s)
 STREAMED = "wits.streamed_body"  # scope key: the body reaches the app as it arrives (api/gate.py)
 FILE_ROUTES = {("POST", "/api/plans/import"): MAX_FILE_BYTES}  # a plan file: read and checked by the route
 
@@ -109,13 +111,20 @@ class BodyLimit:
         refusal = None
         started = False
 
+        loop = asyncio.get_running_loop()
+        t0 = loop.time()
+
         async def counting_receive():
             nonlocal seen, refusal
+            # The next chunk within the timeout, and the body on average at MIN_STREAM_RATE after the first
+            # timeout_s: a trickle of a byte a second would otherwise hold its connection for days.
+            wait = min(self.timeout_s, t0 + self.timeout_s + seen / MIN_STREAM_RATE - loop.time())
             try:
-                async with asyncio.timeout(self.timeout_s):
+                async with asyncio.timeout(max(wait, 0)):
                     message = await receive()
             except TimeoutError:
-                refusal = (408, "too_slow", f"no part of the request body came for {self.timeout_s:g} s")
+                refusal = (408, "too_slow", f"the request body stopped for {self.timeout_s:g} s or came slower "
+                                            f"than {MIN_STREAM_RATE // 1024} KiB/s")
                 raise _Refused from None
             if message["type"] == "http.request":
                 seen += len(message.get("body", b""))
