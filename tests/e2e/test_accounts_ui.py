@@ -112,3 +112,30 @@ def test_only_admins_see_the_admin_page(server, browser):
     expect(page.get_by_role("list", name="Plans")).to_be_visible()  # the plan list instead
     expect(page.get_by_role("region", name="Users")).to_have_count(0)
     page.close()
+
+
+def test_a_plan_page_whose_account_is_disabled_meanwhile_returns_to_the_login(server, browser):
+    """The plan's socket is closed with 4401 when the account is disabled (issue 23): the page shows the
+    login form instead of asking again every second."""
+    with server.client() as admin:
+        r = admin.post("/api/users", json={"username": "ulf", "password": PASSWORD, "role": "scientist"})
+        assert r.status_code in (201, 409), r.text
+        admin.patch("/api/users/ulf", json={"disabled": False}).raise_for_status()
+    make_plan(server, "Ulf's drive", [(10, 10), (30, 20)])
+    page = logged_in(browser, server, "ulf")
+    sockets = []
+    page.on("websocket", sockets.append)
+    with page.expect_websocket(lambda ws: "/events" in ws.url) as first:
+        page.get_by_role("link", name="Ulf's drive").click()
+    first.value.wait_for_event("framereceived")  # open, and the plan's presence came
+    assert len(sockets) == 1
+    with server.client() as admin:
+        admin.patch("/api/users/ulf", json={"disabled": True}).raise_for_status()
+    try:
+        expect(page.get_by_role("form", name="Log in")).to_be_visible(timeout=10_000)
+        page.wait_for_timeout(2500)  # longer than the 1 s after which a dropped socket is opened again
+        assert len(sockets) == 1, [s.url for s in sockets]
+    finally:
+        with server.client() as admin:
+            admin.patch("/api/users/ulf", json={"disabled": False}).raise_for_status()
+    page.close()

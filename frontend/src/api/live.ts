@@ -14,11 +14,22 @@ export interface PlanStream {
 }
 
 /**
+ * Whether a closed socket is opened again: after a drop, yes; not when the server refused it (4000 +
+ * the HTTP status: 4401 the session ended or the account was disabled, 4403, 4404 the plan is gone),
+ * since asking again would be refused again.
+ */
+export function reconnects(code: number): boolean {
+  return !(code >= 4400 && code < 4500);
+}
+
+/**
  * Subscribe to a plan's changes after event ``after`` (the one that made the state shown: nothing is
  * missed in between) and to its presence; reconnects after a drop, resuming after the last event seen.
+ * A refusal (see :func:`reconnects`) ends it: ``onRefused`` gets the close code and the server's reason.
  */
 export function subscribePlan(planId: number, after: number | null, onEvent: (e: PlanEvent) => void,
-  onPresence: (m: PresenceMessage) => void = () => {}, onOpen: () => void = () => {}): PlanStream {
+  onPresence: (m: PresenceMessage) => void = () => {}, onOpen: () => void = () => {},
+  onRefused: (code: number, reason: string) => void = () => {}): PlanStream {
   let socket: WebSocket | null = null;
   let last: number | null = after;
   let closed = false;
@@ -35,7 +46,11 @@ export function subscribePlan(planId: number, after: number | null, onEvent: (e:
       last = event.event_id;
       onEvent(event);
     };
-    socket.onclose = () => { if (!closed) retry = window.setTimeout(open, 1000); };
+    socket.onclose = (event) => {
+      if (closed) return;
+      if (reconnects(event.code)) retry = window.setTimeout(open, 1000);
+      else onRefused(event.code, event.reason);
+    };
   };
   open();
   return {

@@ -73,7 +73,9 @@ export async function mountPlanView(root: HTMLElement, app: AppContext, planId: 
     (message) => {
       if (message.type === "job") ctx.jobs.apply(message.job as JobOut); // a job of this plan moved
       else ctx.presence.apply(message as unknown as PresenceMessage);
-    }, () => ctx.presence.attach(stream.send));
+    }, () => ctx.presence.attach(stream.send),
+    // The session ended meanwhile (logged out elsewhere, password changed, account disabled): the login page.
+    (code) => { if (code === 4401) store.set({ session: null }); });
   // What this user has open is theirs to show: the hazard in the Hazard window.
   const unsubscribeEditing = store.subscribe((state) => {
     const hazard = state.view?.editing?.hazard;
