@@ -72,7 +72,8 @@ export interface paths {
         };
         /**
          * Health
-         * @description Liveness; the only endpoint that needs no authentication.
+         * @description Liveness and readiness; the only endpoint that needs no authentication. ``starting`` (503) until the
+         *     solvers are loaded, then ``ok``.
          */
         get: operations["health_api_health_get"];
         put?: never;
@@ -877,7 +878,10 @@ export interface paths {
          */
         get: operations["list_users_api_users_get"];
         put?: never;
-        /** Create User */
+        /**
+         * Create User
+         * @description A new account (admin): 201 with ``Location``, the account's URL.
+         */
         post: operations["create_user_api_users_post"];
         delete?: never;
         options?: never;
@@ -892,7 +896,11 @@ export interface paths {
             path?: never;
             cookie?: never;
         };
-        get?: never;
+        /**
+         * Get User
+         * @description One account (admin): 404 naming ``username`` if there is none.
+         */
+        get: operations["get_user_api_users__username__get"];
         put?: never;
         post?: never;
         delete?: never;
@@ -1344,8 +1352,11 @@ export interface components {
         };
         /** Health */
         Health: {
-            /** Status */
-            status: string;
+            /**
+             * Status
+             * @enum {string}
+             */
+            status: "ok" | "starting";
             /** Version */
             version: string;
         };
@@ -2982,6 +2993,15 @@ export interface operations {
         responses: {
             /** @description Successful Response */
             200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Health"];
+                };
+            };
+            /** @description still starting: the solvers are being loaded; try again after Retry-After seconds */
+            503: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -4638,6 +4658,8 @@ export interface operations {
             /** @description Successful Response */
             201: {
                 headers: {
+                    /** @description the URL path of the new resource (GET it to read it back) */
+                    Location?: string;
                     [name: string]: unknown;
                 };
                 content: {
@@ -4658,6 +4680,32 @@ export interface operations {
                 };
             };
             413: components["responses"]["RequestEntityTooLarge"];
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
+    get_user_api_users__username__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                username: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Account"];
+                };
+            };
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
             422: components["responses"]["UnprocessableEntity"];
         };
     };
