@@ -1,5 +1,5 @@
 import { describe as suite, expect, it } from "vitest";
-import { describe, titleOf } from "../src/panels/conflictText";
+import { describe, titleOf } from "../src/state/conflictText";
 
 suite("the conflict dialog's words", () => {
   it("names each kind of object in good English", () => {

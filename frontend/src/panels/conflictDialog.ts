@@ -4,7 +4,7 @@
 import type { Choice, Conflict } from "../state/conflicts";
 import type { PlanContext } from "../state/context";
 import { el, Panel } from "../ui/dom";
-import { describe, titleOf } from "./conflictText";
+import { describe, titleOf } from "../state/conflictText";
 
 export function mountConflictDialog(root: HTMLElement, ctx: PlanContext): Panel {
   const title = el("h2", { id: "conflict-title" });

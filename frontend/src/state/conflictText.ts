@@ -1,7 +1,7 @@
 // The words of the conflict dialog (panels/conflictDialog.ts): its title and the lines that describe
 // each version of the object both users changed. Pure, so that they are tested alone.
 import type { Hazard, HazardIn, Plan, Waypoint } from "../api/client";
-import type { Conflict } from "../state/conflicts";
+import type { Conflict } from "./conflicts";
 
 // What was changed, as the dialog's title names it.
 const NAMES: Record<string, string> = { hazard: "this hazard", waypoints: "the waypoints", settings: "the settings",
