@@ -80,8 +80,10 @@ class Server:
             f.seek(self.log_start)
             return f.read()
 
-    def wait(self, timeout: float = 90) -> "Server":
-        """Until the child answers /api/health on its port (and is the one listening there)."""
+    def wait(self, timeout: float = 300) -> "Server":
+        """Until the child answers /api/health ``ok`` on its port (and is the one listening there). It says
+        ``starting`` (503) until its solvers are loaded: a second from numba's cache, a minute or two of
+        compiling on a cold one (a module run alone in a fresh clone), hence the long bound."""
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             if self.proc.poll() is not None:
