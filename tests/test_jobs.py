@@ -68,11 +68,16 @@ def test_what_one_job_may_ask_for_is_capped(admin):
         assert r.status_code == 422 and field in r.json()["error"]["field"], r.text
 
 
+# The largest synthetic job (8192 cells a side): ~13 s of generating on an idle machine here, in steps
+# of under a second, so a cancel made while it runs always lands mid-work.
+LONG = job(819.2, 0.1, "job long")
+
+
 def test_the_per_user_limit_and_cancelling_queued_and_running_jobs(admin, servers):
     with user_client(servers[0], admin, "jobs-pat", "planner") as pat:
-        first = pat.post("/api/jobs", json=job(300)).json()
-        second = pat.post("/api/jobs", json=job(300)).json()
-        third = pat.post("/api/jobs", json=job(300))
+        first = pat.post("/api/jobs", json=LONG).json()
+        second = pat.post("/api/jobs", json=LONG).json()
+        third = pat.post("/api/jobs", json=LONG)
         assert third.status_code == 429 and third.json()["error"]["code"] == "rate_limited", third.text
         running = until(pat, first["id"], lambda j: j["state"] == "running")
         assert running["state"] == "running"
@@ -83,6 +88,20 @@ def test_the_per_user_limit_and_cancelling_queued_and_running_jobs(admin, server
         assert [e["state"] for e in ended] == ["cancelled", "cancelled"], ended
         assert all(e["result"] is None for e in ended)
         assert pat.post("/api/jobs", json=job(20)).status_code == 202  # the limit counts active jobs only
+
+
+def test_a_synthetic_job_is_cancelled_while_it_generates(admin, servers):
+    """Generation runs in steps (terrain/fractal.py, terrain/synthetic.py): a cancel lands within a second
+    or two, not when the whole terrain is made (issue 24: it went on for 88-118 s)."""
+    started = admin.post("/api/jobs", json=LONG).json()
+    running = until(admin, started["id"], lambda j: j["state"] == "running")
+    assert running["state"] == "running", running
+    asked = time.monotonic()
+    admin.delete(f"/api/jobs/{started['id']}").raise_for_status()
+    ended = until(admin, started["id"], lambda j: j["state"] not in ("queued", "running"))
+    took = time.monotonic() - asked
+    assert ended["state"] == "cancelled" and ended["progress"] < 0.4, ended  # still generating (its first 40 %)
+    assert took < 5, f"the cancel took {took:.1f} s to land"
 
 
 def test_a_job_is_its_owners_and_needs_the_role_of_its_work(admin, servers):
@@ -127,7 +146,7 @@ def test_the_client_starts_waits_for_and_cancels_jobs(servers):
         done = c.wait_job(job.id, timeout=120, poll_s=0.1, on_progress=lambda j: seen.append(j.state))
         assert done.state == "done" and c.terrain(done.result["terrain_id"]).name == "job by client"
         assert seen[-1] == "done" and job.id in [j.id for j in c.jobs()]
-        slow = c.start_job("synthetic_terrain", size_m=300, cell_size=1.0)
+        slow = c.start_job("synthetic_terrain", size_m=819.2, cell_size=0.1)
         c.cancel_job(slow.id)
         with pytest.raises(JobFailed) as failed:
             c.wait_job(slow.id, timeout=120, poll_s=0.1)
@@ -256,7 +275,7 @@ def detection_progress_and_cancel(admin):
     assert done["state"] == "done", done
     assert any(0.2 < p < 1 for p in seen), seen
     job = admin.post("/api/jobs", json={"kind": "detect", "plan_id": plan["id"]}).json()
-    # Cancelled as soon as the work has begun (a window such as 0.2-0.7 can be jumped over between two
-    # polls on a loaded machine; the job then ran to its end and the test failed).
-    ended, seen = watch(job["id"], cancel_when=lambda j: j["progress"] > 0.2)
+    # Cancelled as soon as it runs: its progress is told once a second, and a detection of 16 M cells
+    # takes about that long here; the cancel is looked for every 0.25 s and lands at its next band.
+    ended, seen = watch(job["id"], cancel_when=lambda j: j["state"] == "running")
     assert ended["state"] == "cancelled" and ended["result"] is None and max(seen) < 1, (ended, seen)

@@ -201,3 +201,44 @@ def test_large_grid_2048():
     assert z.shape == (2048, 2048) and z.dtype == np.float32
     assert np.isfinite(z).all()
     assert len(feats.craters) > 20 and len(feats.rocks) > 50_000
+
+
+# SHA-256 (first 16 hex digits) of z and every feature column, made by the generator before it ran in
+# steps (issue 24): the steps must not change a bit of a terrain that plans already use.
+DIGESTS = {(1, 20.0, 0.1): "a19ec6511db79e6a", (7, 123.4, 0.3): "d79c46e028cdaaf0",
+           (3, 409.6, 0.1): "87dee5ef7173a120", (5, 300.0, 0.1): "411265130d615d82"}
+
+
+def _digest(z, feats) -> str:
+    import dataclasses
+    import hashlib
+
+    h = hashlib.sha256(z.tobytes())
+    for group in (feats.craters, feats.rocks):
+        for field in dataclasses.fields(group):
+            h.update(np.ascontiguousarray(getattr(group, field.name)).tobytes())
+    return h.hexdigest()[:16]
+
+
+@pytest.mark.parametrize("args", list(DIGESTS))
+def test_generating_in_steps_gives_the_same_bits_as_before(args):
+    seen = []
+    z, feats = generate(*args, progress=seen.append)
+    assert _digest(z, feats) == DIGESTS[args]
+    assert seen[-1] == 1.0 and all(a <= b for a, b in zip(seen, seen[1:])) and len(seen) > 5
+
+
+def test_a_progress_that_raises_stops_the_generation_at_once():
+    class Cancelled(Exception):
+        pass
+
+    calls = []
+
+    def cancel_at_a_quarter(fraction):
+        calls.append(fraction)
+        if fraction >= 0.25:
+            raise Cancelled
+
+    with pytest.raises(Cancelled):
+        generate(seed=2, size_m=409.6, cell_size=0.1, progress=cancel_at_a_quarter)
+    assert 0.25 <= calls[-1] < 0.45  # inside the fractal's steps, long before the end

@@ -13,11 +13,10 @@ from .versions import record_version
 
 
 def synthetic_terrain(ctx, params: dict) -> dict:
-    """Generate the terrain (the first 40 %), prepare its tiles (the rest), then record it as ready.
-
-    The generator has no steps of its own: a cancel during it takes effect when it is done.
-    """
-    terrain = Terrain.synthetic(seed=params["seed"], size_m=params["size_m"], cell_size=params["cell_size"])
+    """Generate the terrain (the first 40 %, in steps where a cancel lands), prepare its tiles (the rest),
+    then record it as ready."""
+    terrain = Terrain.synthetic(seed=params["seed"], size_m=params["size_m"], cell_size=params["cell_size"],
+                                progress=lambda f: ctx.progress(0.4 * f))
     ctx.progress(0.4)
     kept = {k: params[k] for k in ("seed", "size_m", "cell_size")}
     version = record_version("synthetic", kept, None, None)

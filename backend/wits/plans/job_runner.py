@@ -25,6 +25,7 @@ from .preparation import clean_error
 log = logging.getLogger("wits.jobs")
 MAX_ATTEMPTS = 2
 BEAT_S = 1.0
+CANCEL_CHECK_S = 0.25  # between beats a cancel is looked for this often (a read), so it lands in well under 1 s
 
 
 def job_max_s() -> float:
@@ -190,12 +191,23 @@ class JobRunner:
             log.warning("job %s: progress not told", job_id, exc_info=True)
 
     def _beat(self, ctx: JobContext) -> None:
-        """While the job runs: its progress and a heartbeat every BEAT_S; a cancel request stops it."""
-        while not ctx.stop.wait(BEAT_S):
+        """While the job runs: its progress and a heartbeat every BEAT_S; a cancel request stops it (looked
+        for every CANCEL_CHECK_S, so that it lands at the job's next step)."""
+        last_beat = time.monotonic()
+        while not ctx.stop.wait(CANCEL_CHECK_S):
             if time.monotonic() - ctx.started > self.max_s:
                 ctx.over_time = True
                 ctx.stop.set()
                 return
+            if time.monotonic() - last_beat < BEAT_S:
+                try:
+                    with self.sessions() as db:
+                        if not store.still_wanted(db, ctx.job_id, self.name):
+                            ctx.stop.set()
+                except Exception:  # noqa: BLE001 - the next beat looks again
+                    log.warning("job %s: cancel check failed", ctx.job_id, exc_info=True)
+                continue
+            last_beat = time.monotonic()
             try:
                 with self.sessions.begin() as db:
                     if not store.beat(db, ctx.job_id, self.name, ctx.fraction):

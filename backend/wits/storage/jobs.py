@@ -71,6 +71,13 @@ def beat(db: Session, job_id: int, worker: str, progress: float) -> bool:
     return result.rowcount == 1
 
 
+def still_wanted(db: Session, job_id: int, worker: str) -> bool:
+    """Whether ``worker`` still runs the job and no cancel was asked (a read: no lock, no write)."""
+    row = db.execute(select(JobRecord.cancel_requested, JobRecord.worker, JobRecord.state)
+                     .where(JobRecord.id == job_id)).one_or_none()
+    return row is not None and not row.cancel_requested and row.worker == worker and row.state == "running"
+
+
 def finish(db: Session, job_id: int, worker: str, **fields) -> bool:
     """End the job as ``fields`` say, if ``worker`` still has it."""
     result = db.execute(update(JobRecord).where(JobRecord.id == job_id, JobRecord.worker == worker,

@@ -125,11 +125,12 @@ class Terrain:
         return terrain
 
     @classmethod
-    def synthetic(cls, seed: int = 0, size_m: float = 100.0, cell_size: float = 0.1):
+    def synthetic(cls, seed: int = 0, size_m: float = 100.0, cell_size: float = 0.1, progress=None):
         """A deterministic Mars-like terrain: undulation, craters and rocks.
 
         The returned terrain's ``features`` holds the craters and rocks that
         were placed (the ground truth for hazard-detection tests).
+        ``progress(fraction)`` is called as it is made (terrain.synthetic.generate).
 
         Examples
         --------
@@ -139,7 +140,7 @@ class Terrain:
         """
         from .synthetic import generate
 
-        z, features = generate(seed=seed, size_m=size_m, cell_size=cell_size)
+        z, features = generate(seed=seed, size_m=size_m, cell_size=cell_size, progress=progress)
         n = z.shape[0]
         return cls(
             z=np.ascontiguousarray(z, dtype=np.float32),

@@ -16,20 +16,11 @@ from dataclasses import dataclass
 from numbers import Integral, Real
 
 import numpy as np
-import scipy.fft as sfft
 from scipy.spatial import cKDTree
 
 from ..errors import InputError
+from .fractal import BETA, HURST, LAMBDA_C, RMS_100M, fractal  # noqa: F401 - the undulation's constants, named here too
 
-# Fractal undulation. Mars topography is self-affine at metre-hectometre
-# baselines with Hurst exponent H ~ 0.7-0.8 (Orosei et al. 2003, JGR 108);
-# a 2-D power spectrum P(k) ~ k^-(2+2H) gives BETA = -3.6 for H = 0.8 (the
-# 1-D profile exponent is -2.6). With H = 0.5 (BETA = -3) the cell-scale
-# slopes come out at 20-30 deg for any sensible relief, unlike landing sites.
-BETA = -3.6
-HURST = -(BETA + 2.0) / 2.0
-RMS_100M = 0.6  # m, expected RMS relief of a 100 m patch (0.4-0.8 m realised)
-LAMBDA_C = 2.0  # m; below this, roughness is carried by the explicit rocks
 # Craters: cumulative N(>D) = CRATER_C * area * D^-2, i.e. ~20 craters of
 # 2-25 m on 100 m x 100 m: ~1/10 of the empirical equilibrium density
 # N ~ 0.1 D^-2 (Gault 1970), a moderately young, landing-site-like surface.
@@ -110,27 +101,6 @@ def _check_positive(value, field: str) -> float:
     return value
 
 
-def _fractal(rng, n: int, cell: float) -> np.ndarray:
-    # Filter white noise rather than draw spectral coefficients, so the
-    # expected variance is exactly mean(|filter|^2) (orthonormal FFT).
-    kx = np.fft.fftfreq(n, d=cell)[:, None]
-    ky = np.fft.rfftfreq(n, d=cell)[None, :]
-    k = np.hypot(kx, ky)
-    k[0, 0] = np.inf  # no mean
-    filt = k ** (BETA / 2.0) * np.exp(-0.5 * (k * LAMBDA_C) ** 2)
-    weight = np.full(ky.shape, 2.0)  # rfft half-plane stands for both halves
-    weight[0, 0] = 1.0
-    if n % 2 == 0:
-        weight[0, -1] = 1.0
-    expected_var = float((filt**2 * weight).sum()) / n**2
-    # Normalise the *expected* RMS (self-affine: grows as L^H), not the
-    # realised one, so cell-scale slopes do not depend on seed or patch size.
-    target = RMS_100M * (n * cell / 100.0) ** HURST
-    spec = sfft.rfft2(rng.standard_normal((n, n)), norm="ortho", workers=1)
-    spec *= filt * (target / math.sqrt(expected_var))
-    return sfft.irfft2(spec, s=(n, n), norm="ortho", workers=1).astype(np.float32)
-
-
 def _crater_profile(rho: np.ndarray, h0: float, d0: float, k: float) -> np.ndarray:
     """Bowl ``h0 - d0 (1 - rho^2)`` inside, ejecta ``~h0 rho^-3`` outside,
     joined by a polynomial smooth-min (C1) so the rim has no kink."""
@@ -143,7 +113,7 @@ def _crater_profile(rho: np.ndarray, h0: float, d0: float, k: float) -> np.ndarr
     return np.minimum(bowl, ejecta) - w * w * k / 4.0
 
 
-def _craters(rng, z: np.ndarray, cell: float, x0: float, y0: float, L: float) -> Craters:
+def _craters(rng, z: np.ndarray, cell: float, x0: float, y0: float, L: float, step=None) -> Craters:
     n = z.shape[0]
     d_min, d_max = max(2.0, 10.0 * cell), L / 4.0
     if d_min >= d_max:
@@ -160,6 +130,8 @@ def _craters(rng, z: np.ndarray, cell: float, x0: float, y0: float, L: float) ->
     kb = RIM_BLEND * (2.0 * depth + 3.0 * rim) / (1.0 - 1.25 * RIM_BLEND)
     h0, d0 = rim + kb / 4.0, depth + kb / 4.0
     for m in range(count):
+        if step and m % 64 == 0:
+            step(m / count)
         R = diam[m] / 2.0
         u, v = (cx[m] - x0) / cell - 0.5, (y0 - cy[m]) / cell - 0.5
         w = int(math.ceil(EJECTA_EXTENT * R / cell))
@@ -187,7 +159,7 @@ def _rock_diameters(rng, area: float) -> np.ndarray:
     return 1.0 / (1.0 / lo - u * (1.0 / lo - 1.0 / hi))  # inverse CDF of D^-2
 
 
-def _place_rocks(rng, diam: np.ndarray, x0: float, y0: float, L: float):
+def _place_rocks(rng, diam: np.ndarray, x0: float, y0: float, L: float, step=None):
     """Uniform positions, no overlapping footprints; rejected rocks are
     re-placed up to ROCK_RETRIES times (so the size law survives), then
     dropped. Bigger rocks win conflicts, as they dominate the area."""
@@ -197,9 +169,11 @@ def _place_rocks(rng, diam: np.ndarray, x0: float, y0: float, L: float):
     placed = np.zeros(diam.size, bool)
     todo = np.arange(diam.size)
     r_max = diam.max(initial=0.0) / 2.0
-    for _ in range(ROCK_RETRIES + 1):
+    step = step or (lambda fraction: None)
+    for attempt in range(ROCK_RETRIES + 1):
         if todo.size == 0:
             break
+        step(attempt / (ROCK_RETRIES + 1))
         xs[todo] = x0 + rng.random(todo.size) * L
         ys[todo] = y0 - rng.random(todo.size) * L
         # Position in idx is the priority: already placed rocks first (they
@@ -207,7 +181,9 @@ def _place_rocks(rng, diam: np.ndarray, x0: float, y0: float, L: float):
         # the candidates, biggest first.
         idx = np.concatenate([np.flatnonzero(placed), todo])
         xy = np.column_stack([xs[idx], ys[idx]])
-        p, c = cKDTree(xy).query_pairs(2.0 * r_max, output_type="ndarray").T
+        tree = cKDTree(xy)
+        step(attempt / (ROCK_RETRIES + 1))
+        p, c = tree.query_pairs(2.0 * r_max, output_type="ndarray").T
         p, c = np.minimum(p, c), np.maximum(p, c)
         hit = np.hypot(*(xy[p] - xy[c]).T) < (diam[idx[p]] + diam[idx[c]]) / 2.0
         p, c = p[hit], c[hit]
@@ -215,6 +191,7 @@ def _place_rocks(rng, diam: np.ndarray, x0: float, y0: float, L: float):
         # Parallel greedy: a rock with no live higher-priority rival is kept
         # for sure and knocks out its lower-priority rivals; repeat.
         while True:
+            step(attempt / (ROCK_RETRIES + 1))  # the same fraction: a place where a cancel may land
             live = alive[p] & alive[c]
             if not live.any():
                 break
@@ -226,9 +203,12 @@ def _place_rocks(rng, diam: np.ndarray, x0: float, y0: float, L: float):
     return xs[placed], ys[placed], diam[placed]
 
 
-def _rocks(rng, z: np.ndarray, cell: float, x0: float, y0: float, L: float) -> Rocks:
+def _rocks(rng, z: np.ndarray, cell: float, x0: float, y0: float, L: float, step=None) -> Rocks:
+    step = step or (lambda fraction: None)
     n = z.shape[0]
-    x, y, diam = _place_rocks(rng, _rock_diameters(rng, L * L), x0, y0, L)
+    diameters = _rock_diameters(rng, L * L)
+    x, y, diam = _place_rocks(rng, diameters, x0, y0, L, lambda f: step(0.8 * f))
+    step(0.8)
     height = diam * rng.uniform(*ROCK_H_PER_D, diam.size)
     u, v = (x - x0) / cell - 0.5, (y0 - y) / cell - 0.5
     resolved = diam >= 2.0 * cell
@@ -245,6 +225,7 @@ def _rocks(rng, z: np.ndarray, cell: float, x0: float, y0: float, L: float) -> R
     # cell centres, vectorised per window half-width. Footprints are
     # disjoint, so no cell gets two caps and plain fancy += is exact.
     half = np.ceil(diam / (2.0 * cell)).astype(np.intp)
+    step(0.9)
     for w in np.unique(half[resolved]):
         m = np.flatnonzero(resolved & (half == w))
         off = np.arange(-w, w + 1)
@@ -260,7 +241,7 @@ def _rocks(rng, z: np.ndarray, cell: float, x0: float, y0: float, L: float) -> R
 
 
 def generate(
-    seed: int = 0, size_m: float = 100.0, cell_size: float = 0.1
+    seed: int = 0, size_m: float = 100.0, cell_size: float = 0.1, progress=None
 ) -> tuple[np.ndarray, SyntheticFeatures]:
     """Generate a deterministic Mars-like DEM and its feature ground truth.
 
@@ -274,6 +255,10 @@ def generate(
     cell_size : float
         Cell edge in metres; the grid has ``n = round(size_m / cell_size)``
         cells a side (2 <= n <= 16384).
+    progress : callable, optional
+        ``progress(fraction)`` between steps of at most a fraction of a
+        second at 8192² (a job's cancel lands there, by an exception raised
+        from it); the output does not depend on it.
 
     Returns
     -------
@@ -309,10 +294,13 @@ def generate(
     # Independent streams, so e.g. a different crater count does not
     # reshuffle the rocks.
     rng_fractal, rng_craters, rng_rocks = np.random.default_rng(int(seed)).spawn(3)
-    z = _fractal(rng_fractal, n, cell)
+    report = progress or (lambda fraction: None)
+    # Shares of the time at 8192²: the fractal 45 %, the craters 5 %, the rocks 50 %.
+    z = fractal(rng_fractal, n, cell, lambda f: report(0.45 * f))
     # Features live on the grid's actual footprint (n * cell may differ from
     # size_m by < cell/2 when size_m is not a multiple of cell_size).
     L, x0, y0 = n * cell, 0.0, size
-    craters = _craters(rng_craters, z, cell, x0, y0, L)
-    rocks = _rocks(rng_rocks, z, cell, x0, y0, L)
+    craters = _craters(rng_craters, z, cell, x0, y0, L, lambda f: report(0.45 + 0.05 * f))
+    rocks = _rocks(rng_rocks, z, cell, x0, y0, L, lambda f: report(0.5 + 0.5 * f))
+    report(1.0)
     return np.ascontiguousarray(z), SyntheticFeatures(craters=craters, rocks=rocks)
