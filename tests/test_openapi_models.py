@@ -305,12 +305,12 @@ def test_integer_fields_take_integral_numbers_and_refuse_the_rest(admin, terrain
 
 
 def test_creations_answer_201_with_the_location_of_what_they_made(app, admin, terrain):
-    """Location names the new resource; reading it back gives what the creation answered. Accounts and
-    tokens have no resource to read (documented): the others all have the header documented."""
+    """Location names the new resource; reading it back gives what the creation answered. Tokens have no
+    resource to read (documented): the others all have the header documented."""
     documented = {(m, p) for p, ops in app.openapi()["paths"].items() for m, o in ops.items()
                   if "Location" in o["responses"].get("201", {}).get("headers", {})}
     assert documented == {("post", "/api/plans"), ("post", "/api/plans/import"), ("post", "/api/plans/{plan_id}/hazards"),
-                          ("post", "/api/terrains"), ("post", "/api/terrains/synthetic")}
+                          ("post", "/api/terrains"), ("post", "/api/terrains/synthetic"), ("post", "/api/users")}
     made = admin.post("/api/plans", json={"name": "models.located", "terrain_id": terrain["id"]})
     assert made.status_code == 201 and made.headers["location"] == f"/api/plans/{made.json()['id']}"
     assert admin.get(made.headers["location"]).json() == made.json()
