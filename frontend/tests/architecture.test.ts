@@ -1,6 +1,7 @@
 /// <reference types="vite/client" />
 // The frontend's layering, read from the sources: views and panels depend only on state/, api/ and
-// ui/ (never on each other), only the 3D view imports three.js, only api/ calls fetch. A rule
+// ui/ (never on each other), ui/ on no state/, only the 3D view imports three.js, only api/ calls
+// fetch. A rule
 // broken here is a dependency someone will trip over later, so it fails the suite now.
 import { describe, expect, it } from "vitest";
 
@@ -47,6 +48,12 @@ describe("layering", () => {
   it("state/, api/ and ui/ import no view, panel or page", () => {
     const wrong = files.filter((f) => /^(state|api|ui)\//.test(f)).flatMap((f) =>
       importsOf(f).filter((i) => i.target !== null && /^(views|panels|app)\b/.test(i.target)).map((i) => `${f} → ${i.spec}`));
+    expect(wrong).toEqual([]);
+  });
+
+  it("ui/ imports nothing of state/: it draws what it is given, so any view or panel can use it", () => {
+    const wrong = files.filter((f) => f.startsWith("ui/")).flatMap((f) =>
+      importsOf(f).filter((i) => i.target !== null && area(i.target) === "state").map((i) => `${f} → ${i.spec}`));
     expect(wrong).toEqual([]);
   });
 

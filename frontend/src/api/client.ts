@@ -24,6 +24,8 @@ export type Thresholds = Schemas["Thresholds"];
 /** A repaired route (POST /api/plans/{id}/repair); nothing changes until it is accepted. */
 export type Proposal = Schemas["Proposal"];
 export type JobOut = Schemas["JobOut"];
+/** The states a job ends in. */
+export const ENDED: readonly string[] = ["done", "failed", "cancelled"];
 export type Session = Schemas["Session"];
 export type TilesInfo = Schemas["TilesInfo"];
 /** An OGC TileMatrixSet (JSON, morecantile): the tile grids of the overhead and 3D views. */

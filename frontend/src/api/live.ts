@@ -2,10 +2,13 @@
 // and on the same socket the plan's presence: who else is on it, where they point, what they drag.
 import type { components } from "./schema";
 
-export type PlanEvent = components["schemas"]["PlanEvent"];
+type Schemas = components["schemas"];
+export type PlanEvent = Schemas["PlanEvent"];
 
-/** What the socket says of the plan's presence (messages with a ``type``; events have none). */
-export type PresenceMessage = { type: string } & Record<string, unknown>;
+/** What the socket says of the plan's presence: everyone on it, one of them changed, one left. */
+export type PresenceMessage = Schemas["PresenceAll"] | Schemas["PresenceChanged"] | Schemas["PresenceLeft"];
+/** The socket's messages with a ``type`` (events have none): presence, or a job of the plan that moved. */
+export type TypedMessage = PresenceMessage | Schemas["JobChanged"];
 
 export interface PlanStream {
   /** Send this user's presence (pointer, selection, drag); dropped while the socket is reconnecting. */
@@ -28,7 +31,7 @@ export function reconnects(code: number): boolean {
  * A refusal (see :func:`reconnects`) ends it: ``onRefused`` gets the close code and the server's reason.
  */
 export function subscribePlan(planId: number, after: number | null, onEvent: (e: PlanEvent) => void,
-  onPresence: (m: PresenceMessage) => void = () => {}, onOpen: () => void = () => {},
+  onPresence: (m: TypedMessage) => void = () => {}, onOpen: () => void = () => {},
   onRefused: (code: number, reason: string) => void = () => {}): PlanStream {
   let socket: WebSocket | null = null;
   let last: number | null = after;
@@ -41,7 +44,7 @@ export function subscribePlan(planId: number, after: number | null, onEvent: (e:
     socket.onopen = onOpen;
     socket.onmessage = (message) => {
       const data = JSON.parse(message.data);
-      if (typeof data.type === "string") { onPresence(data as PresenceMessage); return; }
+      if (typeof data.type === "string") { onPresence(data as TypedMessage); return; }
       const event = data as PlanEvent;
       last = event.event_id;
       onEvent(event);

@@ -19,7 +19,7 @@ import { History } from "../state/history";
 import { Playback } from "../state/playback";
 import { applyEvent, reload } from "../state/planWrites";
 import { PlanJobs } from "../state/jobs";
-import { Presence, type PresenceMessage } from "../state/presence";
+import { Presence } from "../state/presence";
 import { WrittenVersions } from "../state/written";
 import type { Panel } from "../ui/dom";
 import { mountPlanPage, showState } from "./planPage";
@@ -72,7 +72,7 @@ export async function mountPlanView(root: HTMLElement, app: AppContext, planId: 
   const stream = subscribePlan(planId, state.event_id || null, (event) => void applyEvent(ctx, event),
     (message) => {
       if (message.type === "job") ctx.jobs.apply(message.job as JobOut); // a job of this plan moved
-      else ctx.presence.apply(message as unknown as PresenceMessage);
+      else ctx.presence.apply(message);
     }, () => ctx.presence.attach(stream.send),
     // The session ended meanwhile (logged out elsewhere, password changed, account disabled): the login page.
     (code) => { if (code === 4401) store.set({ session: null }); });

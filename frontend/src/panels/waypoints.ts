@@ -1,6 +1,7 @@
 // The "Waypoints" panel: the ordered list with editable coordinates; edits go through commands.
 import { editWaypoints } from "../state/commands";
 import type { PlanContext } from "../state/context";
+import type { Point } from "../state/geometry";
 import { el, Panel } from "../ui/dom";
 
 export function mountWaypoints(root: HTMLElement, ctx: PlanContext): Panel {
@@ -26,7 +27,7 @@ export function mountWaypoints(root: HTMLElement, ctx: PlanContext): Panel {
     return input;
   };
 
-  const render = (waypoints: { x: number; y: number }[]) => {
+  const render = (waypoints: Point[]) => {
     const key = JSON.stringify(waypoints);
     if (key === shown) return;  // keep focus and half-typed values while nothing changed
     shown = key;

@@ -2,13 +2,12 @@
 // through ``write`` (state/planWrites.ts), based on the version of what it changes that this user has
 // seen (state/written.ts): a colleague's later change to the same object is never overwritten
 // silently (it becomes a conflict choice), and undo never reverts anything of theirs.
-import type { Hazard, HazardIn, PlanSettings, Waypoint } from "../api/client";
+import type { Hazard, HazardIn, PlanSettings } from "../api/client";
 import type { PlanContext } from "./context";
+import type { Point } from "./geometry";
 import type { Command } from "./history";
 import { removeHazard, upsertHazard } from "./merge";
 import { write } from "./planWrites";
-
-type Point = Waypoint;
 
 /** A stored hazard as the input that would recreate it (for undo, and for a drag's draft). */
 export const hazardIn = (h: Hazard): HazardIn => ({ x: h.x, y: h.y, z: h.z, radius: h.radius, comment: h.comment,

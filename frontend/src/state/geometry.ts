@@ -1,4 +1,5 @@
 // Plane geometry for editing the path on the map (pure: tested alone).
+/** A point of the plan's planar frame (m): a waypoint, a click, a hazard's centre. The one such type. */
 export type Point = { x: number; y: number };
 
 export interface SegmentHit { index: number; point: Point; distance: number }

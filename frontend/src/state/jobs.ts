@@ -2,11 +2,9 @@
 // the server in the background. ``run`` starts one and resolves with its result when it is done; its
 // progress arrives on the plan's event socket ({type: "job"}, api/live.ts), with a poll every
 // POLL_MS in case a message is missed. Panels show it with a progress bar and a Cancel button.
-import type { Api, JobOut } from "../api/client";
+import { type Api, ENDED, type JobOut } from "../api/client";
 
 const POLL_MS = 2000;
-/** The states a job ends in. */
-export const ENDED = ["done", "failed", "cancelled"];
 
 /** A job that did not end done: ``job`` says how (cancelled, or failed with its error). */
 export class JobEnded extends Error {

@@ -3,6 +3,7 @@
 // overhead view draws it, the "On this plan" panel lists it. This user's own state is reported here
 // too (the overhead view's pointer and drags, the open hazard window) and sent at most every
 // SEND_MS, and again every HEARTBEAT_MS so the server knows this user is still here.
+import type { PresenceMessage } from "../api/live";
 import type { components } from "../api/schema";
 
 type Schemas = components["schemas"];
@@ -10,7 +11,6 @@ type Schemas = components["schemas"];
 export type Colleague = Schemas["PresenceMember"] & { heard: number };
 /** This user's own state, as the socket sends it (PresenceIn without its type). */
 export type Own = Omit<Schemas["PresenceIn"], "type">;
-export type PresenceMessage = Schemas["PresenceAll"] | Schemas["PresenceChanged"] | Schemas["PresenceLeft"];
 
 export const IDLE_MS = 15_000;
 const SEND_MS = 100;

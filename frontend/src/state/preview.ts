@@ -1,10 +1,10 @@
 // Recolouring the path while something is being dragged: the unsaved waypoints and hazards go to the
 // stateless simulation; at most one request is in flight, and only the latest pending one is sent.
-import type { Api, HazardIn, Simulation, Waypoint } from "../api/client";
+import type { Api, HazardIn, Simulation } from "../api/client";
+import type { Point } from "./geometry";
 import { markEdit } from "./perf";
 import type { Store } from "./store";
 
-type Point = Waypoint;
 export interface Draft { waypoints: Point[]; hazards: HazardIn[] }
 
 export class Previewer {

@@ -1,6 +1,8 @@
 // One state store for the app; views subscribe and re-render from it, never from each other.
 import type { Hazard, HazardIn, Heights, Plan, Proposal, RoverGeometry, Simulation, Suggestion, TerrainOut, TileMatrixSet } from "../api/client";
 
+import type { Point } from "./geometry";
+
 export type Mode = "pan" | "hazard" | "waypoint";
 
 export interface PlanView {
@@ -9,7 +11,7 @@ export interface PlanView {
   // The terrain's TileMatrixSet, fetched with the plan (null: the terrain has no tiles, or it failed).
   tms: TileMatrixSet | null;
   hazards: Hazard[];
-  waypoints: { x: number; y: number }[];
+  waypoints: Point[];
   waypointsVersion: number; // the revision that last changed the waypoints shown (what a change to them is based on)
   simulation: Simulation | null;
   heights: Heights | null;

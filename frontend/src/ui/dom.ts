@@ -1,6 +1,6 @@
 // The DOM helpers every view and panel builds with. They live here, not in a panel, so that views
-// and panels depend on ui/ and never on each other.
-import { ENDED } from "../state/jobs";
+// and panels depend on ui/ and never on each other (and ui/ on no state/: it only draws).
+import { ENDED } from "../api/client";
 
 /** What every mount returns: the view or panel takes itself and its subscriptions down. */
 export interface Panel {

@@ -17,7 +17,6 @@ import { type Drawn, drawnOf, type Redraw, redrawFor } from "./redraw";
 import { pathSpans, turnClasses } from "./spans";
 import { blockedStyle, ghostStyle, hazardStyle, markerStyle, pathStyle, suggestionStyle, waypointStyle } from "./styles";
 
-type XY = { x: number; y: number };
 const sameXY = (a: number[], b: number[]) => a.length === b.length && a.every((v, i) => v === b[i]);
 
 function vectorLayer(source: VectorSource, style: StyleLike): VectorLayer<VectorSource> {
@@ -95,7 +94,7 @@ export class OverheadLayers {
   }
 
   private syncWaypoints(view: PlanView): void {
-    const coords = view.waypoints.map((w: XY) => [w.x, w.y]);
+    const coords = view.waypoints.map((w) => [w.x, w.y]);
     const line = this.route.getGeometry()!;
     if (!sameXY(line.getFlatCoordinates(), coords.flat())) line.setCoordinates(coords);
     const turns = turnClasses(view.simulation);
