@@ -1,8 +1,7 @@
 /// <reference types="vite/client" />
 // The frontend's layering, read from the sources: views and panels depend only on state/, api/ and
 // ui/ (never on each other), ui/ on no state/, only the 3D view imports three.js, only api/ calls
-// fetch. A rule
-// broken here is a dependency someone will trip over later, so it fails the suite now.
+// fetch. A rule broken here is a dependency someone will trip over later, so it fails the suite now.
 import { describe, expect, it } from "vitest";
 
 // Every source under src/ as text (Vite reads them; the tests need no Node types).
