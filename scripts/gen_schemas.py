@@ -26,10 +26,11 @@ def models():
     from wits.interchange import PlanDocument
     from wits.plans import detection, payloads, repair, schema, simulation
     from wits.rover.geometry import RoverGeometry
+    from wits.terrains import schema as terrains
 
     return [RoverGeometry, schema.PlanSettings, schema.PlanCreate, schema.PlanUpdate, schema.Plan, schema.HazardIn,
-            schema.Hazard, schema.Waypoint, schema.WaypointsIn, schema.Change, schema.SyntheticTerrainIn,
-            schema.TerrainOut, schema.TileMatrixSet, schema.SimulateIn, schema.ImportResult, PlanDocument,
+            schema.Hazard, schema.Waypoint, schema.WaypointsIn, schema.Change, terrains.SyntheticTerrainIn,
+            terrains.TerrainOut, terrains.TileMatrixSet, schema.SimulateIn, schema.ImportResult, PlanDocument,
             detection.DetectIn, detection.DetectOut, Suggestion, Thresholds, repair.RepairIn, repair.Proposal,
             simulation.Simulation, simulation.SimulationSamples, simulation.Segment, simulation.Violation,
             simulation.Turn, simulation.SimulationSummary, payloads.HazardWrite, payloads.Deleted,

@@ -5,7 +5,8 @@ import pytest
 import wits
 from wits.client import ConnectionFailed, Simulation
 from wits.errors import AuthError, ConflictError, ForbiddenError, InputError, NotFoundError
-from wits.plans.schema import Hazard, Plan, TerrainOut
+from wits.plans.schema import Hazard, Plan
+from wits.terrains.schema import TerrainOut
 
 from server import free_port, shared_server
 

@@ -231,7 +231,7 @@ def test_sigkill_during_a_terrain_upload_leaves_no_half_imported_terrain(tmp_pat
 
 CHILD_UPLOAD = """
 import sys, time
-from wits.plans.uploads import accept_upload
+from wits.terrains.uploads import accept_upload
 
 class Endless:  # an upload that never finishes arriving
     def read(self, n):
@@ -246,7 +246,7 @@ def test_the_start_up_sweep_spares_a_live_upload_of_another_process_and_removes_
     import subprocess
     import sys
 
-    from wits.plans.uploads import sweep_incoming
+    from wits.terrains.uploads import sweep_incoming
 
     child = subprocess.Popen([sys.executable, "-c", CHILD_UPLOAD, str(tmp_path)])
     try:

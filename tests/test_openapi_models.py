@@ -15,6 +15,7 @@ from wits.accounts import schema as accounts
 from wits.api import create_app
 from wits.detect import Suggestion, Thresholds
 from wits.plans import detection, payloads, repair, schema, simulation
+from wits.terrains import schema as terrains
 from wits.settings import Settings
 
 # Non-JSON media types that are documented as such (files, images, binary heights).
@@ -231,7 +232,7 @@ def test_live_events_are_their_model(server, admin, plan):
 def test_the_tile_matrix_set_is_its_model(admin, plan):
     terrain = admin.get(f"/api/terrains/{plan['terrain_id']}").json()
     body = admin.get(terrain["tiles"]["tms"]).json()
-    assert schema.TileMatrixSet.model_validate(body).tileMatrices[0].tileWidth == 256
+    assert terrains.TileMatrixSet.model_validate(body).tileMatrices[0].tileWidth == 256
 
 
 def strict_json(response):

@@ -3,7 +3,9 @@ from __future__ import annotations
 
 from .accounts import new_secret
 from .plans import service
-from .plans.schema import PlanCreate, SyntheticTerrainIn
+from .plans.schema import PlanCreate
+from .terrains.registration import create_synthetic_terrain
+from .terrains.schema import SyntheticTerrainIn
 from .storage import accounts as users
 from .storage import plans as store
 
@@ -26,7 +28,7 @@ def first_start(sessions, bootstrap_token: str | None, announce=print, data_dir=
             announce(f"wits: created user 'admin' with password {password} (shown once; change it)")
         if not store.list_plans(db):
             admin = users.get_user(db, "admin")
-            terrain = service.create_synthetic_terrain(db, SyntheticTerrainIn(name="Synthetic Mars terrain (seed 1)",
+            terrain = create_synthetic_terrain(db, SyntheticTerrainIn(name="Synthetic Mars terrain (seed 1)",
                                                                               seed=1), admin,
                                                        data_dir)
             service.create_plan(db, PlanCreate(name="First drive", terrain_id=terrain.id), admin)

@@ -134,8 +134,8 @@ def _worker() -> int:
     import signal
     import threading
 
-    from .plans.job_kinds import KINDS
-    from .plans.job_runner import JobRunner
+    from .jobs.kinds import KINDS
+    from .jobs.runner import JobRunner
     from .settings import Settings
     from .storage import make_engine, migrate, session_factory, startup_lock
 

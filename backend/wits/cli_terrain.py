@@ -52,8 +52,8 @@ def _bar(total_label: str):
 
 
 def _local(args) -> int:
-    from .plans.preparation import prepare_record
-    from .plans.registration import register_terrain
+    from .terrains.preparation import prepare_record
+    from .terrains.registration import register_terrain
     from .settings import Settings
     from .storage import plans as store
     from .storage.db import make_engine, migrate, session_factory, startup_lock

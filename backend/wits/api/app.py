@@ -9,13 +9,14 @@ from fastapi.staticfiles import StaticFiles
 
 from ..version import __version__
 from ..bootstrap import first_start
-from .encoded import GZIP_LEVEL, GZIP_MIN_BYTES
-from ..plans.job_kinds import KINDS
-from ..plans.job_runner import JobRunner
-from ..plans import preparation
+from .compression import GZIP_LEVEL
+from .encoded import GZIP_MIN_BYTES
+from ..jobs import preparations
+from ..jobs.kinds import KINDS
+from ..jobs.runner import JobRunner
 from ..plans.running import PlanRunner
-from ..plans.warming import Warmer, warming_enabled
-from ..plans.uploads import sweep_incoming
+from ..terrains.uploads import sweep_incoming
+from .warming import Warmer, warming_enabled
 from .images import ImageCache
 from ..settings import Settings
 from ..terrain import published, tilestore
@@ -63,7 +64,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     @asynccontextmanager
     async def lifespan(_app):
         # Terrains left preparing without a job (recorded before jobs prepared them, or by migration 0003).
-        if preparation.resume(sessions, settings.data_dir):
+        if preparations.resume(sessions, settings.data_dir):
             _app.state.jobs.kick()
         _app.state.jobs.start()
         # On PostgreSQL other server processes' writes arrive by NOTIFY; polling stays as the fallback.
@@ -89,7 +90,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     app.state.sessions = sessions
     app.state.runner = PlanRunner(settings.data_dir)  # the terrain and simulation caches (api/deps.py Runner)
     app.state.presence = Presence()  # who is on each plan: over the event socket, never stored
-    # Long work in the background (plans/jobs.py), with this process's terrain and result caches.
+    # Long work in the background (jobs/), with this process's terrain and result caches.
     app.state.jobs = JobRunner(sessions, settings.data_dir, KINDS, database_url=settings.database_url,
                                on_change=app.state.presence.job_changed, plans=app.state.runner)
     app.state.images = ImageCache()
@@ -114,7 +115,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     # Outside the gate: a body is read (or a file body counted) before the request takes a slot.
     app.add_middleware(BodyLimit, max_bytes=settings.max_upload_mb * 1024 * 1024,
                        json_bytes=settings.max_json_kb * 1024, timeout_s=settings.body_timeout_s, schema=app.openapi)
-    # Large answers compressed for clients that accept gzip, at the level of plans/running.py (the
+    # Large answers compressed for clients that accept gzip, at the level of api/compression.py (the
     # cached simulations and states bring their own gzip). Images are compressed already and float32
     # grids gain little for much CPU: both are sent as they are.
     app.add_middleware(GZipMiddleware, minimum_size=GZIP_MIN_BYTES, compresslevel=GZIP_LEVEL,

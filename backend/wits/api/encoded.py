@@ -7,7 +7,8 @@ from __future__ import annotations
 from fastapi import Request, Response
 
 from ..plans.columnar import MEDIA_TYPE as ARROW
-from ..plans.running import CODINGS, GZIP_LEVEL, EncodedJson  # noqa: F401 (GZIP_LEVEL: the middleware's too)
+from ..plans.running import EncodedJson
+from .compression import compressed
 
 GZIP_MIN_BYTES = 4096  # smaller answers are not worth compressing (the GZip middleware's threshold too)
 
@@ -56,6 +57,6 @@ def encoded_json(request: Request, answer: EncodedJson) -> Response:
     body = answer.form(kind)
     coding = coding_for(request)
     if len(body) >= GZIP_MIN_BYTES and coding:
-        body = answer.form(kind, coding)
+        body = compressed(answer, kind, coding)
         headers["Content-Encoding"] = coding
     return Response(body, media_type=media, headers=headers)

@@ -17,7 +17,8 @@ import threading
 from ..errors import WitsError
 from ..storage import plans as store
 from ..storage.db import read_snapshot
-from .running import PlanRunner
+from ..plans.running import PlanRunner
+from .compression import compressed
 
 log = logging.getLogger("wits.warming")
 
@@ -77,4 +78,4 @@ class Warmer:
             plan = store.get_plan(db, plan_id)
             run = self.runner.simulation(db, plan)
         if len(run.form("arrow")) >= self.compress_from:  # smaller answers go out as they are
-            run.form("arrow", "zstd")
+            compressed(run, "arrow", "zstd")

@@ -4,7 +4,7 @@ from __future__ import annotations
 import time
 
 from ..errors import ConnectionFailed, WitsError
-from ..plans.job_schema import JobOut
+from ..jobs.schema import JobOut
 from .http import Transport
 
 ENDED = ("done", "failed", "cancelled")

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..plans.schema import TerrainOut
+from ..terrains.schema import TerrainOut
 from .http import Transport
 from .models import HeightGrid
 

@@ -1,4 +1,4 @@
-"""What each kind of job does (plans/jobs.py): a function of the job's context and parameters that
+"""What each kind of job does (jobs/queue.py): a function of the job's context and parameters that
 returns the job's result, calling ``ctx.progress(fraction)`` as it goes (where a cancel takes effect).
 """
 from __future__ import annotations
@@ -8,8 +8,8 @@ from ..storage import jobs as jobs_store
 from ..storage import plans as store
 from ..terrain import Terrain
 from ..terrain.published import prepare_version
-from .terrains import describe
-from .versions import record_version
+from ..terrains.presentation import describe
+from ..terrains.versions import record_version
 
 
 def synthetic_terrain(ctx, params: dict) -> dict:
@@ -46,22 +46,22 @@ def _with_plan(ctx, work):
 
 def detect(ctx, params: dict) -> dict:
     """Hazards the plan's terrain suggests for its rover (nothing is stored): the ``DetectOut``."""
-    from .detection import DetectIn
+    from ..plans.detection import DetectIn
 
     return _with_plan(ctx, lambda db, plan, runner, progress: runner.detect(db, plan, DetectIn(**params), progress))
 
 
 def repair(ctx, params: dict) -> dict:
     """A safe path for the plan (nothing is stored): the ``Proposal``, to accept at its revision."""
-    from .repair import RepairIn
+    from ..plans.repair import RepairIn
 
     return _with_plan(ctx, lambda db, plan, runner, progress: runner.repair(db, plan, RepairIn(**params), progress))
 
 
 def prepare_terrain(ctx, params: dict) -> dict:
     """A terrain record's tile files; a failure fails the job with the record's reason."""
-    from .job_runner import Stopped
-    from .preparation import prepare_record
+    from .runner import Stopped
+    from ..terrains.preparation import prepare_record
 
     terrain_id = params["terrain_id"]
     status = prepare_record(ctx.sessions, ctx.data_dir, terrain_id, progress=ctx.progress, pass_through=(Stopped,))

@@ -1,7 +1,7 @@
 """Jobs: long work run in the background with progress, cancel and a per-user limit (docs/design.md §8.7).
 
 ``POST /api/jobs`` takes one of :data:`JobIn`'s kinds; the job is stored ``queued`` in the same
-transaction, and a runner (plans/job_runner.py) takes it after the commit. Each kind's own model caps
+transaction, and a runner (jobs/runner.py) takes it after the commit. Each kind's own model caps
 what one job may ask for (a clear 422 beyond it).
 """
 from __future__ import annotations
@@ -12,7 +12,7 @@ from ..errors import NotFoundError, RateLimitedError
 from ..storage import job_queue
 from ..storage import jobs as store
 from ..storage.models import utcnow
-from .job_schema import PLAN_KINDS, ROLE_OF_KIND, JobIn, JobOut, SyntheticTerrainJob
+from .schema import PLAN_KINDS, ROLE_OF_KIND, JobIn, JobOut, SyntheticTerrainJob
 
 __all__ = ["JobIn", "JobOut", "PLAN_KINDS", "ROLE_OF_KIND", "SyntheticTerrainJob", "cancel", "job_out",
            "jobs_per_user", "store_job", "submit", "visible"]
@@ -48,13 +48,13 @@ def submit(db, data, user):
 
 def store_job(db, data, user_id: int | None):
     """Store and enqueue a new ``queued`` job of ``data`` for ``user_id``, whatever their limit (``submit``
-    checks it; a terrain's preparation is queued anyway, plans/preparation.py).
+    checks it; a terrain's preparation is queued anyway, jobs/preparations.py).
 
     A ``prepare_terrain`` job prepares its terrain again: one whose preparation failed or was cancelled
-    (plans/preparation.py ``reopen``).
+    (terrains/preparation.py ``reopen``).
     """
     if data.kind == "prepare_terrain":
-        from .preparation import reopen
+        from ..terrains.preparation import reopen
 
         reopen(db, data.terrain_id)
     record = store.add_job(db, kind=data.kind, params=data.model_dump(exclude={"kind", "plan_id"}),

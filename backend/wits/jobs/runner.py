@@ -1,4 +1,4 @@
-"""Running jobs (plans/jobs.py): one runner thread per process, one job at a time, recording progress,
+"""Running jobs (jobs/queue.py): one runner thread per process, one job at a time, recording progress,
 a heartbeat and the outcome in the jobs table.
 
 On PostgreSQL the runner is a consumer of the task queue (storage/job_queue.py, pgqueuer): woken by
@@ -19,8 +19,8 @@ import time
 from ..errors import WitsError
 from ..storage import job_queue
 from ..storage import jobs as store
-from .jobs import job_out
-from .preparation import clean_error
+from .queue import job_out
+from ..terrains.preparation import clean_error
 
 log = logging.getLogger("wits.jobs")
 MAX_ATTEMPTS = 2
@@ -70,7 +70,7 @@ class JobRunner:
         self.sessions, self.data_dir, self.kinds = sessions, data_dir, kinds
         self.on_change = on_change  # on_change(plan_id, job JSON): a plan's job started, progressed or ended
         self.queue_url = database_url if database_url.startswith("postgresql") else ""  # pgqueuer's database
-        from .running import PlanRunner
+        from ..plans.running import PlanRunner
 
         # The terrain and result caches of plan jobs (detect, repair): a server's own, so that a mission
         # terrain is held once per process; a worker makes its own.

@@ -1,4 +1,4 @@
-"""What a job is, as the API takes and answers it (plans/jobs.py runs them): the kinds with their caps,
+"""What a job is, as the API takes and answers it (jobs/queue.py stores them, jobs/runner.py runs them): the kinds with their caps,
 and the job resource. No storage here: the Python client shares these models."""
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ from typing import Annotated, Literal, Union
 from pydantic import BaseModel, Field, ValidationInfo, field_validator
 
 from ..traverse.settings import JsonInt, StrictIn
-from .detection import DetectIn
-from .repair import RepairIn
-from .schema import NO_NUL
+from ..plans.detection import DetectIn
+from ..plans.repair import RepairIn
+from ..validation import NO_NUL
 
 JOB_MAX_SYNTHETIC_M = 2000.0
 JOB_MAX_SYNTHETIC_SIDE = 8192  # cells a side: 67 M cells, 268 MB of float32

@@ -2,13 +2,12 @@
 
 One :class:`PlanRunner` per application (``api/app.py`` makes it) holds the caches: the loaded
 terrains, and the last simulations and plan states, keyed by plan and revision (:func:`plan_key`),
-since a revision never changes. Each keeps the forms it was asked for (JSON, Arrow, their gzip),
-so a repeated ``GET …/simulation`` or ``…/state`` of a big plan sends bytes instead of encoding and
-compressing them again.
+since a revision never changes. Each keeps the forms it was asked for (JSON, Arrow, and what api/
+makes of them: their gzip and zstd, ``api/compression.py``), so a repeated ``GET …/simulation`` or
+``…/state`` of a big plan sends bytes instead of encoding and compressing them again.
 """
 from __future__ import annotations
 
-import gzip
 import threading
 from collections import OrderedDict
 from pathlib import Path
@@ -16,10 +15,11 @@ from pathlib import Path
 from pydantic_core import from_json, to_json
 
 from ..storage import plans as store
-from . import service
 from ..terrain import Terrain
+from ..terrains.loading import TerrainCache
 from ..traverse.drive import simulate
 from ..traverse.settings import PlanSettings
+from . import service
 from .detection import DetectIn, DetectOut, detect_for_plan
 from .inputs import engine_hazards, inputs_of
 from .repair import Proposal, RepairIn, proposal
@@ -28,55 +28,32 @@ from .simulation import no_route
 from .simulation import to_document, to_parts
 from .state import STATE_COLUMNS, state_head, state_json
 from .columnar import columns_to_arrow, rewrap
-from .terrains import TerrainCache
 
 SETTINGS = set(PlanSettings.model_fields)  # the part of a SimulateIn that is a PlanSettings
-
-# gzip level of every answer. Measured on an 865 kB simulation: level 1 takes 8 ms for 322 kB, level 5
-# 32 ms for 297 kB, level 6 50 ms for 295 kB. At 1 the CPU saved outweighs the 8 % more bytes even at
-# 10 Mbit/s; a stateless simulate spent 58 % of its CPU in gzip at level 6.
-GZIP_LEVEL = 1
-# zstd (Content-Encoding: zstd, sent by browsers and by httpx with zstandard installed), level 3: a
-# plan's Arrow stream of 361 kB becomes 245 kB in 2.5 ms, where gzip at level 1 takes 8.2 ms for the
-# same size; its JSON of 416 kB 154 kB in 3.3 ms (gzip: 163 kB in 4.4 ms).
-ZSTD_LEVEL = 3
-CODINGS = ("gzip", "zstd")
-
-
-def compress(data: bytes, coding: str) -> bytes:
-    """``data`` in the HTTP content coding ``coding`` ("gzip" or "zstd")."""
-    if coding == "gzip":
-        return gzip.compress(data, compresslevel=GZIP_LEVEL, mtime=0)
-    if coding == "zstd":
-        import zstandard
-
-        return zstandard.ZstdCompressor(level=ZSTD_LEVEL).compress(data)
-    raise ValueError(f"no content coding {coding!r}")
-
 
 class EncodedJson:
     """An answer in the forms a client may ask for, each made once, when first asked for: its JSON
     (``body``), its Arrow stream (:mod:`~wits.plans.columnar`, the sample columns at ``columns_at``),
-    and the gzip or zstd of each. A cached answer is then sent as bytes, not validated, encoded and compressed
-    again per request (gzip of a ~1 MB simulation costs more CPU than the request's other work together).
+    and what is made of those (:meth:`kept`: api/compression.py keeps the gzip or zstd of each there).
+    A cached answer is then sent as bytes, not validated, encoded and compressed again per request
+    (gzip of a ~1 MB simulation costs more CPU than the request's other work together).
 
     ``json`` and ``arrow`` make those two forms.
 
     Examples
     --------
-    >>> import gzip
     >>> from wits.plans.columnar import columns_to_arrow, from_arrow
     >>> answer = EncodedJson(json=lambda: b'{"a": 1, "samples": null}',
     ...                      arrow=lambda: columns_to_arrow(None, {"a": 1, "samples": None}))
-    >>> gzip.decompress(answer.form("json", "gzip")) == answer.body
-    True
+    >>> answer.kept(("json", "upper"), lambda: answer.body.upper())
+    b'{"A": 1, "SAMPLES": NULL}'
     >>> from_arrow(answer.form("arrow"))
     {'a': 1, 'samples': None}
     """
 
     def __init__(self, *, json, arrow):
         self._makers = {"json": json, "arrow": arrow}
-        self._forms: dict[tuple[str, bool], bytes] = {}
+        self._forms: dict[tuple, bytes] = {}
         self._lock = threading.RLock()  # a form is made once, however many ask for it at the same time
 
     @property
@@ -84,16 +61,20 @@ class EncodedJson:
         """The JSON form."""
         return self.form("json")
 
-    def form(self, kind: str, coding: str | None = None) -> bytes:
-        """The answer as ``"json"`` or ``"arrow"``, in the content ``coding`` "gzip" or "zstd", or as it is."""
-        key = (kind, coding)
-        if key in self._forms:
-            return self._forms[key]
+    def form(self, kind: str) -> bytes:
+        """The answer as ``"json"`` or ``"arrow"``."""
         if kind not in self._makers:
             raise ValueError(f"no form {kind!r}")
+        return self.kept((kind, None), self._makers[kind])
+
+    def kept(self, key: tuple, make) -> bytes:
+        """The bytes under ``key``, made by ``make()`` the first time they are asked for, once however
+        many ask at the same time (a form of a form: ``make`` may call :meth:`form`)."""
+        if key in self._forms:
+            return self._forms[key]
         with self._lock:
             if key not in self._forms:
-                self._forms[key] = compress(self.form(kind), coding) if coding else self._makers[kind]()
+                self._forms[key] = make()
         return self._forms[key]
 
 

@@ -4,22 +4,16 @@ Routes call these; the caller commits. ``db`` is a storage session; SQL stays in
 """
 from __future__ import annotations
 
-from ..errors import InputError, NotFoundError, WitsError
+from ..errors import InputError, NotFoundError
 from ..rovers import resolve
 from ..storage import accounts as users
-from ..storage import jobs as jobs_store
 from ..storage import plans as store
 from ..storage.models import utcnow
 from ..terrain import Terrain
-from ..terrain.prepare import read_meta
-from ..terrain.published import local_prepared, prepare_version
 from .basis import Basis, advance, required, unchanged
 from .inputs import rover_of
 from .payloads import Member, MemberRemoved
-from .preparation import shown_status
-from .schema import Hazard, HazardIn, Plan, PlanCreate, PlanSettings, PlanUpdate, TerrainOut, TilesInfo, WaypointsIn
-from .terrains import describe
-from .versions import record_version
+from .schema import Hazard, HazardIn, Plan, PlanCreate, PlanSettings, PlanUpdate, WaypointsIn
 
 
 def rover_field(rover) -> dict:
@@ -50,70 +44,6 @@ def plan_now(plan) -> dict:
 
 def _waypoints_now(plan) -> dict:
     return {"waypoints": plan.waypoints, "version": plan.waypoints_version}
-
-
-def create_synthetic_terrain(db, data, user, data_dir=None) -> object:
-    """Record a synthetic terrain; with ``data_dir`` its tile files are prepared now (small: ready at once),
-    without, it stays ``preparing`` for the background worker."""
-    terrain = Terrain.synthetic(seed=data.seed, size_m=data.size_m, cell_size=data.cell_size)
-    params = {"seed": data.seed, "size_m": data.size_m, "cell_size": data.cell_size}
-    version = record_version("synthetic", params, None, None)
-    status = "preparing"
-    if data_dir is not None:
-        prepare_version(terrain, data_dir, version)
-        status = "ready"
-    return store.add_terrain(db, name=data.name, kind="synthetic", params=params, info=describe(terrain),
-                             created_by=user.id if user else None, status=status,
-                             progress=1.0 if status == "ready" else 0.0, version=version)
-
-
-def tiles_info(record, data_dir) -> TilesInfo | None:
-    """The ``tiles`` of a terrain record (docs/tiles.md), from its prepared ``meta.json``; None unless ready."""
-    if record.status != "ready":
-        return None
-    meta = _meta(data_dir, record.version)
-    if meta is None:
-        return None
-    base = f"/api/terrains/{record.id}/v/{record.version}"
-    layers = meta.get("layers") or ["hillshade"]
-    return TilesInfo(minzoom=meta["minzoom"], maxzoom=meta["maxzoom"], height_zoom=meta["height_zoom"],
-                     layers=layers, formats={k: v for k, v in {"ortho": "jpg", "hillshade": "png"}.items()
-                                             if k in layers},
-                     tms=f"{base}/tilematrixset", image=base + "/{layer}/{z}/{x}/{y}.{format}",
-                     heights=base + "/heights/{z}/{x}/{y}.f32")
-
-
-_META: dict[tuple, dict] = {}  # meta.json by (data dir, version): a version's files never change once prepared
-
-
-def _meta(data_dir, version: str) -> dict | None:
-    key = (str(data_dir), version)
-    if key not in _META:
-        try:
-            _META[key] = read_meta(local_prepared(data_dir, version))
-        except WitsError:
-            return None
-    return _META[key]
-
-
-def terrain_out(record, data_dir, job=None) -> TerrainOut:
-    """The API form of a terrain record (docs/tiles.md "Terrain record"), with its preparation ``job``."""
-    status, error = shown_status(record, job)
-    return TerrainOut(id=record.id, name=record.name, kind=record.kind, params=_public(record.params),
-                      info=record.info, created_at=record.created_at, status=status,
-                      progress=record.progress, error=error, version=record.version,
-                      tiles=tiles_info(record, data_dir), job_id=job.id if job is not None else None)
-
-
-def terrains_out(db, records, data_dir) -> list[TerrainOut]:
-    """Several records' API form, their preparation jobs read at once."""
-    jobs = jobs_store.preparations(db, [r.id for r in records])
-    return [terrain_out(r, data_dir, jobs.get(r.id)) for r in records]
-
-
-def _public(params: dict) -> dict:
-    """A record's params without the resolved server paths of its sources."""
-    return {k: v for k, v in (params or {}).items() if k != "sources"}
 
 
 def create_plan(db, data: PlanCreate, user):

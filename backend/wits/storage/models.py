@@ -166,7 +166,7 @@ class JobRecord(Base):
     error: Mapped[str | None] = mapped_column(Text, default=None)
     user_id: Mapped[int | None] = mapped_column(ForeignKey("users.id", ondelete="SET NULL"), default=None)
     plan_id: Mapped[int | None] = mapped_column(ForeignKey("plans.id", ondelete="CASCADE"), default=None)
-    # The terrain a preparation job prepares (its record's status follows the job: plans/preparation.py).
+    # The terrain a preparation job prepares (its record's status follows the job: terrains/preparation.py).
     terrain_id: Mapped[int | None] = mapped_column(ForeignKey("terrains.id", ondelete="CASCADE"), default=None,
                                                    index=True)
     cancel_requested: Mapped[bool] = mapped_column(default=False)

@@ -5,9 +5,7 @@ import threading
 from collections import OrderedDict
 from pathlib import Path
 
-import numpy as np
-
-from ..errors import NotFoundError, WitsError
+from ..errors import WitsError
 from ..terrain import Terrain
 from ..terrain.published import local_prepared, stored_file
 
@@ -73,33 +71,3 @@ def load(record, data_dir: Path) -> Terrain:
         if folder is not None and folder.is_dir():
             terrain.pyramid().load(folder)
     return terrain
-
-
-def describe(terrain: Terrain) -> dict:
-    """The JSON metadata kept with a terrain record."""
-    info = terrain.info()
-    return {k: info[k] for k in ("shape", "cell_size", "bounds", "z_range", "valid_fraction", "body", "crs")}
-
-
-def heights_level(terrain: Terrain, level: int | None) -> tuple[np.ndarray, dict]:
-    """One level of the terrain's height pyramid (None or -1: the coarsest) and where it lies.
-
-    Returns the heights as C-contiguous little-endian float32 (row 0 north, NaN = none) and
-    ``{"levels", "cell_size", "origin"}``; a level the pyramid does not have is a NotFoundError
-    (``level``): how many levels a terrain has depends on its size, so no schema can bound it.
-
-    Examples
-    --------
-    >>> z, where = heights_level(Terrain.synthetic(seed=1, size_m=20, cell_size=0.1), 0)
-    >>> z.shape, z.dtype.str, where["cell_size"]
-    ((200, 200), '<f4', (0.1, 0.1))
-    """
-    pyramid = terrain.pyramid()
-    k = pyramid.n_levels - 1 if level is None or level == -1 else level
-    if not 0 <= k < pyramid.n_levels:
-        raise NotFoundError(f"no level {level}: this terrain's pyramid has levels 0 to {pyramid.n_levels - 1}",
-                            field="level")
-    scale = pyramid.cell_scale(k)
-    return np.ascontiguousarray(pyramid.level(k), dtype="<f4"), {
-        "levels": pyramid.n_levels, "cell_size": (terrain.resolution[0] * scale, terrain.resolution[1] * scale),
-        "origin": tuple(terrain.origin)}

@@ -3,7 +3,7 @@
 A record is ``preparing`` until its files are written (:func:`wits.terrain.prepare.prepare_terrain`),
 then ``ready``, or ``failed`` with the reason. Its job gives it progress, a cancel, the per-user limit
 and the time cap; a job that ends without preparing it (cancelled, or its runner killed too often)
-makes it ``failed`` as shown (:func:`shown_status`), and a new job can prepare it again
+makes it ``failed`` as shown (:func:`~wits.terrains.presentation.shown_status`), and a new job can prepare it again
 (:func:`reopen`). Several processes sharing the data directory take turns through an ``flock`` per
 version, so a version is prepared once.
 """
@@ -20,9 +20,9 @@ from types import SimpleNamespace
 from ..errors import AlreadyExistsError, NotFoundError, NotReadyError, WitsError
 from ..storage import jobs as jobs_store
 from ..storage import plans as store
-from ..terrain.prepare import sweep_partial
 from ..terrain.published import prepare_version
-from .terrains import describe, load, ortho_path
+from .loading import load, ortho_path
+from .presentation import describe, shown_status
 
 log = logging.getLogger("wits.preparation")
 
@@ -102,15 +102,6 @@ def prepare_record(sessions, data_dir, terrain_id: int, progress=None, pass_thro
     return "ready"
 
 
-def queue_preparation(db, record, user_id: int | None):
-    """The job that prepares a record, stored with it. Never refused for the user's job limit: the
-    files are received and checked already, and refusing now would only make them send them again."""
-    from .job_schema import PrepareTerrainJob
-    from .jobs import store_job
-
-    return store_job(db, PrepareTerrainJob(kind="prepare_terrain", terrain_id=record.id), user_id)
-
-
 def reopen(db, terrain_id: int) -> None:
     """Make a record ``preparing`` again for a new job: refused while it is ready or being prepared."""
     record = store.get_terrain(db, terrain_id)
@@ -121,24 +112,3 @@ def reopen(db, terrain_id: int) -> None:
     if status == "preparing" and job is not None:
         raise NotReadyError(f"terrain {terrain_id} is being prepared (job {job.id})", field="terrain_id")
     record.status, record.progress, record.error = "preparing", 0.0, None
-
-
-def shown_status(record, job) -> tuple[str, str | None]:
-    """A record's status and error as users see them: ``failed`` once its preparation job has ended
-    without preparing it (the record still says ``preparing``)."""
-    if record.status == "preparing" and job is not None and job.state in ("failed", "cancelled"):
-        return "failed", job.error or "the preparation was cancelled"
-    return record.status, record.error
-
-
-def resume(sessions, data_dir) -> int:
-    """At a server start: a job for each record left ``preparing`` without one (made before jobs
-    prepared terrains); returns how many. Records with a job are their runners' business."""
-    sweep_partial(data_dir)
-    with sessions.begin() as db:
-        ids = store.preparing_terrain_ids(db)
-        have = jobs_store.preparations(db, ids)
-        orphans = [store.get_terrain(db, terrain_id) for terrain_id in ids if terrain_id not in have]
-        for record in orphans:
-            queue_preparation(db, record, record.created_by)
-    return len(orphans)

@@ -17,10 +17,10 @@ from ..terrain import Terrain
 from ..terrain.io import BIG_CELLS
 from ..terrain.ortho import check_ortho
 from ..terrain.prepare import content_version
-from ..terrain.published import keep_files
+from ..terrain.published import keep_files, prepare_version
 from ..terrain.sources import resolve
 from ..terrain.untrusted import UnreadableFormat, open_raster
-from .terrains import describe
+from .presentation import describe
 from .versions import record_version
 
 
@@ -118,3 +118,18 @@ def register_terrain(db, data_dir, roots, *, name: str, dem: str, ortho: str | N
     return store.add_terrain(db, name=name, kind="file", params=params, dem_file=dem_file, ortho_file=ortho_file,
                              info=info, created_by=user.id if user else None, status=status, progress=0.0,
                              version=version)
+
+
+def create_synthetic_terrain(db, data, user, data_dir=None) -> object:
+    """Record a synthetic terrain; with ``data_dir`` its tile files are prepared now (small: ready at once),
+    without, it stays ``preparing`` for the background worker."""
+    terrain = Terrain.synthetic(seed=data.seed, size_m=data.size_m, cell_size=data.cell_size)
+    params = {"seed": data.seed, "size_m": data.size_m, "cell_size": data.cell_size}
+    version = record_version("synthetic", params, None, None)
+    status = "preparing"
+    if data_dir is not None:
+        prepare_version(terrain, data_dir, version)
+        status = "ready"
+    return store.add_terrain(db, name=data.name, kind="synthetic", params=params, info=describe(terrain),
+                             created_by=user.id if user else None, status=status,
+                             progress=1.0 if status == "ready" else 0.0, version=version)

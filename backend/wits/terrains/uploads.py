@@ -13,7 +13,7 @@ from ..errors import InputError, TerrainError
 from ..storage import plans as store
 from ..terrain import Terrain
 from ..terrain.published import keep_files
-from .terrains import describe
+from .presentation import describe
 from .versions import record_version
 
 ALLOWED = {".tif", ".tiff", ".img", ".cub", ".jp2", ".png", ".jpg", ".jpeg"}

@@ -2,7 +2,7 @@ from fastapi import APIRouter, Request, Response
 
 from ...accounts import at_least
 from ...errors import ForbiddenError
-from ...plans import jobs
+from ...jobs import queue as jobs
 from ...storage import jobs as store
 from ...storage import plans as plans_store
 from ..deps import CurrentUser, DbSession, effective_role

@@ -3,12 +3,12 @@ from typing import Annotated
 from fastapi import APIRouter, Depends, File, Form, Query, Request, Response, UploadFile
 from starlette.concurrency import run_in_threadpool
 
-from ...plans import service
-from ...plans.preparation import queue_preparation
-from ...plans.registration import register_terrain
-from ...plans.terrains import heights_level
-from ...plans.uploads import record_upload
-from ...plans.schema import NO_NUL, RegisterTerrainIn, SyntheticTerrainIn, TerrainOut
+from ...jobs.preparations import queue_preparation
+from ...terrains.presentation import heights_level, terrains_out
+from ...terrains.registration import create_synthetic_terrain, register_terrain
+from ...terrains.schema import RegisterTerrainIn, SyntheticTerrainIn, TerrainOut
+from ...terrains.uploads import record_upload
+from ...validation import NO_NUL
 from ...storage import plans as store
 from ...storage.models import User
 from ...terrain.sources import roots_from_env
@@ -21,7 +21,7 @@ Admin = Annotated[User, Depends(require("admin"))]
 
 
 def _out(request: Request, db, record) -> TerrainOut:
-    return service.terrains_out(db, [record], request.app.state.settings.data_dir)[0]
+    return terrains_out(db, [record], request.app.state.settings.data_dir)[0]
 
 
 def _prepare_later(request: Request, db, record, user) -> None:
@@ -32,7 +32,7 @@ def _prepare_later(request: Request, db, record, user) -> None:
 
 @router.get("")
 def list_terrains(request: Request, db: DbSession, _user: Viewer) -> list[TerrainOut]:
-    return service.terrains_out(db, store.list_terrains(db), request.app.state.settings.data_dir)
+    return terrains_out(db, store.list_terrains(db), request.app.state.settings.data_dir)
 
 
 @router.post("", status_code=201, responses=LOCATED)
@@ -76,7 +76,7 @@ def register(data: RegisterTerrainIn, request: Request, db: DbSession, user: Adm
 @router.post("/synthetic", status_code=201, responses=LOCATED)
 def create_synthetic(data: SyntheticTerrainIn, request: Request, db: DbSession, user: Planner,
                      response: Response) -> TerrainOut:
-    record = service.create_synthetic_terrain(db, data, user, request.app.state.settings.data_dir)
+    record = create_synthetic_terrain(db, data, user, request.app.state.settings.data_dir)
     located(response, f"/api/terrains/{record.id}")
     return _out(request, db, record)
 

@@ -11,9 +11,9 @@ from typing import Annotated
 from fastapi import APIRouter, Path, Query, Request, Response
 
 from ...errors import NotFoundError
-from ...plans import versions
+from ...terrains import versions
 from ...plans.points import HeightOut, HeightsIn, HeightsOut, heights_at
-from ...plans.schema import TileMatrixSet
+from ...terrains.schema import TileMatrixSet
 from ...storage import plans as store
 from ...terrain import tiles
 from ..deps import DbSession, Runner, Viewer

@@ -17,7 +17,7 @@ depends_on = None
 
 
 def upgrade() -> None:
-    from wits.plans.versions import record_version  # the same rule as new terrains get
+    from wits.terrains.versions import record_version  # the same rule as new terrains get
 
     with op.batch_alter_table('terrains', schema=None) as batch_op:
         batch_op.add_column(sa.Column('status', sa.String(length=16), nullable=False, server_default='preparing'))
