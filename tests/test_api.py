@@ -140,8 +140,15 @@ def test_stateless_simulate_matches_the_library(admin, plan):
     ("post", "/api/plans", {"json": {"name": "x", "terrain_id": 1, "rover": "curiosity2"}}, 422, "rover"),
     ("post", "/api/simulate", {"json": {"terrain_id": 1, "waypoints": [{"x": 1, "y": 1}]}}, 422, "waypoints"),
     ("patch", "/api/plans/{pid}", {"json": {"name": "renamed"}, "headers": {"If-Match": "abc"}}, 422, "If-Match"),
+    # A job's caps name the field as the request spelled it, not with the kind pydantic puts before it.
+    ("post", "/api/jobs", {"json": {"kind": "synthetic_terrain", "size_m": 2000, "cell_size": 0.2}}, 422, "cell_size"),
+    ("post", "/api/jobs", {"json": {"kind": "synthetic_terrain", "size_m": 2500}}, 422, "size_m"),
+    ("post", "/api/jobs", {"json": {"kind": "synthetic_terrain", "cell_size": 1}}, 422, "size_m"),
+    ("post", "/api/jobs", {"json": {"kind": "detect", "plan_id": "{pid}", "step_m": -1}}, 422, "step_m"),
 ])
 def test_bad_input_is_a_4xx_naming_the_field(admin, plan, method, path, kwargs, status, field):
+    if kwargs.get("json", {}).get("plan_id") == "{pid}":
+        kwargs = {**kwargs, "json": {**kwargs["json"], "plan_id": plan["id"]}}
     r = admin.request(method.upper(), path.format(pid=plan["id"]), **kwargs)
     assert r.status_code == status, r.text
     error = r.json()["error"]

@@ -28,6 +28,34 @@ def body(code: str, message: str, field: str | None = None, **extra) -> dict:
     return {"error": error}
 
 
+def as_spelled(loc: list, body) -> list:
+    """A body error's location as the request spelled it: the steps pydantic adds that are no key or
+    index of the body (the tag of a tagged union, ``synthetic_terrain`` of a job) left out. The last
+    step stays: a missing field is not in the body either.
+
+    Examples
+    --------
+    >>> as_spelled(["synthetic_terrain", "cell_size"], {"kind": "synthetic_terrain", "cell_size": 0.2})
+    ['cell_size']
+    >>> as_spelled(["waypoints", 1, "x"], {"waypoints": [{"x": 1}, {"x": "a"}]})
+    ['waypoints', 1, 'x']
+    >>> as_spelled(["detect", "plan_id"], {"kind": "detect"})
+    ['plan_id']
+    """
+    kept, here = [], body
+    for i, step in enumerate(loc):
+        if isinstance(here, dict) and step in here:
+            here = here[step]
+        elif isinstance(here, list) and isinstance(step, int) and 0 <= step < len(here):
+            here = here[step]
+        elif i < len(loc) - 1 and isinstance(here, (dict, list)):
+            continue  # not in the body: a step of the model's own (a union's tag), not of the request
+        else:
+            here = None
+        kept.append(step)
+    return kept
+
+
 def install(app: FastAPI) -> None:
     @app.exception_handler(e.WitsError)
     async def _wits(_request: Request, exc: e.WitsError):
@@ -46,7 +74,10 @@ def install(app: FastAPI) -> None:
     @app.exception_handler(RequestValidationError)
     async def _validation(_request: Request, exc: RequestValidationError):
         err = exc.errors()[0]
-        loc = [str(p) for p in err.get("loc", ()) if p not in ("body", "query", "path", "header")]
+        loc = list(err.get("loc", ()))
+        if loc[:1] == ["body"]:
+            loc = ["body", *as_spelled(loc[1:], exc.body)]
+        loc = [str(p) for p in loc if p not in ("body", "query", "path", "header")]
         cause = (err.get("ctx") or {}).get("error")
         if isinstance(cause, e.WitsError) and cause.field:  # a model's rule over several fields names the one
             loc.append(cause.field)
