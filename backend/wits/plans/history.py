@@ -16,6 +16,8 @@ from ..errors import InputError, NotFoundError
 from ..storage import plans as store
 from ..storage.models import utcnow
 from .basis import Basis, advance, required, unchanged
+from .presentation import hazard_json, plan_now, plan_out
+from .service import check_on_terrain
 
 
 class HistoryEntry(BaseModel):
@@ -113,13 +115,12 @@ def at_revision(db, plan, revision: int):
 
 def _imported_rows(db, plan, ids: list[int], revision: int) -> list[dict]:
     """Hazards an old import named by id only, from their rows: only while unchanged since that import."""
-    from .service import hazard_out
 
     rows = {h.id: h for h in plan.hazards}
     if any(i not in rows or rows[i].version != revision for i in ids):
         raise NotFoundError(f"revision {revision} cannot be rebuilt: the hazards it imported were logged by id "
                             "and have changed since", field="revision")
-    return [hazard_out(rows[i]).model_dump(mode="json") for i in ids]
+    return [hazard_json(rows[i]) for i in ids]
 
 
 def _hazard(h: dict):
@@ -132,14 +133,12 @@ def restore(db, plan, terrain, revision: int, basis: Basis | None, user):
     """Make the plan what it was at ``revision``, as one new revision (a planner's; refused if anything
     changed after the basis, like a deletion). Hazards still there keep their ids; deleted ones come
     back with new ids."""
-    from .service import _check_on_terrain, hazard_out, plan_now, plan_out
-
     if revision >= plan.revision:
         raise InputError(f"revision {revision} is not a past revision of plan {plan.id} (it is at {plan.revision})",
                          field="from_revision")
     past = at_revision(db, plan, revision)
     for h in past.hazards:
-        _check_on_terrain(terrain, h.x, h.y, "revision")
+        check_on_terrain(terrain, h.x, h.y, "revision")
     new = advance(db, plan, required(basis))
     unchanged(db, plan, basis, "plan", plan.revision - 1, lambda: plan_now(plan))
     if (plan.name, plan.rover) != (past.name, past.rover):
@@ -164,7 +163,7 @@ def restore(db, plan, terrain, revision: int, basis: Basis | None, user):
     db.flush()
     db.expire(plan, ["hazards"])
     payload = {"from_revision": revision, "plan": plan_out(plan).model_dump(mode="json"),
-               "hazards": [hazard_out(h).model_dump(mode="json") for h in plan.hazards], "waypoints": plan.waypoints}
+               "hazards": [hazard_json(h) for h in plan.hazards], "waypoints": plan.waypoints}
     payload["plan"]["rover"] = plan.rover.get("geometry") or plan.rover.get("key")
     return store.log_event(db, plan, "plan_restored", payload, user.username)
 

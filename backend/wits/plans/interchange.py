@@ -16,6 +16,7 @@ from ..errors import InputError
 from ..storage import plans as store
 from ..terrain import Terrain
 from . import service
+from .presentation import hazard_json
 from .schema import PlanCreate, Waypoint, WaypointsIn
 
 CSV, GEOJSON = "text/csv; charset=utf-8", "application/geo+json"
@@ -94,7 +95,7 @@ def import_plan(db, data: bytes, load_terrain: Callable[[int], Terrain], user):
     # Revision 1 holds the file's hazards and waypoints: its event says so, for the history's replay.
     created = store.event_at(db, plan.id, plan.revision)
     created.payload = {**created.payload, "waypoints": plan.waypoints,
-                       "hazards": [service.hazard_out(h).model_dump(mode="json") for h in plan.hazards]}
+                       "hazards": [hazard_json(h) for h in plan.hazards]}
     db.flush()
     return plan
 

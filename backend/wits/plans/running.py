@@ -19,9 +19,9 @@ from ..terrain import Terrain
 from ..terrains.loading import TerrainCache
 from ..traverse.drive import simulate
 from ..traverse.settings import PlanSettings
-from . import service
 from .detection import DetectIn, DetectOut, detect_for_plan
 from .inputs import engine_hazards, inputs_of
+from .presentation import hazard_out, plan_out
 from .repair import Proposal, RepairIn, proposal
 from .schema import SimulateIn
 from .simulation import no_route
@@ -206,7 +206,7 @@ class PlanRunner:
         revision's)."""
         def make() -> EncodedJson:
             made = store.event_at(db, plan.id, plan.revision)
-            head = state_head(service.plan_out(plan), [service.hazard_out(h) for h in plan.hazards], plan.waypoints,
+            head = state_head(plan_out(plan), [hazard_out(h) for h in plan.hazards], plan.waypoints,
                               made.id if made is not None else 0)
             simulation = self.simulation(db, plan)
             document = {**from_json(head), "simulation": {**simulation.rest, "samples": None}}

@@ -13,7 +13,8 @@ from ..terrain import Terrain
 from .basis import Basis, advance, required, unchanged
 from .inputs import rover_of
 from .payloads import Member, MemberRemoved
-from .schema import Hazard, HazardIn, Plan, PlanCreate, PlanSettings, PlanUpdate, WaypointsIn
+from .presentation import hazard_json, plan_now, plan_out
+from .schema import HazardIn, PlanCreate, PlanUpdate, WaypointsIn
 
 
 def rover_field(rover) -> dict:
@@ -22,24 +23,6 @@ def rover_field(rover) -> dict:
         resolve(rover)  # unknown keys fail here, naming the field
         return {"key": rover}
     return {"geometry": rover.model_dump()}
-
-
-def plan_out(record) -> Plan:
-    return Plan(id=record.id, name=record.name, terrain_id=record.terrain_id, rover=rover_of(record),
-                settings=PlanSettings(**record.settings), revision=record.revision, version=record.version,
-                settings_version=record.settings_version, waypoints_version=record.waypoints_version,
-                created_at=record.created_at, updated_at=record.updated_at)
-
-
-def hazard_out(record) -> Hazard:
-    return Hazard(id=record.id, x=record.x, y=record.y, z=record.z, radius=record.radius, comment=record.comment,
-                  source=record.source, author=record.author, version=record.version,
-                  created_at=record.created_at, updated_at=record.updated_at)
-
-
-def plan_now(plan) -> dict:
-    """The plan as a conflict answer shows it: as it was before the refused write raised its revision."""
-    return plan_out(plan).model_dump(mode="json") | {"revision": plan.revision - 1}
 
 
 def _waypoints_now(plan) -> dict:
@@ -79,7 +62,7 @@ def update_plan(db, plan, data: PlanUpdate, basis: Basis | None, user):
     return store.log_event(db, plan, "plan_updated", changes, user.username)
 
 
-def _check_on_terrain(terrain: Terrain, x: float, y: float, field: str | None = None) -> None:
+def check_on_terrain(terrain: Terrain, x: float, y: float, field: str | None = None) -> None:
     """``field`` names the list item; without one, the coordinate that is off (``x`` first) is the field."""
     x0, y0, x1, y1 = terrain.bounds
     if not (x0 <= x <= x1 and y0 <= y <= y1):
@@ -89,14 +72,12 @@ def _check_on_terrain(terrain: Terrain, x: float, y: float, field: str | None = 
 
 def add_hazard(db, plan, terrain: Terrain, data: HazardIn, basis: Basis | None, user):
     """A new hazard needs no basis; a plan revision given is checked (the plan must still be at it)."""
-    _check_on_terrain(terrain, data.x, data.y)
-    z = data.z if data.z is not None else terrain.height_at(data.x, data.y)
+    check_on_terrain(terrain, data.x, data.y)
+    z = heights(terrain, [data.model_dump()])[0]
     revision = advance(db, plan, basis)  # first, like every write: the plan row is locked before its children
     hazard = store.add_hazard(db, plan, x=data.x, y=data.y, z=z, radius=data.radius, comment=data.comment,
                               source=data.source, author=user.username, version=revision)
-    event = store.log_event(db, plan, "hazard_added", {"hazard": hazard_out(hazard).model_dump(mode="json")},
-                            user.username)
-    return hazard, event
+    return hazard, store.log_event(db, plan, "hazard_added", {"hazard": hazard_json(hazard)}, user.username)
 
 
 def add_hazards(db, plan, terrain: Terrain, hazards: list[dict], basis: Basis | None, user):
@@ -104,48 +85,59 @@ def add_hazards(db, plan, terrain: Terrain, hazards: list[dict], basis: Basis | 
 
     Like adding one, it needs no basis; a plan revision given is checked before any insert."""
     for i, h in enumerate(hazards):
-        _check_on_terrain(terrain, h["x"], h["y"], f"hazards[{i}]")
+        check_on_terrain(terrain, h["x"], h["y"], f"hazards[{i}]")
     revision = advance(db, plan, basis)
     rows = [row | {"version": revision} for row in with_heights(terrain, hazards, user.username)]
     ids = store.add_hazards(db, plan, rows)
     added = set(ids)
-    logged = [hazard_out(h).model_dump(mode="json") for h in plan.hazards if h.id in added]  # for the history
+    logged = [hazard_json(h) for h in plan.hazards if h.id in added]  # for the history
     event = store.log_event(db, plan, "hazards_imported", {"count": len(ids), "ids": ids, "hazards": logged},
                             user.username)
     return ids, event
 
 
-def with_heights(terrain: Terrain, hazards: list[dict], author: str) -> list[dict]:
-    """Hazard rows for storage: a missing ``z`` becomes the terrain height at the centre (None off the DEM)."""
+def heights(terrain: Terrain, hazards: list[dict]) -> list[float | None]:
+    """Each hazard's ``z``: its own, else the terrain height at its centre (None off the DEM or on nodata),
+    the missing ones sampled in one call.
+
+    Examples
+    --------
+    >>> flat = Terrain.from_array([[2.0, 2.0], [2.0, 2.0]], cell_size=1.0)
+    >>> heights(flat, [{"x": 1.0, "y": 1.0}, {"x": 1.0, "y": 1.0, "z": 5.0}, {"x": 9.0, "y": 9.0, "z": None}])
+    [2.0, 5.0, None]
+    """
     missing = [i for i, h in enumerate(hazards) if h.get("z") is None]
-    heights = terrain.height([hazards[i]["x"] for i in missing], [hazards[i]["y"] for i in missing])
-    rows = [{k: h.get(k) for k in ("x", "y", "z", "radius", "comment", "source")} | {"author": author}
-            for h in hazards]
-    for i, z in zip(missing, heights.tolist()):
-        rows[i]["z"] = z if z == z else None  # NaN: nodata there
-    return rows
+    found = terrain.height([hazards[i]["x"] for i in missing], [hazards[i]["y"] for i in missing]).tolist()
+    zs = [h.get("z") for h in hazards]
+    for i, z in zip(missing, found):
+        zs[i] = z if z == z else None  # NaN: nodata there
+    return zs
+
+
+def with_heights(terrain: Terrain, hazards: list[dict], author: str) -> list[dict]:
+    """Hazard rows for storage, a missing ``z`` filled by :func:`heights`."""
+    return [{k: h.get(k) for k in ("x", "y", "radius", "comment", "source")} | {"z": z, "author": author}
+            for h, z in zip(hazards, heights(terrain, hazards))]
 
 
 def update_hazard(db, plan, terrain: Terrain, hazard_id: int, data: HazardIn, basis: Basis | None, user):
-    _check_on_terrain(terrain, data.x, data.y)
+    check_on_terrain(terrain, data.x, data.y)
     # The revision first: it locks the plan, so the hazard read next cannot change or vanish under a
     # concurrent write, and a stale plan revision is a 409 whatever happened to the hazard since.
     revision = advance(db, plan, required(basis))
     hazard = store.get_hazard(db, plan, hazard_id)
-    unchanged(db, plan, basis, "hazard", hazard.version, lambda: hazard_out(hazard).model_dump(mode="json"))
+    unchanged(db, plan, basis, "hazard", hazard.version, lambda: hazard_json(hazard))
     hazard.version = revision
     hazard.x, hazard.y, hazard.radius, hazard.comment = data.x, data.y, data.radius, data.comment
-    hazard.z = data.z if data.z is not None else terrain.height_at(data.x, data.y)
+    hazard.z = heights(terrain, [data.model_dump()])[0]
     hazard.updated_at = utcnow()
-    event = store.log_event(db, plan, "hazard_updated", {"hazard": hazard_out(hazard).model_dump(mode="json")},
-                            user.username)
-    return hazard, event
+    return hazard, store.log_event(db, plan, "hazard_updated", {"hazard": hazard_json(hazard)}, user.username)
 
 
 def delete_hazard(db, plan, hazard_id: int, basis: Basis | None, user):
     advance(db, plan, required(basis))  # first, as in update_hazard
     hazard = store.get_hazard(db, plan, hazard_id)
-    unchanged(db, plan, basis, "hazard", hazard.version, lambda: hazard_out(hazard).model_dump(mode="json"))
+    unchanged(db, plan, basis, "hazard", hazard.version, lambda: hazard_json(hazard))
     store.delete_hazard(db, hazard)
     return store.log_event(db, plan, "hazard_deleted", {"hazard_id": hazard_id}, user.username)
 
@@ -153,7 +145,7 @@ def delete_hazard(db, plan, hazard_id: int, basis: Basis | None, user):
 def set_waypoints(db, plan, terrain: Terrain, data: WaypointsIn, basis: Basis | None, user):
     """Replace the waypoint list: one object, whose version is ``waypoints_version`` (docs/design.md §8.1)."""
     for i, w in enumerate(data.waypoints):
-        _check_on_terrain(terrain, w.x, w.y, f"waypoints[{i}]")
+        check_on_terrain(terrain, w.x, w.y, f"waypoints[{i}]")
     revision = advance(db, plan, required(basis))  # first: it locks the plan row (see update_hazard)
     unchanged(db, plan, basis, "waypoints", plan.waypoints_version, lambda: _waypoints_now(plan))
     plan.waypoints_version = revision

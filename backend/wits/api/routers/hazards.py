@@ -1,6 +1,7 @@
 from fastapi import APIRouter, Response
 
 from ...plans import service
+from ...plans.presentation import hazard_out
 from ...plans.payloads import Deleted, HazardWrite
 from ...plans.schema import Hazard, HazardIn
 from ...storage import plans as store
@@ -13,7 +14,7 @@ router = APIRouter(prefix="/api/plans/{plan_id}/hazards", tags=["hazards"])
 @router.get("", responses=VERSIONED)
 def list_hazards(plan: PlanDep, response: Response) -> list[Hazard]:
     tagged(response, plan.revision)
-    return [service.hazard_out(h) for h in plan.hazards]
+    return [hazard_out(h) for h in plan.hazards]
 
 
 @router.post("", status_code=201, responses=LOCATED)
@@ -22,14 +23,14 @@ def add_hazard(plan: ScientistPlan, terrain: PlanTerrain, data: HazardIn, db: Db
     hazard, event = service.add_hazard(db, plan, terrain, data, based_on(header, data.revision), user)
     notify.after_commit(event)
     located(response, f"/api/plans/{plan.id}/hazards/{hazard.id}")
-    return HazardWrite(hazard=service.hazard_out(hazard), revision=plan.revision)
+    return HazardWrite(hazard=hazard_out(hazard), revision=plan.revision)
 
 
 @router.get("/{hazard_id:int}", responses=VERSIONED)  # int: .../hazards/import is not a hazard id
 def get_hazard(plan: PlanDep, hazard_id: int, db: DbSession, response: Response) -> Hazard:
     hazard = store.get_hazard(db, plan, hazard_id)
     tagged(response, hazard.version)
-    return service.hazard_out(hazard)
+    return hazard_out(hazard)
 
 
 @router.put("/{hazard_id:int}")
@@ -38,7 +39,7 @@ def update_hazard(plan: ScientistPlan, terrain: PlanTerrain, hazard_id: int, dat
     hazard, event = service.update_hazard(db, plan, terrain, hazard_id, data, based_on(header, data.revision),
                                           user)
     notify.after_commit(event)
-    return HazardWrite(hazard=service.hazard_out(hazard), revision=plan.revision)
+    return HazardWrite(hazard=hazard_out(hazard), revision=plan.revision)
 
 
 @router.delete("/{hazard_id:int}")

@@ -5,7 +5,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from ...plans import history
 from ...plans.schema import JsonInt, Plan
-from ...plans.service import plan_out
+from ...plans.presentation import plan_out
 from ...plans.state import PlanState
 from ..deps import CurrentUser, DbSession, IfMatch, Notify, PlanDep, PlannerPlan, PlanTerrain, Runner
 from ..encoded import ARROW_TOO, encoded_json

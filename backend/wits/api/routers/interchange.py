@@ -6,6 +6,7 @@ from ...errors import InputError
 from ...interchange import PlanDocument
 from ...interchange.rows import MAX_FILE_BYTES
 from ...plans import interchange, service
+from ...plans.presentation import hazard_out, plan_out
 from ...plans.schema import ImportResult, Plan
 from ...storage import plans as store
 from ..resource_headers import LOCATED, located
@@ -42,7 +43,7 @@ def import_plan(data: Annotated[bytes, Depends(_raw_body)], db: DbSession, user:
     """A new plan from a plan file (the body, as exported), on the terrain it names; bad rows: 422 ``bad_rows``."""
     plan = interchange.import_plan(db, data, lambda terrain_id: runner.terrain(db, terrain_id), user)
     located(response, f"/api/plans/{plan.id}")
-    return service.plan_out(plan)
+    return plan_out(plan)
 
 
 def _read(upload: UploadFile) -> bytes:
@@ -61,7 +62,7 @@ def import_hazards(plan: ScientistPlan, terrain: PlanTerrain, file: Annotated[Up
                                               based_on(header, revision), user)
     notify.after_commit(event)
     return ImportResult(revision=plan.revision, plan_id=plan.id, count=len(added),
-                        hazards=[service.hazard_out(h) for h in added])
+                        hazards=[hazard_out(h) for h in added])
 
 
 @router.put("/api/plans/{plan_id}/waypoints/import")

@@ -4,6 +4,7 @@ from fastapi import APIRouter, Request, Response
 from pydantic import BaseModel, ConfigDict
 
 from ...plans import service
+from ...plans.presentation import plan_out
 from ...plans.payloads import Member, MemberRemoved, PlanDeleted, Waypoints
 from ...plans.schema import Change, Plan, PlanCreate, PlanUpdate, WaypointsIn
 from ...plans.state import PlanState
@@ -18,12 +19,12 @@ router = APIRouter(prefix="/api/plans", tags=["plans"])
 
 @router.get("")
 def list_plans(db: DbSession, _user: Viewer) -> list[Plan]:
-    return [service.plan_out(p) for p in store.list_plans(db)]
+    return [plan_out(p) for p in store.list_plans(db)]
 
 
 @router.post("", status_code=201, responses=LOCATED)
 def create_plan(data: PlanCreate, db: DbSession, user: Planner, response: Response) -> Plan:
-    plan = service.plan_out(service.create_plan(db, data, user))
+    plan = plan_out(service.create_plan(db, data, user))
     located(response, f"/api/plans/{plan.id}")
     return plan
 
@@ -31,14 +32,14 @@ def create_plan(data: PlanCreate, db: DbSession, user: Planner, response: Respon
 @router.get("/{plan_id:int}", responses=VERSIONED)  # int: /api/plans/import is not a plan id
 def get_plan(plan: PlanDep, response: Response) -> Plan:
     tagged(response, plan.revision)
-    return service.plan_out(plan)
+    return plan_out(plan)
 
 
 @router.patch("/{plan_id:int}")
 def update_plan(plan: PlannerPlan, data: PlanUpdate, db: DbSession, user: CurrentUser, header: IfMatch,
                 notify: Notify) -> Plan:
     notify.after_commit(service.update_plan(db, plan, data, based_on(header, data.revision), user))
-    return service.plan_out(plan)
+    return plan_out(plan)
 
 
 @router.delete("/{plan_id:int}")
