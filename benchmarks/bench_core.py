@@ -2,6 +2,8 @@
 
 - solve_poses (small_angle and exact): 1,000,000 poses along a path on a 2048 x 2048 DEM,
   along a 25-waypoint route, against a naive per-pose Python loop through the same public API (timed on fewer poses).
+- the small-angle kernel against a plain C loop of the same per-pose work (``wits.rover.c_loop``, compiled
+  here with ``cc -O2``, called through ctypes on the same arrays, one thread; outputs checked equal first).
 - classification of 100,000 samples against 10,000 hazards (heights filled from the terrain, the
   index, the margins and the classes), against a plain ``cKDTree`` build and ``query(k=1)`` of the
   same samples (target: at most 2x) and a brute-force numpy computation over every sample-hazard
@@ -16,6 +18,10 @@ import time
 import numpy as np
 
 import wits
+from wits.rover.c_loop import compile_c_loop
+from wits.rover.linkage import pack
+from wits.rover.poses import kernel_args
+from wits.rover.small_angle import solve_small_angle
 from wits.traverse.hazards import FilledHazards, HazardIndex
 from wits.traverse.path import sample_path
 from wits.traverse.result import classify
@@ -60,6 +66,34 @@ def bench_poses(terrain, rover, size):
           f"  -> vectorised is {rate / naive_rate:,.0f}x faster")
     print(f"solve_poses exact       : {n_exact / med_exact / 1e6:6.2f} M poses/s  (median of 3 runs of {n_exact:,}; "
           f"{med_exact / n_exact * n / med:.1f}x the small-angle time per pose)")
+    bench_c_loop(terrain, rover, x, y, h)
+
+
+def bench_c_loop(terrain, rover, x, y, h, rounds=7):
+    """The numba kernel and the plain C loop on the same arrays, alternating; M poses/s medians and their ratio."""
+    n = x.size
+    args = kernel_args(terrain, rover, pack(rover), x, y, np.radians(h))
+    c_loop = compile_c_loop()  # cc -O2 into a temporary directory
+    outs = [(np.empty((9, n)), np.empty((n, 6)), np.zeros(n, np.uint8)) for _ in range(2)]
+    solve_small_angle(*args, *outs[0])
+    c_loop(*args, *outs[1])
+    for a, b in zip(*outs):
+        a, b = a.astype(float), b.astype(float)
+        assert np.array_equal(np.isnan(a), np.isnan(b)), "C loop and kernel disagree on which poses have numbers"
+        diff = np.abs(a - b)[~np.isnan(a)]
+        assert diff.size == 0 or diff.max() <= 1e-9, f"C loop and kernel differ by {diff.max():.3g}"
+    times = {"numba": [], "C": []}
+    for r in range(rounds):  # alternate, so that both see the same machine
+        for name, fn in (("numba", solve_small_angle), ("C", c_loop))[:: 1 if r % 2 == 0 else -1]:
+            t0 = time.perf_counter()
+            fn(*args, *outs[0])
+            times[name].append(time.perf_counter() - t0)
+    nb_rate, c_rate = (n / statistics.median(times[k]) for k in ("numba", "C"))
+    pairs = statistics.median(c / t for c, t in zip(times["C"], times["numba"]))
+    print(f"small_angle kernel      : {nb_rate / 1e6:6.2f} M poses/s  "
+          f"(numba, one thread, median of {rounds} runs of {n:,})")
+    print(f"  baseline plain C loop : {c_rate / 1e6:6.2f} M poses/s  (cc -O2, same arrays, outputs equal to 1e-9)"
+          f"  -> kernel at {nb_rate / c_rate:.2f}x the C loop (per-run pairs {pairs:.2f}x; target >= 1.0x)")
 
 
 def bench_classification(terrain, size, rng):

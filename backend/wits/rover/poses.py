@@ -101,15 +101,25 @@ def _reach(rover: RoverGeometry) -> float:
     return float(np.hypot(max(abs(fx0), abs(fx1), abs(b.x_min), abs(b.x_max)), max(fy, b.y_half)))
 
 
-def _solve(kernel, terrain, rover, k, xs, ys, hs, block, wheel_z, flags):
+def kernel_args(terrain, rover, k, xs, ys, hs) -> tuple:
+    """The input arguments of the pose kernels for ``rover`` (packed as ``k``) on ``terrain``.
+
+    ``hs`` are headings in radians; the outputs ``(out, wheel_z, flags)``
+    follow these. ``benchmarks/bench_core.py`` hands the same tuple to the C
+    loop of :mod:`wits.rover.c_loop`.
+    """
     cell = min(terrain.resolution)
     zmax = terrain.local_max(belly_window(belly_spacing(rover), cell))
     # Steps within one wheel radius; on a DEM coarser than that, the change to
     # the next cell scaled down to one radius (all a coarse grid can tell).
     relief = terrain.local_relief(2 * math.ceil(rover.wheel_radius / cell) + 1,
                                   scale=min(1.0, rover.wheel_radius / cell))
-    kernel(terrain.z, zmax, relief, terrain.origin[0], terrain.origin[1], *terrain.resolution, xs, ys, hs,
-           k.geometry, k.belly_x, k.belly_y, k.belly_z, k.limits, block, wheel_z, flags)
+    return (terrain.z, zmax, relief, terrain.origin[0], terrain.origin[1], *terrain.resolution, xs, ys, hs,
+            k.geometry, k.belly_x, k.belly_y, k.belly_z, k.limits)
+
+
+def _solve(kernel, terrain, rover, k, xs, ys, hs, block, wheel_z, flags):
+    kernel(*kernel_args(terrain, rover, k, xs, ys, hs), block, wheel_z, flags)
 
 
 def solve_poses(terrain: Terrain, rover: RoverGeometry, x, y, heading_deg, mode: str = "exact") -> Poses:
