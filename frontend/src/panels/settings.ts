@@ -22,6 +22,7 @@ export function mountSettings(root: HTMLElement, ctx: PlanContext): Panel {
     rover: field("Rover preset", rover),
     mode: field("Solver", mode),
   };
+  fields.rover.row.classList.add("stacked"); // a preset's name is longer than the other fields' values
   const apply = el("button", { type: "submit" }, "Apply settings");
   const form = el("form", { class: "card", "aria-label": "Settings", novalidate: "" }, el("h3", {}, "Settings"),
     ...Object.values(fields).map((f) => f.row), apply);
@@ -37,7 +38,7 @@ export function mountSettings(root: HTMLElement, ctx: PlanContext): Panel {
     mode.value = plan.settings.mode;
   };
   void api.rovers().then((list) => {
-    rover.replaceChildren(...list.map((r) => el("option", { value: r.key }, `${r.name} (${r.key})`)));
+    rover.replaceChildren(...list.map((r) => el("option", { value: r.key, title: r.key }, r.name)));
     show();
   });
 

@@ -2,12 +2,15 @@
 // from behind, over the ground profile under its wheels, with the pitch, roll, rocker and bogie
 // angles labelled; a label whose limit the pose exceeds is red. An inset over the 3D view (same
 // clock, same store), drawn as SVG: it is a diagram, so it needs no WebGL. It can be folded away to
-// its button, for the part of the scene it covers (and the frames it costs the 3D view).
+// its button, for the part of the scene it covers (and the frames it costs the 3D view). It sits in
+// the lower left, or the lower right while the rover is drawn under the left (placement.ts: the 3D
+// view tells where the rover is with a "wits:rover-on-screen" event, in client pixels).
 import type { RoverGeometry } from "../../api/client";
 import type { PlanContext } from "../../state/context";
 import { type Pose, poseAt } from "../../state/samples";
 import { el, Panel } from "../../ui/dom";
 import { backView, groundAt, LIMIT_OF, sideView, type XZ } from "./linkage";
+import { insetSide, type Side, startsFolded } from "./placement";
 
 const NS = "http://www.w3.org/2000/svg";
 const svg = (tag: string, attrs: Record<string, string | number>, ...children: Node[]) => {
@@ -29,12 +32,33 @@ export function mountCloseup(root: HTMLElement, { store, playback }: PlanContext
   const section = el("section", { class: "closeup", "aria-label": "Rover close-up", "data-testid": "rover-closeup" },
     fold, body);
   root.append(section);
-  fold.addEventListener("click", () => {
-    const open = fold.getAttribute("aria-expanded") !== "true";
+  let corner: Side = "left";
+  let rover: { x: number; y: number } | null = null;
+  const place = () => {
+    if (section.hidden) return;
+    const b = section.getBoundingClientRect(), v = root.getBoundingClientRect();
+    const next = insetSide(corner, b, v, rover);
+    if (next !== corner) { corner = next; section.classList.toggle("right", corner === "right"); }
+  };
+  const onRover = (e: Event) => {
+    const at = (e as CustomEvent<{ x: number; y: number } | null>).detail;
+    const canvas = (e.target as HTMLElement).querySelector("canvas")?.getBoundingClientRect();
+    rover = at && canvas ? { x: canvas.left + at.x, y: canvas.top + at.y } : null;
+    place();
+  };
+  root.addEventListener("wits:rover-on-screen", onRover);
+  const setOpen = (open: boolean) => {
     fold.setAttribute("aria-expanded", String(open));
     fold.textContent = open ? "Hide close-up" : "Show close-up";
     body.hidden = !open;
-    if (open) render();
+  };
+  // In a low 3D view (1280 x 720) the inset would cover half of it, the path with it: it starts folded.
+  let chosen = false;
+  fold.addEventListener("click", () => {
+    chosen = true;
+    setOpen(body.hidden);
+    if (!body.hidden) render();
+    place();
   });
 
   const render = () => {
@@ -42,6 +66,7 @@ export function mountCloseup(root: HTMLElement, { store, playback }: PlanContext
     const columns = view?.simulation?.samples;
     const pose = columns ? poseAt(columns, playback.get().s) : null;
     section.hidden = !pose || !view?.rover;
+    if (!section.hidden && !chosen) { chosen = true; setOpen(!startsFolded(root.clientHeight)); }
     if (!pose || !view?.rover || body.hidden) return; // folded: nothing to draw
     const g = view.rover;
     // The ground under the left wheels along the heading, and across under the middle axles (seen from
@@ -50,11 +75,13 @@ export function mountCloseup(root: HTMLElement, { store, playback }: PlanContext
     draw(side, g, sideView(g, pose), (u) => ground(u, g.wheels.front.y), "side");
     draw(back, g, backView(g, pose), (u) => ground(0, -u), "back");
     labels.replaceChildren(...label(pose));
+    place();
   };
   const unsubscribeStore = store.subscribe(render);
   const unsubscribeClock = playback.subscribe(render);
   render();
-  return { dispose: () => { unsubscribeStore(); unsubscribeClock(); section.remove(); } };
+  return { dispose: () => { unsubscribeStore(); unsubscribeClock(); root.removeEventListener("wits:rover-on-screen", onRover);
+    section.remove(); } };
 }
 
 /** One drawing: the ground profile, then the body, links and wheels, fitted to the rover's size. */

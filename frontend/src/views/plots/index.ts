@@ -11,24 +11,34 @@ export function mountPlots(root: HTMLElement, { store, playback }: PlanContext):
   const holder = el("div", { class: "plots-holder" });
   const empty = el("p", {}, "The plots appear once the path has two waypoints.");
   const section = el("section", { "aria-label": "Angle plots", class: "card plots", "data-ready": "false" },
-    el("h3", {}, "Angle plots"), empty, holder);
+    el("h3", { class: "visually-hidden" }, "Angle plots"), empty, holder); // each chart has its caption
   root.append(section);
   let charts: uPlot[] = [];
   let shown: unknown;
 
   // The charts fill the holder, whose size the page's layout fixes: the bottom row never grows with
-  // them, so the views above keep their size and scale (a click lands where it was aimed).
+  // them, so the views above keep their size and scale (a click lands where it was aimed). Each
+  // chart has the height its caption (title and legend, one line where it fits) leaves; at least
+  // MIN_HEIGHT, for ticks on both axes (the card scrolls to them where the row is lower).
+  // Both charts have the height of the one with the taller caption, side by side.
   const size = () => {
     const box = holder.getBoundingClientRect();
-    return { width: Math.max(200, Math.floor(box.width / 2) - 8), height: Math.max(110, Math.floor(box.height) - 52) };
+    const caption = Math.max(0, ...[...holder.querySelectorAll("figcaption")].map((c) => c.getBoundingClientRect().height));
+    return { width: Math.max(200, Math.floor(box.width / 2) - 8),
+      height: Math.max(MIN_HEIGHT, Math.floor(box.height - caption) - 4) };
   };
   const build = (spec: PlotSpec): uPlot => {
+    const caption = captionOf(spec);
+    const box = el("figure", { class: "plot" }, caption);
+    holder.append(box);
+    const axis = { stroke: "#c8b8ac", grid: { stroke: "#3a2c25" }, font: "11px system-ui, sans-serif", ticks: { size: 4 } };
     const opts: uPlot.Options = {
-      title: `${spec.title} (${spec.unit}) against distance (m)`, ...size(),
+      ...size(),
       scales: { x: { time: false }, y: spec.yMax === undefined ? {} : { range: (_u, min, max) =>
         [Math.min(min, 0), Math.min(Math.max(max, 0.1), spec.yMax!)] as uPlot.Range.MinMax } },
-      axes: [{ stroke: "#c8b8ac", grid: { stroke: "#3a2c25" }, size: 30 },
-        { stroke: "#c8b8ac", grid: { stroke: "#3a2c25" } }],
+      // Tick labels at least 40 px apart along x and 22 px up y: three or more on each axis.
+      axes: [{ ...axis, size: 26, space: 40, values: (_u, ticks) => ticks.map((t) => `${t} m`) },
+        { ...axis, size: 40, space: 22 }],
       series: [{ label: "s (m)" }, ...spec.series.map((s) => ({
         label: s.label, stroke: s.colour, width: s.dash ? 1 : 1.5, dash: s.dash, points: { show: false },
       }))],
@@ -36,10 +46,7 @@ export function mountPlots(root: HTMLElement, { store, playback }: PlanContext):
       cursor: { drag: { x: false, y: false } },
       hooks: { draw: [(u: uPlot) => drawPlayhead(u, playback.get().s)] },
     };
-    const box = el("figure", { class: "plot" });
-    holder.append(box);
     const chart = new uPlot(opts, [spec.x, ...spec.series.map((s) => s.values)] as uPlot.AlignedData, box);
-    box.append(legendOf(spec));
     chart.over.addEventListener("click", () => {
       const left = chart.cursor.left;
       if (left !== undefined && left >= 0) playback.seek(chart.posToVal(left, "x"));
@@ -59,6 +66,7 @@ export function mountPlots(root: HTMLElement, { store, playback }: PlanContext):
     empty.hidden = Boolean(sim?.samples);
     if (!view || !sim?.samples) return;
     charts = plotSpecs(sim, view.rover, view.plan.settings).map(build);
+    for (const c of charts) c.setSize(size()); // the first was sized before the second's caption
     section.dataset.ready = "true";
   };
   const unsubscribeStore = store.subscribe(render);
@@ -91,10 +99,13 @@ function drawPlayhead(u: uPlot, s: number): void {
   ctx.restore();
 }
 
-/** The chart's series as one line of swatches; the dashed limit lines are a single "limits" entry. */
-function legendOf(spec: PlotSpec): HTMLElement {
+const MIN_HEIGHT = 130; // px of chart (plotting area and x axis): three ticks up the y axis
+
+/** The chart's title, then its series as swatches; the dashed limit lines are a single "limits" entry. */
+function captionOf(spec: PlotSpec): HTMLElement {
   const items = spec.series.filter((s) => !s.dash).map((s) =>
     el("li", {}, el("span", { class: "swatch", style: `background:${s.colour}` }), s.label));
-  if (spec.series.some((s) => s.dash)) items.push(el("li", {}, el("span", { class: "swatch dashed" }), "limits (dashed)"));
-  return el("ul", { class: "legend plot-legend", "aria-label": `${spec.title} legend` }, ...items);
+  if (spec.series.some((s) => s.dash)) items.push(el("li", {}, el("span", { class: "swatch dashed" }), "limits"));
+  return el("figcaption", {}, el("b", {}, `${spec.title} (${spec.unit})`),
+    el("ul", { class: "legend plot-legend", "aria-label": `${spec.title} legend` }, ...items));
 }

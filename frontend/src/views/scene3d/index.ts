@@ -11,6 +11,8 @@ import { DrapeThrottle, FrameRequests, heightsArrived, isReady } from "./changes
 import { SceneGround, worldFrame } from "./ground";
 import { disposeTree, Drapes } from "./overlays";
 import { RoverRig } from "./roverRig";
+import { ribbonWidth, routeBox } from "./framing";
+import { roverOnScreen } from "./roverRig";
 import { createStage, fitStage, frameTerrain, pickHazards } from "./stage";
 
 export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanContext): Panel {
@@ -31,11 +33,11 @@ export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanCo
   const requestRender = () => frames.request();
   const ground = new SceneGround(api, view.terrain, origin, scene, () => view.heights, {
     changed: () => requestRender(),
-    coarseLoaded: () => { followCamera(); sync(true); },
+    coarseLoaded: () => { frame(); followCamera(); sync(true); },
     failed: () => wrap.append(el("p", { class: "problem" }, "The terrain heights cannot be loaded.")),
   });
-  // Wide enough to read at the framed zoom (about 2 px a metre on a 100 m terrain in a 500 px view).
-  const drapes = new Drapes(scene, origin, Math.max(0.5, size / 120));
+  // The ribbon is the rover's swath; the framing puts the route at a scale where it reads.
+  const drapes = new Drapes(scene, origin, ribbonWidth(view.rover));
   const rover = new RoverRig(stage, origin);
   const drape = new DrapeThrottle();
   let drawn = 0, drapeTimer = 0;
@@ -66,6 +68,7 @@ export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanCo
     followCamera();
     renderer.render(scene, camera);
     wrap.dataset.frames = String(++drawn);
+    tellRoverOnScreen();
     wrap.dataset.relief = ground.lit ? "vertex" : "image"; // who shades the relief (relief.ts)
     if (ground.chunked) {
       wrap.dataset.triangles = String(renderer.info.render.triangles); // drawn in this frame
@@ -76,6 +79,17 @@ export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanCo
       wrap.dataset.ready = "true";
       performance.mark("wits:scene-first-frame");
     }
+  }
+
+  /** Where the rover is drawn, for what lies over the view (the close-up moves out of its way). */
+  let roverPx = "";
+  function tellRoverOnScreen(): void {
+    const at = rover.model && rover.shown ? roverOnScreen(rover.model.root.position, camera, renderer.domElement) : null;
+    const key = at ? `${Math.round(at.x)},${Math.round(at.y)}` : "";
+    if (key === roverPx) return;
+    roverPx = key;
+    wrap.dataset.roverPx = key; // CSS pixels in the canvas
+    wrap.dispatchEvent(new CustomEvent("wits:rover-on-screen", { bubbles: true, detail: at }));
   }
 
   shade.hidden = !ground.shadable; // a hillshade carries its own shading
@@ -97,9 +111,19 @@ export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanCo
   controls.addEventListener("start", () => { moved = true; });
   const relief = (() => { const zr = (view.terrain.info as { z_range?: [number, number] }).z_range;
     return zr ? zr[1] - zr[0] : 0; })();
+  // With a route, at the route (framing.ts): framed again when the route's box changes, until then.
+  let framedBox = "";
+  const frame = (force = false) => {
+    const box = routeBox(view.waypoints, origin, (x, y) => (ground.coarse ? ground.heightAt(x, y) : null));
+    const key = JSON.stringify(box);
+    if (moved || rover.engaged || (!force && key === framedBox)) return;
+    framedBox = key;
+    frameTerrain(stage, size, relief, box);
+    requestRender();
+  };
   const observer = new ResizeObserver(() => {
     fitStage(stage, wrap);
-    if (!moved && !rover.engaged) frameTerrain(stage, size, relief);
+    frame(true);
     requestRender();
   });
   observer.observe(wrap);
@@ -108,6 +132,8 @@ export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanCo
     if (!state.view) return;
     const arrived = heightsArrived(view.heights, state.view.heights);
     view = state.view;
+    drapes.width = ribbonWidth(view.rover);
+    frame();
     loadRover();
     if (arrived) { ground.setFine(view.heights!); followCamera(); }
     sync(arrived); // re-drape the path and hazards on the finer surface
@@ -118,7 +144,7 @@ export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanCo
   });
   loadRover();
   fitStage(stage, wrap);
-  frameTerrain(stage, size, relief);
+  frame(true);
   requestRender();
   return {
     dispose: () => {

@@ -53,16 +53,17 @@ export type HazardShape = components["schemas"]["SimulatedHazard"] & { id?: numb
 
 /**
  * One group holding every hazard: a translucent yellow cylinder of its radius from the ground up to
- * its height (a flat disc would vanish into the terrain it lies on), with its circle drawn on the
- * ground and a rim on top.
+ * its height (a flat disc would vanish into the terrain it lies on), with its disc drawn on the
+ * ground and a solid rim ``line`` metres wide inside its radius at the foot and on top (a thin
+ * rim breaks into dots at a few pixels a metre; the outer edge is the radius, as stored).
  */
-export function hazardGroup(hazards: HazardShape[], groundAt: Ground, origin: THREE.Vector3): THREE.Group {
+export function hazardGroup(hazards: HazardShape[], groundAt: Ground, origin: THREE.Vector3, line = 0.1): THREE.Group {
   const group = new THREE.Group();
   group.name = "hazards";
   const wall = new THREE.MeshBasicMaterial({ color: 0xffdc00, transparent: true, opacity: 0.3, side: THREE.DoubleSide,
     depthWrite: false });
   const rim = new THREE.MeshBasicMaterial({ color: 0xffdc00, side: THREE.DoubleSide });
-  const faint = new THREE.MeshBasicMaterial({ color: 0xffdc00, transparent: true, opacity: 0.12, side: THREE.DoubleSide,
+  const faint = new THREE.MeshBasicMaterial({ color: 0xffdc00, transparent: true, opacity: 0.4, side: THREE.DoubleSide,
     depthWrite: false });
   for (const h of hazards) {
     const ground = groundAt(h.x, h.y);
@@ -77,7 +78,8 @@ export function hazardGroup(hazards: HazardShape[], groundAt: Ground, origin: TH
     const floor = new THREE.Mesh(new THREE.CircleGeometry(h.radius, 48), faint); // the circle on the ground
     floor.position.set(h.x - origin.x, h.y - origin.y, base + 0.02);
     floor.userData.hazardId = h.id;
-    const ring = new THREE.TorusGeometry(h.radius, Math.max(0.02, h.radius * 0.02), 6, 48); // both rims
+    const tube = Math.min(h.radius / 3, Math.max(line, h.radius * 0.06)) / 2;
+    const ring = new THREE.TorusGeometry(h.radius - tube, tube, 6, 48); // both rims
     const groundRing = new THREE.Mesh(ring, rim);
     groundRing.position.set(h.x - origin.x, h.y - origin.y, base + 0.02);
     const topRing = new THREE.Mesh(ring, rim);
@@ -102,21 +104,24 @@ export class Drapes {
   path: THREE.Mesh | null = null;
   hazards: THREE.Group | null = null;
   private built: Built | null = null;
+  private builtWidth = 0;
 
-  constructor(private scene: THREE.Scene, private origin: THREE.Vector3, private ribbonWidth: number) {}
+  /** ``width``: the ribbon's, in metres (the hazards' rims are a quarter of it). */
+  constructor(private scene: THREE.Scene, private origin: THREE.Vector3, public width: number) {}
 
   /** Bring the overlays to ``view`` on ``ground``; ``redrape``: the ground changed. True when anything was rebuilt. */
   sync(view: Built, ground: Ground, redrape: boolean): boolean {
-    const rebuild = rebuildFor(this.built, view, redrape);
+    const rebuild = rebuildFor(this.built, view, redrape || this.width !== this.builtWidth);
     this.built = { simulation: view.simulation, hazards: view.hazards };
+    this.builtWidth = this.width;
     if (rebuild.path) {
       if (this.path) { this.scene.remove(this.path); disposeTree(this.path); this.path = null; }
-      this.path = view.simulation ? pathRibbon(view.simulation, ground, this.origin, this.ribbonWidth) : null;
+      this.path = view.simulation ? pathRibbon(view.simulation, ground, this.origin, this.width) : null;
       if (this.path) this.scene.add(this.path);
     }
     if (rebuild.hazards) {
       if (this.hazards) { this.scene.remove(this.hazards); disposeTree(this.hazards); }
-      this.hazards = hazardGroup(view.hazards, ground, this.origin);
+      this.hazards = hazardGroup(view.hazards, ground, this.origin, this.width / 4);
       this.scene.add(this.hazards);
     }
     return rebuild.path || rebuild.hazards;

@@ -3,7 +3,7 @@
 // the user can still orbit around the rover. Following is on by default: the camera joins the rover
 // when the drive is played (before that the view shows the whole terrain), or at once when the user
 // turns it on.
-import type * as THREE from "three";
+import * as THREE from "three";
 import type { RoverGeometry } from "../../api/client";
 import type { Pose } from "../../state/samples";
 import { behindRover } from "./changes";
@@ -87,4 +87,12 @@ export class RoverRig {
     this.model.dispose();
     this.model = null;
   }
+}
+
+/** ``at`` (the shifted world) in CSS pixels of ``canvas`` through ``camera``, or null outside the frame. */
+export function roverOnScreen(at: THREE.Vector3, camera: THREE.Camera, canvas: HTMLCanvasElement): { x: number; y: number } | null {
+  const p = at.clone().project(camera);
+  if (Math.abs(p.x) > 1 || Math.abs(p.y) > 1 || Math.abs(p.z) > 1) return null;
+  const r = canvas.getBoundingClientRect();
+  return { x: ((p.x + 1) / 2) * r.width, y: ((1 - p.y) / 2) * r.height };
 }

@@ -5,6 +5,7 @@ import * as THREE from "three";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
 import type { Hazard } from "../../api/client";
 import { isClick } from "./changes";
+import { type Box, framing } from "./framing";
 
 export interface Stage {
   renderer: THREE.WebGLRenderer;
@@ -44,34 +45,13 @@ export function createStage(wrap: HTMLElement, size: number): Stage | null {
   return { renderer, scene, camera, controls };
 }
 
-/**
- * Frame the terrain: the camera looks at its centre from the south, ``ELEVATION_DEG`` above the
- * horizon, from the distance at which the terrain's far edge (at its highest) is just inside the top
- * of the frame: the picture is terrain to its top row, not sky (the seed's view was half sky); the
- * near corners may fall outside, and the user zooms out for them. ``size`` and ``relief`` in metres.
- */
-export function frameTerrain({ camera, controls }: Stage, size: number, relief: number): void {
-  const up = THREE.MathUtils.degToRad(ELEVATION_DEG);
-  const dir = new THREE.Vector3(0, -Math.cos(up), Math.sin(up));
-  const farEdge = [-size / 2, size / 2].map((x) => new THREE.Vector3(x, size / 2, relief));
-  const top = (d: number) => {
-    camera.position.copy(dir).multiplyScalar(d);
-    camera.lookAt(0, 0, 0);
-    camera.updateMatrixWorld();
-    return Math.max(...farEdge.map((p) => p.clone().project(camera).y));
-  };
-  // Coming closer lifts the far edge in the frame: the closest distance that keeps it below the top.
-  let near = size * 0.2, far = size * 6;
-  for (let i = 0; i < 32; i++) {
-    const mid = (near + far) / 2;
-    if (top(mid) > 0.97) near = mid; else far = mid;
-  }
-  top(far);
-  controls.target.set(0, 0, 0);
+/** Put the camera where ``framing`` (framing.ts) frames the terrain of ``size`` and ``relief`` and the route's box. */
+export function frameTerrain({ camera, controls }: Stage, size: number, relief: number, route: Box | null): void {
+  const { position, target } = framing(camera, size, relief, route);
+  camera.position.copy(position);
+  controls.target.copy(target);
   controls.update();
 }
-
-const ELEVATION_DEG = 60;
 
 /** Size the canvas to ``wrap`` (at least 160 px a side) and the camera's aspect to it. */
 export function fitStage({ renderer, camera }: Stage, wrap: HTMLElement): void {
