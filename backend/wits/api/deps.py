@@ -1,31 +1,39 @@
-"""Named dependencies: the database session, live notices, the current user, role checks, the plan, its
-terrain, the plan runner, the revision."""
+"""Named dependencies: the database session, what its commit sets off (live notices, the job runner),
+the current user, role checks, the plan, its terrain, the plan runner, the revision, and the parts of
+the application a route uses (its settings and data directory, the image cache, the event socket's
+services). Routes read ``app.state`` only through these."""
 from __future__ import annotations
 
+from pathlib import Path as FilePath
 from typing import Annotated
 
-from fastapi import Depends, Header, Path, Request
-from sqlalchemy.orm import Session
+from fastapi import Depends, Header, Path, Request, WebSocket
+from sqlalchemy.orm import Session, sessionmaker
 
 from ..accounts import at_least
 from ..accounts.throttle import LoginLimits
 from ..errors import AuthError, ForbiddenError, InputError
 from ..plans.basis import TAG, Basis, combined
 from ..plans.running import PlanRunner
+from ..settings import Settings
 from ..storage import accounts as users
 from ..storage import read_snapshot
 from ..storage.notify import changed_accounts
 from ..storage import plans as store
 from ..storage.models import PlanRecord, User
 from ..terrain import Terrain
+from .images import ImageCache
+from .startup import Startup
 
 
 class LiveNotices:
-    """The plans whose live subscribers a request wakes, once its transaction has committed.
+    """What a request sets off once its transaction has committed: the plans whose live subscribers it
+    wakes, and the job runner when it queued a job.
 
-    A route hands it the event its write logged (``notify.after_commit(event)``); the
-    database session dependency wakes the plan's sockets in this process only after a
-    successful commit, so nobody is woken for a write that was rolled back.
+    A route hands it the event its write logged (``notify.after_commit(event)``), or says it queued a
+    job (``notify.job_queued()``); the database session dependency wakes the plan's sockets and the
+    runner in this process only after a successful commit, so nobody is woken for a write that was
+    rolled back, and no runner looks for a job before it is there.
 
     Examples
     --------
@@ -36,10 +44,15 @@ class LiveNotices:
 
     def __init__(self):
         self.plan_ids: list[int] = []
+        self.jobs = False
 
     def after_commit(self, event) -> None:
         """Wake the subscribers of ``event.plan_id`` once the request's transaction commits."""
         self.plan_ids.append(event.plan_id)
+
+    def job_queued(self) -> None:
+        """Wake this process's job runner once the request's transaction (which stored the job) commits."""
+        self.jobs = True
 
 
 def live_notices() -> LiveNotices:
@@ -70,7 +83,7 @@ def get_db(request: Request, notify: Notify):
         request.app.state.plan_changed(plan_id)
     for user_id in accounts:  # committed: this process's sockets of the user check again (api/following.py)
         request.app.state.accounts.changed(user_id)
-    if getattr(request.state, "kick_jobs", False):  # committed: a job was queued (api/routers/jobs.py)
+    if notify.jobs:  # committed: a job was queued (api/routers/jobs.py, terrains.py)
         request.app.state.jobs.kick()
 
 
@@ -195,3 +208,62 @@ PlanTerrain = Annotated[Terrain, Depends(plan_terrain)]
 def based_on(header: Basis | None, body_revision: int | None) -> Basis | None:
     """The header wins; both given and naming different numbers is a contradiction."""
     return combined(header, body_revision)
+
+
+def app_settings(request: Request) -> Settings:
+    """The settings the application was made with (``create_app``)."""
+    return request.app.state.settings
+
+
+AppSettings = Annotated[Settings, Depends(app_settings)]
+
+
+def data_dir(settings: AppSettings) -> FilePath:
+    """The data directory: uploads, prepared tiles, caches (``WITS_DATA_DIR``)."""
+    return settings.data_dir
+
+
+DataDir = Annotated[FilePath, Depends(data_dir)]
+
+
+def session_maker(request: Request) -> sessionmaker:
+    """The maker of database sessions, for work that must commit apart from the request's own (a login's
+    failure count survives the request's rollback)."""
+    return request.app.state.sessions
+
+
+Sessions = Annotated[sessionmaker, Depends(session_maker)]
+
+
+def image_cache(request: Request) -> ImageCache:
+    """The encoded overhead images of this process (api/images.py)."""
+    return request.app.state.images
+
+
+Images = Annotated[ImageCache, Depends(image_cache)]
+
+
+class LiveServices:
+    """What a plan's event socket uses of the application: sessions, whether PostgreSQL's NOTIFY wakes
+    it (else it polls more often), the accounts it follows, its wakeups, the presence and the feeds."""
+
+    def __init__(self, state):
+        self.sessions = state.sessions
+        self.notified = state.engine.dialect.name == "postgresql"
+        self.accounts, self.wakeups = state.accounts, state.wakeups
+        self.presence, self.feeds = state.presence, state.feeds
+
+
+def live_services(websocket: WebSocket) -> LiveServices:
+    return LiveServices(websocket.app.state)
+
+
+Live = Annotated[LiveServices, Depends(live_services)]
+
+
+def startup_of(request: Request) -> Startup:
+    """The loading of the solvers at the start (``/api/health`` says ``starting`` until it is done)."""
+    return request.app.state.startup
+
+
+Starting = Annotated[Startup, Depends(startup_of)]

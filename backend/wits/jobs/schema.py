@@ -1,5 +1,5 @@
-"""What a job is, as the API takes and answers it (jobs/queue.py stores them, jobs/runner.py runs them): the kinds with their caps,
-and the job resource. No storage here: the Python client shares these models."""
+"""What a job is, as the API takes and answers it (jobs/queue.py stores them, jobs/runner.py runs
+them): the kinds with their caps, and the job resource. No storage here: the Python client shares these models."""
 from __future__ import annotations
 
 from datetime import datetime

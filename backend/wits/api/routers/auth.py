@@ -3,7 +3,7 @@ from fastapi import APIRouter, Request, Response
 from ...accounts.schema import LoggedOut, LoginIn, Session
 from ...storage import accounts as users
 from ...storage import logins
-from ..deps import SESSION_COOKIE, Attempt, CurrentUser, DbSession
+from ..deps import SESSION_COOKIE, Attempt, CurrentUser, DbSession, Sessions
 
 router = APIRouter(prefix="/api/auth", tags=["accounts"])
 
@@ -13,12 +13,12 @@ _LIMITED = {429: {"description": "too many failed logins for this user name or f
 
 
 @router.post("/login", responses=_LIMITED)
-def login(data: LoginIn, db: DbSession, request: Request, response: Response, attempt: Attempt) -> Session:
+def login(data: LoginIn, db: DbSession, sessions: Sessions, request: Request, response: Response,
+          attempt: Attempt) -> Session:
     """Browser login: sets an HttpOnly, SameSite=Strict session cookie; returns the CSRF token.
 
     Failed logins are limited per user name and per client address (docs/security.md)."""
-    user, secret, csrf = logins.log_in(db, request.app.state.sessions, data.username, data.password,
-                                       attempt.address, attempt.limits)
+    user, secret, csrf = logins.log_in(db, sessions, data.username, data.password, attempt.address, attempt.limits)
     response.set_cookie(SESSION_COOKIE, secret, httponly=True, samesite="strict", path="/",
                         secure=request.url.scheme == "https", max_age=users.SESSION_HOURS * 3600)
     return Session(username=user.username, role=user.role, csrf_token=csrf)

@@ -1,11 +1,11 @@
-from typing import Annotated, Literal
+from typing import Literal
 
-from fastapi import APIRouter, Depends, Request
+from fastapi import APIRouter
 from fastapi.responses import JSONResponse
 from pydantic import BaseModel
 
 from ... import __version__
-from ..startup import Startup
+from ..deps import Starting
 
 router = APIRouter(tags=["health"])
 
@@ -15,13 +15,9 @@ class Health(BaseModel):
     version: str
 
 
-def startup_of(request: Request) -> Startup:
-    return request.app.state.startup
-
-
 @router.get("/api/health", responses={503: {"model": Health, "description": "still starting: the solvers are "
                                             "being loaded; try again after Retry-After seconds"}})
-def health(startup: Annotated[Startup, Depends(startup_of)]) -> Health:
+def health(startup: Starting) -> Health:
     """Liveness and readiness; the only endpoint that needs no authentication. ``starting`` (503) until the
     solvers are loaded, then ``ok``."""
     if not startup.ready:

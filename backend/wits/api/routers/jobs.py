@@ -1,11 +1,11 @@
-from fastapi import APIRouter, Request, Response
+from fastapi import APIRouter, Response
 
 from ...accounts import at_least
 from ...errors import ForbiddenError
 from ...jobs import queue as jobs
 from ...storage import jobs as store
 from ...storage import plans as plans_store
-from ..deps import CurrentUser, DbSession, effective_role
+from ..deps import CurrentUser, DbSession, Notify, effective_role
 from ..resource_headers import LOCATED, located
 
 router = APIRouter(prefix="/api/jobs", tags=["jobs"])
@@ -16,7 +16,7 @@ TOO_MANY = {429: {"description": "the caller already has WITS_JOBS_PER_USER jobs
 
 
 @router.post("", status_code=202, responses={202: LOCATED[201], **TOO_MANY})
-def submit_job(data: jobs.JobIn, db: DbSession, user: CurrentUser, request: Request, response: Response) -> jobs.JobOut:
+def submit_job(data: jobs.JobIn, db: DbSession, user: CurrentUser, notify: Notify, response: Response) -> jobs.JobOut:
     """Start long work in the background: 202 with the job (``Location``: poll it for progress and the result).
 
     A user has at most ``WITS_JOBS_PER_USER`` (2) jobs queued or running (429 beyond); each kind needs
@@ -30,7 +30,7 @@ def submit_job(data: jobs.JobIn, db: DbSession, user: CurrentUser, request: Requ
         where = f" on plan {data.plan_id}" if data.kind in jobs.PLAN_KINDS else ""
         raise ForbiddenError(f"a {data.kind} job needs the {needed} role{where}; you are a {role}", field="kind")
     record = jobs.submit(db, data, user)
-    request.state.kick_jobs = True  # the runner looks once the transaction has committed (api/deps.py)
+    notify.job_queued()  # the runner looks once the transaction has committed (api/deps.py)
     located(response, f"/api/jobs/{record.id}")
     return jobs.job_out(record)
 

@@ -12,31 +12,41 @@ from ...validation import NO_NUL
 from ...storage import plans as store
 from ...storage.models import User
 from ...terrain.sources import roots_from_env
-from ..resource_headers import LOCATED, located
-from ..deps import DbSession, Planner, Runner, Viewer, require
+from ..resource_headers import LOCATED, located, not_modified
+from ..deps import AppSettings, DataDir, DbSession, Images, Notify, Planner, Runner, Viewer, require
 from ..images import png
 
 router = APIRouter(prefix="/api/terrains", tags=["terrains"])
 Admin = Annotated[User, Depends(require("admin"))]
 
 
-def _out(request: Request, db, record) -> TerrainOut:
-    return terrains_out(db, [record], request.app.state.settings.data_dir)[0]
+# A terrain's files never change, and its ETag names the record (its id and creation time), so a new
+# terrain under a reused id is a new answer: the browser may keep what it has.
+KEPT = "private, max-age=3600"
 
 
-def _prepare_later(request: Request, db, record, user) -> None:
+def _out(db, record, data_dir) -> TerrainOut:
+    return terrains_out(db, [record], data_dir)[0]
+
+
+def _prepare_later(db, record, user, notify) -> None:
     """The preparation job, stored with the record; the runner looks once both are committed."""
     queue_preparation(db, record, user.id)
-    request.state.kick_jobs = True
+    notify.job_queued()
+
+
+def _record_tag(record, what) -> str:
+    """The ETag of one answer about a terrain record (``what``: the level, the image size)."""
+    return f'"{record.id}-{int(record.created_at.timestamp() * 1e6)}-{what}"'
 
 
 @router.get("")
-def list_terrains(request: Request, db: DbSession, _user: Viewer) -> list[TerrainOut]:
-    return terrains_out(db, store.list_terrains(db), request.app.state.settings.data_dir)
+def list_terrains(db: DbSession, data_dir: DataDir, _user: Viewer) -> list[TerrainOut]:
+    return terrains_out(db, store.list_terrains(db), data_dir)
 
 
 @router.post("", status_code=201, responses=LOCATED)
-async def upload_terrain(request: Request, db: DbSession, user: Planner, response: Response,
+async def upload_terrain(db: DbSession, data_dir: DataDir, user: Planner, notify: Notify, response: Response,
                          name: Annotated[str, Form(min_length=1, max_length=200, pattern=NO_NUL)],
                          dem: Annotated[UploadFile, File()],
                          ortho: Annotated[UploadFile, File()] = None) -> TerrainOut:  # a file or none; never null
@@ -48,16 +58,16 @@ async def upload_terrain(request: Request, db: DbSession, user: Planner, respons
     already), and counted towards their limit for the jobs they start next. Poll ``GET
     /api/terrains/{id}`` until ``ready``.
     """
-    record = await run_in_threadpool(record_upload, db, request.app.state.settings.data_dir, name, dem.file,
-                                     dem.filename, ortho.file if ortho else None, ortho.filename if ortho else None,
-                                     user)
-    _prepare_later(request, db, record, user)
+    record = await run_in_threadpool(record_upload, db, data_dir, name, dem.file, dem.filename,
+                                     ortho.file if ortho else None, ortho.filename if ortho else None, user)
+    _prepare_later(db, record, user, notify)
     located(response, f"/api/terrains/{record.id}")
-    return _out(request, db, record)
+    return _out(db, record, data_dir)
 
 
 @router.post("/register", status_code=202)
-def register(data: RegisterTerrainIn, request: Request, db: DbSession, user: Admin) -> TerrainOut:
+def register(data: RegisterTerrainIn, db: DbSession, settings: AppSettings, user: Admin,
+             notify: Notify) -> TerrainOut:
     """Register a DEM (and ortho) already on the server (under ``WITS_TERRAIN_ROOTS``) or in S3.
 
     Checked now (a bad or unreachable file is a 4xx naming ``dem`` or ``ortho``, with nothing kept);
@@ -65,25 +75,24 @@ def register(data: RegisterTerrainIn, request: Request, db: DbSession, user: Adm
     with ``status: "preparing"`` and the ``job_id`` preparing it (queued whatever the caller's job
     limit, as an upload's); poll ``GET /api/terrains/{id}`` for progress until ``ready``.
     """
-    settings = request.app.state.settings
     roots = roots_from_env({"WITS_TERRAIN_ROOTS": settings.terrain_roots or ""}, settings.data_dir)
     record = register_terrain(db, settings.data_dir, roots, name=data.name, dem=data.dem, ortho=data.ortho,
                               copy=data.copy_files, user=user)
-    _prepare_later(request, db, record, user)
-    return _out(request, db, record)
+    _prepare_later(db, record, user, notify)
+    return _out(db, record, settings.data_dir)
 
 
 @router.post("/synthetic", status_code=201, responses=LOCATED)
-def create_synthetic(data: SyntheticTerrainIn, request: Request, db: DbSession, user: Planner,
+def create_synthetic(data: SyntheticTerrainIn, db: DbSession, data_dir: DataDir, user: Planner,
                      response: Response) -> TerrainOut:
-    record = create_synthetic_terrain(db, data, user, request.app.state.settings.data_dir)
+    record = create_synthetic_terrain(db, data, user, data_dir)
     located(response, f"/api/terrains/{record.id}")
-    return _out(request, db, record)
+    return _out(db, record, data_dir)
 
 
 @router.get("/{terrain_id:int}")  # int: /api/terrains/synthetic is not a terrain id
-def get_terrain(terrain_id: int, request: Request, db: DbSession, _user: Viewer) -> TerrainOut:
-    return _out(request, db, store.get_terrain(db, terrain_id))
+def get_terrain(terrain_id: int, db: DbSession, data_dir: DataDir, _user: Viewer) -> TerrainOut:
+    return _out(db, store.get_terrain(db, terrain_id), data_dir)
 
 
 @router.get("/{terrain_id}/heights", response_class=Response,
@@ -93,9 +102,9 @@ def heights(terrain_id: int, request: Request, db: DbSession, runner: Runner, _u
                                                  "X-Levels says how many there are (more: 404)")] = None) -> Response:
     """Little-endian float32 heights of one pyramid level (default: the coarsest), row 0 north; NaN = none."""
     record = store.get_terrain(db, terrain_id)
-    etag = f'"{record.id}-{int(record.created_at.timestamp() * 1e6)}-h{-1 if level is None else level}"'
-    cache = {"ETag": etag, "Cache-Control": "private, max-age=3600"}  # a terrain never changes
-    if request.headers.get("if-none-match") == etag:
+    etag = _record_tag(record, f"h{-1 if level is None else level}")
+    cache = {"ETag": etag, "Cache-Control": KEPT}
+    if not_modified(request, etag):
         return Response(status_code=304, headers=cache)
     z, where = heights_level(runner.terrain_of(record), level)
     headers = {"X-Shape": f"{z.shape[0]},{z.shape[1]}", "X-Levels": str(where["levels"]),
@@ -105,17 +114,17 @@ def heights(terrain_id: int, request: Request, db: DbSession, runner: Runner, _u
 
 
 @router.get("/{terrain_id}/image", response_class=Response, responses={200: {"content": {"image/png": {}}}})
-def image(terrain_id: int, request: Request, db: DbSession, runner: Runner, _user: Viewer,
+def image(terrain_id: int, request: Request, db: DbSession, runner: Runner, images: Images, _user: Viewer,
           max_size: Annotated[int, Query(ge=16, le=4096)] = 2048) -> Response:
     """The overhead view as PNG: the ortho if the terrain has one, else synthesized from the DEM.
 
     Encoded once per terrain and size; the browser may keep it (a terrain's files never change,
     and the ETag names the record, so a new terrain under a reused id is a new image)."""
     record = store.get_terrain(db, terrain_id)
-    etag = f'"{record.id}-{int(record.created_at.timestamp() * 1e6)}-{max_size}"'
-    headers = {"ETag": etag, "Cache-Control": "private, max-age=3600"}
-    if request.headers.get("if-none-match") == etag:
+    etag = _record_tag(record, max_size)
+    headers = {"ETag": etag, "Cache-Control": KEPT}
+    if not_modified(request, etag):
         return Response(status_code=304, headers=headers)
-    data = request.app.state.images.get(etag, lambda: png(
+    data = images.get(etag, lambda: png(
         runner.terrain_of(record).overhead_image(max_size=max_size)))
     return Response(data, media_type="image/png", headers=headers)

@@ -16,7 +16,8 @@ from ...plans.points import HeightOut, HeightsIn, HeightsOut, heights_at
 from ...terrains.schema import TileMatrixSet
 from ...storage import plans as store
 from ...terrain import tiles
-from ..deps import DbSession, Runner, Viewer
+from ..deps import DataDir, DbSession, Runner, Viewer
+from ..resource_headers import not_modified
 
 router = APIRouter(prefix="/api/terrains", tags=["tiles"])
 
@@ -29,21 +30,18 @@ NOT_READY = {409: {"description": "not_ready: the terrain's files are still bein
 CACHED = {304: {"description": "not modified (If-None-Match named this ETag)"}, **NOT_READY}
 
 
-def _version(request: Request, db, terrain_id: int, version: str):
-    return versions.prepared_version(db, request.app.state.settings.data_dir, terrain_id, version)
-
-
 def _cached(request: Request, etag: str, make, media_type: str, **headers) -> Response:
     cache = {"ETag": etag, "Cache-Control": IMMUTABLE}
-    if etag in {t.strip() for t in request.headers.get("if-none-match", "").split(",")}:
+    if not_modified(request, etag):
         return Response(status_code=304, headers=cache)
     return Response(ENCODED.get(etag, make), media_type=media_type, headers={**cache, **headers})
 
 
 @router.get("/{terrain_id}/v/{version}/tilematrixset", response_model=TileMatrixSet, responses=CACHED)
-def tilematrixset(terrain_id: int, version: str, request: Request, db: DbSession, _user: Viewer) -> Response:
+def tilematrixset(terrain_id: int, version: str, request: Request, db: DbSession, data_dir: DataDir,
+                  _user: Viewer) -> Response:
     """The terrain's OGC TileMatrixSet (JSON), in its own CRS."""
-    _meta, tms = _version(request, db, terrain_id, version)
+    _meta, tms = versions.prepared_version(db, data_dir, terrain_id, version)
     return _cached(request, f'"{version}-tms"', lambda: tms.model_dump_json(exclude_none=True).encode(),
                    "application/json")
 
@@ -51,9 +49,9 @@ def tilematrixset(terrain_id: int, version: str, request: Request, db: DbSession
 @router.get("/{terrain_id}/v/{version}/heights/{z}/{x}/{y}.f32", response_class=Response,
             responses={200: {"content": {"application/octet-stream": {}}}, **CACHED})
 def height_tile(terrain_id: int, version: str, z: TileIndex, x: TileIndex, y: TileIndex, request: Request,
-                db: DbSession, _user: Viewer) -> Response:
+                db: DbSession, data_dir: DataDir, _user: Viewer) -> Response:
     """Little-endian float32, 258 × 258: the tile's pixel centres plus a one-pixel border; NaN = none."""
-    meta, tms = _version(request, db, terrain_id, version)
+    meta, tms = versions.prepared_version(db, data_dir, terrain_id, version)
     tiles.check_tile(tms, z, x, y)
 
     def make() -> bytes:
@@ -67,10 +65,10 @@ def height_tile(terrain_id: int, version: str, z: TileIndex, x: TileIndex, y: Ti
 @router.get("/{terrain_id}/v/{version}/{layer}/{z}/{x}/{y}.{format}", response_class=Response,
             responses={200: {"content": {"image/png": {}, "image/jpeg": {}, "image/webp": {}}}, **CACHED})
 def image_tile(terrain_id: int, version: str, layer: str, z: TileIndex, x: TileIndex, y: TileIndex,
-               format: str, request: Request, db: DbSession, _user: Viewer) -> Response:
+               format: str, request: Request, db: DbSession, data_dir: DataDir, _user: Viewer) -> Response:
     """An image tile, 256²: ``layer`` one of the terrain's ``tiles.layers``; ``format`` png, jpg or webp
     (PNG and WebP transparent where the layer has no data)."""
-    meta, tms = _version(request, db, terrain_id, version)
+    meta, tms = versions.prepared_version(db, data_dir, terrain_id, version)
     if layer not in meta.get("layers", ()) or not meta.get(layer):
         raise NotFoundError(f"terrain {terrain_id} has no layer {layer[:40]!r}", field="layer")
     if format not in tiles.FORMATS:

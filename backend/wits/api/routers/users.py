@@ -10,7 +10,7 @@ from ...errors import NotFoundError
 from ...storage import accounts as users
 from ...storage import logins
 from ...storage.models import User as UserRecord
-from ..deps import SESSION_COOKIE, Attempt, CurrentUser, DbSession, require
+from ..deps import SESSION_COOKIE, Attempt, CurrentUser, DbSession, Sessions, require
 from ..resource_headers import LOCATED, located
 
 router = APIRouter(tags=["accounts"])
@@ -44,13 +44,13 @@ def change_user(username: str, data: AccountChange, db: DbSession, admin: Admin)
 @router.post("/api/me/password", responses={429: {
     "description": "too many failed logins or wrong current passwords for this user name or from this "
                    "address; the Retry-After header says when to try again"}})
-def change_my_password(data: PasswordChange, db: DbSession, user: CurrentUser, request: Request,
-                       attempt: Attempt) -> PasswordChanged:
+def change_my_password(data: PasswordChange, db: DbSession, sessions: Sessions, user: CurrentUser,
+                       request: Request, attempt: Attempt) -> PasswordChanged:
     """Change your own password (the current one is required: 422 naming ``current_password`` if wrong).
     Your browser sessions elsewhere are closed; this one stays. API tokens are not touched: revoke
     them under ``/api/me/tokens``. A wrong current password counts as a failed login, under the same
     limit (docs/security.md)."""
-    closed = logins.change_password(db, request.app.state.sessions, user, data.current_password, data.new_password,
+    closed = logins.change_password(db, sessions, user, data.current_password, data.new_password,
                                     request.cookies.get(SESSION_COOKIE), attempt.address, attempt.limits)
     return PasswordChanged(changed=True, sessions_closed=closed)
 
