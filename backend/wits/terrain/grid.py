@@ -1,4 +1,11 @@
-"""The :class:`Terrain`: a height grid in a projected, metric world frame."""
+"""The :class:`Terrain`: a height grid in a projected, metric world frame.
+
+The class is the public face: its fields, its geometry, and the height at points. The work behind its
+other methods lives in the modules named for it: making one (``constructors.py``), the surface's
+derivatives (``surface.py``), moving-window maps (``filters.py``), crops (``cropping.py``), the
+level-of-detail pyramid (``pyramid.py``) and the overhead view (``rendering.py``). They are imported
+when first used, so ``import wits`` loads neither numba nor scipy.
+"""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -6,12 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError, TerrainError
-from ..validation import finite_array, finite_float, positive_float
-
-# Olympus Mons rises 22 km; beyond 1000 km a value is a sentinel, not a height.
-MAX_HEIGHT = 1e6
-
+from . import constructors
 
 @dataclass(frozen=True, eq=False)
 class Terrain:
@@ -65,32 +67,7 @@ class Terrain:
         >>> t.shape, t.cell_size
         ((2, 2), 0.5)
         """
-        try:
-            arr = np.array(z, dtype=np.float64, copy=True)
-        except (TypeError, ValueError, OverflowError):
-            raise InputError("heights must be a regular 2-D array of numbers", field="z") from None
-        if arr.ndim != 2 or arr.shape[0] < 1 or arr.shape[1] < 1:
-            raise InputError(f"heights must be a 2-D array, got shape {arr.shape}", field="z")
-        if nodata is not None:
-            arr[arr == finite_float(nodata, "nodata")] = np.nan
-        arr[np.isinf(arr)] = np.nan
-        if not np.isfinite(arr).any():
-            raise TerrainError("the terrain has no valid cell (all nodata)", field="z")
-        worst = float(np.nanmax(np.abs(arr)))
-        if worst > MAX_HEIGHT:
-            raise InputError(f"a height of {worst:g} m is not a height (an undeclared nodata value? pass nodata=)",
-                             field="z")
-        dx, dy = _resolution(cell_size)
-        if origin is None:
-            origin = (0.0, arr.shape[0] * dy)
-        ox, oy = (float(v) for v in finite_array(origin, "origin", shape=(2,), bound=1e9))
-        return cls(
-            z=np.ascontiguousarray(arr, dtype=np.float32),
-            origin=(ox, oy),
-            resolution=(dx, dy),
-            crs=crs,
-            metadata=dict(metadata or {}),
-        )
+        return constructors.from_array(cls, z, cell_size, origin, nodata=nodata, crs=crs, metadata=metadata)
 
     @classmethod
     def open(cls, path, ortho=None, *, band: int | None = None, cache_dir=None, memory_map: bool | None = None):
@@ -111,18 +88,7 @@ class Terrain:
         >>> t.metadata["body"], t.cell_size                    # doctest: +SKIP
         ('Mars', 1.0)
         """
-        from .io import open_dem
-
-        dem = open_dem(path, band=band, cache_dir=cache_dir, memory_map=memory_map)
-        terrain = cls(z=dem.z, origin=dem.origin, resolution=dem.resolution, crs=dem.crs, metadata=dem.metadata)
-        terrain._derived["stats"] = dem.stats
-        if ortho is not None:
-            from .overhead import register_ortho
-
-            # Refuse a bad orthoimage now, not when the view is first drawn.
-            register_ortho(ortho, bounds=terrain.bounds, crs_wkt=terrain.crs, shape=(8, 8))
-            terrain.metadata["ortho"] = str(ortho)
-        return terrain
+        return constructors.from_file(cls, path, ortho, band=band, cache_dir=cache_dir, memory_map=memory_map)
 
     @classmethod
     def synthetic(cls, seed: int = 0, size_m: float = 100.0, cell_size: float = 0.1, progress=None):
@@ -138,18 +104,7 @@ class Terrain:
         >>> t.shape
         (200, 200)
         """
-        from .synthetic import generate
-
-        z, features = generate(seed=seed, size_m=size_m, cell_size=cell_size, progress=progress)
-        n = z.shape[0]
-        return cls(
-            z=np.ascontiguousarray(z, dtype=np.float32),
-            origin=(0.0, n * float(cell_size)),
-            resolution=(float(cell_size), float(cell_size)),
-            crs=None,
-            metadata={"source": f"synthetic(seed={seed}, size_m={size_m}, cell_size={cell_size})"},
-            features=features,
-        )
+        return constructors.synthetic(cls, seed, size_m, cell_size, progress)
 
     # -- geometry ---------------------------------------------------------
     @property
@@ -230,12 +185,9 @@ class Terrain:
 
     def gradient(self, x, y) -> tuple[np.ndarray, np.ndarray]:
         """``(dz/dx, dz/dy)`` by central differences one cell wide."""
-        x = np.asarray(x, dtype=np.float64)
-        y = np.asarray(y, dtype=np.float64)
-        hx, hy = self.resolution
-        gx = (self.height(x + hx, y) - self.height(x - hx, y)) / (2 * hx)
-        gy = (self.height(x, y + hy) - self.height(x, y - hy)) / (2 * hy)
-        return gx, gy
+        from .surface import gradient
+
+        return gradient(self, x, y)
 
     def slope(self, x, y) -> np.ndarray:
         """Slope angle in degrees at world points (NaN where undefined).
@@ -247,15 +199,17 @@ class Terrain:
         >>> round(float(t.slope(5.0, 5.0)), 3)
         5.711
         """
-        gx, gy = self.gradient(x, y)
-        return np.degrees(np.arctan(np.hypot(gx, gy)))
+        from .surface import slope
+
+        return slope(self, x, y)
 
     def normal(self, x, y) -> np.ndarray:
         """Unit upward surface normals, shape ``(..., 3)``."""
-        gx, gy = self.gradient(x, y)
-        n = np.stack([-gx, -gy, np.ones_like(gx)], axis=-1)
-        return n / np.linalg.norm(n, axis=-1, keepdims=True)
+        from .surface import normal
 
+        return normal(self, x, y)
+
+    # -- derived maps, crops, pyramid and view (cached in _derived) ---------
     def local_max(self, window: int) -> np.ndarray:
         """Highest height within a ``window`` x ``window`` cell square around each cell.
 
@@ -263,7 +217,9 @@ class Terrain:
         nodata stays NaN. The pose solver reads belly clearance from it, so a
         sparse belly grid still sees every rock under the belly.
         """
-        return self._filtered("max", window)
+        from .filters import local_max
+
+        return local_max(self, window)
 
     def local_relief(self, window: int, scale: float = 1.0) -> np.ndarray:
         """Largest height difference between each cell and any cell within the window.
@@ -271,27 +227,9 @@ class Terrain:
         ``scale * max(local_max - z, z - local_min)``, NaN on nodata; cached.
         The pose solver reads wheel steps from it.
         """
-        key = ("relief", max(int(window), 1), float(scale))
-        if key not in self._derived:
-            relief = self._filtered("max", window) - self.z
-            np.maximum(relief, self.z - self._filtered("min", window), out=relief)
-            if scale != 1.0:
-                relief *= np.float32(scale)
-            self._derived[key] = relief
-        return self._derived[key]
+        from .filters import local_relief
 
-    def _filtered(self, kind: str, window: int) -> np.ndarray:
-        window = max(int(window), 1)
-        key = (kind, window)
-        if key not in self._derived:
-            from scipy.ndimage import maximum_filter, minimum_filter
-
-            fill = -np.inf if kind == "max" else np.inf
-            filt = maximum_filter if kind == "max" else minimum_filter
-            out = filt(np.where(np.isnan(self.z), fill, self.z), size=window, mode="nearest")
-            out[np.isinf(out)] = np.nan
-            self._derived[key] = np.ascontiguousarray(out, dtype=np.float32)
-        return self._derived[key]
+        return local_relief(self, window, scale)
 
     def crop_around(self, x_min, y_min, x_max, y_max, align: int = 256) -> "Terrain":
         """The part of the terrain covering a box, as an in-memory terrain.
@@ -300,22 +238,9 @@ class Terrain:
         boxes share one crop (cached, four at a time) with its derived maps.
         The whole terrain comes back when the box covers it.
         """
-        (ox, oy), (dx, dy), (rows, cols) = self.origin, self.resolution, self.shape
-        c0 = max(int(np.floor((x_min - ox) / dx / align)) * align, 0)
-        c1 = min(int(np.ceil((x_max - ox) / dx / align)) * align, cols)
-        r0 = max(int(np.floor((oy - y_max) / dy / align)) * align, 0)
-        r1 = min(int(np.ceil((oy - y_min) / dy / align)) * align, rows)
-        if (r0, r1, c0, c1) == (0, rows, 0, cols):
-            return self
-        r1, c1 = max(r1, r0 + 1), max(c1, c0 + 1)
-        crops = self._derived.setdefault("crops", {})
-        key = (r0, r1, c0, c1)
-        if key not in crops:
-            if len(crops) >= 4:
-                crops.pop(next(iter(crops)))
-            crops[key] = Terrain(z=np.ascontiguousarray(self.z[r0:r1, c0:c1]), origin=(ox + c0 * dx, oy - r0 * dy),
-                                 resolution=self.resolution, crs=self.crs, metadata=self.metadata)
-        return crops[key]
+        from .cropping import crop_around
+
+        return crop_around(self, x_min, y_min, x_max, y_max, align)
 
     def pyramid(self, tile_size: int = 256):
         """The level-of-detail pyramid of the heights (cached; see :class:`~wits.terrain.pyramid.Pyramid`).
@@ -324,22 +249,9 @@ class Terrain:
         plain reads, so building the pyramid does not map the whole DEM into
         the process.
         """
-        from .pyramid import Pyramid
+        from .pyramid import pyramid_of
 
-        key = ("pyramid", tile_size)
-        if key not in self._derived:
-            z = self.z
-            if isinstance(z, np.memmap):
-                cols, name, base = z.shape[1], z.filename, z.offset
-
-                def read_rows(r0, r1):
-                    flat = np.fromfile(name, dtype=np.float32, count=(r1 - r0) * cols, offset=base + r0 * cols * 4)
-                    return flat.reshape(r1 - r0, cols)
-
-                self._derived[key] = Pyramid(z.shape, read_rows, tile_size=tile_size)
-            else:
-                self._derived[key] = Pyramid.from_array(z, tile_size=tile_size)
-        return self._derived[key]
+        return pyramid_of(self, tile_size)
 
     def overhead_image(self, max_size: int = 4096) -> np.ndarray:
         """The overhead view: RGBA uint8, row 0 north, covering :attr:`bounds`.
@@ -356,26 +268,9 @@ class Terrain:
         >>> t.overhead_image().shape
         (200, 200, 4)
         """
-        key = ("overhead", int(max_size))
-        if key not in self._derived:
-            from .overhead import register_ortho, synthesize_overhead
+        from .rendering import overhead_image
 
-            rows, cols = self.shape
-            ortho = self.metadata.get("ortho")
-            if ortho:
-                factor = min(self.cell_size / _ortho_resolution(ortho, self.crs), max_size / max(rows, cols))
-                factor = max(factor, 1.0 / max(rows, cols))
-                shape = (max(int(round(rows * factor)), 1), max(int(round(cols * factor)), 1))
-                image = register_ortho(ortho, bounds=self.bounds, crs_wkt=self.crs, shape=shape)
-            else:
-                pyramid = self.pyramid()
-                level = next((k for k in range(pyramid.n_levels) if max(pyramid.shape_of(k)) <= max_size),
-                             pyramid.n_levels - 1)
-                scale = pyramid.cell_scale(level)
-                z = self.z if level == 0 else pyramid.level(level)
-                image = synthesize_overhead(np.asarray(z), (self.resolution[0] * scale, self.resolution[1] * scale))
-            self._derived[key] = image
-        return self._derived[key]
+        return overhead_image(self, max_size)
 
     @property
     def in_memory(self) -> bool:
@@ -389,20 +284,3 @@ class Terrain:
     def __repr__(self) -> str:
         rows, cols = self.shape
         return f"Terrain({rows}x{cols}, cell={self.cell_size:g} m, bounds={self.bounds})"
-
-
-def _ortho_resolution(path, dem_crs) -> float:
-    """The orthoimage's pixel size in DEM units (its own units when the CRSs differ)."""
-    from .untrusted import open_raster
-
-    with open_raster(path, "ortho", field="ortho") as ds:
-        return float(min(abs(ds.res[0]), abs(ds.res[1])))
-
-
-def _resolution(cell_size) -> tuple[float, float]:
-    arr = np.atleast_1d(np.asarray(cell_size, dtype=np.float64))
-    if arr.shape not in ((1,), (2,)):
-        raise InputError("cell_size must be a number or a (dx, dy) pair", field="cell_size")
-    dx = positive_float(arr[0], "cell_size")
-    dy = positive_float(arr[-1], "cell_size")
-    return dx, dy

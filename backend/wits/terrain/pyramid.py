@@ -321,3 +321,22 @@ class Pyramid:
         else:
             self._rows0(r0, r1, c0, c1, out[:r1 - r0, :c1 - c0])
         return out
+
+
+def pyramid_of(terrain, tile_size: int = 256) -> Pyramid:
+    """The terrain's pyramid, made once (:meth:`wits.Terrain.pyramid`). A memory-mapped DEM's rows are
+    read from its cache file with plain reads, so building it does not map the whole DEM into memory."""
+    key = ("pyramid", tile_size)
+    if key not in terrain._derived:
+        z = terrain.z
+        if isinstance(z, np.memmap):
+            cols, name, base = z.shape[1], z.filename, z.offset
+
+            def read_rows(r0, r1):
+                flat = np.fromfile(name, dtype=np.float32, count=(r1 - r0) * cols, offset=base + r0 * cols * 4)
+                return flat.reshape(r1 - r0, cols)
+
+            terrain._derived[key] = Pyramid(z.shape, read_rows, tile_size=tile_size)
+        else:
+            terrain._derived[key] = Pyramid.from_array(z, tile_size=tile_size)
+    return terrain._derived[key]
