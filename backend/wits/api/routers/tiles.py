@@ -12,7 +12,7 @@ from fastapi import APIRouter, Path, Query, Request, Response
 
 from ...errors import NotFoundError
 from ...terrains import versions
-from ...plans.points import HeightOut, HeightsIn, HeightsOut, heights_at
+from ...terrains.points import HeightOut, HeightsIn, HeightsOut, heights_at
 from ...terrains.schema import TileMatrixSet
 from ...storage import plans as store
 from ...terrain import tiles

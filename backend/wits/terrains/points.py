@@ -10,7 +10,7 @@ import math
 import numpy as np
 from pydantic import BaseModel, Field, ValidationInfo, field_validator
 
-from .schema import _In
+from ..traverse.settings import StrictIn as _In
 
 MAX_POINTS = 100_000
 
