@@ -22,6 +22,15 @@ describe("framing", () => {
     const span = ndc(c, 80, 0, 44).x - ndc(c, -80, 0, 44).x;
     expect(span).toBeGreaterThan(1.4);
   });
+  it("with a route over most of a small terrain, shows no band of sky above the far edge (2560 x 1440)", () => {
+    const c = camera(2.05); // the 3D view's canvas at 2560 x 1440
+    const box = { x0: -90, y0: -85, x1: 85, y1: 80, z0: 0, z1: 12 };
+    const { target } = framing(c, 200, 10, box);
+    const farEdge = Math.max(...[-100, 0, 100].map((x) => ndc(c, x, 100, 10).y));
+    expect(farEdge).toBeGreaterThanOrEqual(0.96); // the far edge at (or above) the top of the frame
+    expect(target.y).toBeLessThan(0); // looking a little further south
+    for (const [x, y] of [[-90, -85], [85, -85]]) expect(ndc(c, x, y, 0).y).toBeGreaterThanOrEqual(-0.93); // the start in view
+  });
   it("frames a short route with its surroundings (at least 24 m a side)", () => {
     expect(grown({ x0: 0, y0: 0, x1: 2, y1: 1 })).toEqual({ x0: -11, y0: -11.5, x1: 13, y1: 12.5 });
   });

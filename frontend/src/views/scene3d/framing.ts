@@ -12,6 +12,7 @@ const MIN_SIDE = 24; // metres: a short route is framed with its surroundings
 // The route box stays within these NDC bounds: clear of the corner buttons at the top and of the
 // frame's edges; the close-up inset moves out of the rover's way itself.
 const NDC_X = 0.88, NDC_TOP = 0.78, NDC_BOTTOM = -0.92;
+const SKY_TOP = 0.97; // the terrain's far edge at least this high in the frame: no band of sky above it
 
 /** A box in the shifted world (metres from the terrain's centre; heights from the terrain's lowest). */
 export interface Box { x0: number; y0: number; x1: number; y1: number; z0?: number; z1?: number }
@@ -59,7 +60,7 @@ export function framing(camera: THREE.PerspectiveCamera, size: number, relief: n
   } else {
     // The far edge (at its highest) just inside the top; the near corners may fall outside.
     points = [-size / 2, size / 2].map((x) => new THREE.Vector3(x, size / 2, relief));
-    fits = (p) => p.y <= 0.97;
+    fits = (p) => p.y <= SKY_TOP;
   }
   const inside = (d: number) => {
     camera.position.copy(dir).multiplyScalar(d).add(target);
@@ -74,7 +75,42 @@ export function framing(camera: THREE.PerspectiveCamera, size: number, relief: n
     if (inside(mid)) far = mid; else near = mid;
   }
   inside(far);
+  if (box) noSky(camera, dir, far, size, relief, target, points);
   return { position: camera.position.clone(), target };
+}
+
+/**
+ * A route that spans most of its terrain, framed at the route, shows the terrain's far edge below the
+ * top of the frame and background above it (a band of sky at 2560 × 1440 on the 200 m plan). Looking a
+ * little further south lifts everything in the frame: the far edge to the top, the route's box with it,
+ * which may then reach under the corner buttons (no higher than the far edge), never out of the frame.
+ * ``target`` is moved with the look.
+ */
+function noSky(camera: THREE.PerspectiveCamera, dir: THREE.Vector3, distance: number, size: number, relief: number,
+  target: THREE.Vector3, points: THREE.Vector3[]): void {
+  const edge = [-size / 2, 0, size / 2].map((x) => new THREE.Vector3(x, size / 2, relief));
+  const look = (shift: number) => {
+    const at = target.clone().setY(target.y - shift);
+    camera.position.copy(dir).multiplyScalar(distance).add(at);
+    camera.lookAt(at);
+    camera.updateMatrixWorld();
+  };
+  const skyless = () => Math.max(...edge.map((p) => p.clone().project(camera).y)) >= SKY_TOP;
+  const routeFits = () => points.every((p) => {
+    const q = p.clone().project(camera);
+    return Math.abs(q.z) < 1 && Math.abs(q.x) <= NDC_X && q.y <= SKY_TOP && q.y >= NDC_BOTTOM;
+  });
+  look(0);
+  if (skyless()) return;
+  let lo = 0, hi = size; // the smallest southward shift that lifts the far edge to the top
+  for (let i = 0; i < 40; i++) {
+    const mid = (lo + hi) / 2;
+    look(mid);
+    if (skyless()) hi = mid; else lo = mid;
+  }
+  look(hi);
+  if (skyless() && routeFits()) target.y -= hi;
+  else look(0);
 }
 
 /** The path ribbon's width: the rover's swath (its outer wheel edges), or 2 m before its geometry. */
