@@ -84,3 +84,19 @@ class Nginx:
 
     def cached_files(self) -> list[Path]:
         return [p for p in self.cache.rglob("*") if p.is_file()]
+
+
+def proxied_server(tmp_path_factory, name: str, **server_env):
+    """A module fixture's (server, nginx in front of it), each in a folder of its own; stopped after."""
+    from server import Server
+
+    nginx_binary()
+    server = Server(tmp_path_factory.mktemp(f"{name}-app"), **server_env)
+    try:
+        proxy = Nginx(tmp_path_factory.mktemp(f"{name}-proxy"), server.port)
+        try:
+            yield server, proxy
+        finally:
+            proxy.stop()
+    finally:
+        server.stop()

@@ -143,6 +143,21 @@ def serve(request, tmp_path_factory, name: str):
     s.stop()
 
 
+def server_pair(request, tmp_path_factory, name: str):
+    """Two servers for a module fixture parametrized ``"sqlite"`` / ``"postgresql: two processes"``: on
+    SQLite the worker's shared server twice, on PostgreSQL two processes on one fresh database and one
+    data directory (what one changes, the other must hear of); stopped after."""
+    if request.param == "sqlite":
+        yield [shared_server(request, "sqlite")] * 2
+        return
+    url = request.getfixturevalue("postgres").new_database()
+    data = tmp_path_factory.mktemp(name)
+    started = [Server(data, database_url=url), Server(data, database_url=url)]
+    yield started
+    for s in started:
+        s.stop()
+
+
 def shared_server(request, database: str | None = None) -> Server:
     """The server this worker's modules share on ``database`` (``"sqlite"`` or ``"postgresql"``; by
     default the fixture's ``request.param``, else sqlite), started on first use, stopped at the end of

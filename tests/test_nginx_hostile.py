@@ -10,23 +10,13 @@ front of a server that trusts it (WITS_TRUSTED_PROXIES=127.0.0.1, as compose tru
 import httpx
 import pytest
 
-from nginx import Nginx, nginx_binary
-from server import Server
+from nginx import proxied_server
 from slow_clients import SLOW_HEAD, SLOW_LOGIN, SlowClients, answers_within
 
 
 @pytest.fixture(scope="module")
 def stack(tmp_path_factory):
-    nginx_binary()
-    server = Server(tmp_path_factory.mktemp("hostile-app"), WITS_TRUSTED_PROXIES="127.0.0.1")
-    try:
-        proxy = Nginx(tmp_path_factory.mktemp("hostile-proxy"), server.port)
-        try:
-            yield server, proxy
-        finally:
-            proxy.stop()
-    finally:
-        server.stop()
+    yield from proxied_server(tmp_path_factory, "hostile", WITS_TRUSTED_PROXIES="127.0.0.1")
 
 
 def test_slow_bodies_wait_at_the_proxy_while_health_answers(stack):

@@ -7,24 +7,15 @@ nginx missing: skipped, or failed under CI (``.ci/run`` installs it).
 import httpx
 import pytest
 
-from nginx import Nginx, nginx_binary
-from server import Server, free_port
+from nginx import Nginx, proxied_server
+from server import free_port
 
 SYNTH = {"name": "cached", "seed": 7, "size_m": 60.0, "cell_size": 0.1}
 
 
 @pytest.fixture(scope="module")
 def stack(tmp_path_factory):
-    nginx_binary()
-    server = Server(tmp_path_factory.mktemp("nginx-app"))
-    try:
-        proxy = Nginx(tmp_path_factory.mktemp("nginx-proxy"), server.port)
-        try:
-            yield server, proxy
-        finally:
-            proxy.stop()
-    finally:
-        server.stop()
+    yield from proxied_server(tmp_path_factory, "nginx")
 
 
 @pytest.fixture(scope="module")

@@ -7,21 +7,13 @@ import time
 import pytest
 from websockets.sync.client import connect
 
-from server import Server, shared_server
+from server import server_pair
 from wits.api.presence import PresenceAll, PresenceChanged, PresenceLeft
 
 
 @pytest.fixture(scope="module", params=["sqlite", "postgresql: two processes"])
 def servers(request, tmp_path_factory):
-    if request.param == "sqlite":
-        yield [shared_server(request, "sqlite")] * 2
-        return
-    url = request.getfixturevalue("postgres").new_database()
-    data = tmp_path_factory.mktemp("presence")
-    started = [Server(data, database_url=url), Server(data, database_url=url)]
-    yield started
-    for s in started:
-        s.stop()
+    yield from server_pair(request, tmp_path_factory, "presence")
 
 
 def token_for(server, name, role):

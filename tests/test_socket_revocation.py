@@ -10,7 +10,7 @@ import pytest
 from websockets.exceptions import ConnectionClosed
 from websockets.sync.client import connect
 
-from server import Server, shared_server
+from server import Server, server_pair
 
 PASSWORD = "a long socket password"
 LIMIT_S = 3.0  # the aim is 1 s; asserted with room for a loaded machine, and the latencies are printed
@@ -20,15 +20,7 @@ LATENCIES: list[tuple[str, str, float]] = []
 @pytest.fixture(scope="module", params=["sqlite", "postgresql: two processes"])
 def servers(request, tmp_path_factory):
     """(the server that changes accounts, the server the sockets are on)."""
-    if request.param == "sqlite":
-        yield [shared_server(request, "sqlite")] * 2
-        return
-    url = request.getfixturevalue("postgres").new_database()
-    data = tmp_path_factory.mktemp("socket-revocation")
-    started = [Server(data, database_url=url), Server(data, database_url=url)]
-    yield started
-    for s in started:
-        s.stop()
+    yield from server_pair(request, tmp_path_factory, "socket-revocation")
 
 
 @pytest.fixture(scope="module")
