@@ -2,13 +2,13 @@
 
 Python's :func:`json.loads` recurses once per nested array or object; text nested a few thousand deep
 raises :class:`RecursionError` (a 500 in a web server, a dropped connection in a thread) and far
-before that costs stack and time. :func:`loads` measures the depth first, on the text alone (strings
-taken out, brackets counted), and refuses deeper text with an :class:`~wits.InputError` naming the
-field. Every document wits parses from a request body or an uploaded file goes through it.
+before that costs stack and time. :func:`check_depth` measures the depth first, on the text alone
+(strings taken out, brackets counted), and refuses deeper text with an :class:`~wits.InputError`
+naming the field. Every JSON request body (api/limits.py) and every imported JSON file
+(interchange/) is checked with it before it is parsed.
 """
 from __future__ import annotations
 
-import json
 import re
 
 import numpy as np
@@ -33,7 +33,7 @@ def nesting_depth(text: str | bytes) -> int:
     >>> nesting_depth("42")
     0
     """
-    raw = text.encode("utf-8", "surrogatepass") if isinstance(text, str) else bytes(text)
+    raw = _bytes(text)
     brackets = np.frombuffer(_STRINGS.sub(b"", raw), dtype=np.uint8)
     opens = (brackets == ord("[")) | (brackets == ord("{"))
     closes = (brackets == ord("]")) | (brackets == ord("}"))
@@ -53,7 +53,7 @@ def check_depth(text: str | bytes, field: str, max_depth: int = MAX_DEPTH) -> No
     ...
     wits.errors.InputError: body: is nested 3 deep; at most 2 levels of arrays and objects are accepted
     """
-    raw = text.encode("utf-8", "surrogatepass") if isinstance(text, str) else bytes(text)
+    raw = _bytes(text)
     if raw.count(b"[") + raw.count(b"{") <= max_depth:  # cannot nest deeper than it has brackets
         return
     depth = nesting_depth(raw)
@@ -62,16 +62,5 @@ def check_depth(text: str | bytes, field: str, max_depth: int = MAX_DEPTH) -> No
                          field=field, code="too_deep")
 
 
-def loads(text: str | bytes, field: str, max_depth: int = MAX_DEPTH):
-    """:func:`json.loads` of ``text`` after :func:`check_depth`; bad JSON is an InputError naming ``field``.
-
-    Examples
-    --------
-    >>> loads('{"a": [1, 2]}', "body")
-    {'a': [1, 2]}
-    """
-    check_depth(text, field, max_depth)
-    try:
-        return json.loads(text)
-    except (ValueError, RecursionError) as exc:
-        raise InputError(f"is not valid JSON ({exc})", field=field) from None
+def _bytes(text: str | bytes) -> bytes:
+    return text.encode("utf-8", "surrogatepass") if isinstance(text, str) else text
