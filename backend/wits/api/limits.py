@@ -23,6 +23,7 @@ import re
 from ..errors import InputError
 from ..interchange.rows import MAX_FILE_BYTES
 from ..jsontext import check_depth
+from .errors import body as error_body
 
 AUTH_BYTES = 16 * 1024      # a user name and a password, with room to spare
 SMALL_BYTES = 64 * 1024     # larger JSON bodies take turns ...
@@ -169,7 +170,7 @@ async def _read_all(receive, limit: int) -> bytes | None:
 
 
 async def _refuse(send, status: int, code: str, message: str, close: bool = True):
-    body = json.dumps({"error": {"code": code, "field": "body", "message": message}}).encode()
+    body = json.dumps(error_body(code, message, "body")).encode()
     headers = [(b"content-type", b"application/json"), (b"content-length", str(len(body)).encode())]
     if close:  # the rest of the body is not read: the connection cannot carry another request
         headers.append((b"connection", b"close"))

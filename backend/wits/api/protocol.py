@@ -15,6 +15,8 @@ import json
 
 from uvicorn.protocols.http.httptools_impl import HttpToolsProtocol
 
+from .errors import body as error_body
+
 MAX_HEAD_BYTES = 64 * 1024  # request line and headers; nginx's default large_client_header_buffers take 32 KiB
 
 
@@ -24,8 +26,7 @@ def head_deadline(seconds: float) -> type:
 
 
 def _answer(status: int, reason: str, message: str) -> bytes:
-    body = json.dumps({"error": {"code": "too_slow" if status == 408 else "too_large", "field": "headers",
-                                 "message": message}}).encode()
+    body = json.dumps(error_body("too_slow" if status == 408 else "too_large", message, "headers")).encode()
     return (f"HTTP/1.1 {status} {reason}\r\ncontent-type: application/json\r\nconnection: close\r\n"
             f"content-length: {len(body)}\r\n\r\n").encode() + body
 

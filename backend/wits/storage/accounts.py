@@ -86,7 +86,7 @@ def user_for_token(db: Session, secret: str) -> User | None:
 def credential(db: Session, kind: str, secret: str) -> tuple[User, datetime | None] | None:
     """The user an API token (``kind`` ``"token"``) or a browser session secret (``"cookie"``) stands
     for now, and until when (None: for ever); None if it stands for nobody (unknown, revoked, closed,
-    expired, or the account disabled). What an open event socket checks again (api/routers/events.py)."""
+    expired, or the account disabled). What an open event socket checks again (api/socket_access.py)."""
     if kind == "token":
         token = _valid_token(db, secret)
         return (token.user, token.expires_at) if token else None
