@@ -276,3 +276,33 @@ def test_register_rejects_bad_arguments(tmp_path):
         register_ortho(path, bounds=DEM_BOUNDS, crs_wkt=UTM33, shape=(0, 10))
     with pytest.raises(InputError):
         register_ortho(path, bounds=DEM_BOUNDS, crs_wkt="not a crs", shape=DEM_SHAPE)
+
+
+def test_another_threads_missing_geotransform_is_not_taken_for_this_orthos(gale):
+    """A server prepares one terrain's tiles (rasters without a geotransform: NotGeoreferencedWarning)
+    while it opens another terrain's ortho: that warning is process-wide, and was recorded as this
+    ortho's ("has no georeferencing"; a fresh-clone run's upload test got 422 from it)."""
+    import threading
+    import warnings
+
+    from rasterio.errors import NotGeoreferencedWarning
+    from wits.terrain.ortho import _open
+
+    ortho, bounds, crs, dem_shape, _, _ = gale
+    stop = threading.Event()
+
+    def other_terrain():
+        while not stop.is_set():
+            warnings.warn("Dataset has no geotransform", NotGeoreferencedWarning)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NotGeoreferencedWarning)
+        noise = threading.Thread(target=other_terrain)
+        noise.start()
+        try:
+            for _ in range(40):
+                _open(str(ortho)).close()
+                assert register_ortho(ortho, bounds=bounds, crs_wkt=crs, shape=(32, 32)).shape == (32, 32, 4)
+        finally:
+            stop.set()
+            noise.join()

@@ -18,10 +18,13 @@ from .untrusted import open_raster
 def _open(path: str):
     from rasterio.errors import NotGeoreferencedWarning
 
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", NotGeoreferencedWarning)
+    with warnings.catch_warnings():
+        # Said again below, clearly. Whether the file has a geotransform is read from the dataset (rasterio
+        # gives an identity transform without one), never from recorded warnings: those are process-wide,
+        # and another thread's (a tile of another terrain being encoded) would be taken for this file's.
+        warnings.simplefilter("ignore", NotGeoreferencedWarning)
         src = open_raster(path, "ortho", field="ortho")
-    if any(w.category is NotGeoreferencedWarning for w in caught) or src.transform.is_identity:
+    if src.transform.is_identity:
         src.close()
         raise TerrainError(f"{Path(path).name}: the orthoimage has no georeferencing (no geotransform, no world "
                            "file)", field="ortho")

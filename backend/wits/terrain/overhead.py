@@ -212,21 +212,17 @@ def register_ortho(path, *, bounds, crs_wkt: str | None, shape: tuple[int, int])
     name = os.fspath(path)
     try:
         with warnings.catch_warnings():
-            # rasterio says "no geotransform" only by this warning (and a made-up identity
-            # transform): record it, to refuse the file with a clear message instead.
+            # rasterio warns of a missing geotransform and makes up an identity one: the file is refused
+            # below with a clear message instead. Refused by that transform, not by recording the
+            # warning: warnings are process-wide, and another thread's (a tile of another terrain being
+            # encoded) would be taken for this file's.
             warnings.simplefilter("ignore", NotGeoreferencedWarning)
-            with warnings.catch_warnings(record=True) as caught:
-                warnings.simplefilter("always", NotGeoreferencedWarning)
-                try:  # allowed drivers, no references followed, size caps
-                    src = open_raster(name, "ortho", field="ortho")
-                except TerrainError as exc:
-                    raise TerrainError(f"cannot read orthoimage {name!r}: {exc.message}", field="ortho") from None
-            for w in caught:
-                if w.category is not NotGeoreferencedWarning:  # pass on anything else
-                    warnings.warn(w.message, w.category, stacklevel=2)
-            unreferenced = any(w.category is NotGeoreferencedWarning for w in caught)
+            try:  # allowed drivers, no references followed, size caps
+                src = open_raster(name, "ortho", field="ortho")
+            except TerrainError as exc:
+                raise TerrainError(f"cannot read orthoimage {name!r}: {exc.message}", field="ortho") from None
             with src:
-                if unreferenced or src.transform.is_identity:
+                if src.transform.is_identity:
                     how = "only ground control points" if src.gcps[0] else "no world file"
                     raise TerrainError(f"{name!r} has no georeferencing (no geotransform, {how})",
                                        field="ortho")
