@@ -275,7 +275,7 @@ def detection_progress_and_cancel(admin):
     assert done["state"] == "done", done
     assert any(0.2 < p < 1 for p in seen), seen
     job = admin.post("/api/jobs", json={"kind": "detect", "plan_id": plan["id"]}).json()
-    # Cancelled as soon as it runs: its progress is told once a second, and a detection of 16 M cells
+    # Cancelled as soon as it runs: its progress is told within 0.25 s of moving, and a detection of 16 M cells
     # takes about that long here; the cancel is looked for every 0.25 s and lands at its next band.
     ended, seen = watch(job["id"], cancel_when=lambda j: j["state"] == "running")
     assert ended["state"] == "cancelled" and ended["result"] is None and max(seen) < 1, (ended, seen)

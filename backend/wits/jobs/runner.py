@@ -191,15 +191,16 @@ class JobRunner:
             log.warning("job %s: progress not told", job_id, exc_info=True)
 
     def _beat(self, ctx: JobContext) -> None:
-        """While the job runs: its progress and a heartbeat every BEAT_S; a cancel request stops it (looked
-        for every CANCEL_CHECK_S, so that it lands at the job's next step)."""
+        """While the job runs: a heartbeat every BEAT_S, and its progress within CANCEL_CHECK_S of moving (a
+        job's work of a second or two shows it moving); a cancel request stops it (looked for every
+        CANCEL_CHECK_S, so that it lands at the job's next step)."""
         last_beat = time.monotonic()
         while not ctx.stop.wait(CANCEL_CHECK_S):
             if time.monotonic() - ctx.started > self.max_s:
                 ctx.over_time = True
                 ctx.stop.set()
                 return
-            if time.monotonic() - last_beat < BEAT_S:
+            if time.monotonic() - last_beat < BEAT_S and ctx.fraction == ctx.told:
                 try:
                     with self.sessions() as db:
                         if not store.still_wanted(db, ctx.job_id, self.name):
