@@ -130,6 +130,12 @@ class RevisionRequired(InputError):
     code = "revision_required"
 
 
+class Cancelled(WitsError):
+    """Long work (a simulated drive) was stopped because its caller's ``cancelled()`` said so."""
+
+    code = "cancelled"
+
+
 class ConnectionFailed(WitsError):
     """The client could not reach the server, or the connection broke off (no answer to read)."""
 
