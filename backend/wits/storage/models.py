@@ -106,6 +106,16 @@ class PlanRecord(Base):
     created_by: Mapped[int | None] = mapped_column(ForeignKey("users.id", ondelete="SET NULL"), default=None)
     created_at: Mapped[datetime] = mapped_column(default=utcnow)
     updated_at: Mapped[datetime] = mapped_column(default=utcnow)
+    # Status (docs/approval.md): draft | approved | sent | executed, with the revision approved and the
+    # revision sent. approved_by is a username, like the authors of hazards and events.
+    status: Mapped[str] = mapped_column(String(16), default="draft", server_default="draft")
+    approved_revision: Mapped[int | None] = mapped_column(Integer, default=None)
+    approved_by: Mapped[str | None] = mapped_column(String(64), default=None)
+    approved_at: Mapped[datetime | None] = mapped_column(default=None)
+    sent_revision: Mapped[int | None] = mapped_column(Integer, default=None)
+    sent_at: Mapped[datetime | None] = mapped_column(default=None)
+    sent_job_id: Mapped[int | None] = mapped_column(Integer, default=None)  # the drive job; no key: jobs go
+    executed_at: Mapped[datetime | None] = mapped_column(default=None)
     hazards: Mapped[list["HazardRecord"]] = relationship(back_populates="plan", cascade="all, delete-orphan",
                                                          order_by="HazardRecord.id")
 
