@@ -10,7 +10,7 @@ from ..terrain.grid import Terrain
 from ..traverse.hazards import as_hazards
 from ..traverse.path import as_waypoints, compass_heading
 from ..traverse.drive import SimulationResult, checked_drive, simulate
-from ..validation import positive_float
+from ..validation import finite_float, positive_float
 from .blocked import unsafe_everywhere, what_blocks
 from .costmap import build_costmap
 from .legs import LegChecker
@@ -52,7 +52,7 @@ def default_grid(geometry, terrain: Terrain) -> float:
 
 def repair_route(terrain: Terrain, rover, waypoints, hazards=(), *, step: float = 0.05, safe_distance: float = 1.0,
                  collision_distance: float = 0.3, mode: str = "exact", keep_waypoints: bool = False,
-                 grid_m: float | None = None, progress=None) -> RepairResult:
+                 grid_m: float | None = None, progress=None, start_heading_deg: float | None = None) -> RepairResult:
     """Propose a path from the first to the last waypoint that ``wits.simulate`` finds all safe.
 
     A least-cost search over a lattice of grid nodes × eight headings (hazard margins and poses
@@ -60,8 +60,8 @@ def repair_route(terrain: Terrain, rover, waypoints, hazards=(), *, step: float 
 
     Parameters
     ----------
-    terrain, rover, waypoints, hazards, step, safe_distance, collision_distance, mode
-        As for :func:`wits.simulate`.
+    terrain, rover, waypoints, hazards, step, safe_distance, collision_distance, mode, start_heading_deg
+        As for :func:`wits.simulate` (the search leaves the start turning from ``start_heading_deg``).
     keep_waypoints : bool
         Pass through every intermediate waypoint too (each leg is repaired on its own).
     grid_m : float, optional
@@ -109,7 +109,8 @@ def repair_route(terrain: Terrain, rover, waypoints, hazards=(), *, step: float 
     fx0, fx1, _ = geometry.footprint()
     half_width = max(10.0, 3.0 * (fx1 - fx0), 0.15 * float(np.hypot(*(stops[-1] - stops[0]))))
     lattice = None
-    polyline, keep, heading_in = [stops[0]], [True], math.nan
+    polyline, keep = [stops[0]], [True]
+    heading_in = math.nan if start_heading_deg is None else finite_float(start_heading_deg, "start_heading_deg")
     tell(0.05)
     share = 0.8 / (len(stops) - 1)  # of the whole, per leg: its cost map (most of it), then its search
     for k, (a, b) in enumerate(zip(stops[:-1], stops[1:])):
@@ -141,7 +142,7 @@ def repair_route(terrain: Terrain, rover, waypoints, hazards=(), *, step: float 
     tell(0.9)
     for candidate in (final, vertices):  # the shortened path, else every verified vertex
         result = simulate(terrain, geometry, candidate, zones, step=step, safe_distance=safe,
-                          collision_distance=collision, mode=mode)
+                          collision_distance=collision, mode=mode, start_heading_deg=start_heading_deg)
         if all_good(result):
             return RepairResult(True, [(float(x), float(y)) for x, y in candidate], result, None, "",
                                 result.summary["length_m"], original)

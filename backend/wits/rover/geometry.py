@@ -78,6 +78,13 @@ class RoverGeometry(_Model):
     body: Body
     limits: Limits
     source: str = Field(default="", description="where the numbers come from")
+    # Nominal mobility (docs/commands.md): what a command sequence's durations are computed from. Optional,
+    # so a custom geometry written before them still loads; the presets carry sourced values.
+    drive_speed_mps: float | None = Field(default=None, gt=0, le=100, description=(
+        "nominal straight-drive speed on flat hard ground [m/s]"))
+    turn_rate_deg_s: float | None = Field(default=None, gt=0, le=3600, description=(
+        "nominal turn-in-place rate about the body origin [deg/s]; absent: derived from drive_speed_mps "
+        "(the farthest wheel at that speed, wits.rover.geometry.pivot_rate_deg_s)"))
 
     @model_validator(mode="after")
     def _physically_possible(self):
@@ -119,6 +126,22 @@ class RoverGeometry(_Model):
         xs = self._left[:, 0]
         y_half = float(self._left[:, 1].max() + self.wheel_width / 2)
         return float(xs.min() - self.wheel_radius), float(xs.max() + self.wheel_radius), y_half
+
+
+def pivot_rate_deg_s(speed_mps, wheel_xy) -> float:
+    """The turn-in-place rate about the body origin at which the farthest wheel rolls at ``speed_mps``.
+
+    In a pivot turn each wheel centre moves on a circle about the body origin (docs/design.md §6.8);
+    the farthest one (a corner wheel) travels fastest, so its wheel speed limits the rate:
+    ``rate = speed / max(hypot(x, y))``.
+
+    Examples
+    --------
+    >>> round(pivot_rate_deg_s(0.042, [(0.881, 1.0625), (-0.304, 1.1845), (-1.379, 1.0625)]), 3)
+    1.382
+    """
+    xy = np.asarray(wheel_xy, dtype=float).reshape(-1, 2)
+    return float(np.degrees(speed_mps / np.hypot(xy[:, 0], xy[:, 1]).max()))
 
 
 def check_geometry(g: RoverGeometry) -> None:

@@ -8,15 +8,20 @@ above the ground (the schema's nominal pose).
 """
 from __future__ import annotations
 
-from .geometry import RoverGeometry
+import math
+
+from .geometry import RoverGeometry, pivot_rate_deg_s
 
 
 def _from_ground(*, key, name, source, wheel_d, wheel_width, bogie_carries, pivot_x, pivot_h, pivot_y,
-                 bogie_x, bogie_h, front, middle, rear, body, limits) -> RoverGeometry:
+                 bogie_x, bogie_h, front, middle, rear, body, limits, drive_speed) -> RoverGeometry:
     """Build a geometry from numbers measured from the ground under the middle axle.
 
     ``front``/``middle``/``rear`` are ``(x, track)`` of each axle; ``body`` is
-    ``(x_min, x_max, y_half, h_bottom, h_top)`` in the same ground frame.
+    ``(x_min, x_max, y_half, h_bottom, h_top)`` in the same ground frame. ``drive_speed`` is the
+    nominal speed [m/s]; the turn-in-place rate is derived from it and the wheel positions
+    (:func:`~wits.rover.geometry.pivot_rate_deg_s`: the farthest wheel, a corner one, at that speed),
+    since no mission publishes its pivot rate.
     """
     r = wheel_d / 2
 
@@ -24,12 +29,15 @@ def _from_ground(*, key, name, source, wheel_d, wheel_width, bogie_carries, pivo
         return {"x": x - pivot_x, "y": track / 2, "z": r - pivot_h}
 
     x_min, x_max, y_half, h_bottom, h_top = body
+    wheels = {"front": axle(*front), "middle": axle(*middle), "rear": axle(*rear)}
+    rate = pivot_rate_deg_s(drive_speed, [(a["x"], a["y"]) for a in wheels.values()])
     return RoverGeometry.model_validate({
         "key": key, "name": name, "source": source,
+        "drive_speed_mps": drive_speed, "turn_rate_deg_s": round(rate, 3),
         "wheel_radius": r, "wheel_width": wheel_width, "bogie_carries": bogie_carries,
         "rocker_pivot_y": pivot_y,
         "bogie_pivot": {"x": bogie_x - pivot_x, "z": bogie_h - pivot_h},
-        "wheels": {"front": axle(*front), "middle": axle(*middle), "rear": axle(*rear)},
+        "wheels": wheels,
         "body": {"x_min": x_min - pivot_x, "x_max": x_max - pivot_x, "y_half": y_half,
                  "z_bottom": h_bottom - pivot_h, "z_top": h_top - pivot_h},
         "limits": limits,
@@ -57,6 +65,9 @@ M2020 = _from_ground(
     pivot_x=0.30402, pivot_h=0.89288, pivot_y=0.79959, bogie_x=-0.44998, bogie_h=0.66288,
     front=(1.18502, 2.125), middle=(0.0, 2.369), rear=(-1.07498, 2.125),
     body=(0.090 - 1.0, 0.090 + 1.0, 0.70, 0.60, 1.60), limits=_msl_limits(0.525),
+    # NASA Mars 2020 rover page: top speed on flat hard ground 0.042 m/s (152 m/h). Pivot rate
+    # derived: the rear corner wheel, 1.741 m from the body origin, at that speed: 1.382 deg/s.
+    drive_speed=0.042,
 )
 
 # Curiosity. Linkage: Project Chrono src/chrono_models/robot/curiosity/Curiosity.cpp
@@ -72,6 +83,9 @@ MSL = _from_ground(
     pivot_x=0.214 + 0.089, pivot_h=0.8754, pivot_y=0.604, bogie_x=-0.54 + 0.089, bogie_h=0.6433,
     front=(1.095 + 0.089, 2.126), middle=(0.0, 2.388), rear=(-1.163 + 0.089, 2.126),
     body=(0.090 - 1.0, 0.090 + 1.0, 0.70, 0.60, 1.60), limits=_msl_limits(0.50),
+    # NASA MSL rover page: top speed on flat hard ground 0.04 m/s (4 cm/s). Pivot rate derived: the
+    # rear corner wheel, 1.740 m from the body origin, at that speed: 1.317 deg/s.
+    drive_speed=0.04,
 )
 
 # Spirit / Opportunity. No public linkage model exists, so MSL's linkage is scaled by
@@ -87,6 +101,9 @@ MER = _from_ground(
     pivot_x=0.303 * _K, pivot_h=0.8754 * _K, pivot_y=0.604 * _K, bogie_x=-0.451 * _K, bogie_h=0.6433 * _K,
     front=(1.184 * _K, 2.126 * _K), middle=(0.0, 2.388 * _K), rear=(-1.074 * _K, 2.126 * _K),
     body=(-0.91 * _K, 1.09 * _K, 0.70 * _K, 0.60 * _K, 1.60 * _K), limits=_msl_limits(0.26),
+    # NASA MER rover page: top speed on flat hard ground 0.05 m/s (5 cm/s). Pivot rate derived: the
+    # rear corner wheel, 0.905 m from the body origin, at that speed: 3.167 deg/s.
+    drive_speed=0.05,
 )
 
 # Open Source Rover. nasa-jpl/osr-rover-code physical_properties.yaml: wheel radius
@@ -104,6 +121,11 @@ OSR = _from_ground(
     body=(0.0163 - 0.164, 0.0163 + 0.164, 0.116, 0.270 - 0.096, 0.270),
     limits={"tilt_deg": 30.0, "bogie_deg": 28.0, "rocker_deg": 15.0,
             "min_clearance_m": 0.05, "max_wheel_step_m": 0.15},
+    # osr-rover-code osr_params.yaml drive_no_load_rpm 31 and rover.py's max_vel = wheel_radius *
+    # rpm / 60 * 2 pi: 0.2435 m/s (no load). Pivot rate derived: the rear corner wheel, 0.338 m from
+    # the body origin, at that speed: 41.3 deg/s (rover.py pivots about the middle axle instead, its
+    # corner wheels at hypot(d1, d3) = 0.324 m: 43.0 deg/s).
+    drive_speed=round(0.075 * 31 / 60 * 2 * math.pi, 4),
 )
 
 # Sojourner. NASA MPF rover page: 630 x 480 mm, 280 mm tall, 130 mm ground clearance;
@@ -122,6 +144,9 @@ SOJOURNER = _from_ground(
     body=(-0.24, 0.21, 0.15, 0.13, 0.28),
     limits={"tilt_deg": 30.0, "bogie_deg": 28.0, "rocker_deg": 15.0,
             "min_clearance_m": 0.05, "max_wheel_step_m": 0.13},
+    # NASA MPF rover page: a speed of about 0.01 m/s (0.4 in/s). Pivot rate derived: the rear
+    # wheel, 0.337 m from the body origin, at that speed: 1.701 deg/s.
+    drive_speed=0.01,
 )
 
 PRESETS: dict[str, RoverGeometry] = {g.key: g for g in (M2020, MSL, MER, OSR, SOJOURNER)}

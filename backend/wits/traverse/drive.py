@@ -8,6 +8,7 @@ from ..rover.flags import NO_POSE, VIOLATIONS, PoseFlag
 from ..rover.poses import MODES, solve_poses
 from ..rovers import resolve
 from ..terrain.grid import Terrain
+from ..validation import finite_float
 from .hazards import FilledHazards, HazardIndex, as_hazards
 from .path import sample_path
 from .result import CLASSES, Columns, SimulationResult, classify  # noqa: F401 (their former home)
@@ -39,7 +40,8 @@ def checked_drive(terrain, rover, mode: str, safe_distance, collision_distance):
 
 
 def simulate(terrain: Terrain, rover, waypoints, hazards=(), step: float = 0.05, safe_distance: float = 1.0,
-             collision_distance: float = 0.3, mode: str = "exact") -> SimulationResult:
+             collision_distance: float = 0.3, mode: str = "exact",
+             start_heading_deg: float | None = None) -> SimulationResult:
     """Simulate a drive through ``waypoints`` and classify it against ``hazards``.
 
     Parameters
@@ -58,6 +60,10 @@ def simulate(terrain: Terrain, rover, waypoints, hazards=(), step: float = 0.05,
         The pose solver: ``"exact"`` (the default) solves the linkage's closure equations;
         ``"small_angle"`` is the seed's linearised method, 2–8× faster, whose error grows with tilt
         (docs/engine.md "Small angle against exact"). ``summary["mode"]`` says which one ran.
+    start_heading_deg : float, optional
+        The rover's compass heading at the first waypoint. Given, the turn in place from it to the
+        first leg is checked like any other (a ``turns`` record at waypoint 0); absent, the rover is
+        taken to face the first leg already.
 
     Examples
     --------
@@ -91,9 +97,17 @@ def simulate(terrain: Terrain, rover, waypoints, hazards=(), step: float = 0.05,
         for a, b in masked_spans(path.s, (poses.flags & flag) != 0)
     ]
     violations.sort(key=lambda v: (v["start_s"], v["flag"]))
-    turns = check_turns(terrain, geometry, path, index, lambda m: classify(m, safe, collision), mode)
+    turns = check_turns(terrain, geometry, path, index, lambda m: classify(m, safe, collision), mode,
+                        _heading(start_heading_deg))
     summary = {**_summary(path.s, hazard_class, poses.flags, turns), "mode": mode}
     return SimulationResult(samples, segments, violations, summary, zones, turns)
+
+
+def _heading(value) -> float | None:
+    """A start heading as a finite number of degrees in [0, 360), or None; else an InputError naming it."""
+    if value is None:
+        return None
+    return finite_float(value, "start_heading_deg") % 360.0
 
 
 def _summary(s, hazard_class, flags, turns) -> dict:

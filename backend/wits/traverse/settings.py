@@ -82,6 +82,9 @@ class PlanSettings(StrictIn):
     collision_distance: float = Field(0.3, ge=-100, le=1000)
     mode: Literal["small_angle", "exact"] = Field("exact", description="pose solver: exact (the default), or "
                                                                        "small_angle, the seed's approximation")
+    start_heading_deg: float | None = Field(None, ge=0, lt=360, description=(
+        "the rover's heading at the first waypoint (compass degrees, clockwise from north): the first "
+        "turn in place, to the first leg, is checked from it; absent: the rover faces the first leg"))
 
     @model_validator(mode="after")
     def _ordered(self):

@@ -44,8 +44,10 @@ def sweep_error(footprint, step_deg: float) -> float:
     return reach * (1.0 - math.cos(math.radians(step_deg) / 2.0))
 
 
-def check_turns(terrain, geometry, path, index: HazardIndex, classify, mode: str) -> list[dict]:
-    """One record per interior waypoint where the heading changes.
+def check_turns(terrain, geometry, path, index: HazardIndex, classify, mode: str,
+                start_heading_deg: float | None = None) -> list[dict]:
+    """One record per interior waypoint where the heading changes, and one at the first waypoint when
+    the rover starts facing elsewhere (``start_heading_deg`` given and not the first leg's heading).
 
     ``path`` is a :class:`~wits.traverse.path.PathSamples`; ``classify`` maps margins to classes.
     Each record: ``waypoint`` (index among the kept waypoints), ``s``, ``x``, ``y``,
@@ -55,9 +57,12 @@ def check_turns(terrain, geometry, path, index: HazardIndex, classify, mode: str
     """
     legs = path.leg
     ends = np.flatnonzero(np.diff(legs) != 0) + 1  # first sample of each new leg = the waypoint
+    h_from = path.heading_deg[ends - 1]
+    if start_heading_deg is not None:  # the first waypoint (sample 0) turns from the start heading
+        ends = np.concatenate([[0], ends])
+        h_from = np.concatenate([[float(start_heading_deg) % 360.0], h_from])
     if ends.size == 0:
         return []
-    h_from = path.heading_deg[ends - 1]
     h_to = path.heading_deg[ends]
     angle = turn_angles(h_from, h_to)
     turning = np.abs(angle) > 1e-9
