@@ -23,6 +23,7 @@ import re
 from ..errors import InputError
 from ..interchange.rows import MAX_FILE_BYTES
 from ..jsontext import check_depth
+from ..telemetry.text import MAX_BYTES as MAX_TELEMETRY_BYTES
 from .errors import body as error_body
 
 AUTH_BYTES = 16 * 1024      # a user name and a password, with room to spare
@@ -30,7 +31,8 @@ SMALL_BYTES = 64 * 1024     # larger JSON bodies take turns ...
 LARGE_AT_ONCE = 2           # ... this many at once per process
 MIN_STREAM_RATE = 16 * 1024  # bytes a second, on average, of a file body (after its first timeout_s)
 STREAMED = "wits.streamed_body"  # scope key: the body reaches the app as it arrives (api/gate.py)
-FILE_ROUTES = {("POST", "/api/plans/import"): MAX_FILE_BYTES}  # a plan file: read and checked by the route
+FILE_ROUTES = {("POST", "/api/plans/import"): MAX_FILE_BYTES,  # a plan file: read and checked by the route
+               ("POST", "/api/plans/{plan_id}/drives"): MAX_TELEMETRY_BYTES + 64 * 1024}  # telemetry (+ form fields)
 
 
 class BodyLimit:

@@ -3,7 +3,8 @@ from __future__ import annotations
 
 from datetime import datetime, timezone
 
-from sqlalchemy import JSON, DateTime, Float, ForeignKey, Index, Integer, String, Text, TypeDecorator, UniqueConstraint
+from sqlalchemy import (JSON, DateTime, Float, ForeignKey, Index, Integer, LargeBinary, String, Text, TypeDecorator,
+                        UniqueConstraint)
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
 
 
@@ -186,3 +187,24 @@ class JobRecord(Base):
     started_at: Mapped[datetime | None] = mapped_column(default=None)
     finished_at: Mapped[datetime | None] = mapped_column(default=None)
     heartbeat_at: Mapped[datetime | None] = mapped_column(default=None)
+
+
+class DriveRecord(Base):
+    """One executed drive of a plan: its telemetry (docs/telemetry.md), who stored it and when."""
+
+    __tablename__ = "drives"
+    id: Mapped[int] = mapped_column(primary_key=True)
+    plan_id: Mapped[int] = mapped_column(ForeignKey("plans.id", ondelete="CASCADE"), index=True)
+    plan_revision: Mapped[int] = mapped_column(Integer)  # the revision it executed: the one sent, else current
+    name: Mapped[str] = mapped_column(String(200))
+    sol: Mapped[int | None] = mapped_column(Integer, default=None)
+    source: Mapped[str] = mapped_column(String(64), default="")
+    format: Mapped[str] = mapped_column(String(16))  # csv | jsonl | rosbag2 | columns (the simulator's)
+    samples: Mapped[int] = mapped_column(Integer)
+    duration_s: Mapped[float] = mapped_column(Float)
+    distance_m: Mapped[float] = mapped_column(Float)
+    summary: Mapped[dict] = mapped_column(default=dict)  # first and last pose, the columns present
+    # The columns as an Arrow IPC stream (wits.telemetry.ipc); read only when a drive is opened.
+    columns: Mapped[bytes] = mapped_column(LargeBinary, deferred=True)
+    created_by: Mapped[str] = mapped_column(String(64), default="")  # a username, like the authors of events
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)

@@ -1,0 +1,40 @@
+"""A plan's executed drives (docs/telemetry.md): stored whole in one INSERT, listed without their
+columns (deferred: a list reads no telemetry), read one at a time with them."""
+from __future__ import annotations
+
+from sqlalchemy import select
+from sqlalchemy.orm import Session, undefer
+
+from ..errors import NotFoundError
+from .models import DriveRecord
+from .values import storable
+
+# The plan events of drives: logged at the plan's revision, they make none (storage/plans.py event_at).
+DRIVE_ADDED, DRIVE_DELETED = "drive_added", "drive_deleted"
+
+
+def add_drive(db: Session, **fields) -> DriveRecord:
+    record = DriveRecord(**fields)
+    db.add(record)
+    db.flush()
+    return record
+
+
+def list_drives(db: Session, plan_id: int) -> list[DriveRecord]:
+    """The plan's drives, oldest first, their columns not read."""
+    return list(db.scalars(select(DriveRecord).where(DriveRecord.plan_id == plan_id).order_by(DriveRecord.id)))
+
+
+def get_drive(db: Session, plan_id: int, drive_id: int, with_columns: bool = False) -> DriveRecord:
+    query = select(DriveRecord).where(DriveRecord.id == drive_id, DriveRecord.plan_id == plan_id)
+    if with_columns:
+        query = query.options(undefer(DriveRecord.columns))
+    record = db.scalar(query) if storable(drive_id) else None
+    if record is None:
+        raise NotFoundError(f"no drive {drive_id} in plan {plan_id}", field="drive_id")
+    return record
+
+
+def delete_drive(db: Session, record: DriveRecord) -> None:
+    db.delete(record)
+    db.flush()
