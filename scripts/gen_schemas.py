@@ -22,6 +22,7 @@ TYPES = ROOT / "frontend" / "src" / "api" / "schema.d.ts"
 
 def models():
     from wits.accounts import schema as accounts
+    from wits.commands.schema import CommandSequence
     from wits.detect import Suggestion, Thresholds
     from wits.interchange import PlanDocument
     from wits.plans import detection, payloads, repair, schema, simulation
@@ -36,7 +37,7 @@ def models():
             simulation.Turn, simulation.SimulationSummary, payloads.HazardWrite, payloads.Deleted,
             payloads.PlanDeleted, payloads.Waypoints, payloads.Member, payloads.MemberRemoved, payloads.PlanEvent,
             accounts.Session, accounts.LoggedOut, accounts.User, accounts.Token, accounts.NewToken,
-            accounts.IssuedToken, accounts.Revoked]
+            accounts.IssuedToken, accounts.Revoked, CommandSequence]
 
 
 def openapi() -> dict:

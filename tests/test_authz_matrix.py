@@ -182,6 +182,7 @@ MATRIX = {
     ("DELETE", A + "/members/{username}"):        ("401 403 403 200 200 403 403", bystander({})),
     ("GET", A + "/simulation"):                   ("401 200 200 200 200 200 200", plan_a),
     ("GET", A + "/export.geojson"):               ("401 200 200 200 200 200 200", plan_a),
+    ("GET", A + "/sequence"):                     ("401 200 200 200 200 200 200", plan_a),
     ("GET", A + "/export/{name}"):                ("401 200 200 200 200 200 200",
                                                    lambda w, _: ({"plan_id": w.plan, "name": "plan.json"}, {})),
     ("POST", A + "/detect"):                      ("401 403 200 200 200 403 200", plan_a),

@@ -7,10 +7,11 @@ from .files import FileMethods
 from .http import Transport
 from .plans import PlanMethods
 from .results import ResultMethods
+from .sequence import SequenceMethods
 from .terrains import TerrainMethods
 
 
-class Client(AccountMethods, TerrainMethods, PlanMethods, ResultMethods, FileMethods, JobMethods):
+class Client(AccountMethods, TerrainMethods, PlanMethods, ResultMethods, FileMethods, JobMethods, SequenceMethods):
     """A wits server, authenticated with an API token.
 
     Parameters

@@ -16,7 +16,7 @@ HazardClass = Literal["safe", "risky", "collision"]
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True, strict=True)
 
 
 class Pose(_Model):
@@ -38,6 +38,7 @@ class Check(_Model):
 
 
 class _Command(_Model):
+    kind: Literal["turn", "drive"]  # first in the JSON; each kind narrows it
     index: int = Field(ge=0, description="position in the sequence, from 0")
     leg: int = Field(ge=0, description="the route leg (waypoint leg to leg + 1) this command serves, from 0")
     start: Pose
