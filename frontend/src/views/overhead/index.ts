@@ -12,7 +12,8 @@ import { el, Panel } from "../../ui/dom";
 import { mountColleagues } from "./colleagues";
 import { addEditing } from "./interactions";
 import { OverheadLayers } from "./layers";
-import { countRenders, createMap, keepFitted, terrainProjection } from "./map";
+import { routeFrame } from "./framing";
+import { countRenders, createMap, keepFitted, terrainBounds, terrainProjection } from "./map";
 import { mountReadout } from "./readout";
 import { hasItsData } from "./redraw";
 import { baseLayer, finestResolution } from "./tiles";
@@ -36,7 +37,8 @@ export function mountOverhead(root: HTMLElement, ctx: PlanContext): Panel {
   const base = baseLayer(api, view.terrain, view.tms, projection);
   countRenders(map, base, wrap);
   map.getLayers().insertAt(0, base);
-  const stopFitting = keepFitted(map, target);
+  // Opened at the plan's route (framing.ts), the whole terrain when it has none.
+  const stopFitting = keepFitted(map, target, routeFrame(view.waypoints, view.hazards, terrainBounds(view.terrain)));
   // A past revision is only shown: no gesture edits it.
   const editing = view.readOnly ? { setMode: () => {}, dispose: () => {} } : addEditing(map, layers, ctx);
   const disposeReadout = mountReadout(map, readout, layers, ctx);

@@ -59,18 +59,18 @@ export function createMap(target: HTMLElement, projection: Projection, finest: n
   });
 }
 
-/** Fit the whole terrain into the map, centred (exactly: no snapping to a zoom level). */
-export function fitTerrain(map: Map): void {
+/** Fit ``extent`` into the map, centred (exactly: no snapping to a zoom level). */
+export function fitExtent(map: Map, extent: Extent): void {
   const size = map.getSize();
-  const view = map.getView();
   if (!size || !size[0] || !size[1]) return;
-  view.fit(view.getProjection().getExtent(), { size, padding: [0, 0, 0, 0] });
+  map.getView().fit(extent, { size, padding: [0, 0, 0, 0] });
 }
 
-/** Keep the map sized to its element, and the terrain fitted until the user moves the view. */
-export function keepFitted(map: Map, target: HTMLElement): () => void {
+/** Keep the map sized to its element, and ``extent`` (the route's frame, or the whole terrain,
+ * framing.ts) fitted until the user moves the view. */
+export function keepFitted(map: Map, target: HTMLElement, extent: Extent): () => void {
   const policy = new FitUntilMoved();
-  const fit = () => policy.fit(() => fitTerrain(map));
+  const fit = () => policy.fit(() => fitExtent(map, extent));
   map.getView().on(["change:center", "change:resolution"], () => policy.moved());
   const observer = new ResizeObserver(() => { map.updateSize(); fit(); });
   observer.observe(target);

@@ -32,3 +32,17 @@ export function gridOptions(tms: TileMatrixSet): GridOptions {
 export const tileUrl = (template: string, layer: string, format: string, z: number, x: number, y: number) =>
   template.replace("{layer}", layer).replace("{format}", format)
     .replace("{z}", String(z)).replace("{x}", String(x)).replace("{y}", String(y));
+
+/**
+ * The format to ask tile (z, x, y) in: a tile reaching beyond the data's ``bounds`` (the matrices'
+ * last column and row; at zoom 0 of a 8 × 16 km terrain, its whole east half) comes as PNG, which
+ * carries the mask as alpha (docs/tiles.md), where JPEG would paint the outside black over the map.
+ */
+export function edgeFormat(g: GridOptions, bounds: [number, number, number, number], format: string,
+  z: number, x: number, y: number): string {
+  if (format !== "jpg" && format !== "jpeg") return format; // PNG and WebP carry the mask already
+  const span = g.resolutions[z] * g.tileSize[0], spanY = g.resolutions[z] * g.tileSize[1];
+  const east = g.origin[0] + (x + 1) * span, south = g.origin[1] - (y + 1) * spanY;
+  const eps = 1e-6 * span;
+  return east > bounds[2] + eps || south < bounds[1] - eps ? "png" : format;
+}

@@ -16,7 +16,7 @@ import TileGrid from "ol/tilegrid/TileGrid";
 import type { Api, TerrainOut, TileMatrixSet, TilesInfo } from "../../api/client";
 import { imageBlob } from "../../api/heightTiles";
 import { terrainBounds } from "./map";
-import { gridOptions, tileUrl } from "./tileGrid";
+import { edgeFormat, gridOptions, tileUrl } from "./tileGrid";
 
 /** Metres per pixel of the finest imagery: the tiles' finest zoom, else the DEM's cell size. */
 export function finestResolution(t: TerrainOut): number {
@@ -41,7 +41,8 @@ export function tiledLayer(t: TerrainOut, tiles: TilesInfo, tms: TileMatrixSet, 
   const source = new TileImage({
     projection,
     tileGrid: new TileGrid({ ...grid, extent: terrainBounds(t), minZoom: tiles.minzoom }),
-    tileUrlFunction: (coord) => tileUrl(tiles.image, layer, format, coord[0], coord[1], coord[2]),
+    tileUrlFunction: (coord) => tileUrl(tiles.image, layer, edgeFormat(grid, terrainBounds(t), format, coord[0], coord[1], coord[2]),
+      coord[0], coord[1], coord[2]),
     // Through api/, so a tile the 3D view asks for too is requested once (imageBlob).
     tileLoadFunction: (tile, src) => fromBlob((tile as ImageTile).getImage() as HTMLImageElement, src,
       () => tile.setState(TileState.ERROR)),
