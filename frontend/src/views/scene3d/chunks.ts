@@ -5,7 +5,7 @@
 import * as THREE from "three";
 import { heightTile, imageTile, TileMatrixSet, TilesInfo } from "../../api/heightTiles";
 import { chunkArrays, heightTileOf, imageTileOf, tileHeight } from "./chunkGeometry";
-import { Camera, Chunk, chunkBounds, cover, key, matrixSize, Options, select, Selection, TileGrid } from "./quadtree";
+import { Camera, Chunk, chunkBounds, cover, key, loadOrder, matrixSize, Options, select, Selection, TileGrid } from "./quadtree";
 import { greyColours } from "./relief";
 
 // A software renderer (SwiftShader) pays per vertex and per draw: 16 quads a side (2 · 16² + 128
@@ -93,10 +93,14 @@ export class ChunkedTerrain {
     return this.show();
   }
 
-  /** Every chunk the selection wants is drawn (nothing coarser stands in for a missing one). */
+  /** Every chunk the selection wants is drawn (nothing coarser stands in for a missing one; out of
+   * sight, nothing needs to). */
   get complete(): boolean {
-    return this.selection !== null && this.drawn.length === this.selection.leaves.length
-      && this.selection.leaves.every((c) => this.resident.has(key(c)) || this.gaveUp(key(c)));
+    const sel = this.selection;
+    if (sel === null) return false;
+    const shown = new Set(this.drawn.map(key));
+    return sel.leaves.every((c) => { const k = key(c); return shown.has(k) || this.gaveUp(k) || sel.hidden.has(k); })
+      && this.drawn.every((c) => !sel.internal.has(key(c)));
   }
 
   get stats(): { chunks: number; triangles: number; meshes: number } {
@@ -140,11 +144,11 @@ export class ChunkedTerrain {
   private pump(): void {
     const sel = this.selection;
     if (!sel || !this.alive) return;
-    const missing = sel.leaves.map(key).filter((k) => !this.resident.has(k) && !this.loading.has(k) && !this.waiting(k));
-    // The minzoom chunks first, whatever the camera: they are the fallback for everything else.
-    const roots = this.roots.filter((k) => !this.resident.has(k) && !this.loading.has(k) && !this.waiting(k));
-    missing.sort((a, b) => sel.priority.get(b)! - sel.priority.get(a)!);
-    for (const k of [...roots, ...missing]) {
+    const wanted = (k: string) => !this.resident.has(k) && !this.loading.has(k) && !this.waiting(k);
+    // The minzoom chunks first, whatever the camera: they are the fallback for everything else; then
+    // the route's chain of zooms down to its leaves (loadOrder).
+    const roots = this.roots.filter(wanted);
+    for (const k of [...roots, ...loadOrder(sel, wanted)]) {
       if (this.loading.size >= IN_FLIGHT) break;
       if (this.loading.has(k)) continue; // a root that is also a leaf
       void this.load(k);
@@ -278,7 +282,8 @@ export class ChunkedTerrain {
   /** Free the least recently used chunks beyond the budget, never one drawn or wanted now. */
   private evict(): void {
     if (this.resident.size <= RESIDENT) return;
-    const keep = new Set([...this.roots, ...this.drawn.map(key), ...(this.selection?.leaves.map(key) ?? [])]);
+    const keep = new Set([...this.roots, ...this.drawn.map(key), ...(this.selection?.leaves.map(key) ?? []),
+      ...(this.selection?.internal ?? [])]);
     for (const [k, r] of this.resident) {
       if (this.resident.size <= RESIDENT) break;
       if (keep.has(k)) continue;

@@ -8,6 +8,7 @@ import { imageBlob, tileMatrixSet, type TilesInfo, tilesOf } from "../../api/hei
 import { heightAt } from "../../state/heights";
 import { drapeHeight } from "./changes";
 import { ChunkedTerrain, gridOf, terrainCamera } from "./chunks";
+import { resolution } from "./quadtree";
 import { type Bounds, TerrainLod, thin } from "./terrain";
 
 const COARSE_SIDE = 96; // cells on the larger side of the whole-terrain mesh
@@ -105,9 +106,14 @@ export class SceneGround {
     if (c) {
       c.update(terrainCamera(camera, o, viewportHeight), focus);
       const under = rover ? c.drawnAt(rover.x, rover.y) : null;
+      // What the texture shows where the camera looks, beside what one screen pixel covers there.
+      const at = c.drawnAt(target.x + o.x, target.y + o.y);
+      const pixel = (2 * camera.position.distanceTo(target) * Math.tan(THREE.MathUtils.degToRad(camera.fov) / 2)) / viewportHeight;
       return { chunks: String(c.stats.chunks), terrainMeshes: String(c.stats.meshes),
         finestZoomUnderRover: under ? String(Math.min(under.z, c.grid.heightZoom)) : "",
-        chunkZoomUnderRover: under ? String(under.z) : "" };
+        chunkZoomUnderRover: under ? String(under.z) : "",
+        texelAtTarget: at ? String(resolution(c.grid, Math.min(at.z, c.grid.maxzoom))) : "",
+        pixelAtTarget: pixel.toPrecision(4) };
     }
     if (this.lod?.update(target.x + o.x, target.y + o.y, camera.position.distanceTo(target))) {
       return { triangles: String(this.lod.triangles) };

@@ -90,6 +90,8 @@ export interface Selection {
   internal: Set<string>; // the split chunks (ancestors of the leaves)
   priority: Map<string, number>; // of each leaf, for the load order: larger first
   forced: Set<string>; // leaves under a focus disc
+  hidden: Set<string>; // leaves outside the frustum: nothing needs to stand in for them while they load
+  errors: Map<string, number>; // screen error of every chunk looked at, leaf or split (Infinity: forced, 0: out of sight)
 }
 
 /** Distance from ``eye`` to a chunk's box (its bounds × the terrain's height range). */
@@ -138,6 +140,8 @@ export function select(g: TileGrid, cam: Camera, o: Options): Selection {
   const leaves = new Map<string, Chunk>();
   const priority = new Map<string, number>();
   const forced = new Set<string>();
+  const hidden = new Set<string>();
+  const errors = new Map<string, number>();
   const internal = new Set<string>();
   const queue: { c: Chunk; p: number }[] = []; // few hundred entries: a sorted array will do
   const add = (c: Chunk) => {
@@ -145,8 +149,10 @@ export function select(g: TileGrid, cam: Camera, o: Options): Selection {
     const seen = visible(g, c, cam.planes);
     const p = f ? Infinity : seen ? screenError(g, c, cam, o.quads) : 0;
     leaves.set(k, c);
+    errors.set(k, p);
     priority.set(k, f ? 1e12 - c.z : seen ? Math.min(p, 1e9) : -1);
     if (f) forced.add(k);
+    if (!f && !seen) hidden.add(k);
     if (c.z < finest && (f || (seen && p > o.threshold))) queue.push({ c, p });
   };
   for (let y = 0; y < h0; y++) for (let x = 0; x < w0; x++) add({ z: g.minzoom, x, y });
@@ -156,12 +162,42 @@ export function select(g: TileGrid, cam: Camera, o: Options): Selection {
     const kids = children(g, c);
     if (p !== Infinity && leaves.size - 1 + kids.length > o.maxChunks) continue; // a smaller split may fit
     const k = key(c);
-    leaves.delete(k); priority.delete(k); forced.delete(k);
+    leaves.delete(k); priority.delete(k); forced.delete(k); hidden.delete(k);
     internal.add(k);
     for (const kid of kids) add(kid);
   }
   const list = [...leaves.values()].sort((a, b) => a.z - b.z);
-  return { leaves: list, internal, priority, forced };
+  return { leaves: list, internal, priority, forced, hidden, errors };
+}
+
+/**
+ * The chunks to load, most urgent first, of those ``missing``: the wanted leaves and the split chunks
+ * above them. A split chunk stands in for its children until all four can be drawn (cover), so the
+ * unit of refinement is a chunk's four children, ranked by the screen error of the parent they
+ * replace (the worst-looking stand-in first: the rover's ground, then what is nearest the camera),
+ * coarser first at equal rank. The ground where the camera looks thus refines zoom by zoom, instead
+ * of the whole terrain's coarsest tile standing in for everything until the last far leaf has
+ * arrived (4.5 s of 64 m texels on the mission terrain at 1280 × 720). Out of sight, a leaf comes
+ * last and a split chunk with no leaf in sight not at all.
+ */
+export function loadOrder(sel: Selection, missing: (k: string) => boolean): string[] {
+  const seen = new Set<string>(); // split chunks with a leaf in sight below them
+  for (const leaf of sel.leaves) {
+    if (sel.hidden.has(key(leaf))) continue;
+    for (let c = parent(leaf); sel.internal.has(key(c)) && !seen.has(key(c)); c = parent(c)) seen.add(key(c));
+  }
+  const rank = (c: Chunk) => (c.z === 0 ? Infinity : sel.errors.get(key(parent(c))) ?? Infinity);
+  const candidates: { k: string; z: number; r: number }[] = [];
+  for (const c of sel.leaves) {
+    const k = key(c);
+    if (missing(k)) candidates.push({ k, z: c.z, r: sel.hidden.has(k) ? -1 : rank(c) });
+  }
+  for (const k of seen) {
+    if (!missing(k)) continue;
+    const c = parseKey(k);
+    candidates.push({ k, z: c.z, r: rank(c) });
+  }
+  return candidates.sort((a, b) => b.r - a.r || a.z - b.z).map((c) => c.k);
 }
 
 /**
@@ -195,7 +231,8 @@ export function cover(g: TileGrid, sel: Selection, loaded: (k: string) => boolea
       if (whole) return parts;
       return loaded(k) ? [c] : null;
     }
-    return finer(c, 2);
+    // Out of sight, a leaf still loading needs nothing in its place.
+    return finer(c, 2) ?? (sel.hidden.has(k) ? [] : null);
   };
   const [w0, h0] = matrixSize(g, g.minzoom);
   const out: Chunk[] = [];
