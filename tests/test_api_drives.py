@@ -221,3 +221,102 @@ def test_an_oversized_body_is_413_before_it_is_read(server, admin, plan):
     assert head.startswith(b"HTTP/1.1 413"), answer[:300]
     assert json.loads(body)["error"]["code"] == "too_large"
     assert admin.get(f"/api/plans/{plan['id']}/drives").json() == []
+
+
+@pytest.fixture(params=["sqlite", "postgresql"])
+def sessions(request, tmp_path):
+    """Sessions of a migrated database (the drives' own code, in this process)."""
+    from wits.storage import make_engine, migrate, session_factory
+
+    url = request.getfixturevalue("postgres").new_database() if request.param == "postgresql" \
+        else f"sqlite:///{tmp_path / 'drives.db'}"
+    migrate(url)
+    engine = make_engine(url)
+    yield session_factory(engine)
+    engine.dispose()
+
+
+def test_a_drive_of_the_revision_sent_makes_the_plan_executed_and_others_change_nothing(sessions):
+    from types import SimpleNamespace
+
+    from wits.drives import service
+    from wits.plans import status
+    from wits.storage import plans as store
+
+    user = SimpleNamespace(username="cora")
+    tel = from_columns(columns())
+    with sessions() as db:
+        terrain = store.add_terrain(db, name="t", kind="synthetic", params={}, info={}, status="ready")
+        plan = store.add_plan(db, name="p", terrain_id=terrain.id, rover={"key": "m2020"}, settings={})
+        record, events = service.store_drive(db, plan, tel, name="before", author="cora")
+        assert (plan.status, record.plan_revision, [e.kind for e in events]) == ("draft", 1, ["drive_added"])
+        status.approve(db, plan, 1, user)
+        status.claim_send(db, plan, 1)
+        assert plan.status == "sent"
+        record, events = service.store_drive(db, plan, tel, name="executed", author="cora", source="rover")
+        assert [e.kind for e in events] == ["drive_added", "plan_status"]
+        assert plan.status == "executed" and plan.executed_at is not None and record.plan_revision == 1
+        # Only drive and status events at revision 1 (this plan was made without its plan_created): none
+        # of them answers "who made revision 1".
+        assert store.event_at(db, plan.id, 1) is None
+        db.commit()
+    with sessions() as db:
+        plan = store.get_plan(db, plan.id)
+        assert [d.name for d in service.list_drives(db, plan)] == ["before", "executed"]
+        drive, back = service.telemetry_of(db, plan, record.id)
+        assert drive.source == "rover" and back.present() == tel.present()
+        for name in tel.present():
+            np.testing.assert_array_equal(back[name], tel[name])
+
+
+def test_the_client_imports_lists_and_reads_columns_as_numpy(server, plan, tmp_path):
+    import wits
+    from wits.errors import ImportRowsError
+
+    tel = from_columns(columns())
+    path = tmp_path / "sol14.csv"
+    path.write_text(to_csv(tel))
+    with wits.Client(server.url, server.token) as c:
+        drive = c.import_drive(plan["id"], path, sol=14, source="rover")
+        assert (drive.name, drive.sol, drive.format) == ("sol14", 14, "csv")
+        assert [d.id for d in c.drives(plan["id"])] == [drive.id]
+        got = c.drive(plan["id"], drive.id)
+        assert got.drive == drive and got.table.num_rows == 40
+        for name in tel.present():
+            np.testing.assert_array_equal(got[name], tel[name], err_msg=name)
+        assert np.isnan(got["roll_deg"]).all()
+        bag = write_bag({"/odom": [(k * 10**8, odometry(k * 10**8, 1.0, 1.0 + k, 0.0, quaternion())) for k in range(3)]})
+        assert c.import_drive(plan["id"], bag, format="rosbag2", joint_topic="").samples == 3
+        with pytest.raises(ImportRowsError) as err:
+            c.import_drive(plan["id"], b"t_s,x,y,heading_deg\n0,0,0,0\n1,x,0,0\n", filename="bad.csv")
+        assert err.value.field == "line 3: x" and err.value.rows[0]["line"] == 3
+        assert c.delete_drive(plan["id"], drive.id).deleted == drive.id
+        assert len(c.drives(plan["id"])) == 1
+
+
+def test_wits_drive_import_and_list(server, plan, tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from cli_run import run_wits
+
+    path = tmp_path / "drive.jsonl"
+    path.write_text(to_jsonl(from_columns(columns())))
+    env = {"WITS_URL": server.url, "WITS_TOKEN": server.token}
+    wits_bin = Path(sys.executable).with_name("wits")
+    done = subprocess.run([str(wits_bin), "drive", "import", str(plan["id"]), str(path), "--name", "cli drive",
+                           "--sol", "15"], capture_output=True, text=True, env={**__import__("os").environ, **env},
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "40 samples" in done.stdout and "'cli drive'" in done.stdout
+    listed = run_wits("drive", "list", str(plan["id"]), "--json", **env)
+    assert listed.returncode == 0 and [(d["name"], d["sol"]) for d in json.loads(listed.stdout)] == [("cli drive", 15)]
+    table = run_wits("drive", "list", str(plan["id"]), **env)
+    assert "cli drive" in table.stdout.splitlines()[1]
+    bad = tmp_path / "bad.csv"
+    bad.write_text("t_s,x,y,heading_deg\n0,0,0,0\n1,0,nan,0\n")
+    refused = run_wits("drive", "import", str(plan["id"]), str(bad), **env)
+    assert refused.returncode == 3 and "line 3 (y)" in refused.stderr, refused.stderr
+    missing = run_wits("drive", "import", str(plan["id"]), str(bad), "--joint-map", "a=b", **env)
+    assert missing.returncode == 3 and "joint_map" in missing.stderr

@@ -26,6 +26,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _parser() -> argparse.ArgumentParser:
+    from .cli_drive import add_parser as add_drive
     from .cli_plan import add_parser as add_plan
     from .cli_simulate import add_parser as add_simulate
     from .cli_terrain import add_parser as add_terrain
@@ -49,6 +50,7 @@ def _parser() -> argparse.ArgumentParser:
     sub.add_parser("worker", help="run background jobs only, no web service (settings from WITS_* variables)")
     add_simulate(sub)
     add_plan(sub)
+    add_drive(sub)
     return parser
 
 

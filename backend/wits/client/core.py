@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from .jobs import JobMethods
 from .accounts import AccountMethods, token_from_password
+from .drives import DriveMethods
 from .files import FileMethods
 from .http import Transport
 from .plans import PlanMethods
@@ -11,7 +12,8 @@ from .sequence import SequenceMethods
 from .terrains import TerrainMethods
 
 
-class Client(AccountMethods, TerrainMethods, PlanMethods, ResultMethods, FileMethods, JobMethods, SequenceMethods):
+class Client(AccountMethods, TerrainMethods, PlanMethods, ResultMethods, FileMethods, JobMethods, SequenceMethods,
+             DriveMethods):
     """A wits server, authenticated with an API token.
 
     Parameters
