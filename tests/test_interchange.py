@@ -72,7 +72,8 @@ def test_waypoints_from_a_geojson_line_and_csv_columns_in_any_order():
 def test_a_plan_file_round_trips_with_a_preset_and_with_a_custom_rover():
     terrain = {"id": 4, "name": "Gale", "kind": "upload", "params": {"dem": "g.tif"}, "crs": None,
                "bounds": list(BOUNDS), "dem_sha256": "ab" * 32}
-    settings = {"step": 0.1, "safe_distance": 2.0, "collision_distance": 0.5, "mode": "exact"}
+    settings = {"step": 0.1, "safe_distance": 2.0, "collision_distance": 0.5, "mode": "exact",
+                "start_heading_deg": 45.0}
     custom = wits.rovers.get("osr").model_copy(update={"key": "my-osr", "name": "My OSR"})
     for rover in ("msl", custom):
         doc = plan_document("Sol 100", terrain, rover, settings, HAZARDS, WAYPOINTS, {"plan_id": 9})

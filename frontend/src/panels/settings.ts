@@ -56,7 +56,9 @@ export function mountSettings(root: HTMLElement, ctx: PlanContext): Panel {
     if (!ok) return;
     try {
       await history.run(editSettings(ctx, {
-        settings: { ...numbers, mode: mode.value as "small_angle" | "exact" }, rover: rover.value }));
+        // The settings this form does not show (start_heading_deg) are sent back as they are, not dropped.
+        settings: { ...store.get().view?.plan.settings, ...numbers, mode: mode.value as "small_angle" | "exact" },
+        rover: rover.value }));
     } catch (e) {
       if (e instanceof KeptTheirs) return; // the colleague's settings are shown
       const key = e instanceof ApiError && e.field ? (e.field.split(".").pop() as keyof typeof fields) : "step";
