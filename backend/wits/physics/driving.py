@@ -24,6 +24,8 @@ CONTROL_DT_S = 0.02      # the controller runs at 50 Hz (MSL's mobility loop: 8 
 BRAKE_S = 0.5            # held still after the last command, so the last row is at rest
 PROGRESS_EVERY_S = 0.25  # wall-clock seconds between progress calls ...
 CANCEL_EVERY_S = 0.1     # ... and between cancel checks
+RATE_KI = 5.0            # 1/s: integral action of the wheel-rate loop, so that a wheel keeps its commanded
+RATE_WINDUP = 0.2        # rate under load (a rover's motor controllers do); its integral is bounded (rad/s)
 
 
 class _Run:
@@ -47,6 +49,9 @@ class _Run:
         self.radius = rover.wheel_radius
         self.half_track = float(np.abs(self.wheels[:, 1]).max())
         self.steer = np.zeros(6)
+        self.target = np.zeros(6)       # commanded wheel rates [rad/s]
+        self.integral = np.zeros(6)     # the rate loop's integral of the rate error [rad]
+        self.spin_dofs = [v for _, v in model.ids["spin"]]
         self.sample()
 
     # -- the clock ----------------------------------------------------------
@@ -56,6 +61,9 @@ class _Run:
 
     def step(self, nominal_s: float = 0.0):
         """One control period; ``nominal_s`` of the drive's nominal duration counted as done."""
+        error = self.target - self.d.qvel[self.spin_dofs]
+        self.integral = np.clip(self.integral + error * self.tick, -RATE_WINDUP / RATE_KI, RATE_WINDUP / RATE_KI)
+        self.d.ctrl[self.rm.ids["drive_act"]] = self.target + RATE_KI * self.integral
         mujoco.mj_step(self.m, self.d, nstep=self.nstep)
         self.t += self.tick
         self.done_s += nominal_s
@@ -72,8 +80,8 @@ class _Run:
 
     # -- the actuators ------------------------------------------------------
     def set_wheels(self, speeds: np.ndarray):
-        ids = self.rm.ids["drive_act"]
-        self.d.ctrl[ids] = speeds / self.radius
+        """Command the wheels' ground speeds [m/s] (the rate loop in :meth:`step` tracks them)."""
+        self.target = np.asarray(speeds, dtype=float) / self.radius
 
     def set_steer(self):
         for i, name in enumerate(("left_front", "left_middle", "left_rear", "right_front", "right_middle",

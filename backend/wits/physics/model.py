@@ -104,7 +104,7 @@ class RoverModel:
         if bad.any():
             r, c = np.argwhere(bad)[0]
             raise TerrainError(
-                f"the terrain has {int(bad.sum())} nodata cells around the route (the first at x={ox + (c0 + c + 0.5) * dx:.2f}, "
+                f"the terrain has {int(bad.sum())} nodata cell(s) around the route (the first at x={ox + (c0 + c + 0.5) * dx:.2f}, "
                 f"y={oy - (r0 + r + 0.5) * dy:.2f}); MuJoCo's height field cannot hold a hole", field="around")
         # South-west vertex: the last row's first centre.
         return z[::-1].copy(), (ox + (c0 + 0.5) * dx, oy - (r1 + 0.5) * dy)

@@ -17,8 +17,9 @@ from .state import place, read_pose, rotation
 
 DROP_M = 0.02          # gap under the lowest wheel at the start
 MAX_S = 8.0            # simulated seconds allowed to come to rest
-REST_RAD_S = 2e-4      # every joint and the chassis slower than this ...
-REST_HOLD_S = 0.25     # ... for this long: at rest
+REST_RAD_S = 2e-4      # the linkage's joints and the chassis' turn slower than this (rad/s) ...
+REST_CREEP_MPS = 1e-3  # ... the chassis slower than this: MuJoCo's soft contacts and the wheels'
+REST_HOLD_S = 0.25     # velocity servos let a held rover creep downhill at ~0.1-0.6 mm/s ... for this long
 
 
 def initial_pose(rm, x: float, y: float, heading_deg: float) -> tuple[float, float, float]:
@@ -93,10 +94,11 @@ def run_to_rest(model, max_s: float) -> tuple[bool, float]:
     quiet = 0
     steps = int(math.ceil(max_s / dt))
     spin = [v for _, v in model.ids["spin"]]
-    others = np.setdiff1d(np.arange(m.nv), spin)  # the wheels' held spin creeps a little under load
+    _, free = model.ids["free"]
+    turning = np.setdiff1d(np.arange(free + 3, m.nv), spin)  # the chassis' rotation and the linkage
     for i in range(steps):
         mujoco.mj_step(m, d)
-        if np.abs(d.qvel[others]).max() < REST_RAD_S:
+        if np.abs(d.qvel[turning]).max() < REST_RAD_S and np.abs(d.qvel[free:free + 3]).max() < REST_CREEP_MPS:
             quiet += 1
             if quiet >= hold and i * dt > 0.3:
                 return True, (i + 1) * dt
