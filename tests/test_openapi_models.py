@@ -311,7 +311,8 @@ def test_creations_answer_201_with_the_location_of_what_they_made(app, admin, te
     documented = {(m, p) for p, ops in app.openapi()["paths"].items() for m, o in ops.items()
                   if "Location" in o["responses"].get("201", {}).get("headers", {})}
     assert documented == {("post", "/api/plans"), ("post", "/api/plans/import"), ("post", "/api/plans/{plan_id}/hazards"),
-                          ("post", "/api/terrains"), ("post", "/api/terrains/synthetic"), ("post", "/api/users")}
+                          ("post", "/api/terrains"), ("post", "/api/terrains/synthetic"), ("post", "/api/users"),
+                          ("post", "/api/plans/{plan_id}/drives")}  # read back with its columns too
     made = admin.post("/api/plans", json={"name": "models.located", "terrain_id": terrain["id"]})
     assert made.status_code == 201 and made.headers["location"] == f"/api/plans/{made.json()['id']}"
     assert admin.get(made.headers["location"]).json() == made.json()
