@@ -33,6 +33,7 @@ def add_parser(sub) -> None:
                        help="the wits server (default WITS_URL or %(default)s)")
         p.add_argument("--token", default=os.environ.get("WITS_TOKEN"), help="API token (default WITS_TOKEN)")
         p.set_defaults(handler=run)
+    add_sequence(actions)
 
 
 def run(args) -> int:
@@ -92,4 +93,42 @@ def _import(client, args) -> int:
     print(f"imported {args.file} as plan {plan['id']} ({plan['name']!r} on terrain {plan['terrain_id']})",
           file=sys.stderr)
     print(plan["id"])
+    return EXIT_OK
+
+
+def add_sequence(actions) -> None:
+    """``wits plan sequence PLAN_ID [--format json|ros_path|nav2] [-o FILE]`` (docs/commands.md)."""
+    seq = actions.add_parser("sequence", help="download a plan's command sequence (JSON, a ROS 2 nav_msgs/Path "
+                                              "or a nav2 waypoint list, as YAML)")
+    seq.add_argument("plan_id", type=int)
+    seq.add_argument("--format", default="json", choices=("json", "ros_path", "nav2"), help="default json")
+    seq.add_argument("-o", "--output", help="file to write (default: standard output)")
+    seq.add_argument("--url", default=os.environ.get("WITS_URL", DEFAULT_URL),
+                     help="the wits server (default WITS_URL or %(default)s)")
+    seq.add_argument("--token", default=os.environ.get("WITS_TOKEN"), help="API token (default WITS_TOKEN)")
+    seq.set_defaults(handler=run_sequence)
+
+
+def run_sequence(args) -> int:
+    import httpx
+
+    headers = {"Authorization": f"Bearer {args.token}"} if args.token else {}
+    try:
+        with httpx.Client(base_url=args.url.rstrip("/"), headers=headers, timeout=120) as client:
+            response = client.get(f"/api/plans/{args.plan_id}/sequence", params={"format": args.format})
+    except httpx.HTTPError as exc:
+        print(f"wits: cannot reach the server at {args.url}: {exc}", file=sys.stderr)
+        return EXIT_UNAVAILABLE
+    if response.status_code != 200:
+        return _refused(response)
+    if not args.output or args.output == "-":
+        sys.stdout.buffer.write(response.content)
+        return EXIT_OK
+    try:
+        Path(args.output).write_bytes(response.content)
+    except OSError as exc:
+        print(f"wits: cannot write {args.output}: {exc.strerror}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    print(f"wrote {args.output} ({args.format} sequence of plan {args.plan_id}, {len(response.content):,} bytes)",
+          file=sys.stderr)
     return EXIT_OK
