@@ -17,6 +17,7 @@ after, and any failure of the reader is a 422 naming the file.
 """
 from __future__ import annotations
 
+import math
 import tempfile
 from collections.abc import Mapping
 from pathlib import Path
@@ -131,17 +132,19 @@ def _joints(reader, typestore, connections, topic: str, joint_map: dict, max_row
             raise InputError(f"{topic} has over {4 * max_rows:,} messages", field="joint_topic")
         msg = typestore.deserialize_cdr(raw, connection.msgtype)
         stamp = _stamp(msg.header, when)
+        positions, velocities = msg.position.tolist(), msg.velocity.tolist()
         for k, name in enumerate(msg.name):
-            if name not in joint_map:
+            mapped = joint_map.get(name)
+            if mapped is None:
                 continue
-            column, sign = joint_map[name]
-            source = msg.velocity if column in RATE_COLUMNS else msg.position
-            if k >= len(source) or not np.isfinite(source[k]):
+            column, sign = mapped
+            source = velocities if column in RATE_COLUMNS else positions
+            if k >= len(source) or not math.isfinite(source[k]):
                 continue  # JointState may leave a value out (empty arrays) or unknown (NaN)
             stamps, received, values = series.setdefault(name, ([], [], []))
             stamps.append(stamp)
             received.append(when)
-            values.append(sign * float(np.degrees(source[k])))
+            values.append(sign * math.degrees(source[k]))
     return {name: (_times(s, r), np.asarray(v)) for name, (s, r, v) in series.items()}
 
 

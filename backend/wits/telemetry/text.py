@@ -166,9 +166,7 @@ def read_jsonl(data: bytes | str, *, max_bytes: int = MAX_BYTES, max_rows: int =
     lines = text.split("\n")
     if len(lines) > 2 * max_rows + 1:
         raise InputError(f"{what} has over {max_rows:,} lines", field="file")
-    values: dict[str, list] = {}
-    numbers, problems = [], []
-    n = 0
+    rows, numbers, problems = [], [], []
     for number, line in enumerate(lines, start=1):
         if not line.strip():
             continue
@@ -177,39 +175,61 @@ def read_jsonl(data: bytes | str, *, max_bytes: int = MAX_BYTES, max_rows: int =
             row = json.loads(line, parse_constant=_no_constant)
         except ValueError as exc:
             problems.append({"line": number, "message": f"not JSON: {exc}"})
-            continue
-        if not isinstance(row, dict):
-            problems.append({"line": number, "message": f"not a JSON object but {type(row).__name__}"})
-            continue
-        if n == max_rows:
+        else:
+            if isinstance(row, dict):
+                rows.append(row)
+                numbers.append(number)
+            else:
+                problems.append({"line": number, "message": f"not a JSON object but {type(row).__name__}"})
+        if len(rows) > max_rows:
             raise InputError(f"{what} has over {max_rows:,} samples", field="file")
-        for name, value in row.items():
-            if name not in _KNOWN:
-                problems.append({"line": number, "field": name,
-                                 "message": f"unknown column {name!r}; the columns are {', '.join(COLUMNS)}"})
-                continue
-            if value is None and name not in REQUIRED:
-                continue
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                problems.append({"line": number, "field": name,
-                                 "message": f"{name} must be a finite number, got {json.dumps(value)[:40]}"})
-                continue
-            column = values.setdefault(name, [])
-            column.extend([math.nan] * (n - len(column)))
-            column.append(float(value))
-        for name in REQUIRED:
-            if name not in row:
-                problems.append({"line": number, "field": name, "message": f"{name} is missing"})
-        numbers.append(number)
-        n += 1
         if len(problems) > MAX_REPORTED:
             break
     if problems:
         raise _bad(what, problems)
-    if n == 0:
+    if not rows:
         raise InputError(f"{what} is empty: it needs at least two samples", field="file")
-    columns = {name: np.array(c + [math.nan] * (n - len(c))) for name, c in values.items()}
+    names = set().union(*rows)
+    for name in sorted(names - _KNOWN):
+        number = next(n for n, row in zip(numbers, rows) if name in row)
+        problems.append({"line": number, "field": name,
+                         "message": f"unknown column {name!r}; the columns are {', '.join(COLUMNS)}"})
+    columns = {name: _json_column([row.get(name) for row in rows], name, numbers, problems)
+               for name in COLUMNS if name in names or name in REQUIRED}
+    if problems:
+        raise _bad(what, problems)
     return Telemetry.from_columns(columns, where=lambda i: f"line {numbers[i]}", max_rows=max_rows)
+
+
+_NUMBERS, _OPTIONAL_NUMBERS = {int, float}, {int, float, type(None)}
+
+
+def _json_column(values: list, name: str, numbers: list[int], problems: list) -> np.ndarray:
+    """One column of JSON values as floats (None: NaN); the problem of each bad value, by its line."""
+    if set(map(type, values)) <= (_NUMBERS if name in REQUIRED else _OPTIONAL_NUMBERS):  # no bool, str, ...
+        try:
+            a = np.array(values, dtype=np.float64)
+            if not np.isinf(a).any():  # 1e400 reads as infinity
+                return a
+        except OverflowError:  # an integer beyond any float
+            pass
+    out = np.full(len(values), np.nan)
+    for i, value in enumerate(values):
+        if value is None:
+            if name in REQUIRED:
+                problems.append({"line": numbers[i], "field": name, "message": f"{name} is missing"})
+            continue
+        ok = not isinstance(value, bool) and isinstance(value, (int, float))
+        try:
+            ok = ok and math.isfinite(float(value))
+        except OverflowError:
+            ok = False
+        if ok:
+            out[i] = float(value)
+        else:
+            problems.append({"line": numbers[i], "field": name,
+                             "message": f"{name} must be a finite number, got {json.dumps(value)[:40]}"})
+    return out
 
 
 def _cells(a: np.ndarray) -> list[str]:
