@@ -19,6 +19,9 @@ from ..traverse.path import compass_heading
 from ..traverse.turns import MAX_STEP_DEG, sweep_error, turn_angles
 
 CHUNK_SAMPLES = 400_000  # samples checked per batch: bounds memory for long legs at a fine step
+# Poses solved between two ticks of a checker that has one: the repair's progress steps, where a
+# job's cancel lands (about 0.3 s of exact poses on one core here, 0.05 s of small-angle ones).
+TICK_POSES = 50_000
 
 
 @dataclass(frozen=True)
@@ -48,6 +51,9 @@ class LegChecker:
         As in ``wits.simulate``: a sample is good when its margin is above ``safe_distance``
         and its pose raises no flag.
     mode : {"small_angle", "exact"}
+    tick : callable, optional
+        ``tick(poses)`` after every batch of at most TICK_POSES poses solved; what it raises ends
+        the check (a job's cancel). Without it, each check solves its poses at once.
 
     Examples
     --------
@@ -59,8 +65,9 @@ class LegChecker:
     [False, True]
     """
 
-    def __init__(self, terrain, geometry, hazards, step: float, safe_distance: float, mode: str):
+    def __init__(self, terrain, geometry, hazards, step: float, safe_distance: float, mode: str, tick=None):
         self.terrain, self.geometry, self.step, self.safe, self.mode = terrain, geometry, step, safe_distance, mode
+        self.tick = tick
         self.index = HazardIndex([h.x for h in hazards], [h.y for h in hazards], [h.radius for h in hazards])
         self.hazards = list(hazards)
         self.footprint = geometry.footprint()
@@ -93,8 +100,20 @@ class LegChecker:
         """
         x, y, h = (np.ascontiguousarray(a, dtype=np.float64) for a in np.broadcast_arrays(x, y, heading_deg))
         margin = self.margins(x.ravel(), y.ravel(), h.ravel(), slack)
-        poses = solve_poses(self.terrain, self.geometry, x.ravel(), y.ravel(), h.ravel(), mode=self.mode)
-        return margin.reshape(x.shape), (poses.flags == 0).reshape(x.shape)
+        return margin.reshape(x.shape), self.pose_ok(x.ravel(), y.ravel(), h.ravel()).reshape(x.shape)
+
+    def pose_ok(self, x, y, heading_deg) -> np.ndarray:
+        """Pose within limits (no flag) at each of the flat arrays' poses, solved TICK_POSES at a time
+        with a tick after each batch when the checker has a ``tick``."""
+        if self.tick is None:
+            return solve_poses(self.terrain, self.geometry, x, y, heading_deg, mode=self.mode).flags == 0
+        ok = np.empty(x.size, dtype=bool)
+        for a in range(0, x.size, TICK_POSES):
+            part = slice(a, a + TICK_POSES)
+            ok[part] = solve_poses(self.terrain, self.geometry, x[part], y[part], heading_deg[part],
+                                   mode=self.mode).flags == 0
+            self.tick(ok[part].size)
+        return ok
 
     def legs(self, p, q, turn_from=None) -> LegReport:
         """Check the straight legs ``p[k] → q[k]`` and the turn at each ``p[k]`` from ``turn_from[k]``.
@@ -138,8 +157,7 @@ class LegChecker:
         np.logical_and.at(ok, owner, good)
         todo = ok[owner]
         if todo.any():
-            poses = solve_poses(self.terrain, self.geometry, x[todo], y[todo], h[todo], mode=self.mode)
-            good[todo] = poses.flags == 0
+            good[todo] = self.pose_ok(x[todo], y[todo], h[todo])
             np.logical_and.at(ok, owner[todo], good[todo])
         return owner[~good] + offset, x[~good], y[~good]
 
@@ -157,8 +175,7 @@ class LegChecker:
         h = (turn_from[turning][owner] + frac * angle[turning][owner]) % 360.0
         x, y = p[turning, 0][owner], p[turning, 1][owner]
         margin = self.margins(x, y, h, self.turn_error)
-        poses = solve_poses(self.terrain, self.geometry, x, y, h, mode=self.mode)
-        good = (margin - self.turn_error > self.safe) & (poses.flags == 0)
+        good = (margin - self.turn_error > self.safe) & self.pose_ok(x, y, h)
         sweep_ok = np.ones(turning.size, dtype=bool)
         np.logical_and.at(sweep_ok, owner, good)
         bad[turning] = ~sweep_ok

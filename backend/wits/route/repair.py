@@ -14,6 +14,7 @@ from ..validation import finite_float, positive_float
 from .blocked import unsafe_everywhere, what_blocks
 from .costmap import build_costmap
 from .legs import LegChecker
+from .progress import Progress
 from .search import Lattice
 from .section import find_section
 from .shorten import shorten, tighten
@@ -67,8 +68,9 @@ def repair_route(terrain: Terrain, rover, waypoints, hazards=(), *, step: float 
     grid_m : float, optional
         Planning grid spacing [m]; default a sixth of the rover's width.
     progress : callable, optional
-        ``progress(fraction)`` as the work goes (each leg, and chunks of its cost map); what it
-        raises ends the repair.
+        ``progress(fraction)`` as the work goes: each leg, chunks of its cost map, and every batch
+        of poses checked (at most ``legs.TICK_POSES`` between two calls, so a job's cancel lands
+        within a fraction of a second in every stretch); what it raises ends the repair.
 
     Examples
     --------
@@ -91,8 +93,8 @@ def repair_route(terrain: Terrain, rover, waypoints, hazards=(), *, step: float 
     pts = as_waypoints(waypoints)
     original = float(np.hypot(*np.diff(pts, axis=0).T).sum())
     stops = pts if keep_waypoints else pts[[0, -1]]
-    checker = LegChecker(terrain, geometry, zones, step, safe, mode)
-    tell = progress if progress is not None else (lambda fraction: None)
+    told = Progress(progress)
+    checker = LegChecker(terrain, geometry, zones, step, safe, mode, tick=told.tick)
 
     def no_path(place, why: str) -> RepairResult:
         return RepairResult(False, [], None, (float(place[0]), float(place[1])), f"no safe path: {why}", None,
@@ -111,19 +113,22 @@ def repair_route(terrain: Terrain, rover, waypoints, hazards=(), *, step: float 
     lattice = None
     polyline, keep = [stops[0]], [True]
     heading_in = math.nan if start_heading_deg is None else finite_float(start_heading_deg, "start_heading_deg")
-    tell(0.05)
+    told.step(0.05)
     share = 0.8 / (len(stops) - 1)  # of the whole, per leg: its cost map (most of it), then its search
     for k, (a, b) in enumerate(zip(stops[:-1], stops[1:])):
         begun = 0.05 + k * share
+        told.stretch(begun, begun + 0.05 * share)  # the straight leg's check
         if checker.legs(a[None], b[None], [heading_in]).ok[0]:
             section = np.array([a, b])
         else:
             while True:
                 if lattice is None:
                     cell = max(cell, _cell_for(terrain, route_m, half_width))
+                    told.stretch(begun, begun + 0.7 * share)
                     costmap = build_costmap(checker, corridor, stops[0], cell, half_width,
-                                            progress=lambda f, begun=begun: tell(begun + 0.7 * share * f))
+                                            progress=lambda f, begun=begun: told.step(begun + 0.7 * share * f))
                     lattice = Lattice(costmap, safe, checker.turn_error45)
+                told.stretch(begun + 0.7 * share, begun + share)  # the search and its verification
                 found = find_section(lattice, checker, a, b, heading_in)
                 if found.vertices is not None:
                     section = found.vertices
@@ -134,12 +139,15 @@ def repair_route(terrain: Terrain, rover, waypoints, hazards=(), *, step: float 
         polyline.extend(section[1:])
         keep.extend([False] * (len(section) - 2) + [True])
         heading_in = float(compass_heading(*(section[-1] - section[-2])))
-        tell(begun + share)
+        told.step(begun + share)
     vertices = np.array(polyline)
     keep = np.array(keep)
+    # The last stretch: shortening and tightening check legs and turns (poses at the plan's step:
+    # 16 s of exact poses on a 250 m repair at 0.02 m once, without a progress step).
+    told.stretch(0.85, 0.9)
     kept = shorten(checker, vertices, keep)
     final = tighten(checker, vertices[kept], keep[kept])
-    tell(0.9)
+    told.step(0.9)
     for candidate in (final, vertices):  # the shortened path, else every verified vertex
         result = simulate(terrain, geometry, candidate, zones, step=step, safe_distance=safe,
                           collision_distance=collision, mode=mode, start_heading_deg=start_heading_deg)
