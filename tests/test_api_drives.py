@@ -129,6 +129,13 @@ def test_a_stored_drive_is_told_live_on_the_plan_and_a_deletion_too(server, admi
         assert (event["kind"], event["payload"]["drive_id"]) == ("drive_deleted", r.json()["id"])
     assert admin.get(f"/api/plans/{pid}").json()["revision"] == plan["revision"]  # no edit: the revision stays
     assert admin.get(f"/api/plans/{pid}/drives/{r.json()['id']}").status_code == 404
+    kept = admin.post(f"/api/plans/{pid}/drives", files={"file": ("e.csv", to_csv(from_columns(columns())))})
+    history = admin.get(f"/api/plans/{pid}/history").json()
+    assert [h["kind"] for h in history[:3]] == ["drive_added", "drive_deleted", "drive_added"]
+    # A plan with drives can be deleted: they go with it.
+    r = admin.delete(f"/api/plans/{pid}", headers={"If-Match": f'"{plan["revision"]}"'})
+    assert r.status_code == 200, r.text
+    assert admin.get(f"/api/plans/{pid}/drives/{kept.json()['id']}").status_code == 404
 
 
 def test_scientists_on_the_plan_import_and_viewers_read(server, admin, plan, users):
