@@ -106,31 +106,27 @@ def _euler(q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.degrees(yaw), np.degrees(pitch), np.degrees(roll)
 
 
-def _odometry(reader, typestore, connections, topic: str, max_rows: int):
+def _messages(reader, typestore, odometry, joints, topics: tuple[str, str], joint_map: dict, max_rows: int):
+    """One pass over both topics (an MCAP's chunks are inflated once): the odometry times (ns) and rows
+    ``(x, y, z, qx, qy, qz, qw)``, and ``{joint: (times ns, values in its column's unit)}`` of the joints
+    the map names."""
+    odometry_topic, joint_topic = topics
     stamps, received, rows = [], [], []
-    for connection, when, raw in reader.messages(connections=connections):
-        if len(rows) == max_rows:
-            raise InputError(f"{topic} has over {max_rows:,} messages", field="odometry_topic")
-        msg = typestore.deserialize_cdr(raw, connection.msgtype)
-        p, o = msg.pose.pose.position, msg.pose.pose.orientation
-        rows.append((p.x, p.y, p.z, o.x, o.y, o.z, o.w))
-        stamps.append(_stamp(msg.header, when))
-        received.append(when)
-    if len(rows) < 2:
-        raise InputError(f"{topic} has {len(rows)} message{'s' if len(rows) != 1 else ''}; a drive needs two",
-                         field="odometry_topic")
-    return _times(stamps, received), np.asarray(rows, dtype=np.float64)
-
-
-def _joints(reader, typestore, connections, topic: str, joint_map: dict, max_rows: int) -> dict[str, tuple]:
-    """``{column: (times ns, values in the column's unit)}`` of the joints the map names."""
     series: dict[str, tuple[list, list, list]] = {}
     count = 0
-    for connection, when, raw in reader.messages(connections=connections):
+    for connection, when, raw in reader.messages(connections=odometry + (joints or [])):
+        msg = typestore.deserialize_cdr(raw, connection.msgtype)
+        if connection.topic == odometry_topic:
+            if len(rows) == max_rows:
+                raise InputError(f"{odometry_topic} has over {max_rows:,} messages", field="odometry_topic")
+            p, o = msg.pose.pose.position, msg.pose.pose.orientation
+            rows.append((p.x, p.y, p.z, o.x, o.y, o.z, o.w))
+            stamps.append(_stamp(msg.header, when))
+            received.append(when)
+            continue
         count += 1
         if count > 4 * max_rows:
-            raise InputError(f"{topic} has over {4 * max_rows:,} messages", field="joint_topic")
-        msg = typestore.deserialize_cdr(raw, connection.msgtype)
+            raise InputError(f"{joint_topic} has over {4 * max_rows:,} messages", field="joint_topic")
         stamp = _stamp(msg.header, when)
         positions, velocities = msg.position.tolist(), msg.velocity.tolist()
         for k, name in enumerate(msg.name):
@@ -141,11 +137,15 @@ def _joints(reader, typestore, connections, topic: str, joint_map: dict, max_row
             source = velocities if column in RATE_COLUMNS else positions
             if k >= len(source) or not math.isfinite(source[k]):
                 continue  # JointState may leave a value out (empty arrays) or unknown (NaN)
-            stamps, received, values = series.setdefault(name, ([], [], []))
-            stamps.append(stamp)
-            received.append(when)
+            joint_stamps, joint_received, values = series.setdefault(name, ([], [], []))
+            joint_stamps.append(stamp)
+            joint_received.append(when)
             values.append(sign * math.degrees(source[k]))
-    return {name: (_times(s, r), np.asarray(v)) for name, (s, r, v) in series.items()}
+    if len(rows) < 2:
+        raise InputError(f"{odometry_topic} has {len(rows)} message{'s' if len(rows) != 1 else ''}; a drive "
+                         "needs two", field="odometry_topic")
+    heard = {name: (_times(s, r), np.asarray(v)) for name, (s, r, v) in series.items()}
+    return _times(stamps, received), np.asarray(rows, dtype=np.float64), heard
 
 
 def _onto(t: np.ndarray, times: np.ndarray, values: np.ndarray, what: str) -> np.ndarray:
@@ -196,8 +196,8 @@ def read_bag(data: bytes, *, odometry_topic: str = ODOMETRY_TOPIC, joint_topic: 
             with Reader(path) as reader:
                 odometry = _connection(reader, odometry_topic, ODOMETRY_TYPE, "odometry_topic")
                 joints = _connection(reader, joint_topic, JOINT_TYPE, "joint_topic") if joint_topic else None
-                times, rows = _odometry(reader, typestore, odometry, odometry_topic, max_rows)
-                heard = _joints(reader, typestore, joints, joint_topic, joint_map, max_rows) if joints else {}
+                times, rows, heard = _messages(reader, typestore, odometry, joints, (odometry_topic, joint_topic),
+                                               joint_map, max_rows)
         except InputError:
             raise
         except Exception as exc:  # a damaged or crafted file: whatever the reader trips on

@@ -149,6 +149,9 @@ def _no_constant(name: str):
     raise ValueError(f"{name} is not a number JSON allows")
 
 
+_DECODER = json.JSONDecoder(parse_constant=_no_constant)  # NaN and Infinity are no JSON numbers
+
+
 def read_jsonl(data: bytes | str, *, max_bytes: int = MAX_BYTES, max_rows: int = MAX_ROWS) -> Telemetry:
     """Telemetry from JSON lines: one flat object per line, ``{"t_s": 0.1, "x": …}`` (docs/telemetry.md).
 
@@ -170,9 +173,10 @@ def read_jsonl(data: bytes | str, *, max_bytes: int = MAX_BYTES, max_rows: int =
     for number, line in enumerate(lines, start=1):
         if not line.strip():
             continue
-        check_depth(line, f"line {number}", max_depth=1)  # a sample is one flat object
+        if line.count("{") + line.count("[") > 1:  # only then can it nest (check_depth measures it)
+            check_depth(line, f"line {number}", max_depth=1)  # a sample is one flat object
         try:
-            row = json.loads(line, parse_constant=_no_constant)
+            row = _DECODER.decode(line)
         except ValueError as exc:
             problems.append({"line": number, "message": f"not JSON: {exc}"})
         else:
@@ -194,7 +198,13 @@ def read_jsonl(data: bytes | str, *, max_bytes: int = MAX_BYTES, max_rows: int =
         number = next(n for n, row in zip(numbers, rows) if name in row)
         problems.append({"line": number, "field": name,
                          "message": f"unknown column {name!r}; the columns are {', '.join(COLUMNS)}"})
-    columns = {name: _json_column([row.get(name) for row in rows], name, numbers, problems)
+    shapes = {tuple(row) for row in rows}
+    if len(shapes) == 1:  # every line names the same columns in the same order (one writer): one transpose
+        table = dict(zip(next(iter(shapes)), zip(*[tuple(row.values()) for row in rows])))
+        values_of = lambda name: list(table[name]) if name in table else [None] * len(rows)  # noqa: E731
+    else:
+        values_of = lambda name: [row.get(name) for row in rows]  # noqa: E731
+    columns = {name: _json_column(values_of(name), name, numbers, problems)
                for name in COLUMNS if name in names or name in REQUIRED}
     if problems:
         raise _bad(what, problems)
