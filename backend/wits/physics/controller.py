@@ -21,6 +21,8 @@ MAX_YAW_FRACTION = 0.25     # the correction's wheel-speed difference at most th
 TURN_SLOWDOWN_DEG = 2.0     # a turn slows down linearly over its last degrees ...
 TURN_DONE_DEG = 0.05        # ... and is done within this of its goal
 STEER_RATE_DEG_S = 30.0     # corner steering actuators' slew rate (an assumption: docs/physics.md)
+RATE_KI = 5.0               # 1/s: integral action of the wheel-rate loop, so that a wheel keeps its commanded
+RATE_WINDUP = 0.2           # rate under load (a rover's motor controllers do); its integral is bounded (rad/s)
 
 
 def wrap180(deg):

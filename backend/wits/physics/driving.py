@@ -24,8 +24,6 @@ CONTROL_DT_S = 0.02      # the controller runs at 50 Hz (MSL's mobility loop: 8 
 BRAKE_S = 0.5            # held still after the last command, so the last row is at rest
 PROGRESS_EVERY_S = 0.25  # wall-clock seconds between progress calls ...
 CANCEL_EVERY_S = 0.1     # ... and between cancel checks
-RATE_KI = 5.0            # 1/s: integral action of the wheel-rate loop, so that a wheel keeps its commanded
-RATE_WINDUP = 0.2        # rate under load (a rover's motor controllers do); its integral is bounded (rad/s)
 
 
 class _Run:
@@ -62,8 +60,9 @@ class _Run:
     def step(self, nominal_s: float = 0.0):
         """One control period; ``nominal_s`` of the drive's nominal duration counted as done."""
         error = self.target - self.d.qvel[self.spin_dofs]
-        self.integral = np.clip(self.integral + error * self.tick, -RATE_WINDUP / RATE_KI, RATE_WINDUP / RATE_KI)
-        self.d.ctrl[self.rm.ids["drive_act"]] = self.target + RATE_KI * self.integral
+        bound = ctl.RATE_WINDUP / ctl.RATE_KI
+        self.integral = np.clip(self.integral + error * self.tick, -bound, bound)
+        self.d.ctrl[self.rm.ids["drive_act"]] = self.target + ctl.RATE_KI * self.integral
         mujoco.mj_step(self.m, self.d, nstep=self.nstep)
         self.t += self.tick
         self.done_s += nominal_s

@@ -13,13 +13,14 @@ import mujoco
 import numpy as np
 
 from ..errors import InputError
+from . import controller as ctl
 from .state import place, read_pose, rotation
 
 DROP_M = 0.02          # gap under the lowest wheel at the start
 MAX_S = 8.0            # simulated seconds allowed to come to rest
 REST_RAD_S = 2e-4      # the linkage's joints and the chassis' turn slower than this (rad/s) ...
-REST_CREEP_MPS = 1e-3  # ... the chassis slower than this: MuJoCo's soft contacts and the wheels'
-REST_HOLD_S = 0.25     # velocity servos let a held rover creep downhill at ~0.1-0.6 mm/s ... for this long
+REST_CREEP_MPS = 1e-3  # ... the chassis slower than this (MuJoCo's soft contacts let a braked rover creep) ...
+REST_HOLD_S = 0.25     # ... for this long: at rest
 
 
 def initial_pose(rm, x: float, y: float, heading_deg: float) -> tuple[float, float, float]:
@@ -87,21 +88,33 @@ def settle(model, x: float, y: float, heading_deg: float, *, max_s: float = MAX_
 
 
 def run_to_rest(model, max_s: float) -> tuple[bool, float]:
-    """Step with the controls as they are until every velocity stays small; ``(at_rest, seconds)``."""
+    """Step with the wheels braked until every velocity stays small; ``(at_rest, seconds)``.
+
+    The brake is the wheel-rate loop commanding rate 0 with its integral action: each wheel is held
+    at the angle it had when the brake came on (a velocity servo alone would let it roll downhill
+    at the rate its load torque over the servo's gain gives, ~2 mm/s on 15°).
+    """
     m, d = model.model, model.data
     dt = m.opt.timestep
-    hold = int(math.ceil(REST_HOLD_S / dt))
+    nstep = max(1, int(round(0.02 / dt)))  # the controller's 50 Hz
+    tick = nstep * dt
+    hold = int(math.ceil(REST_HOLD_S / tick))
     quiet = 0
-    steps = int(math.ceil(max_s / dt))
+    ticks = int(math.ceil(max_s / tick))
+    spin_q = [q for q, _ in model.ids["spin"]]
     spin = [v for _, v in model.ids["spin"]]
+    act = model.ids["drive_act"]
     _, free = model.ids["free"]
     turning = np.setdiff1d(np.arange(free + 3, m.nv), spin)  # the chassis' rotation and the linkage
-    for i in range(steps):
-        mujoco.mj_step(m, d)
+    braked = d.qpos[spin_q].copy()
+    bound = ctl.RATE_WINDUP
+    for i in range(ticks):
+        d.ctrl[act] = np.clip(-ctl.RATE_KI * (d.qpos[spin_q] - braked), -bound, bound)
+        mujoco.mj_step(m, d, nstep=nstep)
         if np.abs(d.qvel[turning]).max() < REST_RAD_S and np.abs(d.qvel[free:free + 3]).max() < REST_CREEP_MPS:
             quiet += 1
-            if quiet >= hold and i * dt > 0.3:
-                return True, (i + 1) * dt
+            if quiet >= hold and (i + 1) * tick > 0.3:
+                return True, (i + 1) * tick
         else:
             quiet = 0
-    return False, steps * dt
+    return False, ticks * tick
