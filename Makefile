@@ -74,6 +74,8 @@ bench: setup $(FRONTEND_BUILD)
 	WITS_LOAD_BASIS=revision $(PY) benchmarks/bench_load.py
 	$(PY) benchmarks/bench_detect.py
 	$(PY) benchmarks/bench_route.py
+	$(PY) benchmarks/bench_telemetry.py
+	$(PY) benchmarks/bench_physics.py
 	$(PY) benchmarks/bench_web.py
 	$(PY) benchmarks/bench_web_fresh.py
 	$(PY) benchmarks/bench_mission.py
