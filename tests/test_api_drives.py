@@ -164,7 +164,7 @@ GOOD = "t_s,x,y,heading_deg\n0,1,1,0\n0.1,1,1.01,0\n"
 
 
 @pytest.mark.parametrize("case", ["bad cell", "decreasing time", "unknown column", "empty", "deep line",
-                                  "not an object", "bag with one topic", "not a bag", "unknown field",
+                                  "not an object", "bag with one topic", "not a bag", "unknown field", "fields in two places",
                                   "unknown format", "no file"])
 def test_a_bad_file_is_refused_naming_where_and_nothing_is_stored(server, admin, plan, case):
     pid = plan["id"]
@@ -195,6 +195,8 @@ def test_a_bad_file_is_refused_naming_where_and_nothing_is_stored(server, admin,
         expected_field = "file"
     elif case == "unknown field":
         kwargs, expected_field = {**csv_post, "content": GOOD, "params": {"speed": "1"}}, "speed"
+    elif case == "fields in two places":
+        kwargs, expected_field = {"files": {"file": ("d.csv", GOOD.encode())}, "params": {"sol": "3"}}, "sol"
     elif case == "unknown format":
         kwargs, expected_field = {"content": GOOD, "headers": {"Content-Type": "text/plain"}}, "format"
     else:

@@ -60,6 +60,9 @@ async def _upload(request: Request) -> Upload:
         raise _too_large()
     media = request.headers.get("content-type", "")
     if media.lower().startswith("multipart/form-data"):
+        if request.query_params:  # one place for the fields, so none is silently dropped
+            raise InputError("with a multipart body the fields are form fields, not query parameters",
+                             field=next(iter(request.query_params)))
         form = await request.form(max_files=1, max_fields=len(service.FIELDS))
         files = [v for k, v in form.multi_items() if isinstance(v, UploadFile)]
         if len(files) != 1 or form.get("file") is not files[0]:
