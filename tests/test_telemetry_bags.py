@@ -157,3 +157,29 @@ def test_a_decompression_bomb_is_refused_before_rosbags_inflates_it():
     with pytest.raises(InputError) as err:
         read_bag(magic + _chunk(1000, bomb))
     assert err.value.field == "file"
+
+
+def test_damaged_files_of_every_format_are_refused_as_input_errors_only():
+    """Truncated and byte-flipped bags and text files (a fixed seed): each reads or is an InputError, never
+    another exception (which the API would answer 500)."""
+    import random
+
+    from test_telemetry_text import drive
+    from wits.telemetry import from_columns, to_csv, to_jsonl
+
+    rng = random.Random(5)
+    tel = from_columns(drive(10))
+    bases = [("rosbag2", _drive_bag("db3", n=6)), ("rosbag2", _drive_bag("mcap", n=6)),
+             ("csv", to_csv(tel).encode()), ("jsonl", to_jsonl(tel).encode())]
+    for fmt, data in bases:
+        for _ in range(40):
+            damaged = bytearray(data)
+            if rng.random() < 0.3:
+                damaged = damaged[:rng.randrange(len(damaged))]
+            else:
+                for _ in range(rng.randint(1, 8)):
+                    damaged[rng.randrange(len(damaged))] = rng.randrange(256)
+            try:
+                read(bytes(damaged), fmt)
+            except InputError:
+                pass
