@@ -24,7 +24,10 @@ def models():
     from wits.accounts import schema as accounts
     from wits.commands.schema import CommandSequence
     from wits.detect import Suggestion, Thresholds
+    from wits.drives import schema as drives
     from wits.interchange import PlanDocument
+    from wits.jobs.schema import DriveSent
+    from wits.plans import status_schema
     from wits.plans import detection, payloads, repair, schema, simulation
     from wits.rover.geometry import RoverGeometry
     from wits.terrains import schema as terrains
@@ -37,7 +40,9 @@ def models():
             simulation.Turn, simulation.SimulationSummary, payloads.HazardWrite, payloads.Deleted,
             payloads.PlanDeleted, payloads.Waypoints, payloads.Member, payloads.MemberRemoved, payloads.PlanEvent,
             accounts.Session, accounts.LoggedOut, accounts.User, accounts.Token, accounts.NewToken,
-            accounts.IssuedToken, accounts.Revoked, CommandSequence]
+            accounts.IssuedToken, accounts.Revoked, CommandSequence, status_schema.PlanStatus,
+            status_schema.ApprovalIn, status_schema.SendIn, DriveSent,
+            drives.Drive, drives.DriveDetail, drives.DriveDeleted]
 
 
 def openapi() -> dict:

@@ -54,6 +54,17 @@ def kept_hazard(body_of=lambda w, rev: {}):
     return build
 
 
+def status_plan(approved: bool, send: bool = False):
+    """A new plan (the member a scientist on it, as on plan A) at revision 1: to approve; approved by the
+    admin, to withdraw (no body) or to send."""
+    def build(w, _who):
+        plan = w.new_plan(w.unique("status "))
+        if approved:
+            w._ok(w.admin.post(f"/api/plans/{plan}/approval", json={"revision": 1}))
+        return {"plan_id": plan}, {"json": {"revision": 1}} if send or not approved else {}
+    return build
+
+
 def bystander(body):
     def build(w, _who):
         w.admin.put(f"/api/plans/{w.plan}/members/bystander", json={"role": "viewer"})
@@ -194,6 +205,10 @@ MATRIX = {
     ("POST", A + "/restore"):                     ("401 403 403 200 200 403 403",
                                                    revised(lambda w, rev: {"json": {"from_revision": 1},
                                                                            "headers": {"If-Match": f'"{rev}"'}})),
+    ("GET", A + "/status"):                       ("401 200 200 200 200 200 200", plan_a),
+    ("POST", A + "/approval"):                    ("401 403 403 200 200 403 403", status_plan(approved=False)),
+    ("DELETE", A + "/approval"):                  ("401 403 403 200 200 403 403", status_plan(approved=True)),
+    ("POST", A + "/send"):                        ("401 403 403 202 202 403 403", status_plan(True, send=True)),
     ("GET", "/api/jobs"):                         ("401 200 200 200 200 200 200", body()),
     ("POST", "/api/jobs"):                        ("401 403 403 202 202 403 403",
                                                    body(json={"kind": "synthetic_terrain", "size_m": 5,

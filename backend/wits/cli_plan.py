@@ -1,4 +1,5 @@
-"""``wits plan export`` and ``wits plan import``: plan files to and from a running wits server.
+"""``wits plan export|import|approve|send``: plan files to and from a running wits server, and a plan's
+approval and sending (docs/approval.md).
 
 The server is ``--url`` (or ``WITS_URL``, default http://127.0.0.1:8000), the
 API token ``--token`` (or ``WITS_TOKEN``). Exit codes: 0 done; 3 bad input (a
@@ -20,7 +21,7 @@ FORMATS = ("plan.json", "hazards.geojson", "hazards.csv", "waypoints.geojson", "
 
 def add_parser(sub) -> None:
     """Register ``wits plan export|import`` on the ``wits`` command's subparsers."""
-    plan = sub.add_parser("plan", help="export and import plans through a wits server")
+    plan = sub.add_parser("plan", help="export, import, approve and send plans through a wits server")
     actions = plan.add_subparsers(dest="action", required=True)
     export = actions.add_parser("export", help="download a plan as a file (plan.json, GeoJSON, CSV, KML)")
     export.add_argument("plan_id", type=int)
@@ -28,7 +29,12 @@ def add_parser(sub) -> None:
     export.add_argument("-o", "--output", help="file to write (default: standard output)")
     imp = actions.add_parser("import", help="create a new plan from a plan.json file, on the terrain it names")
     imp.add_argument("file")
-    for p in (export, imp):
+    approve = actions.add_parser("approve", help="approve a revision of a plan (planner; docs/approval.md)")
+    send = actions.add_parser("send", help="send an approved revision to the rover as a drive job (planner)")
+    for p in (approve, send):
+        p.add_argument("plan_id", type=int)
+        p.add_argument("--revision", type=int, required=True, help="the revision: the plan's current one")
+    for p in (export, imp, approve, send):
         p.add_argument("--url", default=os.environ.get("WITS_URL", DEFAULT_URL),
                        help="the wits server (default WITS_URL or %(default)s)")
         p.add_argument("--token", default=os.environ.get("WITS_TOKEN"), help="API token (default WITS_TOKEN)")
@@ -42,7 +48,8 @@ def run(args) -> int:
     headers = {"Authorization": f"Bearer {args.token}"} if args.token else {}
     try:
         with httpx.Client(base_url=args.url.rstrip("/"), headers=headers, timeout=120) as client:
-            return _export(client, args) if args.action == "export" else _import(client, args)
+            action = {"export": _export, "import": _import, "approve": _status, "send": _status}[args.action]
+            return action(client, args)
     except httpx.HTTPError as exc:
         print(f"wits: cannot reach the server at {args.url}: {exc}", file=sys.stderr)
         return EXIT_UNAVAILABLE
@@ -93,6 +100,23 @@ def _import(client, args) -> int:
     print(f"imported {args.file} as plan {plan['id']} ({plan['name']!r} on terrain {plan['terrain_id']})",
           file=sys.stderr)
     print(plan["id"])
+    return EXIT_OK
+
+
+def _status(client, args) -> int:
+    """``approve``: the approved status; ``send``: the drive job's id on standard output."""
+    path = "approval" if args.action == "approve" else "send"
+    response = client.post(f"/api/plans/{args.plan_id}/{path}", json={"revision": args.revision})
+    if response.status_code not in (200, 202):
+        return _refused(response)
+    body = response.json()
+    if args.action == "approve":
+        print(f"plan {args.plan_id}: revision {body['approved_revision']} approved by {body['approved_by']}",
+              file=sys.stderr)
+        return EXIT_OK
+    print(f"plan {args.plan_id}: revision {body['status']['sent_revision']} sent as drive job {body['job']['id']}",
+          file=sys.stderr)
+    print(body["job"]["id"])
     return EXIT_OK
 
 

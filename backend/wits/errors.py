@@ -90,6 +90,17 @@ class EditConflict(ConflictError):
                 "changed_by": self.changed_by, "changed_at": self.changed_at}
 
 
+class StatusConflict(ConflictError):
+    """The plan's status does not allow this (approve a sent plan, send a draft, withdraw no approval):
+    HTTP 409 ``wrong_status``; ``plan_status`` is the plan's status now (docs/approval.md)."""
+
+    code = "wrong_status"
+
+    def __init__(self, message: str, *, current_revision: int, plan_status: str, field: str | None = "status"):
+        super().__init__(message, current_revision=current_revision, field=field)
+        self.plan_status = plan_status
+
+
 class AlreadyExistsError(WitsError):
     """A new thing would take a name that is taken (a user name); HTTP 409 with code ``exists``."""
 

@@ -40,6 +40,7 @@ from .routers import history
 from .routers import jobs
 from .routers import tiles
 from .routers import sequence
+from .routers import status
 
 
 STREAM_CONNECTIONS = 4  # database connections the event streams' reads share (api/live.PlanFeeds)
@@ -131,6 +132,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     app.include_router(jobs.router)
     app.include_router(tiles.router)
     app.include_router(sequence.router)
+    app.include_router(status.router)
     if settings.frontend_dir and (settings.frontend_dir / "index.html").exists():
         # The built single-page app, served by this same server; API routes above take precedence.
         app.mount("/", StaticFiles(directory=settings.frontend_dir, html=True), name="app")

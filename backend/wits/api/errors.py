@@ -63,6 +63,8 @@ def install(app: FastAPI) -> None:
         extra = {"current_revision": exc.current_revision} if isinstance(exc, e.ConflictError) else {}
         if isinstance(exc, e.EditConflict):
             extra.update(exc.details())
+        if isinstance(exc, e.StatusConflict):
+            extra["plan_status"] = exc.plan_status
         if isinstance(exc, e.ImportRowsError):
             extra["rows"] = exc.rows
         headers = {"WWW-Authenticate": "Bearer"} if status == 401 else None

@@ -14,7 +14,7 @@ import httpx
 
 from ..errors import (AlreadyExistsError, AuthError, ConflictError, ConnectionFailed, EditConflict, ForbiddenError,
                       GeometryError, ImportRowsError, InputError, NotFoundError, NotReadyError, RevisionRequired, ServerError,
-                      TerrainError, WitsError)
+                      StatusConflict, TerrainError, WitsError)
 
 DEFAULT_URL = "http://127.0.0.1:8000"
 
@@ -49,6 +49,9 @@ def error_from(response: httpx.Response) -> WitsError:
                            current=error.get("current"), current_version=error.get("current_version"),
                            changed_by=error.get("changed_by"), changed_at=error.get("changed_at"),
                            field=field or "If-Match")
+    elif code == "wrong_status":
+        exc = StatusConflict(message, current_revision=error.get("current_revision"), plan_status=error.get("plan_status"),
+                             field=field or "status")
     elif code == "stale_revision" or (response.status_code == 409 and code not in _BY_CODE):
         exc = ConflictError(message, current_revision=error.get("current_revision"), field=field or "revision")
     elif code == "bad_rows":

@@ -20,7 +20,9 @@ from collections.abc import Mapping
 from typing import Literal
 
 from ..errors import InputError
+from ..jobs.schema import DriveSent
 from ..plans.schema import Change, Hazard, Plan
+from ..plans.status_schema import PlanStatus
 from .http import Transport, based_on
 from .models import HazardWrite, Waypoints
 
@@ -149,3 +151,27 @@ class PlanMethods:
         body = self._t.json("PUT", f"/api/plans/{int(plan_id)}/waypoints", json={"waypoints": points(waypoints)},
                             **base)
         return Change.model_validate(body)
+
+    # -- status and approval (docs/approval.md) --
+
+    def status(self, plan_id: int) -> PlanStatus:
+        """The plan's status: draft, approved (which revision, by whom), sent (which revision, its job), executed."""
+        return PlanStatus.model_validate(self._t.json("GET", f"/api/plans/{int(plan_id)}/status"))
+
+    def approve(self, plan_id: int, revision: int) -> PlanStatus:
+        """Planner: approve ``revision``, the plan's current one (the one you reviewed).
+
+        A newer revision is a :class:`~wits.errors.ConflictError` (``current_revision``: review that one);
+        a plan that is not a draft a :class:`~wits.errors.StatusConflict`."""
+        body = {"revision": int(revision)}
+        return PlanStatus.model_validate(self._t.json("POST", f"/api/plans/{int(plan_id)}/approval", json=body))
+
+    def withdraw_approval(self, plan_id: int) -> PlanStatus:
+        """Planner: withdraw the approval of an approved (not yet sent) plan: it is a draft again."""
+        return PlanStatus.model_validate(self._t.json("DELETE", f"/api/plans/{int(plan_id)}/approval"))
+
+    def send(self, plan_id: int, revision: int) -> DriveSent:
+        """Planner: send the approved ``revision`` to the rover; returns the status (sent) and the drive ``job``
+        (follow it with :meth:`job`)."""
+        body = {"revision": int(revision)}
+        return DriveSent.model_validate(self._t.json("POST", f"/api/plans/{int(plan_id)}/send", json=body))

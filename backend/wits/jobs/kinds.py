@@ -3,7 +3,7 @@ returns the job's result, calling ``ctx.progress(fraction)`` as it goes (where a
 """
 from __future__ import annotations
 
-from ..errors import NotFoundError, TerrainError
+from ..errors import NotFoundError, TerrainError, WitsError
 from ..storage import jobs as jobs_store
 from ..storage import plans as store
 from ..terrain import Terrain
@@ -71,5 +71,14 @@ def prepare_terrain(ctx, params: dict) -> dict:
     return {"terrain_id": terrain_id}
 
 
+def drive(ctx, params: dict) -> dict:
+    """Drive revision ``params["revision"]`` of plan ``params["plan_id"]`` (sent: jobs/drives.py) on the
+    simulated rover and store its telemetry as the plan's drive, which makes the plan executed
+    (plans/status.py ``mark_executed``). The simulator is wired here once wits.physics and
+    wits.telemetry exist (docs/approval.md); until then the job fails saying so."""
+    raise WitsError("the drive simulator is not installed yet: the plan stays sent, and its drive can be "
+                    "imported as telemetry", field="kind")
+
+
 KINDS = {"synthetic_terrain": synthetic_terrain, "detect": detect, "repair": repair,
-         "prepare_terrain": prepare_terrain}
+         "prepare_terrain": prepare_terrain, "drive": drive}

@@ -10,6 +10,7 @@ from pydantic import BaseModel, Field, ValidationInfo, field_validator
 from ..traverse.settings import JsonInt, StrictIn
 from ..plans.detection import DetectIn
 from ..plans.repair import RepairIn
+from ..plans.status_schema import PlanStatus
 from ..validation import NO_NUL
 
 JOB_MAX_SYNTHETIC_M = 2000.0
@@ -61,11 +62,21 @@ class PrepareTerrainJob(StrictIn):
     terrain_id: JsonInt = Field(ge=1)
 
 
+class DriveJob(StrictIn):
+    """An approved revision of a plan driven by the rover (the simulated one: wits.physics), its telemetry
+    stored as the plan's drive. Made only by sending the plan (``POST /api/plans/{id}/send``, which
+    checks its approval: docs/approval.md), so not one of :data:`JobIn`'s kinds."""
+
+    kind: Literal["drive"]
+    plan_id: JsonInt = Field(ge=1)
+    revision: JsonInt = Field(ge=1, description="the revision sent: the approved one")
+
+
 JobIn = Annotated[Union[SyntheticTerrainJob, DetectJob, RepairJob, PrepareTerrainJob], Field(discriminator="kind")]
 
 # The role each kind needs: that of the same work done at once (on the job's plan, for a plan's job).
 ROLE_OF_KIND = {"synthetic_terrain": "planner", "detect": "scientist", "repair": "scientist",
-                "prepare_terrain": "planner"}
+                "prepare_terrain": "planner", "drive": "planner"}
 PLAN_KINDS = ("detect", "repair")
 
 
@@ -87,3 +98,10 @@ class JobOut(BaseModel):
     created_at: datetime
     started_at: datetime | None
     finished_at: datetime | None
+
+
+class DriveSent(BaseModel):
+    """What sending a plan answers (202, ``Location``: the job): its status now ``sent``, and the drive job."""
+
+    status: PlanStatus
+    job: JobOut

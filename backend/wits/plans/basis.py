@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 from ..errors import ConflictError, EditConflict, InputError, RevisionRequired
 from ..storage import plans as store
+from .status import after_edit
 
 TAG = r'^(W/)?"?(v?)([0-9]+)"?$'  # ASCII digits only: str.isdigit() also passes "²", which int() refuses
 
@@ -57,17 +58,19 @@ def required(basis: Basis | None) -> Basis:
     return basis
 
 
-def advance(db, plan, basis: Basis | None) -> int:
+def advance(db, plan, basis: Basis | None, author: str = "") -> int:
     """Lock the plan and raise its revision by one; the new revision is each changed object's version.
 
     A plan-revision basis must be the current revision. A version basis cannot be newer than the plan
-    (it names nothing this plan has been: e.g. a deleted plan whose id was given again).
+    (it names nothing this plan has been: e.g. a deleted plan whose id was given again). An approved
+    (or sent) plan becomes a draft again, logged as ``author``'s (plans/status.py).
     """
     store.bump_revision(db, plan, basis.number if basis is not None and basis.whole_plan else None)
     before = plan.revision - 1
     if basis is not None and not basis.whole_plan and basis.number > before:
         raise ConflictError(f"version {basis.number} is newer than the plan, which is at revision {before}",
                             current_revision=before)
+    after_edit(db, plan, author)  # the row is locked now: no approval can slip in between
     return plan.revision
 
 

@@ -58,7 +58,35 @@ def summary(kind: str, payload: dict) -> str:
         return "changed the " + ", ".join(k for k in ("name", "rover", "settings") if k in payload)
     if kind == "plan_restored":
         return f"restored revision {payload.get('from_revision')}"
+    if kind == store.STATUS_EVENT:
+        return status_summary(payload)
     return kind
+
+
+def status_summary(payload: dict) -> str:
+    """What a ``plan_status`` event (plans/status.py) did, in words.
+
+    Examples
+    --------
+    >>> status_summary({"change": "approved", "status": {"approved_revision": 12}})
+    'approved revision 12'
+    >>> status_summary({"change": "edited", "was": "approved", "approved_revision": 12})
+    'back to draft: revision 12 was approved, this change needs a new approval'
+    """
+    change, status = payload.get("change"), payload.get("status") or {}
+    if change == "approved":
+        return f"approved revision {status.get('approved_revision')}"
+    if change == "withdrawn":
+        return f"withdrew the approval of revision {payload.get('approved_revision')}"
+    if change == "sent":
+        return f"sent revision {status.get('sent_revision')} to the rover (job {payload.get('job_id')})"
+    if change == "executed":
+        return f"revision {payload.get('revision')} executed: its drive's telemetry is stored"
+    if change == "edited":
+        approved = payload.get("approved_revision")
+        what = f"revision {approved} was {payload.get('was')}" if approved else f"the plan was {payload.get('was')}"
+        return f"back to draft: {what}, this change needs a new approval"
+    return f"status {status.get('status')}"
 
 
 def entries(db, plan, before: int | None = None, limit: int = 200) -> list[HistoryEntry]:
@@ -81,6 +109,8 @@ def at_revision(db, plan, revision: int):
                            settings_version=1, waypoints_version=1, updated_at=plan.created_at)
     hazards: dict[int, dict] = {}
     for e in store.events_up_to(db, plan.id, revision):
+        if e.kind == store.STATUS_EVENT:  # no change of the plan's content (nor of when it was changed)
+            continue
         p, r = e.payload, e.revision
         past.updated_at = e.created_at
         if e.kind in ("plan_created", "plan_restored"):
@@ -139,7 +169,7 @@ def restore(db, plan, terrain, revision: int, basis: Basis | None, user):
     past = at_revision(db, plan, revision)
     for h in past.hazards:
         check_on_terrain(terrain, h.x, h.y, "revision")
-    new = advance(db, plan, required(basis))
+    new = advance(db, plan, required(basis), user.username)
     unchanged(db, plan, basis, "plan", plan.revision - 1, lambda: plan_now(plan))
     if (plan.name, plan.rover) != (past.name, past.rover):
         plan.name, plan.rover, plan.version = past.name, past.rover, new

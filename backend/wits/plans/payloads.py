@@ -15,7 +15,7 @@ from ..traverse.settings import Waypoint
 from .schema import Hazard
 
 EventKind = Literal["plan_created", "plan_updated", "hazard_added", "hazard_updated", "hazard_deleted",
-                    "hazards_imported", "waypoints_set", "plan_restored"]
+                    "hazards_imported", "waypoints_set", "plan_restored", "plan_status"]
 
 
 class HazardWrite(BaseModel):

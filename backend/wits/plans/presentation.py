@@ -4,13 +4,30 @@ from __future__ import annotations
 
 from .inputs import rover_of
 from .schema import Hazard, Plan, PlanSettings
+from .status_schema import StatusFields
+
+STATUS_FIELDS = tuple(StatusFields.model_fields)
+
+
+def status_fields(record) -> dict:
+    """The status columns of a plan record that are set; a past revision (plans/history.py) has none: a
+    draft (and its state is then named like the current plan's, when that is a draft at that revision).
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> status_fields(SimpleNamespace(status="approved", approved_revision=4)), status_fields(SimpleNamespace())
+    ({'status': 'approved', 'approved_revision': 4}, {'status': 'draft'})
+    """
+    fields = {k: getattr(record, k, None) for k in STATUS_FIELDS}
+    return {"status": fields.pop("status") or "draft", **{k: v for k, v in fields.items() if v is not None}}
 
 
 def plan_out(record) -> Plan:
     return Plan(id=record.id, name=record.name, terrain_id=record.terrain_id, rover=rover_of(record),
                 settings=PlanSettings(**record.settings), revision=record.revision, version=record.version,
                 settings_version=record.settings_version, waypoints_version=record.waypoints_version,
-                created_at=record.created_at, updated_at=record.updated_at)
+                created_at=record.created_at, updated_at=record.updated_at, **status_fields(record))
 
 
 def hazard_out(record) -> Hazard:

@@ -21,7 +21,7 @@ from ..traverse.drive import simulate
 from ..traverse.settings import PlanSettings
 from .detection import DetectIn, DetectOut, detect_for_plan
 from .inputs import engine_hazards, inputs_of
-from .presentation import hazard_out, plan_out
+from .presentation import hazard_out, plan_out, status_fields
 from .repair import Proposal, RepairIn, proposal
 from .schema import SimulateIn
 from .simulation import no_route
@@ -213,7 +213,8 @@ class PlanRunner:
             return EncodedJson(json=lambda: state_json(head, simulation.body),
                                arrow=lambda: rewrap(simulation.form("arrow"), document, STATE_COLUMNS))
 
-        return self.states.get_or_make(plan_key(plan), make)
+        # The status changes without a new revision (plans/status.py): it is part of the state's name.
+        return self.states.get_or_make((*plan_key(plan), *status_fields(plan).items()), make)
 
     def simulation_made(self, plan) -> bool:
         """Whether the plan's current simulation is cached (or being made): ``X-Cache`` of ``…/simulation``."""

@@ -9,6 +9,7 @@ from pydantic import BaseModel, Field
 from ..rover.geometry import RoverGeometry
 from ..traverse.settings import JsonInt, PlanSettings, StrictIn as _In, Waypoint
 from ..validation import NO_NUL
+from .status_schema import StatusFields
 
 
 class PlanCreate(_In):
@@ -26,7 +27,9 @@ class PlanUpdate(_In):
     revision: JsonInt | None = None
 
 
-class Plan(BaseModel):
+class Plan(StatusFields):
+    """A plan, with its status (draft, approved, sent, executed: docs/approval.md)."""
+
     id: int
     name: str
     terrain_id: int

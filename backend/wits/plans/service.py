@@ -42,7 +42,7 @@ def update_plan(db, plan, data: PlanUpdate, basis: Basis | None, user):
     if data.name is None and data.rover is None and data.settings is None:
         raise InputError("nothing to change: give name, rover or settings", field="body")
     rover = rover_field(data.rover) if data.rover is not None else None  # an unknown rover is a 422 first
-    revision = advance(db, plan, required(basis))  # then the revision: it locks the plan row
+    revision = advance(db, plan, required(basis), user.username)  # then the revision: it locks the plan row
     changes = {}
     if data.name is not None or rover is not None:
         unchanged(db, plan, basis, "plan", plan.version, lambda: plan_now(plan))
@@ -74,7 +74,7 @@ def add_hazard(db, plan, terrain: Terrain, data: HazardIn, basis: Basis | None, 
     """A new hazard needs no basis; a plan revision given is checked (the plan must still be at it)."""
     check_on_terrain(terrain, data.x, data.y)
     z = heights(terrain, [data.model_dump()])[0]
-    revision = advance(db, plan, basis)  # first, like every write: the plan row is locked before its children
+    revision = advance(db, plan, basis, user.username)  # first, like every write: the plan row is locked first
     hazard = store.add_hazard(db, plan, x=data.x, y=data.y, z=z, radius=data.radius, comment=data.comment,
                               source=data.source, author=user.username, version=revision)
     return hazard, store.log_event(db, plan, "hazard_added", {"hazard": hazard_json(hazard)}, user.username)
@@ -86,7 +86,7 @@ def add_hazards(db, plan, terrain: Terrain, hazards: list[dict], basis: Basis | 
     Like adding one, it needs no basis; a plan revision given is checked before any insert."""
     for i, h in enumerate(hazards):
         check_on_terrain(terrain, h["x"], h["y"], f"hazards[{i}]")
-    revision = advance(db, plan, basis)
+    revision = advance(db, plan, basis, user.username)
     rows = [row | {"version": revision} for row in with_heights(terrain, hazards, user.username)]
     ids = store.add_hazards(db, plan, rows)
     added = set(ids)
@@ -124,7 +124,7 @@ def update_hazard(db, plan, terrain: Terrain, hazard_id: int, data: HazardIn, ba
     check_on_terrain(terrain, data.x, data.y)
     # The revision first: it locks the plan, so the hazard read next cannot change or vanish under a
     # concurrent write, and a stale plan revision is a 409 whatever happened to the hazard since.
-    revision = advance(db, plan, required(basis))
+    revision = advance(db, plan, required(basis), user.username)
     hazard = store.get_hazard(db, plan, hazard_id)
     unchanged(db, plan, basis, "hazard", hazard.version, lambda: hazard_json(hazard))
     hazard.version = revision
@@ -135,7 +135,7 @@ def update_hazard(db, plan, terrain: Terrain, hazard_id: int, data: HazardIn, ba
 
 
 def delete_hazard(db, plan, hazard_id: int, basis: Basis | None, user):
-    advance(db, plan, required(basis))  # first, as in update_hazard
+    advance(db, plan, required(basis), user.username)  # first, as in update_hazard
     hazard = store.get_hazard(db, plan, hazard_id)
     unchanged(db, plan, basis, "hazard", hazard.version, lambda: hazard_json(hazard))
     store.delete_hazard(db, hazard)
@@ -146,7 +146,7 @@ def set_waypoints(db, plan, terrain: Terrain, data: WaypointsIn, basis: Basis | 
     """Replace the waypoint list: one object, whose version is ``waypoints_version`` (docs/design.md §8.1)."""
     for i, w in enumerate(data.waypoints):
         check_on_terrain(terrain, w.x, w.y, f"waypoints[{i}]")
-    revision = advance(db, plan, required(basis))  # first: it locks the plan row (see update_hazard)
+    revision = advance(db, plan, required(basis), user.username)  # first: it locks the plan row (see update_hazard)
     unchanged(db, plan, basis, "waypoints", plan.waypoints_version, lambda: _waypoints_now(plan))
     plan.waypoints_version = revision
     plan.waypoints = [w.model_dump() for w in data.waypoints]

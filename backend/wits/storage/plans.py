@@ -83,6 +83,35 @@ def bump_revision(db: Session, plan: PlanRecord, based_on: int | None) -> int:
     return plan.revision
 
 
+def set_status(db: Session, plan: PlanRecord, values: dict, **expected) -> bool:
+    """Write the plan's status columns ``values`` if each column named in ``expected`` holds its value
+    (a tuple: one of them); True if it did.
+
+    One conditional UPDATE, like :func:`bump_revision`: of two racing changes of the status (two sends
+    of one approval, an approval and an edit) one finds the plan no longer as it expected. The plan is
+    read again either way, so the caller sees the status that won.
+
+    Examples
+    --------
+    >>> set_status(db, plan, {"status": "sent"}, revision=12, status=("approved",))   # doctest: +SKIP
+    True
+    """
+    query = update(PlanRecord).where(PlanRecord.id == plan.id)
+    for name, value in expected.items():
+        column = getattr(PlanRecord, name)
+        if isinstance(value, tuple):
+            query = query.where(column.in_(value))
+        elif isinstance(value, int) and not storable(value):
+            query = query.where(false())
+        else:
+            query = query.where(column.is_(None) if value is None else column == value)
+    result = db.execute(query.values(**values).execution_options(synchronize_session=False))
+    if result.rowcount != 1 and db.scalar(select(PlanRecord.id).where(PlanRecord.id == plan.id)) is None:
+        raise NotFoundError(f"plan {plan.id} was deleted meanwhile", field="plan_id")
+    db.refresh(plan)
+    return result.rowcount == 1
+
+
 def log_event(db: Session, plan: PlanRecord, kind: str, payload: dict, author: str) -> PlanEvent:
     event = PlanEvent(plan_id=plan.id, revision=plan.revision, kind=kind, payload=payload, author=author)
     db.add(event)
@@ -91,9 +120,15 @@ def log_event(db: Session, plan: PlanRecord, kind: str, payload: dict, author: s
     return event
 
 
+# The kind of the events that change a plan's status (plans/status.py): logged at the revision they
+# concern, they make no revision, so they never answer "who made revision N".
+STATUS_EVENT = "plan_status"
+
+
 def event_at(db: Session, plan_id: int, revision: int) -> PlanEvent | None:
     """The change that made ``revision`` of the plan (who, what, when)."""
-    return db.scalar(select(PlanEvent).where(PlanEvent.plan_id == plan_id, PlanEvent.revision == revision)
+    return db.scalar(select(PlanEvent).where(PlanEvent.plan_id == plan_id, PlanEvent.revision == revision,
+                                             PlanEvent.kind != STATUS_EVENT)
                      .order_by(PlanEvent.id.desc()).limit(1))
 
 

@@ -274,6 +274,31 @@ export interface paths {
         patch: operations["update_plan_api_plans__plan_id__patch"];
         trace?: never;
     };
+    "/api/plans/{plan_id}/approval": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Approve
+         * @description Planner on the plan: approve ``revision``, the plan's current one, of a draft. An edit after it makes
+         *     the plan a draft again.
+         */
+        post: operations["approve_api_plans__plan_id__approval_post"];
+        /**
+         * Withdraw
+         * @description Planner on the plan: withdraw the approval of an approved (not yet sent) plan; it is a draft again.
+         */
+        delete: operations["withdraw_api_plans__plan_id__approval_delete"];
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/plans/{plan_id}/detect": {
         parameters: {
             query?: never;
@@ -512,6 +537,49 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/plans/{plan_id}/send": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Send
+         * @description Planner on the plan: send the approved revision (the current one) to the rover as a ``drive`` job;
+         *     202 with the status (``sent``) and the job (``Location``: poll it, or follow the plan's event socket).
+         */
+        post: operations["send_api_plans__plan_id__send_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/plans/{plan_id}/sequence": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Sequence
+         * @description The plan's route at its current revision as rover commands: per leg a turn in place and a straight
+         *     drive, each with its predicted poses, duration and checks. A plan with fewer than two waypoints: 422
+         *     naming ``waypoints``.
+         */
+        get: operations["sequence_api_plans__plan_id__sequence_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/plans/{plan_id}/simulation": {
         parameters: {
             query?: never;
@@ -548,6 +616,26 @@ export interface paths {
          *     request. Each part equals the separate resource read at that revision.
          */
         get: operations["get_plan_state_api_plans__plan_id__state_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/plans/{plan_id}/status": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Get Status
+         * @description Draft, approved (which revision, by whom, when), sent (which revision, its drive job) or executed.
+         */
+        get: operations["get_status_api_plans__plan_id__status_get"];
         put?: never;
         post?: never;
         delete?: never;
@@ -969,6 +1057,17 @@ export interface components {
             /** Role */
             role?: ("viewer" | "scientist" | "planner" | "admin") | null;
         };
+        /**
+         * ApprovalIn
+         * @description ``POST /api/plans/{id}/approval``: approve this revision, which must be the plan's current one.
+         */
+        ApprovalIn: {
+            /**
+             * Revision
+             * @description the revision you approve: the one you reviewed
+             */
+            revision: number;
+        };
         /** Axle */
         Axle: {
             /** X */
@@ -1046,6 +1145,88 @@ export interface components {
             revision: number;
             /** Waypoints */
             waypoints: components["schemas"]["Waypoint"][];
+        };
+        /**
+         * Check
+         * @description One check of a command: ``hazard_margin`` (passed: the command's class is safe) or ``pose_limits``
+         *     (passed: no pose flag raised).
+         */
+        Check: {
+            /**
+             * Detail
+             * @description what was found, in words
+             */
+            detail: string;
+            /**
+             * Name
+             * @enum {string}
+             */
+            name: "hazard_margin" | "pose_limits";
+            /** Passed */
+            passed: boolean;
+        };
+        /**
+         * CommandSequence
+         * @description A plan's route as rover commands (docs/commands.md).
+         *
+         *     Examples
+         *     --------
+         *     >>> import numpy as np, wits
+         *     >>> from wits.commands import sequence_for
+         *     >>> flat = wits.Terrain.from_array(np.zeros((200, 200)), cell_size=0.1)
+         *     >>> seq = sequence_for(flat, "m2020", [(5, 5), (5, 15), (15, 15)], step=0.5, start_heading_deg=0)
+         *     >>> [(c.kind, round(c.duration_s, 1)) for c in seq.commands]
+         *     [('drive', 238.1), ('turn', 65.1), ('drive', 238.1)]
+         *     >>> seq.primitives()[1]
+         *     {'kind': 'turn', 'angle_deg': 90.0, 'rate_deg_s': 1.382}
+         */
+        CommandSequence: {
+            /** Commands */
+            commands: (components["schemas"]["TurnCommand"] | components["schemas"]["DriveCommand"])[];
+            /**
+             * Drive Speed Mps
+             * @description the speed every drive uses [m/s]
+             */
+            drive_speed_mps: number;
+            end: components["schemas"]["Pose"];
+            /**
+             * Format
+             * @default wits.commands/1
+             * @constant
+             */
+            format: "wits.commands/1";
+            /**
+             * Plan Id
+             * @description the stored plan, if the sequence is one's
+             */
+            plan_id?: number | null;
+            /**
+             * Revision
+             * @description the plan revision the sequence was made from
+             */
+            revision?: number | null;
+            /**
+             * Rover
+             * @description the rover's key
+             */
+            rover: string;
+            start: components["schemas"]["Pose"];
+            /**
+             * Start Heading Deg
+             * @description the heading the rover starts at; null: facing the first leg
+             */
+            start_heading_deg: number | null;
+            totals: components["schemas"]["Totals"];
+            /**
+             * Turn Rate Deg S
+             * @description the rate every turn uses [deg/s]
+             */
+            turn_rate_deg_s: number;
+            /**
+             * Waypoints
+             * @description the route: the plan's waypoints, consecutive duplicates dropped
+             */
+            waypoints: components["schemas"]["Point"][];
         };
         /**
          * Deleted
@@ -1177,6 +1358,70 @@ export interface components {
                 number,
                 number
             ][] | null;
+        };
+        /**
+         * DriveCommand
+         * @description A straight drive along the leg, forwards.
+         */
+        DriveCommand: {
+            /** Checks */
+            checks: components["schemas"]["Check"][];
+            /**
+             * Distance M
+             * @description length of the leg [m]
+             */
+            distance_m: number;
+            /**
+             * Duration S
+             * @description at the rover's nominal speed or turn rate [s]
+             */
+            duration_s: number;
+            end: components["schemas"]["Pose"];
+            /**
+             * Flags
+             * @description pose flags raised anywhere in the command (docs/design.md §5.4)
+             */
+            flags: string[];
+            /**
+             * Hazard Class
+             * @description the worst class over the command (the turn's sweep, the drive's samples)
+             * @enum {string}
+             */
+            hazard_class: "safe" | "risky" | "collision";
+            /**
+             * Index
+             * @description position in the sequence, from 0
+             */
+            index: number;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            kind: "drive";
+            /**
+             * Leg
+             * @description the route leg (waypoint leg to leg + 1) this command serves, from 0
+             */
+            leg: number;
+            /**
+             * Margin M
+             * @description smallest margin to a hazard zone [m]; null: no hazard zones
+             */
+            margin_m: number | null;
+            /**
+             * Speed Mps
+             * @description drive speed [m/s]
+             */
+            speed_mps: number;
+            start: components["schemas"]["Pose"];
+        };
+        /**
+         * DriveSent
+         * @description What sending a plan answers (202, ``Location``: the job): its status now ``sent``, and the drive job.
+         */
+        DriveSent: {
+            job: components["schemas"]["JobOut"];
+            status: components["schemas"]["PlanStatus"];
         };
         /** ErrorDetail */
         ErrorDetail: {
@@ -1610,13 +1855,33 @@ export interface components {
             /** Z */
             z: number;
         };
-        /** Plan */
+        /**
+         * Plan
+         * @description A plan, with its status (draft, approved, sent, executed: docs/approval.md).
+         */
         Plan: {
+            /** Approved At */
+            approved_at?: string | null;
+            /**
+             * Approved By
+             * @description the planner who approved it (user name)
+             */
+            approved_by?: string | null;
+            /**
+             * Approved Revision
+             * @description the revision approved (while approved, sent or executed)
+             */
+            approved_revision?: number | null;
             /**
              * Created At
              * Format: date-time
              */
             created_at: string;
+            /**
+             * Executed At
+             * @description when a drive's telemetry was stored for sent_revision
+             */
+            executed_at?: string | null;
             /** Id */
             id: number;
             /** Name */
@@ -1628,12 +1893,31 @@ export interface components {
             revision: number;
             /** Rover */
             rover: string | components["schemas"]["RoverGeometry"];
+            /** Sent At */
+            sent_at?: string | null;
+            /**
+             * Sent Job Id
+             * @description the drive job of the last send (GET /api/jobs/{id})
+             */
+            sent_job_id?: number | null;
+            /**
+             * Sent Revision
+             * @description the revision last sent to the rover
+             */
+            sent_revision?: number | null;
             settings: components["schemas"]["PlanSettings"];
             /**
              * Settings Version
              * @description the revision that last changed the settings
              */
             settings_version: number;
+            /**
+             * Status
+             * @description draft: being planned; approved: a planner approved approved_revision, the current one; sent: sent_revision was sent to the rover as a drive job; executed: a drive's telemetry was stored for sent_revision
+             * @default draft
+             * @enum {string}
+             */
+            status: "draft" | "approved" | "sent" | "executed";
             /** Terrain Id */
             terrain_id: number;
             /**
@@ -1728,7 +2012,7 @@ export interface components {
              * Kind
              * @enum {string}
              */
-            kind: "plan_created" | "plan_updated" | "hazard_added" | "hazard_updated" | "hazard_deleted" | "hazards_imported" | "waypoints_set" | "plan_restored";
+            kind: "plan_created" | "plan_updated" | "hazard_added" | "hazard_updated" | "hazard_deleted" | "hazards_imported" | "waypoints_set" | "plan_restored" | "plan_status";
             /**
              * Payload
              * @description what changed: the hazard, the waypoints, the plan's changed fields, ...
@@ -1789,6 +2073,11 @@ export interface components {
              */
             safe_distance: number;
             /**
+             * Start Heading Deg
+             * @description the rover's heading at the first waypoint (compass degrees, clockwise from north): the first turn in place, to the first leg, is checked from it; absent: the rover faces the first leg
+             */
+            start_heading_deg?: number | null;
+            /**
              * Step
              * @description largest sampling interval along a leg [m]
              * @default 0.05
@@ -1817,6 +2106,66 @@ export interface components {
             /** Waypoints */
             waypoints: components["schemas"]["Waypoint"][];
         };
+        /**
+         * PlanStatus
+         * @description ``GET /api/plans/{id}/status``: the plan's status and its current revision.
+         *
+         *     Examples
+         *     --------
+         *     >>> s = PlanStatus(plan_id=3, revision=12, status="approved", approved_revision=12, approved_by="alice")
+         *     >>> s.status, s.sendable
+         *     ('approved', True)
+         */
+        PlanStatus: {
+            /** Approved At */
+            approved_at?: string | null;
+            /**
+             * Approved By
+             * @description the planner who approved it (user name)
+             */
+            approved_by?: string | null;
+            /**
+             * Approved Revision
+             * @description the revision approved (while approved, sent or executed)
+             */
+            approved_revision?: number | null;
+            /**
+             * Executed At
+             * @description when a drive's telemetry was stored for sent_revision
+             */
+            executed_at?: string | null;
+            /** Plan Id */
+            plan_id: number;
+            /**
+             * Revision
+             * @description the plan's current revision
+             */
+            revision: number;
+            /**
+             * Sendable
+             * @description whether the current revision may be sent: approved, and the approval is of the current revision
+             */
+            readonly sendable: boolean;
+            /** Sent At */
+            sent_at?: string | null;
+            /**
+             * Sent Job Id
+             * @description the drive job of the last send (GET /api/jobs/{id})
+             */
+            sent_job_id?: number | null;
+            /**
+             * Sent Revision
+             * @description the revision last sent to the rover
+             */
+            sent_revision?: number | null;
+            /**
+             * Status
+             * @description draft: being planned; approved: a planner approved approved_revision, the current one; sent: sent_revision was sent to the rover as a drive job; executed: a drive's telemetry was stored for sent_revision
+             * @default draft
+             * @enum {string}
+             */
+            status: "draft" | "approved" | "sent" | "executed";
+        };
         /** PlanUpdate */
         PlanUpdate: {
             /** Name */
@@ -1826,6 +2175,39 @@ export interface components {
             /** Rover */
             rover?: string | components["schemas"]["RoverGeometry"] | null;
             settings?: components["schemas"]["PlanSettings"] | null;
+        };
+        /** Point */
+        Point: {
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        };
+        /**
+         * Pose
+         * @description Where the rover is predicted to be, facing which way, and when.
+         */
+        Pose: {
+            /**
+             * Heading Deg
+             * @description compass heading, clockwise from north [deg]
+             */
+            heading_deg: number;
+            /**
+             * T S
+             * @description time from the start of the sequence [s]
+             */
+            t_s: number;
+            /**
+             * X
+             * @description easting of the body origin, world frame [m]
+             */
+            x: number;
+            /**
+             * Y
+             * @description northing of the body origin, world frame [m]
+             */
+            y: number;
         };
         /**
          * PrepareTerrainJob
@@ -2062,6 +2444,11 @@ export interface components {
              */
             bogie_carries: "middle_rear" | "front_middle";
             bogie_pivot: components["schemas"]["PivotXZ"];
+            /**
+             * Drive Speed Mps
+             * @description nominal straight-drive speed on flat hard ground [m/s]
+             */
+            drive_speed_mps?: number | null;
             /** Key */
             key: string;
             limits: components["schemas"]["Limits"];
@@ -2075,6 +2462,11 @@ export interface components {
              * @default
              */
             source: string;
+            /**
+             * Turn Rate Deg S
+             * @description nominal turn-in-place rate about the body origin [deg/s]; absent: derived from drive_speed_mps (the farthest wheel at that speed, wits.rover.geometry.pivot_rate_deg_s)
+             */
+            turn_rate_deg_s?: number | null;
             /** Wheel Radius */
             wheel_radius: number;
             /** Wheel Width */
@@ -2105,6 +2497,17 @@ export interface components {
              * @enum {string}
              */
             kind: "hazard" | "waypoint";
+        };
+        /**
+         * SendIn
+         * @description ``POST /api/plans/{id}/send``: send this revision, which must be the approved and current one.
+         */
+        SendIn: {
+            /**
+             * Revision
+             * @description the approved revision to send
+             */
+            revision: number;
         };
         /**
          * Session
@@ -2154,6 +2557,11 @@ export interface components {
              * @default 1
              */
             safe_distance: number;
+            /**
+             * Start Heading Deg
+             * @description the rover's heading at the first waypoint (compass degrees, clockwise from north): the first turn in place, to the first leg, is checked from it; absent: the rover faces the first leg
+             */
+            start_heading_deg?: number | null;
             /**
              * Step
              * @description largest sampling interval along a leg [m]
@@ -2684,6 +3092,43 @@ export interface components {
             name: string;
         };
         /**
+         * Totals
+         * @description The sequence summed up.
+         */
+        Totals: {
+            /** Commands */
+            commands: number;
+            /**
+             * Distance M
+             * @description sum of the drives' distances [m]
+             */
+            distance_m: number;
+            /** Drives */
+            drives: number;
+            /**
+             * Duration S
+             * @description sum of the commands' durations [s]
+             */
+            duration_s: number;
+            /**
+             * Failed Checks
+             * @description checks not passed, over all commands
+             */
+            failed_checks: number;
+            /**
+             * Turn Deg
+             * @description sum of the turns' |angle_deg| [deg]
+             */
+            turn_deg: number;
+            /** Turns */
+            turns: number;
+            /**
+             * Worst Class
+             * @enum {string}
+             */
+            worst_class: "safe" | "risky" | "collision";
+        };
+        /**
          * Turn
          * @description A turn in place at a waypoint: the swept footprint's class and the pose flags of the sweep.
          */
@@ -2716,6 +3161,72 @@ export interface components {
             x: number;
             /** Y */
             y: number;
+        };
+        /**
+         * TurnCommand
+         * @description A turn in place about the body origin, the short way round.
+         */
+        TurnCommand: {
+            /**
+             * Angle Deg
+             * @description signed turn, > 0 clockwise (docs/design.md §3.4)
+             */
+            angle_deg: number;
+            /** Checks */
+            checks: components["schemas"]["Check"][];
+            /**
+             * Direction
+             * @enum {string}
+             */
+            direction: "clockwise" | "counterclockwise";
+            /**
+             * Duration S
+             * @description at the rover's nominal speed or turn rate [s]
+             */
+            duration_s: number;
+            end: components["schemas"]["Pose"];
+            /**
+             * Flags
+             * @description pose flags raised anywhere in the command (docs/design.md §5.4)
+             */
+            flags: string[];
+            /**
+             * Hazard Class
+             * @description the worst class over the command (the turn's sweep, the drive's samples)
+             * @enum {string}
+             */
+            hazard_class: "safe" | "risky" | "collision";
+            /**
+             * Index
+             * @description position in the sequence, from 0
+             */
+            index: number;
+            /**
+             * @description discriminator enum property added by openapi-typescript
+             * @enum {string}
+             */
+            kind: "turn";
+            /**
+             * Leg
+             * @description the route leg (waypoint leg to leg + 1) this command serves, from 0
+             */
+            leg: number;
+            /**
+             * Margin M
+             * @description smallest margin to a hazard zone [m]; null: no hazard zones
+             */
+            margin_m: number | null;
+            /**
+             * Rate Deg S
+             * @description turn rate [deg/s]
+             */
+            rate_deg_s: number;
+            start: components["schemas"]["Pose"];
+            /**
+             * Waypoint
+             * @description the waypoint (kept after duplicates are dropped) it turns at
+             */
+            waypoint: number;
         };
         /** TurnCounts */
         TurnCounts: {
@@ -3460,6 +3971,82 @@ export interface operations {
             428: components["responses"]["PreconditionRequired"];
         };
     };
+    approve_api_plans__plan_id__approval_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                plan_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["ApprovalIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["PlanStatus"];
+                };
+            };
+            400: components["responses"]["BadRequest"];
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            /** @description stale_revision: the revision named is not the plan's current one; wrong_status: the plan's status does not allow it (the error's plan_status says which it is) */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            413: components["responses"]["RequestEntityTooLarge"];
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
+    withdraw_api_plans__plan_id__approval_delete: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                plan_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["PlanStatus"];
+                };
+            };
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            /** @description stale_revision: the revision named is not the plan's current one; wrong_status: the plan's status does not allow it (the error's plan_status says which it is) */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
     detect_api_plans__plan_id__detect_post: {
         parameters: {
             query?: never;
@@ -3963,6 +4550,88 @@ export interface operations {
             422: components["responses"]["UnprocessableEntity"];
         };
     };
+    send_api_plans__plan_id__send_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                plan_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["SendIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            202: {
+                headers: {
+                    /** @description the URL path of the new resource (GET it to read it back) */
+                    Location?: string;
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["DriveSent"];
+                };
+            };
+            400: components["responses"]["BadRequest"];
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            /** @description stale_revision: the revision named is not the plan's current one; wrong_status: the plan's status does not allow it (the error's plan_status says which it is) */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            413: components["responses"]["RequestEntityTooLarge"];
+            422: components["responses"]["UnprocessableEntity"];
+            /** @description the caller's jobs are at their limit */
+            429: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    sequence_api_plans__plan_id__sequence_get: {
+        parameters: {
+            query?: {
+                /** @description json (the default), ros_path or nav2 */
+                format?: "json" | "ros_path" | "nav2";
+            };
+            header?: never;
+            path: {
+                plan_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["CommandSequence"];
+                    "application/yaml": string;
+                };
+            };
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
     plan_simulation_api_plans__plan_id__simulation_get: {
         parameters: {
             query?: never;
@@ -4011,6 +4680,32 @@ export interface operations {
                 content: {
                     "application/json": components["schemas"]["PlanState"];
                     "application/vnd.apache.arrow.stream": string;
+                };
+            };
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
+    get_status_api_plans__plan_id__status_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                plan_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["PlanStatus"];
                 };
             };
             401: components["responses"]["Unauthorized"];
