@@ -54,6 +54,21 @@ def kept_hazard(body_of=lambda w, rev: {}):
     return build
 
 
+DRIVE_CSV = "t_s,x,y,heading_deg\n0,5,5,90\n0.1,5.01,5,90\n"
+
+
+def new_drive(w, _who):
+    """Plan A, a telemetry CSV to store as a drive."""
+    return {"plan_id": w.plan}, {"content": DRIVE_CSV, "headers": {"Content-Type": "text/csv"}}
+
+
+def fresh_drive(w, _who):
+    """A drive of plan A stored by the admin."""
+    r = w.admin.post(f"/api/plans/{w.plan}/drives", content=DRIVE_CSV, headers={"Content-Type": "text/csv"})
+    assert r.status_code == 201, r.text
+    return {"plan_id": w.plan, "drive_id": r.json()["id"]}, {}
+
+
 def status_plan(approved: bool, send: bool = False):
     """A new plan (the member a scientist on it, as on plan A) at revision 1: to approve; approved by the
     admin, to withdraw (no body) or to send."""
@@ -209,6 +224,10 @@ MATRIX = {
     ("POST", A + "/approval"):                    ("401 403 403 200 200 403 403", status_plan(approved=False)),
     ("DELETE", A + "/approval"):                  ("401 403 403 200 200 403 403", status_plan(approved=True)),
     ("POST", A + "/send"):                        ("401 403 403 202 202 403 403", status_plan(True, send=True)),
+    ("GET", A + "/drives"):                       ("401 200 200 200 200 200 200", plan_a),
+    ("POST", A + "/drives"):                      ("401 403 201 201 201 403 201", new_drive),
+    ("GET", A + "/drives/{drive_id}"):            ("401 200 200 200 200 200 200", fresh_drive),
+    ("DELETE", A + "/drives/{drive_id}"):         ("401 403 200 200 200 403 200", fresh_drive),
     ("GET", "/api/jobs"):                         ("401 200 200 200 200 200 200", body()),
     ("POST", "/api/jobs"):                        ("401 403 403 202 202 403 403",
                                                    body(json={"kind": "synthetic_terrain", "size_m": 5,

@@ -39,6 +39,7 @@ from .routers import repair
 from .routers import history
 from .routers import jobs
 from .routers import tiles
+from .routers import drives
 from .routers import sequence
 from .routers import status
 
@@ -131,6 +132,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     app.include_router(history.router)
     app.include_router(jobs.router)
     app.include_router(tiles.router)
+    app.include_router(drives.router)
     app.include_router(sequence.router)
     app.include_router(status.router)
     if settings.frontend_dir and (settings.frontend_dir / "index.html").exists():

@@ -15,7 +15,8 @@ from ..traverse.settings import Waypoint
 from .schema import Hazard
 
 EventKind = Literal["plan_created", "plan_updated", "hazard_added", "hazard_updated", "hazard_deleted",
-                    "hazards_imported", "waypoints_set", "plan_restored", "plan_status"]
+                    "hazards_imported", "waypoints_set", "plan_restored", "plan_status",
+                    "drive_added", "drive_deleted"]
 
 
 class HazardWrite(BaseModel):

@@ -8,6 +8,7 @@ from ..errors import ConflictError, NotFoundError
 from .values import storable
 from .models import HazardRecord, PlanEvent, PlanMember, PlanRecord, TerrainRecord, User, utcnow
 from .notify import account_changed, notify
+from .drives import DRIVE_ADDED, DRIVE_DELETED
 
 
 def add_terrain(db: Session, **fields) -> TerrainRecord:
@@ -123,12 +124,13 @@ def log_event(db: Session, plan: PlanRecord, kind: str, payload: dict, author: s
 # The kind of the events that change a plan's status (plans/status.py): logged at the revision they
 # concern, they make no revision, so they never answer "who made revision N".
 STATUS_EVENT = "plan_status"
+NO_REVISION_EVENTS = (STATUS_EVENT, DRIVE_ADDED, DRIVE_DELETED)  # a drive stored or deleted (storage/drives.py)
 
 
 def event_at(db: Session, plan_id: int, revision: int) -> PlanEvent | None:
     """The change that made ``revision`` of the plan (who, what, when)."""
     return db.scalar(select(PlanEvent).where(PlanEvent.plan_id == plan_id, PlanEvent.revision == revision,
-                                             PlanEvent.kind != STATUS_EVENT)
+                                             PlanEvent.kind.not_in(NO_REVISION_EVENTS))
                      .order_by(PlanEvent.id.desc()).limit(1))
 
 
