@@ -320,6 +320,55 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/plans/{plan_id}/drives": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * List Drives
+         * @description The plan's executed drives, oldest first, without their columns.
+         */
+        get: operations["list_drives_api_plans__plan_id__drives_get"];
+        put?: never;
+        /**
+         * Import Drive
+         * @description Scientist: store a drive's telemetry (CSV, JSON lines or a ROS 2 bag) as an executed drive of the
+         *     plan, told to everyone on it; a plan ``sent`` becomes ``executed``. Bad rows: 422 naming the line.
+         */
+        post: operations["import_drive_api_plans__plan_id__drives_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/plans/{plan_id}/drives/{drive_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Get Drive
+         * @description A drive with its columns: JSON, or an Arrow IPC stream with ``Accept: application/vnd.apache.arrow.stream``.
+         */
+        get: operations["get_drive_api_plans__plan_id__drives__drive_id__get"];
+        put?: never;
+        post?: never;
+        /**
+         * Delete Drive
+         * @description Scientist: delete a drive (a wrong file, say); the plan's status stays.
+         */
+        delete: operations["delete_drive_api_plans__plan_id__drives__drive_id__delete"];
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/plans/{plan_id}/export.geojson": {
         parameters: {
             query?: never;
@@ -1360,6 +1409,58 @@ export interface components {
             ][] | null;
         };
         /**
+         * Drive
+         * @description One executed drive of a plan, without its columns (a list entry; ``GET …/drives``).
+         */
+        Drive: {
+            /**
+             * Column Names
+             * @description the columns it has values in (docs/telemetry.md)
+             */
+            column_names: string[];
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /** Created By */
+            created_by: string;
+            /**
+             * Distance M
+             * @description the horizontal distance driven: the sum of the steps between samples
+             */
+            distance_m: number;
+            /** Duration S */
+            duration_s: number;
+            end: components["schemas"]["DrivePose"];
+            /**
+             * Format
+             * @description what it was read from: csv, jsonl, rosbag2, or columns (the simulator)
+             */
+            format: string;
+            /** Id */
+            id: number;
+            /** Name */
+            name: string;
+            /** Plan Id */
+            plan_id: number;
+            /**
+             * Plan Revision
+             * @description the plan revision it executed: the one sent, else the plan's revision when it was stored
+             */
+            plan_revision: number;
+            /** Samples */
+            samples: number;
+            /** Sol */
+            sol: number | null;
+            /**
+             * Source
+             * @description what produced it, as the importer said (e.g. 'rover', 'simulation', 'field test')
+             */
+            source: string;
+            start: components["schemas"]["DrivePose"];
+        };
+        /**
          * DriveCommand
          * @description A straight drive along the leg, forwards.
          */
@@ -1414,6 +1515,85 @@ export interface components {
              */
             speed_mps: number;
             start: components["schemas"]["Pose"];
+        };
+        /** DriveDeleted */
+        DriveDeleted: {
+            /**
+             * Deleted
+             * @description the id of the drive deleted
+             */
+            deleted: number;
+        };
+        /**
+         * DriveDetail
+         * @description A drive with its columns (``GET …/drives/{id}``): each column it has, one value per sample, null
+         *     where it had none. As an Arrow IPC stream with ``Accept: application/vnd.apache.arrow.stream``.
+         */
+        DriveDetail: {
+            /**
+             * Column Names
+             * @description the columns it has values in (docs/telemetry.md)
+             */
+            column_names: string[];
+            /** Columns */
+            columns: {
+                [key: string]: (number | null)[];
+            };
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /** Created By */
+            created_by: string;
+            /**
+             * Distance M
+             * @description the horizontal distance driven: the sum of the steps between samples
+             */
+            distance_m: number;
+            /** Duration S */
+            duration_s: number;
+            end: components["schemas"]["DrivePose"];
+            /**
+             * Format
+             * @description what it was read from: csv, jsonl, rosbag2, or columns (the simulator)
+             */
+            format: string;
+            /** Id */
+            id: number;
+            /** Name */
+            name: string;
+            /** Plan Id */
+            plan_id: number;
+            /**
+             * Plan Revision
+             * @description the plan revision it executed: the one sent, else the plan's revision when it was stored
+             */
+            plan_revision: number;
+            /** Samples */
+            samples: number;
+            /** Sol */
+            sol: number | null;
+            /**
+             * Source
+             * @description what produced it, as the importer said (e.g. 'rover', 'simulation', 'field test')
+             */
+            source: string;
+            start: components["schemas"]["DrivePose"];
+        };
+        /**
+         * DrivePose
+         * @description Where the rover was at one sample (docs/design.md §3.2, §3.4).
+         */
+        DrivePose: {
+            /** Heading Deg */
+            heading_deg: number;
+            /** T S */
+            t_s: number;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
         };
         /**
          * DriveSent
@@ -2012,7 +2192,7 @@ export interface components {
              * Kind
              * @enum {string}
              */
-            kind: "plan_created" | "plan_updated" | "hazard_added" | "hazard_updated" | "hazard_deleted" | "hazards_imported" | "waypoints_set" | "plan_restored" | "plan_status";
+            kind: "plan_created" | "plan_updated" | "hazard_added" | "hazard_updated" | "hazard_deleted" | "hazards_imported" | "waypoints_set" | "plan_restored" | "plan_status" | "drive_added" | "drive_deleted";
             /**
              * Payload
              * @description what changed: the hazard, the waypoints, the plan's changed fields, ...
@@ -4076,6 +4256,143 @@ export interface operations {
             403: components["responses"]["Forbidden"];
             404: components["responses"]["NotFound"];
             413: components["responses"]["RequestEntityTooLarge"];
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
+    list_drives_api_plans__plan_id__drives_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                plan_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Drive"][];
+                };
+            };
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
+    import_drive_api_plans__plan_id__drives_post: {
+        parameters: {
+            query?: {
+                name?: string;
+                sol?: number;
+                source?: string;
+                format?: string;
+                odometry_topic?: string;
+                joint_topic?: string;
+                joint_map?: string;
+            };
+            header?: never;
+            path: {
+                plan_id: number;
+            };
+            cookie?: never;
+        };
+        /** @description the telemetry file: multipart field 'file' with the other fields as form fields, or the raw body (text/csv, application/x-ndjson, application/octet-stream for a ROS 2 bag's .db3 or .mcap) with the other fields as query parameters; at most 134,217,728 bytes (docs/telemetry.md) */
+        requestBody: {
+            content: {
+                "application/octet-stream": string;
+                "application/x-ndjson": string;
+                "multipart/form-data": {
+                    /** Format: binary */
+                    file: string;
+                    format?: string;
+                    joint_map?: string;
+                    joint_topic?: string;
+                    name?: string;
+                    odometry_topic?: string;
+                    sol?: number;
+                    source?: string;
+                };
+                "text/csv": string;
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    /** @description the URL path of the new resource (GET it to read it back) */
+                    Location?: string;
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Drive"];
+                };
+            };
+            400: components["responses"]["BadRequest"];
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            413: components["responses"]["RequestEntityTooLarge"];
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
+    get_drive_api_plans__plan_id__drives__drive_id__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                drive_id: number;
+                plan_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["DriveDetail"];
+                    "application/vnd.apache.arrow.stream": string;
+                };
+            };
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
+    delete_drive_api_plans__plan_id__drives__drive_id__delete: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                drive_id: number;
+                plan_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["DriveDeleted"];
+                };
+            };
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
             422: components["responses"]["UnprocessableEntity"];
         };
     };
