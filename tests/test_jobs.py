@@ -68,9 +68,14 @@ def test_what_one_job_may_ask_for_is_capped(admin):
         assert r.status_code == 422 and field in r.json()["error"]["field"], r.text
 
 
-# The largest synthetic job (8192 cells a side): ~13 s of generating on an idle machine here, in steps
-# of under a second, so a cancel made while it runs always lands mid-work.
-LONG = job(819.2, 0.1, "job long")
+# A long synthetic job (4096 cells a side, 410 m): ~5 s of generating on an idle machine here (the job's
+# first 40 %), in steps of under 0.6 s, so a cancel made while it runs always lands mid-work. (Not a 300 m
+# job at 1 m: with a warm cache it ended before its cancel landed. Not the largest, 8192², either: 13 s
+# and gigabytes of arrays to show the same, and a cancel lands in its first second.)
+LONG = job(409.6, 0.1, "job long")
+# A job a SIGKILL catches mid-work: ~2.5 s here (a 350 m terrain at 1 m: its time grows with the area),
+# killed as soon as it is seen running (polled every 0.2 s), then run again whole by another process.
+KILLED = job(350, 1.0)
 
 
 def test_the_per_user_limit_and_cancelling_queued_and_running_jobs(admin, servers):
@@ -119,7 +124,7 @@ def test_a_job_is_its_owners_and_needs_the_role_of_its_work(admin, servers):
 
 
 def test_a_server_killed_mid_job_leaves_it_to_the_other_never_running_for_ever(admin, servers):
-    r = admin.post("/api/jobs", json=job(500, 1.0, "job survivor"))
+    r = admin.post("/api/jobs", json={**KILLED, "name": "job survivor"})
     running = until(admin, r.json()["id"], lambda j: j["state"] == "running")
     assert running["state"] == "running"
     pid = int(running["runner"].split("-")[0])  # "<pid>-<suffix>": the process that runs it
@@ -146,7 +151,7 @@ def test_the_client_starts_waits_for_and_cancels_jobs(servers):
         done = c.wait_job(job.id, timeout=120, poll_s=0.1, on_progress=lambda j: seen.append(j.state))
         assert done.state == "done" and c.terrain(done.result["terrain_id"]).name == "job by client"
         assert seen[-1] == "done" and job.id in [j.id for j in c.jobs()]
-        slow = c.start_job("synthetic_terrain", size_m=819.2, cell_size=0.1)
+        slow = c.start_job("synthetic_terrain", size_m=LONG["size_m"], cell_size=LONG["cell_size"])
         c.cancel_job(slow.id)
         with pytest.raises(JobFailed) as failed:
             c.wait_job(slow.id, timeout=120, poll_s=0.1)
@@ -171,10 +176,11 @@ def test_wits_worker_processes_take_the_jobs_and_a_sigkilled_one_leaves_none_run
     workers = []
     try:
         with server.client() as c:
-            queued = c.post("/api/jobs", json=job(400, 1.0, "job for a worker")).json()
-            time.sleep(1.5)
-            assert c.get(f"/api/jobs/{queued['id']}").json()["state"] == "queued"  # the server runs none
+            queued = c.post("/api/jobs", json={**KILLED, "name": "job for a worker"}).json()
+            assert queued["state"] == "queued"
             workers = [worker()]
+            # The server runs none: a runner of its own would have taken the job within a fraction of a
+            # second (a queued job wakes it), long before the worker has started (a second or two).
             running = until(c, queued["id"], lambda j: j["state"] == "running", timeout=60)
             assert int(running["runner"].split("-")[0]) == workers[0].pid
             workers[0].send_signal(signal.SIGKILL)
@@ -247,14 +253,16 @@ def test_plan_jobs_tell_their_progress_on_the_plan_socket_and_answer_as_the_work
 
 def test_a_detection_job_tells_its_progress_through_the_work_and_stops_when_cancelled(servers):
     """16 M cells: detection goes band by band, so the job's progress moves inside the work (not only
-    0.2 when the terrain is loaded and 1 at the end), and a cancel stops it before the end."""
+    0.2 when the terrain is loaded and 1 at the end), and a cancel stops it before the end. The cells are
+    4000² of 5 cm (200 m): the detection's work is the same as at 400 m of 10 cm, the generation of the
+    terrain 1.4 s instead of 5 s (its rocks are placed by area)."""
     with servers[0].client() as admin:  # a fresh client: a server killed above came back on another port
         detection_progress_and_cancel(admin)
 
 
 def detection_progress_and_cancel(admin):
-    terrain = admin.post("/api/terrains/synthetic", json={"name": "jobs big", "seed": 8, "size_m": 400,
-                                                           "cell_size": 0.1}, timeout=300)
+    terrain = admin.post("/api/terrains/synthetic", json={"name": "jobs big", "seed": 8, "size_m": 200,
+                                                           "cell_size": 0.05}, timeout=300)
     assert terrain.status_code == 201, terrain.text
     plan = admin.post("/api/plans", json={"name": "jobs big plan", "terrain_id": terrain.json()["id"]}).json()
 
