@@ -24,6 +24,8 @@ export type Thresholds = Schemas["Thresholds"];
 /** A repaired route (POST /api/plans/{id}/repair); nothing changes until it is accepted. */
 export type Proposal = Schemas["Proposal"];
 export type JobOut = Schemas["JobOut"];
+/** A plan's status: draft, approved (a revision, by whom), sent (a revision, its drive job), executed. */
+export type PlanStatus = Schemas["PlanStatus"];
 /** The states a job ends in. */
 export const ENDED: readonly string[] = ["done", "failed", "cancelled"];
 export type Session = Schemas["Session"];
@@ -200,6 +202,13 @@ export class Api {
     | Schemas["PrepareTerrainJob"]) =>
     this.request<Schemas["JobOut"]>("POST", "/api/jobs", job);
   job = (id: number) => this.request<Schemas["JobOut"]>("GET", `/api/jobs/${id}`);
+  /** The plan's status (docs/approval.md); approving and sending name the revision reviewed, the current one. */
+  planStatus = (planId: number) => this.request<PlanStatus>("GET", `/api/plans/${planId}/status`);
+  approve = (planId: number, revision: number) =>
+    this.request<PlanStatus>("POST", `/api/plans/${planId}/approval`, { revision });
+  withdrawApproval = (planId: number) => this.request<PlanStatus>("DELETE", `/api/plans/${planId}/approval`);
+  send = (planId: number, revision: number) =>
+    this.request<Schemas["DriveSent"]>("POST", `/api/plans/${planId}/send`, { revision });
   cancelJob = (id: number) => this.request<Schemas["JobOut"]>("DELETE", `/api/jobs/${id}`);
   importPlan = (document: unknown) => this.request<Plan>("POST", "/api/plans/import", document);
   exportUrl = (planId: number, name: string) => `/api/plans/${planId}/export/${name}`;

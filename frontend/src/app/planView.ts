@@ -10,6 +10,7 @@ import { mountInterchange } from "../panels/interchange";
 import { mountPeople } from "../panels/people";
 import { mountRepair } from "../panels/repair";
 import { mountSettings } from "../panels/settings";
+import { mountStatus } from "../panels/status";
 import { mountSuggestions } from "../panels/suggestions";
 import { mountToolbar } from "../panels/toolbar";
 import { mountWaypoints } from "../panels/waypoints";
@@ -59,6 +60,7 @@ export async function mountPlanView(root: HTMLElement, app: AppContext, planId: 
     mountToolbar(page.head, ctx),
     mountHazardDialog(root, ctx),
     mountConflictDialog(root, ctx),
+    mountStatus(page.side, ctx),
     mountPeople(page.side, ctx),
     mountWaypoints(page.side, ctx),
     mountSettings(page.side, ctx),

@@ -23,10 +23,16 @@ export function mountHistory(root: HTMLElement, { api, store }: PlanContext, vie
         ...(viewing === undefined && i === 0 ? [] : [link]));
     }));
   };
+  // An approval or a send is in the history too, at the same revision: its status is part of what is shown.
+  const statusOf = (plan?: { status?: string; approved_revision?: number | null; sent_revision?: number | null }) =>
+    `${plan?.status}:${plan?.approved_revision}:${plan?.sent_revision}`;
+  let shownStatus = statusOf(store.get().view?.plan);
   const unsubscribe = store.subscribe((state) => {
     const revision = state.view?.revision ?? -1;
-    if (revision === shownRevision) return;
+    const status = statusOf(state.view?.plan);
+    if (revision === shownRevision && status === shownStatus) return;
     shownRevision = revision;
+    shownStatus = status;
     window.clearTimeout(timer);
     timer = window.setTimeout(() => void load(), 300); // a burst of changes: one read
   });

@@ -11,6 +11,7 @@ import type { PlanEvent } from "../api/live";
 import { conflictOf, EditAgain, KeptTheirs } from "./conflicts";
 import type { AppContext, PlanContext } from "./context";
 import { newerPlan, newerWaypoints, removeHazard, seen, upsertHazard } from "./merge";
+import { withStatus } from "./planStatus";
 import type { PlanView, Store } from "./store";
 
 /** One change: what it writes and how its answer shows. */
@@ -123,6 +124,10 @@ export function applyEvent({ api, store }: AppContext, event: PlanEvent): Promis
     patch.hazards = removeHazard(view.hazards, payload.hazard_id as number);
   } else if (event.kind === "waypoints_set") {
     Object.assign(patch, newerWaypoints(view, payload.waypoints as Waypoint[], event.revision));
+  } else if (event.kind === "plan_status") { // approved, sent, back to draft…: no new revision, nothing else changed
+    patch.plan = withStatus(view.plan, payload.status as Parameters<typeof withStatus>[1]);
+    store.view(patch);
+    return Promise.resolve();
   } else if (event.kind === "plan_updated") {
     fetched = api.plan(view.plan.id).then((plan) => { const now = store.get().view; if (now) store.view(newerPlan(now, plan)); });
   } else { // an import names its hazards by id only; a kind from a newer server may have changed anything
