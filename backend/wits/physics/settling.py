@@ -18,7 +18,7 @@ from .state import place, read_pose, rotation
 
 DROP_M = 0.02          # gap under the lowest wheel at the start
 MAX_S = 8.0            # simulated seconds allowed to come to rest
-REST_RAD_S = 2e-4      # the linkage's joints and the chassis' turn slower than this (rad/s) ...
+REST_RAD_S = 2e-4      # the rockers, the bogies and the chassis turn slower than this (rad/s) ...
 REST_CREEP_MPS = 1e-3  # ... the chassis slower than this (MuJoCo's soft contacts let a braked rover creep) ...
 REST_HOLD_S = 0.25     # ... for this long: at rest
 
@@ -102,10 +102,11 @@ def run_to_rest(model, max_s: float) -> tuple[bool, float]:
     quiet = 0
     ticks = int(math.ceil(max_s / tick))
     spin_q = [q for q, _ in model.ids["spin"]]
-    spin = [v for _, v in model.ids["spin"]]
     act = model.ids["drive_act"]
     _, free = model.ids["free"]
-    turning = np.setdiff1d(np.arange(free + 3, m.nv), spin)  # the chassis' rotation and the linkage
+    # The chassis' rotation and the linkage (the wheels' own spin and steering twist slowly in their
+    # contacts and change no pose).
+    turning = [free + 3, free + 4, free + 5] + [v for _, v in model.ids["rocker"] + model.ids["bogie"]]
     braked = d.qpos[spin_q].copy()
     bound = ctl.RATE_WINDUP
     for i in range(ticks):
