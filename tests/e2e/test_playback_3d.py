@@ -40,9 +40,15 @@ def pose(page) -> dict[str, str]:
     return dict(zip(names, region.locator("dd").all_inner_texts()))
 
 
-def scene_pixels(page) -> list[int]:
-    """The 3D canvas as RGBA bytes, one flat list."""
-    return scene_image(page).ravel().tolist()
+def scene_pixels(page):
+    """The 3D canvas as an (rows, cols, 4) array of RGBA values."""
+    return scene_image(page)
+
+
+def pixels_changed(a, b, channels: int = 1) -> int:
+    """How many pixels of two renders differ by more than 30 in their first ``channels`` channels summed
+    (red; or red and green)."""
+    return int((abs(a[..., :channels] - b[..., :channels]).sum(axis=-1) > 30).sum())
 
 
 def seek_and_render(page, s: float):
@@ -80,8 +86,8 @@ def test_seeking_moves_the_rover_in_3d_but_not_the_camera(page):
     a = scene_pixels(page)
     seek_and_render(page, 55)
     b = scene_pixels(page)
-    changed = sum(1 for i in range(0, len(a), 4) if abs(a[i] - b[i]) + abs(a[i + 1] - b[i + 1]) > 30)
-    total = len(a) // 4
+    changed = pixels_changed(a, b, channels=2)
+    total = a.shape[0] * a.shape[1]
     # The rover left one place and appeared at another; the terrain and path stayed put.
     assert 20 < changed < total * 0.05, (changed, total)
     screenshot(page.get_by_test_id("scene-3d"), "scene-3d")
@@ -99,8 +105,8 @@ def test_follow_camera_keeps_the_rover_in_view(page):
     a = scene_pixels(page)
     seek_and_render(page, 50)
     b = scene_pixels(page)
-    changed = sum(1 for i in range(0, len(a), 4) if abs(a[i] - b[i]) > 30)
-    assert changed > len(a) // 4 * 0.05  # the whole view moved along with the rover
+    changed = pixels_changed(a, b)
+    assert changed > a.shape[0] * a.shape[1] * 0.05  # the whole view moved along with the rover
     screenshot(page.get_by_test_id("scene-3d"), "scene-3d-follow")
     follow.click()  # off: the camera stays where it is while the rover moves on
     expect(follow).to_have_attribute("aria-pressed", "false")
@@ -108,8 +114,8 @@ def test_follow_camera_keeps_the_rover_in_view(page):
     c = scene_pixels(page)
     seek_and_render(page, 45)
     d = scene_pixels(page)
-    moved = sum(1 for i in range(0, len(c), 4) if abs(c[i] - d[i]) > 30)
-    assert moved < len(c) // 4 * 0.05, moved
+    moved = pixels_changed(c, d)
+    assert moved < c.shape[0] * c.shape[1] * 0.05, moved
 
 
 def test_a_path_check_row_and_a_plot_click_seek_playback(page):

@@ -101,6 +101,38 @@ def eventually(read, done, timeout=30.0):
         time.sleep(0.1)
 
 
+def scene_still(page, frames: int = 10, timeout: float = 30_000) -> None:
+    """Until the 3D view has drawn no new frame for ``frames`` animation frames in a row (it draws on
+    demand: a frame for each change, e.g. a tile, the rover moved, the layout resized), within ``timeout``
+    ms. For reading its pixels once it is still, instead of waiting a fixed time after it is ready."""
+    page.wait_for_function("""(quiet) => {
+      const view = document.querySelector('[data-testid=scene-3d]');
+      const seen = window.__witsStill || (window.__witsStill = {frames: null, still: 0});
+      if (view.dataset.frames === seen.frames) seen.still++; else { seen.frames = view.dataset.frames; seen.still = 0; }
+      if (seen.still < quiet) return false;
+      delete window.__witsStill;
+      return true;
+    }""", arg=frames, polling="raf", timeout=timeout)
+
+
+def box_still(locator, frames: int = 10, timeout: float = 30_000) -> dict:
+    """``locator``'s bounding box once it has stayed the same for ``frames`` animation frames in a row
+    (e.g. a panel that moves out of the rover's way after it opened), within ``timeout`` ms."""
+    locator.evaluate("""(element, [quiet, timeout]) => new Promise((done, fail) => {
+      const start = performance.now();
+      let last = '', still = 0;
+      const look = () => {
+        const r = element.getBoundingClientRect(), now = [r.x, r.y, r.width, r.height].join();
+        if (now === last) still++; else { last = now; still = 0; }
+        if (still >= quiet) done();
+        else if (performance.now() - start > timeout) fail(new Error(`still moving after ${timeout} ms`));
+        else requestAnimationFrame(look);
+      };
+      requestAnimationFrame(look);
+    })""", [frames, timeout])
+    return locator.bounding_box()
+
+
 # Elements sticking out of their parent, which clips or scrolls them (a scroll container's content
 # may be wider than the container: that is what it scrolls). Map and chart internals are left out:
 # OpenLayers and uPlot size their own layers to their viewport.
@@ -132,13 +164,19 @@ def assert_fits(page, where):
 
 def scene_image(page):
     """The 3D view's canvas as an (rows, cols, 4) array of RGBA values (the renderer keeps its drawing
-    buffer for this)."""
+    buffer for this). The bytes come over as one base64 string: as a JSON array of numbers (millions at
+    2560 x 1440) each read took seconds."""
+    import base64
+
     import numpy as np
 
     width, height, data = page.evaluate("""() => {
       const gl = document.querySelector('[data-testid=scene-3d] canvas');
       const c = document.createElement('canvas'); c.width = gl.width; c.height = gl.height;
       const ctx = c.getContext('2d'); ctx.drawImage(gl, 0, 0);
-      return [c.width, c.height, Array.from(ctx.getImageData(0, 0, c.width, c.height).data)];
+      const bytes = ctx.getImageData(0, 0, c.width, c.height).data;
+      let text = '';
+      for (let i = 0; i < bytes.length; i += 0x8000) text += String.fromCharCode.apply(null, bytes.subarray(i, i + 0x8000));
+      return [c.width, c.height, btoa(text)];
     }""")
-    return np.asarray(data, dtype=np.int16).reshape(height, width, 4)
+    return np.frombuffer(base64.b64decode(data), dtype=np.uint8).astype(np.int16).reshape(height, width, 4)
