@@ -5,27 +5,41 @@ import pytest
 # e.g. its servers, are set up once), and the units are handed out in collection order: the long
 # ones go first so that the two workers finish together instead of one waiting for the last long
 # module. A module not listed runs after these, in the usual order.
-SLOW_FIRST = [  # run of 18 December (lazy imports, loadfile), test time per module (s)
-    "tests/test_fuzz.py",                 # 108
-    "tests/test_crash_durability.py",     # 72
-    "tests/test_no_lost_updates.py",      # 54
-    "tests/e2e/test_playback_3d.py",      # 48
-    "tests/test_cli_simulate.py",         # 34
-    "tests/test_register.py",             # 31
-    "tests/e2e/test_plan_view.py",        # 29
-    "tests/e2e/test_map_editing.py",      # 29
-    "tests/e2e/test_planning_tools.py",   # 27
-    "tests/test_upload_memory.py",        # 26
-    "tests/test_api_interchange.py",      # 25
-    "tests/test_authz_matrix.py",         # 24
-    "tests/test_tile_store.py",           # 23
-    "tests/e2e/test_scene3d_lod.py",      # 23
-    "tests/test_startup_race.py",         # 20
-    "tests/test_authz_revocation.py",     # 18
-    "tests/test_live.py",                 # 17
-    "tests/test_security.py",             # 16
-    "tests/test_request_gate.py",         # 14
-    "tests/test_bad_uploads.py",          # 12
+SLOW_FIRST = [  # full run of 24 December, 15:55 (two workers, the machine shared): test time per module (s)
+    "tests/test_fuzz.py",                    # 99
+    "tests/test_jobs.py",                    # 97
+    "tests/test_no_lost_updates.py",         # 68
+    "tests/e2e/test_collaboration.py",       # 67
+    "tests/test_crash_durability.py",        # 63
+    "tests/e2e/test_playback_3d.py",         # 58
+    "tests/e2e/test_map_editing.py",         # 47
+    "tests/e2e/test_planning_tools.py",      # 47
+    "tests/e2e/test_relief.py",              # 40
+    "tests/test_preparation_jobs.py",        # 40
+    "tests/e2e/test_sizes.py",               # 36
+    "tests/e2e/test_plan_view.py",           # 35
+    "tests/test_upload_memory.py",           # 34
+    "tests/test_hostile_rasters.py",         # 32
+    "tests/e2e/test_layout.py",              # 31
+    "tests/test_authz_matrix.py",            # 29
+    "tests/test_register.py",                # 28
+    "tests/test_startup_race.py",            # 28
+    "tests/test_authz_revocation.py",        # 27
+    "tests/test_first_minute.py",            # 27
+    "tests/test_tile_store.py",              # 27
+    "tests/e2e/test_scene3d_lod.py",         # 25
+    "tests/e2e/test_upload.py",              # 19
+    "tests/test_live.py",                    # 17
+    "tests/test_security.py",                # 17
+    "tests/test_request_gate.py",            # 17
+    "tests/test_socket_revocation.py",       # 16
+    "tests/test_bad_uploads.py",             # 16
+    "tests/test_slow_clients.py",            # 15
+    "tests/e2e/test_login_and_plans.py",     # 14
+    "tests/e2e/test_accounts_ui.py",         # 13
+    "tests/test_nginx_hostile.py",           # 13
+    "tests/e2e/test_overhead_native.py",     # 11
+    "tests/test_api_interchange.py",         # 10
 ]
 
 
