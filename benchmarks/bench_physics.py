@@ -5,7 +5,8 @@
   mission-scale DEM (8192 × 16384 cells, read from ``$WITS_BENCH_DATA``, never generated here),
   each as × real time (simulated seconds per wall second) and peak memory (each case in a process of
   its own: its peak RSS). Baselines from the same run: the same drive on a flat field of the same
-  cells, and the exact pose solver's poses per second at the drive's 10 Hz rows.
+  cells, and the exact pose solver's poses per second at the drive's 10 Hz rows. Beside it, a 90°
+  turn in place at the preset's rate where the drive ended.
 - Settle agreement: the rover dropped at 200 random poses on the Gale DEM (valid, within the tilt
   limit) against ``wits.solve_poses(mode="exact")`` at the same x, y, heading: median and p95 of
   |difference| in pitch, roll, rocker, bogie, and the contact-model terms behind them.
@@ -81,6 +82,13 @@ def case(name: str) -> dict:
     out = {"case": name, "sim_s": float(cols["t_s"][-1]), "wall_s": wall, "build_s": build_s,
            "rows": int(cols["t_s"].size), "travelled_m": travelled, "field": list(model.shape),
            "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, "rss_before_mb": rss_before}
+    # A turn in place of 90° at the preset's rate where the drive ended (its steered corner wheels
+    # and scrubbing middle ones cost the solver more iterations per step than rolling straight).
+    rate = float(getattr(rover, "turn_rate_deg_s", None) or 1.382)
+    t0 = time.perf_counter()
+    turn = drive(model, (float(cols["x"][-1]), float(cols["y"][-1]), float(cols["heading_deg"][-1])),
+                 [{"kind": "turn", "angle_deg": 90.0, "rate_deg_s": rate}])
+    out["turn_x_rt"] = float(turn["t_s"][-1]) / (time.perf_counter() - t0)
     # Baseline: the exact solver at the drive's own rows.
     wits.solve_poses(terrain, rover, cols["x"][:10], cols["y"][:10], cols["heading_deg"][:10], mode="exact")
     t0 = time.perf_counter()
@@ -162,7 +170,8 @@ def main() -> None:
         print(f"  {name:8s}: {r['sim_s'] / r['wall_s']:6.1f}x real time ({r['sim_s']:.0f} s simulated in "
               f"{r['wall_s']:.1f} s; field {r['field'][0]}x{r['field'][1]} cells, built in {r['build_s']:.2f} s), "
               f"peak RSS {r['peak_rss_mb']:.0f} MB ({r['rss_before_mb']:.0f} MB before the model), travelled {r['travelled_m']:.2f} m; "
-              f"baseline: exact solver {r['exact_poses_per_s']:,.0f} poses/s at the same {r['rows']} rows")
+              f"baseline: exact solver {r['exact_poses_per_s']:,.0f} poses/s at the same {r['rows']} rows; "
+              f"a 90° turn in place at the end: {r['turn_x_rt']:.1f}x real time")
     t = settle_table()
     print(f"settle agreement, {t['n']} random poses on the Gale DEM against solve_poses(mode='exact') "
           f"({t['wall_s']:.1f} s, {t['at_rest']} came to rest within 8 s, moved median {t['moved_m'][0] * 1000:.0f} mm, "

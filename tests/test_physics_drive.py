@@ -116,3 +116,12 @@ def test_rate_below_ten_hz_is_refused():
     with pytest.raises(InputError) as err:
         drive(rm, (6.0, 6.0, 0.0), [], rate_hz=5.0)
     assert err.value.field == "rate_hz"
+
+
+def test_leaving_the_modelled_terrain_is_an_error():
+    """A drive beyond the box the model was built around stops with an error naming `around`."""
+    t = plane(0.0, n=60)                       # 30 m
+    rm = RoverModel(t, M2020, around=(10.0, 5.0, 11.0, 8.0))   # the field ends ~5 m beyond the box
+    with pytest.raises(InputError) as err:
+        drive(rm, (10.5, 6.0, 0.0), [{"kind": "drive", "distance_m": 12.0, "speed_mps": 0.5}])
+    assert err.value.field == "around" and "left the terrain" in err.value.message

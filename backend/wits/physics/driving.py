@@ -50,12 +50,21 @@ class _Run:
         self.target = np.zeros(6)       # commanded wheel rates [rad/s]
         self.integral = np.zeros(6)     # the rate loop's integral of the rate error [rad]
         self.spin_dofs = [v for _, v in model.ids["spin"]]
+        # Off the field once a wheel could be: the farthest wheel's reach and its radius.
+        self.reach = float(np.hypot(self.wheels[:, 0], self.wheels[:, 1]).max() + self.radius)
         self.sample()
 
     # -- the clock ----------------------------------------------------------
     def sample(self):
         self.rec.sample(self.t)
         self.next_sample += 1.0 / self.rate_hz
+        x, y = self.rec.rows[-1][1:3]
+        x0, y0, x1, y1 = self.rm.extent
+        reach = self.reach
+        if not (x0 + reach <= x <= x1 - reach and y0 + reach <= y <= y1 - reach):
+            raise InputError(f"the rover left the terrain it was modelled on at t={self.t:.1f} s, (x, y) = "
+                             f"({x:.2f}, {y:.2f}); the model's field spans {tuple(round(v, 2) for v in self.rm.extent)}: "
+                             "give RoverModel an `around` box that holds the whole route", field="around")
 
     def step(self, nominal_s: float = 0.0):
         """One control period; ``nominal_s`` of the drive's nominal duration counted as done."""
