@@ -14,6 +14,7 @@ import mujoco
 import numpy as np
 
 from ..errors import Cancelled, InputError
+from ..rover.geometry import WHEEL_NAMES
 from . import controller as ctl
 from .commands import checked
 from .record import Recorder
@@ -41,9 +42,7 @@ class _Run:
         self.wall_progress = self.wall_cancel = time.monotonic()
         rover = model.rover
         self.wheels = rover.wheel_positions()
-        self.corners = np.array(["front" in w or "rear" in w for w in
-                                 ("left_front", "left_middle", "left_rear", "right_front", "right_middle",
-                                  "right_rear")])
+        self.corners = np.array([w in model.ids["steer_act"] for w in WHEEL_NAMES])
         self.radius = rover.wheel_radius
         self.half_track = float(np.abs(self.wheels[:, 1]).max())
         self.steer = np.zeros(6)
@@ -92,8 +91,7 @@ class _Run:
         self.target = np.asarray(speeds, dtype=float) / self.radius
 
     def set_steer(self):
-        for i, name in enumerate(("left_front", "left_middle", "left_rear", "right_front", "right_middle",
-                                  "right_rear")):
+        for i, name in enumerate(WHEEL_NAMES):
             if self.corners[i]:
                 self.d.ctrl[self.rm.ids["steer_act"][name]] = self.steer[i]
 
