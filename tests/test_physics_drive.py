@@ -61,6 +61,9 @@ def test_the_shortfall_grows_with_slope():
     assert abs(shortfall[0]) < 0.05
     assert shortfall[0] < shortfall[1] < shortfall[2]
     assert slip[0] < slip[1] < slip[2] and slip[2] > 0.01
+    # The wheels' slip, row by row, accounts for the whole drive's shortfall against its odometry.
+    for short, s in zip(shortfall, slip):
+        assert s == pytest.approx(short / 3.0, abs=0.01)
 
 
 @pytest.mark.parametrize("angle", [90.0, -45.0])
