@@ -57,7 +57,12 @@ def approve(client, plan_id, revision):
 
 
 def send(client, plan_id, revision):
-    return client.post(f"/api/plans/{plan_id}/send", json={"revision": revision})
+    """Send; a drive job it made is cancelled at once: driving the simulated rover is the drive tests'
+    business, and a drive left running would fill the sender's job limit (a later send's 429)."""
+    r = client.post(f"/api/plans/{plan_id}/send", json={"revision": revision})
+    if r.status_code == 202:
+        assert client.delete(f"/api/jobs/{r.json()['job']['id']}").status_code == 200
+    return r
 
 
 def error(r, status_code):
@@ -174,12 +179,12 @@ def test_only_the_approved_current_revision_is_sent_as_one_drive_job(plan, users
     assert (e["code"], e["plan_status"]) == ("wrong_status", "sent")
     e = error(users["pia.st"].delete(f"/api/plans/{pid}/approval"), 409)  # a sent plan's approval stays
     assert e["plan_status"] == "sent"
-    # The drive's body is the simulator's (not wired yet): the job fails saying so, the plan stays sent.
+    # The drive, cancelled (send() above), leaves the plan sent: only a drive's telemetry executes it.
     deadline = time.monotonic() + 60
     while (done := users["pia.st"].get(f"/api/jobs/{job['id']}").json())["state"] in ("queued", "running"):
         assert time.monotonic() < deadline, done
         time.sleep(0.1)
-    assert done["state"] == "failed" and "drive simulator is not installed yet" in done["error"], done
+    assert done["state"] == "cancelled", done
     assert status(users["val.st"], pid)["status"] == "sent"
     history = users["val.st"].get(f"/api/plans/{pid}/history").json()
     assert history[0]["summary"] == f"sent revision {rev} to the rover (job {job['id']})"
@@ -225,9 +230,9 @@ def test_the_client_and_the_command_line_approve_and_send(server, plan, users):
         assert done.returncode == 0 and f"revision {rev} approved by pia.st" in done.stderr, done
         done = run_wits("plan", "send", pid, "--revision", rev, **env)
         assert done.returncode == 0, done
+        assert client.cancel_job(int(done.stdout)).kind == "drive"  # see send()
         sent = client.status(pid)
         assert (sent.status, sent.sent_job_id) == ("sent", int(done.stdout))
-        assert client.job(sent.sent_job_id).kind == "drive"
         again = run_wits("plan", "send", pid, "--revision", rev, **env)
         assert again.returncode == 3 and "only an approved revision can be sent" in again.stderr, again
 

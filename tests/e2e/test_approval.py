@@ -60,6 +60,6 @@ def test_approve_edit_approve_again_and_send(browser, server):
     expect(status).to_contain_text(f"drive job {sent['sent_job_id']}")
     expect(status.get_by_role("button")).to_have_count(0)
     expect(theirs.get_by_role("status", name="Plan status")).to_have_text(f"Sent r{revision + 1}")
-    with server.client() as c:
-        assert c.get(f"/api/jobs/{sent['sent_job_id']}").json()["kind"] == "drive"
+    with server.client() as c:  # the drive itself is the simulator's tests' business: cancelled here
+        assert c.delete(f"/api/jobs/{sent['sent_job_id']}").json()["kind"] == "drive"
     pim.screenshot(path=ui.ARTIFACTS / "approval-sent-1280x720.png")
