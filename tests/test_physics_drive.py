@@ -70,7 +70,10 @@ def test_the_shortfall_grows_with_slope():
 def test_a_turn_in_place(angle):
     """+90 is clockwise (§3.4): from heading 10 to 100; −45 counter-clockwise to 325."""
     rm = RoverModel(plane(0.0, n=24), M2020)
-    cols = drive(rm, (6.0, 6.0, 10.0), [{"kind": "turn", "angle_deg": angle, "rate_deg_s": 6.0}])
+    told = []
+    cols = drive(rm, (6.0, 6.0, 10.0), [{"kind": "turn", "angle_deg": angle, "rate_deg_s": 6.0}],
+                 progress=told.append)
+    assert told[-1] == 1.0 and max(told[:-1]) > 0.5   # the turn's progress, not a sixth of it
     end = (10.0 + angle) % 360
     assert abs(((cols["heading_deg"][-1] - end + 180) % 360) - 180) < 2.0
     assert math.hypot(cols["x"][-1] - 6.0, cols["y"][-1] - 6.0) < 0.2  # in place (the middle wheels scrub)

@@ -119,8 +119,8 @@ class _Run:
         while abs(angle_deg - turned) > ctl.TURN_DONE_DEG and self.t < limit:
             yaw = ctl.turn_yaw(angle_deg - turned, rate_deg_s)
             self.set_wheels(ctl.wheel_speeds(self.wheels, self.steer, 0.0, yaw))
-            self.step(nominal_s * self.tick * abs(math.degrees(yaw)) / max(abs(angle_deg), 1e-9) / rate_deg_s
-                      if angle_deg else 0.0)
+            # The part of the turn this period makes, of the turn's nominal duration.
+            self.step(nominal_s * self.tick * abs(math.degrees(yaw)) / max(abs(angle_deg), 1e-9))
             h = self.heading()
             turned += ctl.wrap180(h - last)
             last = h
