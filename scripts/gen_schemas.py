@@ -42,7 +42,8 @@ def models():
             accounts.Session, accounts.LoggedOut, accounts.User, accounts.Token, accounts.NewToken,
             accounts.IssuedToken, accounts.Revoked, CommandSequence, status_schema.PlanStatus,
             status_schema.ApprovalIn, status_schema.SendIn, DriveSent,
-            drives.Drive, drives.DriveDetail, drives.DriveDeleted]
+            drives.Drive, drives.DriveDetail, drives.DriveDeleted, drives.DriveComparison, drives.SlipFit,
+            drives.Prediction, drives.TraverseTrack, drives.ContinueIn]
 
 
 def openapi() -> dict:

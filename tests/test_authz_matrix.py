@@ -69,6 +69,17 @@ def fresh_drive(w, _who):
     return {"plan_id": w.plan, "drive_id": r.json()["id"]}, {}
 
 
+def routed_drive(w, _who):
+    """A new plan with a route (the member a scientist on it) and a drive of it: what a comparison and a
+    continuation read."""
+    plan = w.new_plan(w.unique("driven "))
+    w.admin.put(f"/api/plans/{plan}/waypoints", json={"waypoints": WAYPOINTS},
+                headers={"If-Match": f'"{w.revision(plan)}"'}).raise_for_status()
+    r = w.admin.post(f"/api/plans/{plan}/drives", content=DRIVE_CSV, headers={"Content-Type": "text/csv"})
+    assert r.status_code == 201, r.text
+    return {"plan_id": plan, "drive_id": r.json()["id"]}, {}
+
+
 def status_plan(approved: bool, send: bool = False):
     """A new plan (the member a scientist on it, as on plan A) at revision 1: to approve; approved by the
     admin, to withdraw (no body) or to send."""
@@ -228,6 +239,13 @@ MATRIX = {
     ("POST", A + "/drives"):                      ("401 403 201 201 201 403 201", new_drive),
     ("GET", A + "/drives/{drive_id}"):            ("401 200 200 200 200 200 200", fresh_drive),
     ("DELETE", A + "/drives/{drive_id}"):         ("401 403 200 200 200 403 200", fresh_drive),
+    ("GET", A + "/drives/{drive_id}/comparison"): ("401 200 200 200 200 200 200", routed_drive),
+    ("POST", A + "/drives/{drive_id}/continue"):  ("401 403 403 201 201 403 403",
+                                                   lambda w, who: (routed_drive(w, who)[0], {"json": {}})),
+    ("GET", A + "/slip"):                         ("401 200 200 200 200 200 200", plan_a),
+    ("GET", A + "/prediction"):                   ("401 200 200 200 200 200 200",
+                                                   lambda w, who: ({"plan_id": routed_drive(w, who)[0]["plan_id"]}, {})),
+    ("GET", "/api/terrains/{terrain_id}/traverse"): ("401 200 200 200 200 200 200", terrain()),
     ("GET", "/api/jobs"):                         ("401 200 200 200 200 200 200", body()),
     ("POST", "/api/jobs"):                        ("401 403 403 202 202 403 403",
                                                    body(json={"kind": "synthetic_terrain", "size_m": 5,

@@ -312,7 +312,8 @@ def test_creations_answer_201_with_the_location_of_what_they_made(app, admin, te
                   if "Location" in o["responses"].get("201", {}).get("headers", {})}
     assert documented == {("post", "/api/plans"), ("post", "/api/plans/import"), ("post", "/api/plans/{plan_id}/hazards"),
                           ("post", "/api/terrains"), ("post", "/api/terrains/synthetic"), ("post", "/api/users"),
-                          ("post", "/api/plans/{plan_id}/drives")}  # read back with its columns too
+                          ("post", "/api/plans/{plan_id}/drives"),  # read back with its columns too
+                          ("post", "/api/plans/{plan_id}/drives/{drive_id}/continue")}  # tests/test_api_calibration.py
     made = admin.post("/api/plans", json={"name": "models.located", "terrain_id": terrain["id"]})
     assert made.status_code == 201 and made.headers["location"] == f"/api/plans/{made.json()['id']}"
     assert admin.get(made.headers["location"]).json() == made.json()

@@ -42,6 +42,7 @@ from .routers import tiles
 from .routers import drives
 from .routers import sequence
 from .routers import status
+from .routers import calibration
 
 
 STREAM_CONNECTIONS = 4  # database connections the event streams' reads share (api/live.PlanFeeds)
@@ -135,6 +136,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     app.include_router(drives.router)
     app.include_router(sequence.router)
     app.include_router(status.router)
+    app.include_router(calibration.router)
     if settings.frontend_dir and (settings.frontend_dir / "index.html").exists():
         # The built single-page app, served by this same server; API routes above take precedence.
         app.mount("/", StaticFiles(directory=settings.frontend_dir, html=True), name="app")

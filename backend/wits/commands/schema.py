@@ -19,7 +19,7 @@ class _Model(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True, strict=True)
 
 
-class Pose(_Model):
+class CommandPose(_Model):
     """Where the rover is predicted to be, facing which way, and when."""
 
     x: float = Field(description="easting of the body origin, world frame [m]")
@@ -37,12 +37,16 @@ class Check(_Model):
     detail: str = Field(description="what was found, in words")
 
 
+# The Python name; CommandPose in the JSON Schemas, whose Pose is the frontend's own (samples.ts).
+Pose = CommandPose
+
+
 class _Command(_Model):
     kind: Literal["turn", "drive"]  # first in the JSON; each kind narrows it
     index: int = Field(ge=0, description="position in the sequence, from 0")
     leg: int = Field(ge=0, description="the route leg (waypoint leg to leg + 1) this command serves, from 0")
-    start: Pose
-    end: Pose
+    start: CommandPose
+    end: CommandPose
     duration_s: float = Field(ge=0, description="at the rover's nominal speed or turn rate [s]")
     hazard_class: HazardClass = Field(description="the worst class over the command (the turn's sweep, the "
                                                   "drive's samples)")
@@ -85,7 +89,7 @@ class Totals(_Model):
     failed_checks: int = Field(ge=0, description="checks not passed, over all commands")
 
 
-class Point(_Model):
+class RoutePoint(_Model):
     x: float
     y: float
 
@@ -113,9 +117,9 @@ class CommandSequence(_Model):
     turn_rate_deg_s: float = Field(gt=0, description="the rate every turn uses [deg/s]")
     start_heading_deg: float | None = Field(description="the heading the rover starts at; null: facing the first "
                                                         "leg")
-    waypoints: list[Point] = Field(description="the route: the plan's waypoints, consecutive duplicates dropped")
-    start: Pose
-    end: Pose
+    waypoints: list[RoutePoint] = Field(description="the route: the plan's waypoints, consecutive duplicates dropped")
+    start: CommandPose
+    end: CommandPose
     commands: list[Command]
     totals: Totals
 

@@ -3,7 +3,7 @@ returns the job's result, calling ``ctx.progress(fraction)`` as it goes (where a
 """
 from __future__ import annotations
 
-from ..errors import NotFoundError, TerrainError, WitsError
+from ..errors import NotFoundError, TerrainError
 from ..storage import jobs as jobs_store
 from ..storage import plans as store
 from ..terrain import Terrain
@@ -74,10 +74,10 @@ def prepare_terrain(ctx, params: dict) -> dict:
 def drive(ctx, params: dict) -> dict:
     """Drive revision ``params["revision"]`` of plan ``params["plan_id"]`` (sent: jobs/drives.py) on the
     simulated rover and store its telemetry as the plan's drive, which makes the plan executed
-    (plans/status.py ``mark_executed``). The simulator is wired here once wits.physics and
-    wits.telemetry exist (docs/approval.md); until then the job fails saying so."""
-    raise WitsError("the drive simulator is not installed yet: the plan stays sent, and its drive can be "
-                    "imported as telemetry", field="kind")
+    (plans/status.py ``mark_executed``): jobs/simulated_drive.py."""
+    from .simulated_drive import run
+
+    return run(ctx, params)
 
 
 KINDS = {"synthetic_terrain": synthetic_terrain, "detect": detect, "repair": repair,

@@ -26,6 +26,8 @@ def jobs_per_user() -> int:
 def _link(kind: str, result: dict | None) -> str | None:
     if not result:
         return None
+    if kind == "drive" and "drive_id" in result:
+        return f"/api/plans/{result['plan_id']}/drives/{result['drive_id']}"
     return f"/api/terrains/{result['terrain_id']}" if kind in ("synthetic_terrain", "prepare_terrain") else None
 
 

@@ -6,7 +6,7 @@ from sqlalchemy import select
 from sqlalchemy.orm import Session, undefer
 
 from ..errors import NotFoundError
-from .models import DriveRecord
+from .models import DriveRecord, PlanRecord
 from .values import storable
 
 # The plan events of drives: logged at the plan's revision, they make none (storage/plans.py event_at).
@@ -38,3 +38,12 @@ def get_drive(db: Session, plan_id: int, drive_id: int, with_columns: bool = Fal
 def delete_drive(db: Session, record: DriveRecord) -> None:
     db.delete(record)
     db.flush()
+
+
+def drives_on_terrain(db: Session, terrain_id: int, with_columns: bool = False) -> list[tuple[DriveRecord, PlanRecord]]:
+    """Every drive of every plan on a terrain (the campaign's traverse), oldest first, with its plan."""
+    query = (select(DriveRecord, PlanRecord).join(PlanRecord, PlanRecord.id == DriveRecord.plan_id)
+             .where(PlanRecord.terrain_id == terrain_id).order_by(DriveRecord.id))
+    if with_columns:
+        query = query.options(undefer(DriveRecord.columns))
+    return [(d, p) for d, p in db.execute(query)]

@@ -369,6 +369,49 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/plans/{plan_id}/drives/{drive_id}/comparison": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Compare Drive
+         * @description Predicted against executed: the residuals of a drive against the plan at the revision it executed
+         *     (along- and cross-track, heading, pitch, roll, rocker, bogie), their RMS and maximum, the final error.
+         */
+        get: operations["compare_drive_api_plans__plan_id__drives__drive_id__comparison_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/plans/{plan_id}/drives/{drive_id}/continue": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Continue Plan
+         * @description Planner: "Continue from here" — a new plan starting at the drive's executed end pose (its first
+         *     waypoint the end position, its start heading the end heading), with the plan's rover, settings and
+         *     hazards.
+         */
+        post: operations["continue_plan_api_plans__plan_id__drives__drive_id__continue_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/plans/{plan_id}/export.geojson": {
         parameters: {
             query?: never;
@@ -525,6 +568,27 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/plans/{plan_id}/prediction": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Prediction
+         * @description Where the rover is expected at each waypoint (its current revision) once it slips as fitted: the
+         *     along-track shortfall, the position and a 95 % ellipse growing with the distance driven.
+         */
+        get: operations["prediction_api_plans__plan_id__prediction_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/plans/{plan_id}/repair": {
         parameters: {
             query?: never;
@@ -644,6 +708,27 @@ export interface paths {
          *     for the web-app sockets following the plan, which all ask for it at once.
          */
         get: operations["plan_simulation_api_plans__plan_id__simulation_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/plans/{plan_id}/slip": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Slip Fit
+         * @description The slip model of the plan's rover on its terrain, from every drive stored there with that rover:
+         *     its coefficients and spread, the measurements binned by slope, its curve, the error growth.
+         */
+        get: operations["slip_fit_api_plans__plan_id__slip_get"];
         put?: never;
         post?: never;
         delete?: never;
@@ -941,6 +1026,26 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/terrains/{terrain_id}/traverse": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Terrain Traverse
+         * @description Every executed drive of every plan on the terrain, oldest first, labelled by plan and sol.
+         */
+        get: operations["terrain_traverse_api_terrains__terrain_id__traverse_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/terrains/{terrain_id}/v/{version}/heights/{z}/{x}/{y}.f32": {
         parameters: {
             query?: never;
@@ -1215,6 +1320,32 @@ export interface components {
             passed: boolean;
         };
         /**
+         * CommandPose
+         * @description Where the rover is predicted to be, facing which way, and when.
+         */
+        CommandPose: {
+            /**
+             * Heading Deg
+             * @description compass heading, clockwise from north [deg]
+             */
+            heading_deg: number;
+            /**
+             * T S
+             * @description time from the start of the sequence [s]
+             */
+            t_s: number;
+            /**
+             * X
+             * @description easting of the body origin, world frame [m]
+             */
+            x: number;
+            /**
+             * Y
+             * @description northing of the body origin, world frame [m]
+             */
+            y: number;
+        };
+        /**
          * CommandSequence
          * @description A plan's route as rover commands (docs/commands.md).
          *
@@ -1237,7 +1368,7 @@ export interface components {
              * @description the speed every drive uses [m/s]
              */
             drive_speed_mps: number;
-            end: components["schemas"]["Pose"];
+            end: components["schemas"]["CommandPose"];
             /**
              * Format
              * @default wits.commands/1
@@ -1259,7 +1390,7 @@ export interface components {
              * @description the rover's key
              */
             rover: string;
-            start: components["schemas"]["Pose"];
+            start: components["schemas"]["CommandPose"];
             /**
              * Start Heading Deg
              * @description the heading the rover starts at; null: facing the first leg
@@ -1275,7 +1406,18 @@ export interface components {
              * Waypoints
              * @description the route: the plan's waypoints, consecutive duplicates dropped
              */
-            waypoints: components["schemas"]["Point"][];
+            waypoints: components["schemas"]["RoutePoint"][];
+        };
+        /**
+         * ContinueIn
+         * @description ``POST …/drives/{id}/continue``: the next plan, starting where the drive ended.
+         */
+        ContinueIn: {
+            /**
+             * Name
+             * @description default: the plan's name and 'next'
+             */
+            name?: string | null;
         };
         /**
          * Deleted
@@ -1477,7 +1619,7 @@ export interface components {
              * @description at the rover's nominal speed or turn rate [s]
              */
             duration_s: number;
-            end: components["schemas"]["Pose"];
+            end: components["schemas"]["CommandPose"];
             /**
              * Flags
              * @description pose flags raised anywhere in the command (docs/design.md §5.4)
@@ -1514,7 +1656,48 @@ export interface components {
              * @description drive speed [m/s]
              */
             speed_mps: number;
-            start: components["schemas"]["Pose"];
+            start: components["schemas"]["CommandPose"];
+        };
+        /**
+         * DriveComparison
+         * @description Predicted against executed (``GET …/drives/{id}/comparison``; docs/telemetry.md "Comparison"):
+         *     residual = executed − predicted, over the executed samples.
+         */
+        DriveComparison: {
+            /**
+             * Columns
+             * @description t_s, s (the distance along the plan) and each residual
+             */
+            columns: {
+                [key: string]: (number | null)[];
+            };
+            /**
+             * Distance M
+             * @description the distance driven
+             */
+            distance_m: number;
+            /** Drive Id */
+            drive_id: number;
+            final: components["schemas"]["FinalError"];
+            /** Plan Id */
+            plan_id: number;
+            /**
+             * Plan Revision
+             * @description the revision compared against: the one the drive executed
+             */
+            plan_revision: number;
+            /**
+             * Planned Distance M
+             * @description the sum of the sequence's drives
+             */
+            planned_distance_m: number;
+            /**
+             * Summary
+             * @description per residual: along_m, cross_m, heading_deg, pitch_deg, roll_deg, rocker_left_deg, rocker_right_deg, bogie_left_deg, bogie_right_deg
+             */
+            summary: {
+                [key: string]: components["schemas"]["ResidualStats"];
+            };
         };
         /** DriveDeleted */
         DriveDeleted: {
@@ -1603,6 +1786,21 @@ export interface components {
             job: components["schemas"]["JobOut"];
             status: components["schemas"]["PlanStatus"];
         };
+        /** Ellipse */
+        Ellipse: {
+            /**
+             * Major Heading Deg
+             * @description compass heading of the major axis, in [0, 180)
+             */
+            major_heading_deg: number;
+            /**
+             * Semi Major M
+             * @description 95 %
+             */
+            semi_major_m: number;
+            /** Semi Minor M */
+            semi_minor_m: number;
+        };
         /** ErrorDetail */
         ErrorDetail: {
             /**
@@ -1677,6 +1875,31 @@ export interface components {
          */
         ErrorOut: {
             error: components["schemas"]["ErrorDetail"];
+        };
+        /**
+         * FinalError
+         * @description Where the drive ended against where its plan ends, in the frame of the plan's last heading.
+         */
+        FinalError: {
+            /**
+             * Along M
+             * @description > 0: beyond the plan's end along its last heading; < 0: short of it
+             */
+            along_m: number;
+            /**
+             * Cross M
+             * @description > 0: left of the plan's last heading
+             */
+            cross_m: number;
+            executed: components["schemas"]["PlacePose"];
+            /**
+             * Heading Deg
+             * @description executed minus planned final heading, in (-180, 180]
+             */
+            heading_deg: number;
+            /** Position Error M */
+            position_error_m: number;
+            predicted: components["schemas"]["PlacePose"];
         };
         /**
          * FlagCounts
@@ -2035,6 +2258,15 @@ export interface components {
             /** Z */
             z: number;
         };
+        /** PlacePose */
+        PlacePose: {
+            /** Heading Deg */
+            heading_deg: number;
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
+        };
         /**
          * Plan
          * @description A plan, with its status (draft, approved, sent, executed: docs/approval.md).
@@ -2356,38 +2588,18 @@ export interface components {
             rover?: string | components["schemas"]["RoverGeometry"] | null;
             settings?: components["schemas"]["PlanSettings"] | null;
         };
-        /** Point */
-        Point: {
-            /** X */
-            x: number;
-            /** Y */
-            y: number;
-        };
         /**
-         * Pose
-         * @description Where the rover is predicted to be, facing which way, and when.
+         * Prediction
+         * @description Where the rover is expected at each waypoint of the plan, with the slip model (``GET …/prediction``).
          */
-        Pose: {
-            /**
-             * Heading Deg
-             * @description compass heading, clockwise from north [deg]
-             */
-            heading_deg: number;
-            /**
-             * T S
-             * @description time from the start of the sequence [s]
-             */
-            t_s: number;
-            /**
-             * X
-             * @description easting of the body origin, world frame [m]
-             */
-            x: number;
-            /**
-             * Y
-             * @description northing of the body origin, world frame [m]
-             */
-            y: number;
+        Prediction: {
+            /** Plan Id */
+            plan_id: number;
+            /** Revision */
+            revision: number;
+            slip: components["schemas"]["SlipFit"];
+            /** Waypoints */
+            waypoints: components["schemas"]["WaypointPrediction"][];
         };
         /**
          * PrepareTerrainJob
@@ -2589,6 +2801,18 @@ export interface components {
             /** Plan Id */
             plan_id: number;
         };
+        /**
+         * ResidualStats
+         * @description One residual over a drive: null when it is defined nowhere (a column the telemetry lacks).
+         */
+        ResidualStats: {
+            /** Max Abs */
+            max_abs: number | null;
+            /** Rms */
+            rms: number | null;
+            /** Samples */
+            samples: number;
+        };
         /** RestoreIn */
         RestoreIn: {
             /**
@@ -2604,6 +2828,13 @@ export interface components {
              * @description the id of the token revoked
              */
             revoked: number;
+        };
+        /** RoutePoint */
+        RoutePoint: {
+            /** X */
+            x: number;
+            /** Y */
+            y: number;
         };
         /**
          * RoverGeometry
@@ -2941,6 +3172,76 @@ export interface components {
              * @enum {string}
              */
             worst_class: "safe" | "risky" | "collision";
+        };
+        /**
+         * SlipCoefficients
+         * @description slip(θ) = a + b·θ⁺ + c·θ⁺² + d·θ⁻, θ the slope along the heading in degrees (+ uphill).
+         */
+        SlipCoefficients: {
+            /** A */
+            a: number;
+            /** B */
+            b: number;
+            /** C */
+            c: number;
+            /** D */
+            d: number;
+            /** Samples */
+            samples: number;
+            /**
+             * Sigma
+             * @description spread of the measured slip about the model
+             */
+            sigma: number;
+            /** Slope Max Deg */
+            slope_max_deg: number;
+            /** Slope Min Deg */
+            slope_min_deg: number;
+        };
+        /**
+         * SlipFit
+         * @description The slip model of a rover on a terrain, fitted from its stored drives (``GET …/slip``).
+         */
+        SlipFit: {
+            /**
+             * Binned
+             * @description measured slip per 2° of slope: slope_deg, mean, std, count
+             */
+            binned: {
+                [key: string]: number[];
+            };
+            /**
+             * Curve
+             * @description the model over the slopes seen: slope_deg, slip
+             */
+            curve: {
+                [key: string]: number[];
+            };
+            /**
+             * Drives
+             * @description the drives it was fitted on
+             */
+            drives: number;
+            /**
+             * Fitted
+             * @description false: too few measurements; the model is no slip and the growth the default
+             */
+            fitted: boolean;
+            /**
+             * Growth Along M2 Per M
+             * @description variance growth along the track per metre driven
+             */
+            growth_along_m2_per_m: number;
+            /**
+             * Growth Cross M2 Per M
+             * @description variance growth across the track per metre driven
+             */
+            growth_cross_m2_per_m: number;
+            model: components["schemas"]["SlipCoefficients"];
+            /** Rover */
+            rover: string;
+            /** Terrain Id */
+            terrain_id: number;
         };
         /**
          * Suggestion
@@ -3309,6 +3610,26 @@ export interface components {
             worst_class: "safe" | "risky" | "collision";
         };
         /**
+         * TraverseTrack
+         * @description One executed drive on the campaign's traverse layer (its track thinned to ≤ 2000 points).
+         */
+        TraverseTrack: {
+            /** Drive Id */
+            drive_id: number;
+            /** Name */
+            name: string;
+            /** Plan Id */
+            plan_id: number;
+            /** Plan Name */
+            plan_name: string;
+            /** Sol */
+            sol: number | null;
+            /** X */
+            x: number[];
+            /** Y */
+            y: number[];
+        };
+        /**
          * Turn
          * @description A turn in place at a waypoint: the swept footprint's class and the pose flags of the sweep.
          */
@@ -3364,7 +3685,7 @@ export interface components {
              * @description at the rover's nominal speed or turn rate [s]
              */
             duration_s: number;
-            end: components["schemas"]["Pose"];
+            end: components["schemas"]["CommandPose"];
             /**
              * Flags
              * @description pose flags raised anywhere in the command (docs/design.md §5.4)
@@ -3401,7 +3722,7 @@ export interface components {
              * @description turn rate [deg/s]
              */
             rate_deg_s: number;
-            start: components["schemas"]["Pose"];
+            start: components["schemas"]["CommandPose"];
             /**
              * Waypoint
              * @description the waypoint (kept after duplicates are dropped) it turns at
@@ -3471,6 +3792,30 @@ export interface components {
             x: number;
             /** Y */
             y: number;
+        };
+        /** WaypointPrediction */
+        WaypointPrediction: {
+            ellipse: components["schemas"]["Ellipse"];
+            /** Index */
+            index: number;
+            /** Planned */
+            planned: {
+                [key: string]: number;
+            };
+            /** Predicted */
+            predicted: {
+                [key: string]: number;
+            };
+            /**
+             * Shortfall M
+             * @description expected along-track shortfall so far (slip)
+             */
+            shortfall_m: number;
+            /**
+             * Slip
+             * @description the leg's mean predicted slip; null at the start
+             */
+            slip: number | null;
         };
         /**
          * Waypoints
@@ -4396,6 +4741,68 @@ export interface operations {
             422: components["responses"]["UnprocessableEntity"];
         };
     };
+    compare_drive_api_plans__plan_id__drives__drive_id__comparison_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                drive_id: number;
+                plan_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["DriveComparison"];
+                };
+            };
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
+    continue_plan_api_plans__plan_id__drives__drive_id__continue_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                drive_id: number;
+                plan_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["ContinueIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    /** @description the URL path of the new resource (GET it to read it back) */
+                    Location?: string;
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Plan"];
+                };
+            };
+            400: components["responses"]["BadRequest"];
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            413: components["responses"]["RequestEntityTooLarge"];
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
     export_geojson_api_plans__plan_id__export_geojson_get: {
         parameters: {
             query?: never;
@@ -4770,6 +5177,32 @@ export interface operations {
             422: components["responses"]["UnprocessableEntity"];
         };
     };
+    prediction_api_plans__plan_id__prediction_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                plan_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Prediction"];
+                };
+            };
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
     repair_api_plans__plan_id__repair_post: {
         parameters: {
             query?: never;
@@ -4968,6 +5401,32 @@ export interface operations {
                 content: {
                     "application/json": components["schemas"]["Simulation"];
                     "application/vnd.apache.arrow.stream": string;
+                };
+            };
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
+    slip_fit_api_plans__plan_id__slip_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                plan_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["SlipFit"];
                 };
             };
             401: components["responses"]["Unauthorized"];
@@ -5484,6 +5943,32 @@ export interface operations {
                 };
                 content: {
                     "image/png": unknown;
+                };
+            };
+            401: components["responses"]["Unauthorized"];
+            403: components["responses"]["Forbidden"];
+            404: components["responses"]["NotFound"];
+            422: components["responses"]["UnprocessableEntity"];
+        };
+    };
+    terrain_traverse_api_terrains__terrain_id__traverse_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                terrain_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["TraverseTrack"][];
                 };
             };
             401: components["responses"]["Unauthorized"];

@@ -12,11 +12,15 @@ from starlette.datastructures import UploadFile
 from starlette.exceptions import HTTPException
 
 from ...drives import service
-from ...drives.schema import Drive, DriveDeleted, DriveDetail
+from ...drives.comparison import drive_comparison
+from ...drives.continuing import continue_from
+from ...drives.schema import ContinueIn, Drive, DriveComparison, DriveDeleted, DriveDetail
+from ...plans.presentation import plan_out
+from ...plans.schema import Plan
 from ...errors import InputError
 from ...plans.columnar import MEDIA_TYPE as ARROW
 from ...telemetry import MAX_BYTES
-from ..deps import CurrentUser, DbSession, Notify, PlanDep, ScientistPlan
+from ..deps import CurrentUser, DbSession, Notify, PlanDep, Planner, Runner, ScientistPlan
 from ..encoded import wants_arrow
 from ..resource_headers import LOCATED, located
 
@@ -122,3 +126,21 @@ def delete_drive(plan: ScientistPlan, drive_id: int, db: DbSession, user: Curren
     """Scientist: delete a drive (a wrong file, say); the plan's status stays."""
     notify.after_commit(service.delete_drive(db, plan, drive_id, user))
     return DriveDeleted(deleted=drive_id)
+
+
+@router.get("/{drive_id:int}/comparison")
+def compare_drive(plan: PlanDep, drive_id: int, db: DbSession, runner: Runner) -> DriveComparison:
+    """Predicted against executed: the residuals of a drive against the plan at the revision it executed
+    (along- and cross-track, heading, pitch, roll, rocker, bogie), their RMS and maximum, the final error."""
+    return drive_comparison(db, runner, plan, drive_id)
+
+
+@router.post("/{drive_id:int}/continue", status_code=201, responses=LOCATED)
+def continue_plan(plan: PlanDep, drive_id: int, data: ContinueIn, db: DbSession, user: Planner,
+                  response: Response) -> Plan:
+    """Planner: "Continue from here" — a new plan starting at the drive's executed end pose (its first
+    waypoint the end position, its start heading the end heading), with the plan's rover, settings and
+    hazards."""
+    new = plan_out(continue_from(db, plan, drive_id, data, user))
+    located(response, f"/api/plans/{new.id}")
+    return new

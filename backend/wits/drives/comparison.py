@@ -1,0 +1,42 @@
+"""A stored drive against its plan: the plan as it was at the drive's revision, simulated and cut into
+its command sequence, compared with the telemetry by :func:`wits.residuals.compare`."""
+from __future__ import annotations
+
+import numpy as np
+
+from ..plans.history import at_revision
+from ..plans.sequence import plan_sequence
+from ..residuals import RESIDUALS, Schedule, compare
+from ..residuals.compare import Comparison
+from .schema import DriveComparison, ResidualStats
+from .service import telemetry_of
+
+
+def planned_parts(db, runner, plan, revision: int):
+    """The plan at ``revision`` (a past record), its simulation's sample columns and its command sequence."""
+    past = at_revision(db, plan, revision)
+    run = runner.simulation(db, past)
+    sequence = plan_sequence(runner, db, past)
+    return past, run.columns, sequence
+
+
+def comparison_of(db, runner, plan, drive_id: int) -> tuple[object, Comparison, object]:
+    """``(drive, comparison, sequence)`` of a stored drive of ``plan``, against the revision it executed."""
+    drive, tel = telemetry_of(db, plan, drive_id)
+    _past, samples, sequence = planned_parts(db, runner, plan, drive.plan_revision)
+    schedule = Schedule.from_commands([c.model_dump() for c in sequence.commands],
+                                      start_heading_deg=sequence.start.heading_deg)
+    executed = tel.columns(only_present=True)
+    return drive, compare(executed, samples, schedule), sequence
+
+
+def drive_comparison(db, runner, plan, drive_id: int) -> DriveComparison:
+    """The :class:`DriveComparison` answer: per residual its RMS, maximum and samples, the final error,
+    and the residual columns over distance (NaN as null)."""
+    drive, result, sequence = comparison_of(db, runner, plan, drive_id)
+    columns = {name: [None if not np.isfinite(v) else round(float(v), 6) for v in values]
+               for name, values in result.columns.items()}
+    return DriveComparison(drive_id=drive.id, plan_id=plan.id, plan_revision=drive.plan_revision,
+                           distance_m=drive.distance_m, planned_distance_m=sequence.totals.distance_m,
+                           summary={name: ResidualStats(**result.summary[name]) for name in RESIDUALS},
+                           final=result.final, columns=columns)
