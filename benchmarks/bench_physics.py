@@ -104,11 +104,19 @@ def _mission_box(terrain):
     return cx - 150, cy - 150, cx + 150, cy + 150
 
 
-def settle_table(n: int = N_SETTLE, seed: int = 1) -> dict:
-    """Settled poses against the exact solver at ``n`` random valid poses on the Gale DEM."""
+def settle_table(n: int = N_SETTLE, seed: int = 1, tyre_width: float | None = None) -> dict:
+    """Settled poses against the exact solver at ``n`` random valid poses on the Gale DEM.
+
+    ``tyre_width`` replaces the wheels' width in the compiled model (an attribution experiment: a thin
+    disc touches the ground in its own plane, as the exact solver's wheel does across the track).
+    """
     terrain = wits.Terrain.open(GALE)
     rover = wits.rovers.get("m2020")
     model = RoverModel(terrain, rover)
+    if tyre_width is not None:
+        for i in range(model.model.ngeom):
+            if model.model.geom(i).name.startswith("tyre_"):
+                model.model.geom_size[i][1] = tyre_width / 2
     rng = np.random.default_rng(seed)
     x0, y0, x1, y1 = terrain.bounds
     xs, ys, hs = rng.uniform(x0 + 5, x1 - 5, 4 * n), rng.uniform(y0 + 5, y1 - 5, 4 * n), rng.uniform(0, 360, 4 * n)
@@ -183,6 +191,10 @@ def main() -> None:
         lmed, lp95 = t["landing"][k]
         print(f"  {k:16s} {med:7.3f}° {p95:7.3f}°   {target:.0f}° {'ok' if p95 <= target else 'MISSED':6s}  "
               f"({lmed:.3f}°, {lp95:.3f}°)")
+    disc = settle_table(tyre_width=0.02)
+    print("  attribution, the same poses with the tyres made 2 cm wide discs (p95): " + ", ".join(
+        f"{k.removesuffix('_deg').removesuffix('_left')} {disc['stats'][k][1]:.3f}° (was {t['stats'][k][1]:.3f}°)"
+        for k in targets) + f"; contact term p95 {disc['contact_m'][1] * 1000:.1f} mm (was {t['contact_m'][1] * 1000:.1f})")
     print(f"  contact model: axle height above the bilinear terrain under it minus the radius (0 in the exact "
           f"solver) median {t['contact_m'][0] * 1000:.1f} mm, p95 {t['contact_m'][1] * 1000:.1f} mm; MuJoCo's "
           f"triangulated field against the bilinear surface at the wheels median {t['tri_m'][0] * 1000:.1f} mm, "
