@@ -129,3 +129,27 @@ export function tileHeight(g: TileGrid, t: Chunk, samples: Float32Array, x: numb
   }
   return z;
 }
+
+/**
+ * The height of the chunk's mesh at terrain (x, y): the triangle of chunkArrays' quads (split from
+ * its north-east to its south-west corner) under the point, its vertices' heights interpolated. A
+ * chunk coarser than the DEM's cells cuts across its ridges and steps (4 m between vertices at the
+ * mission terrain's zoom 8, over a 6 m scarp), so what is draped follows the surface drawn, not the
+ * DEM under it. Null on a quad with a vertex without height.
+ */
+export function meshHeight(g: TileGrid, c: Chunk, samples: Float32Array, quads: number, x: number, y: number): number | null {
+  const t = heightTileOf(g, c);
+  const d = c.z - t.z;
+  const pixels = Math.max(1, g.tileSize >> d);
+  const step = Math.max(1, pixels / quads), q = pixels / step;
+  const col0 = (c.x - (t.x << d)) * pixels, row0 = (c.y - (t.y << d)) * pixels;
+  const res = resolution(g, t.z);
+  const [tw, , , tn] = chunkBounds(g, t);
+  const fi = ((x - tw) / res - 0.5 - col0) / step, fj = ((tn - y) / res - 0.5 - row0) / step;
+  const i = Math.min(q - 1, Math.max(0, Math.floor(fi))), j = Math.min(q - 1, Math.max(0, Math.floor(fj)));
+  const u = fi - i, v = fj - j;
+  const at = (di: number, dj: number) => samples[(row0 + (j + dj) * step + 1) * SAMPLES + col0 + (i + di) * step + 1];
+  const za = at(0, 0), zb = at(1, 0), zd = at(0, 1), ze = at(1, 1);
+  if ([za, zb, zd, ze].some(Number.isNaN)) return null;
+  return u + v <= 1 ? za + u * (zb - za) + v * (zd - za) : ze + (1 - u) * (zd - ze) + (1 - v) * (zb - ze);
+}

@@ -4,7 +4,7 @@
 // chunks that cover the terrain now, coarser ones standing in until finer ones arrive.
 import * as THREE from "three";
 import { heightTile, imageTile, TileMatrixSet, TilesInfo } from "../../api/heightTiles";
-import { chunkArrays, heightTileOf, imageTileOf, tileHeight } from "./chunkGeometry";
+import { chunkArrays, heightTileOf, imageTileOf, meshHeight, tileHeight } from "./chunkGeometry";
 import { Camera, Chunk, chunkBounds, cover, key, loadOrder, matrixSize, Options, select, Selection, TileGrid } from "./quadtree";
 import { greyColours } from "./relief";
 
@@ -74,6 +74,7 @@ export class ChunkedTerrain {
   private shading = true; // the vertices' shades are drawn (the user can turn them off)
   /** Counts the height tiles at height_zoom loaded: what is draped on the ground follows them. */
   finestHeights = 0;
+  private shows = 0; // the drawn set changed this many times
   private roots: string[] = [];
 
   /** ``changed`` is called when a chunk arrives (the view renders on demand). */
@@ -119,11 +120,29 @@ export class ChunkedTerrain {
   }
 
   /** The full-resolution height at (x, y) when its height tile at height_zoom is loaded. */
-  heightAt(x: number, y: number): number | null {
+  demHeightAt(x: number, y: number): number | null {
     const g = this.grid, span = g.tileSize * g.cellSize;
     const t = { z: g.heightZoom, x: Math.floor((x - g.west) / span), y: Math.floor((g.north - y) / span) };
     const samples = this.heights.get(key(t));
     return samples ? tileHeight(g, t, samples, x, y) : null;
+  }
+
+  /**
+   * Where what is draped lies at (x, y): the higher of the DEM's height and the drawn mesh's there
+   * (meshHeight), so that the ribbon and the hazards stay on top of a coarser chunk that cuts across a
+   * ridge or a step instead of vanishing into it; the DEM alone where no chunk of known heights is drawn.
+   */
+  heightAt(x: number, y: number): number | null {
+    const dem = this.demHeightAt(x, y);
+    const c = this.drawnAt(x, y);
+    const samples = c && this.heights.get(key(heightTileOf(this.grid, c)));
+    const mesh = c && samples ? meshHeight(this.grid, c, samples, QUADS, x, y) : null;
+    return mesh === null ? dem : dem === null ? mesh : Math.max(dem, mesh);
+  }
+
+  /** Changes whenever what is draped should be draped again: finer heights, or other chunks drawn. */
+  get drapeVersion(): number {
+    return this.finestHeights + this.shows;
   }
 
   /** Draw the vertices' relief shading or the image alone (a shader change: no chunk is rebuilt). */
@@ -257,6 +276,7 @@ export class ChunkedTerrain {
     }
     if (same) return false;
     this.drawn = next;
+    this.shows++;
     this.group.clear();
     // One mesh per image tile: the chunks draping the same texture (the finer ones below maxzoom,
     // on the rover's ground most of all) drawn in one call, since a software renderer pays per draw.

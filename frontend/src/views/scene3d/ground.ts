@@ -84,10 +84,13 @@ export class SceneGround {
     }, on.failed);
   }
 
-  /** The ground what is draped lies on at (x, y). */
-  heightAt(x: number, y: number): number | null {
+  /** The ground what is draped lies on at (x, y): on the chunks, the drawn surface where it is above
+   * the DEM (ChunkedTerrain.heightAt); with ``drawn`` false the DEM's alone (for the framing, which
+   * must not move as chunks come and go). */
+  heightAt(x: number, y: number, drawn = true): number | null {
     const coarse = this.coarse ? heightAt(this.coarse, x, y) : null;
-    const fine = this.chunked?.heightAt(x, y) ?? heightAt(this.planHeights(), x, y);
+    const chunked = this.chunked && (drawn ? this.chunked.heightAt(x, y) : this.chunked.demHeightAt(x, y));
+    const fine = chunked ?? heightAt(this.planHeights(), x, y);
     return drapeHeight(this.tiles !== null, coarse, fine);
   }
 

@@ -47,7 +47,7 @@ export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanCo
     const stats = ground.follow(camera, controls.target, renderer.domElement.height, rover.focus, rover.at);
     if (stats) Object.assign(wrap.dataset, stats);
     if (!ground.chunked || !ground.coarse) return;
-    const when = drape.decide(ground.chunked.finestHeights, performance.now());
+    const when = drape.decide(ground.chunked.drapeVersion, performance.now());
     if (when === "now") sync(true);
     else if (when !== null) drapeTimer = window.setTimeout(() => { drape.woke(); requestRender(); }, when);
   }
@@ -66,7 +66,9 @@ export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanCo
 
   function drawFrame(): void {
     followCamera();
+    rover.mark(renderer.domElement.clientHeight);
     renderer.render(scene, camera);
+    wrap.dataset.roverMarked = String(rover.marked);
     wrap.dataset.frames = String(++drawn);
     tellRoverOnScreen();
     wrap.dataset.relief = ground.lit ? "vertex" : "image"; // who shades the relief (relief.ts)
@@ -114,7 +116,7 @@ export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanCo
   // With a route, at the route (framing.ts): framed again when the route's box changes, until then.
   let framedBox = "";
   const frame = (force = false) => {
-    const box = routeBox(view.waypoints, origin, (x, y) => (ground.coarse ? ground.heightAt(x, y) : null));
+    const box = routeBox(view.waypoints, origin, (x, y) => (ground.coarse ? ground.heightAt(x, y, false) : null));
     const key = JSON.stringify(box);
     if (moved || rover.engaged || (!force && key === framedBox)) return;
     framedBox = key;

@@ -8,6 +8,7 @@ import type { RoverGeometry } from "../../api/client";
 import type { Pose } from "../../state/samples";
 import { behindRover } from "./changes";
 import type { Focus } from "./ground";
+import { disposeLocator, makeLocator, placeLocator } from "./locator";
 import { RoverModel } from "./rover";
 import type { Stage } from "./stage";
 
@@ -16,8 +17,22 @@ export class RoverRig {
   following = true; // the user's choice (the Follow camera button)
   engaged = false; // the camera is with the rover now
   private geometry: RoverGeometry | null = null;
+  private locator = makeLocator(); // a ring round the rover while it is too small to find
 
-  constructor(private stage: Stage, private origin: THREE.Vector3) {}
+  constructor(private stage: Stage, private origin: THREE.Vector3) {
+    stage.scene.add(this.locator);
+  }
+
+  /** Before a frame: the ring round the rover while it spans few pixels of the ``heightPx`` high view. */
+  mark(heightPx: number): void {
+    const m = this.model;
+    placeLocator(this.locator, m?.root.visible ? m.root.position : null, m?.span ?? 0, this.stage.camera, heightPx);
+  }
+
+  /** The ring is drawn round the rover. */
+  get marked(): boolean {
+    return this.locator.visible;
+  }
 
   /** Show the rover of geometry ``g``; true when the model was (re)built. */
   load(g: RoverGeometry | null): boolean {
@@ -79,6 +94,8 @@ export class RoverRig {
 
   dispose(): void {
     this.removeModel();
+    this.stage.scene.remove(this.locator);
+    disposeLocator(this.locator);
   }
 
   private removeModel(): void {
