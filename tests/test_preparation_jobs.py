@@ -25,7 +25,8 @@ ENDED = ("done", "failed", "cancelled")
 
 
 def write_big_dem(path, n=6000) -> str:
-    """An ``n`` x ``n`` GeoTIFF (36 M cells at 6000: a preparation of several seconds here)."""
+    """An ``n`` x ``n`` GeoTIFF (36 M cells at 6000: a preparation of several seconds here, 12 s of CPU
+    under load; 16 M at 4000: 5.8 s of CPU in 9 steps)."""
     y = np.linspace(0, 40, n, dtype=np.float32)
     z = (np.sin(y)[:, None] * np.cos(y)[None, :] * 5).astype("float32")
     with rasterio.open(path, "w", driver="GTiff", width=n, height=n, count=1, dtype="float32", crs="EPSG:32611",
@@ -39,7 +40,8 @@ def write_big_dem(path, n=6000) -> str:
 def roots(tmp_path_factory):
     folder = tmp_path_factory.mktemp("prep-roots")
     write_utm_dem(folder / "small.tif")
-    write_big_dem(folder / "big.tif")
+    write_big_dem(folder / "big.tif")  # over the time cap of 2 s on any machine
+    write_big_dem(folder / "mid.tif", 4000)  # long enough to be cancelled mid-way, and then prepared whole
     return folder
 
 
@@ -109,7 +111,7 @@ def test_a_registration_answers_its_job_which_prepares_the_terrain(admin, roots)
 
 
 def test_a_cancelled_preparation_shows_failed_and_can_be_run_again(admin, roots):
-    terrain = register(admin, "prep big", str(roots / "big.tif"))
+    terrain = register(admin, "prep big", str(roots / "mid.tif"))
     path = f"/api/jobs/{terrain['job_id']}"
     running = until(admin, path, lambda j: j["state"] == "running" and j["progress"] > 0)
     assert running["state"] == "running", running
