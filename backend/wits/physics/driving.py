@@ -133,7 +133,8 @@ class _Run:
         spin0 = self.spin()
         sign = 1.0 if distance_m >= 0 else -1.0
         v = sign * speed_mps
-        while True:
+        limit = self.t + 3.0 * nominal_s + 30.0   # wheels that cannot turn (torque-limited, wedged): given up
+        while self.t < limit:
             odometry = float(np.mean(self.spin() - spin0)) * self.radius
             left = abs(distance_m) - sign * odometry
             if left <= 0.0:
