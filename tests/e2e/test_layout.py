@@ -6,7 +6,7 @@ import re
 import pytest
 from playwright.sync_api import expect
 
-from ui import assert_fits, make_plan, open_plan, server_with_users
+from ui import assert_fits, make_plan, open_plan, scene_still, server_with_users
 
 SIZES = [(1280, 720), (2560, 1440)]
 
@@ -99,7 +99,7 @@ def test_the_3d_view_frames_the_terrain_not_the_sky(server, browser, width, heig
     page = browser.new_page(viewport={"width": width, "height": height})
     open_plan(page, server, "lia", plan["name"])
     expect(page.get_by_test_id("scene-3d")).to_have_attribute("data-ready", "true", timeout=60_000)
-    page.wait_for_timeout(500)
+    scene_still(page)  # its last frame (it was read 500 ms after the first)
     empty, rows = page.evaluate(SKY_ROWS)
     assert empty / rows < 0.05, f"{empty} of {rows} pixel rows are background"
     page.close()

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from playwright.sync_api import expect
 
-from ui import make_plan, open_plan, scene_image, screenshot, server_with_users
+from ui import box_still, make_plan, open_plan, scene_image, scene_still, screenshot, server_with_users
 
 SIZES = [(1280, 720), (1920, 1080), (2560, 1440)]
 SAFE = (46, 204, 64)  # the ribbon's colour of a safe sample (ui/colours.ts)
@@ -36,7 +36,7 @@ def open_sized(server, browser, name, waypoints, hazards=(), size=(1280, 720)):
     open_plan(page, server, "sizer", name)
     expect(page.get_by_test_id("scene-3d")).to_have_attribute("data-ready", "true", timeout=90_000)
     expect(page.get_by_role("region", name="Angle plots")).to_have_attribute("data-ready", "true", timeout=90_000)
-    page.wait_for_timeout(500)
+    scene_still(page)  # its last frame, not one 500 ms after it was ready
     return page
 
 
@@ -44,7 +44,7 @@ def seek(page, s):
     before = int(page.get_by_test_id("scene-3d").get_attribute("data-frames"))
     page.get_by_role("slider", name="Playback position").fill(str(s))
     page.wait_for_function(f"() => Number(document.querySelector('[data-testid=scene-3d]').dataset.frames) > {before}")
-    page.wait_for_timeout(200)
+    scene_still(page)  # the new position drawn, and whatever it brought in (a fixed 200 ms before)
 
 
 def changed(a, b):
@@ -80,8 +80,7 @@ def test_nothing_covers_the_rover_at_the_start_of_the_path(server, browser, boun
     page.get_by_role("button", name="Show close-up").click()
     closeup = page.get_by_role("region", name="Rover close-up")
     expect(closeup).to_contain_text("pitch")
-    page.wait_for_timeout(200)
-    for box in (closeup.bounding_box(), page.get_by_role("button", name="Hide close-up").bounding_box()):
+    for box in (box_still(closeup), box_still(page.get_by_role("button", name="Hide close-up"))):  # once placed
         assert not inside(box, *rover, margin=4), f"{box} covers the rover at {rover}"
     screenshot(page, "sizes-rover-1280x720")
     page.close()
