@@ -1,9 +1,14 @@
 """Fixtures the browser tests share."""
 
 import pytest
-from playwright.sync_api import sync_playwright
+from playwright.sync_api import expect, sync_playwright
 
 from browser import launch
+
+# Playwright's expect() waits 5 s by default: on this 2-core machine shared by several engineers' runs
+# (load 10-19) opening a plan on a 16 M-cell terrain took longer (ui.open_plan failed so, 24 December).
+# Every expectation still waits for its condition; only the bound is wider.
+expect.set_options(timeout=20_000)
 
 
 @pytest.fixture(scope="module")

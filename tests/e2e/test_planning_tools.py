@@ -134,13 +134,14 @@ def test_an_exported_plan_imports_as_a_new_plan_and_a_bad_one_lists_its_entries(
 
 
 def test_detection_on_a_big_terrain_runs_as_a_job_with_progress_and_cancel(browser, server):
-    """A 400 m terrain at 10 cm (16 M cells): detection takes seconds, so the panel shows the job's
-    progress bar and Cancel; a cancelled detection keeps nothing."""
+    """A 200 m terrain at 5 cm (16 M cells): detection takes seconds, so the panel shows the job's
+    progress bar and Cancel; a cancelled detection keeps nothing. (The detection's work goes with the
+    cells; a terrain's generation with its area: 1.4 s here at 200 m, 5 s at 400 m of 10 cm.)"""
     with server.client() as c:
-        terrain = c.post("/api/terrains/synthetic", json={"name": "Big detect terrain", "seed": 8, "size_m": 400,
-                                                          "cell_size": 0.1}).json()
+        terrain = c.post("/api/terrains/synthetic", json={"name": "Big detect terrain", "seed": 8, "size_m": 200,
+                                                          "cell_size": 0.05}).json()
         plan = c.post("/api/plans", json={"name": "Big detect drive", "terrain_id": terrain["id"]}).json()
-        c.put(f"/api/plans/{plan['id']}/waypoints", json={"waypoints": [{"x": 50, "y": 50}, {"x": 350, "y": 300}]},
+        c.put(f"/api/plans/{plan['id']}/waypoints", json={"waypoints": [{"x": 25, "y": 25}, {"x": 175, "y": 150}]},
               headers={"If-Match": f'"v{plan["waypoints_version"]}"'}).raise_for_status()
     page = browser.new_page(viewport={"width": 1400, "height": 1000})
     ui.open_plan(page, server, "pat", "Big detect drive")
