@@ -5,7 +5,9 @@ benchmarks/mission_data.py (DEM 8192 × 16384 at 1 m, ortho 32768 × 65536 at 0.
 The terrain is registered with ``wits terrain add`` into ``$WITS_BENCH_DIR/mission-web`` (default
 /tmp/wits-bench/mission-web) once and reused by later runs (registration is timed by
 benchmarks/bench_mission.py). A plan on it has a ~200 m zig-zag route and 4 hazards in the middle of
-the terrain. Figures, each with its target and a baseline of the same run:
+the terrain (the overhead view opens framed on it); a second plan on it without waypoints
+("Mission overview") opens on the whole terrain, for the zoom and pan figures. Figures, each with its
+target and a baseline of the same run:
 
 1. Plan open -> first overhead frame (the app's ``wits:plan-open`` measure) and -> the 3D view's first
    frame (``wits:scene-first-frame`` minus ``wits:plan-open-start``): median of 5 opens in a fresh
@@ -30,6 +32,11 @@ the terrain. Figures, each with its target and a baseline of the same run:
    (``data-finest-zoom-under-rover``) against the terrain's ``height_zoom`` (the DEM's own cell size),
    and frames per second while orbiting for 4 s (as benchmarks/bench_web.py). Target >= 30 fps with
    the DEM's cell size under the rover. Baseline: the same orbit on the 200 m synthetic plan.
+6. The first view at 1280 x 720 (issue 24): plan open -> the overhead view's first complete render
+   (``wits:plan-open``: every tile of what it shows loaded; it opens framed on the route) and -> the
+   3D view's texel at its camera target no coarser than a screen pixel there (or the ortho's own
+   pixel), then -> every chunk in sight drawn (``wits:scene-first-frame``); median of 3 opens in a
+   fresh page, with the screenshots under test-artifacts/. Baseline: the same on the 200 m plan.
 """
 from __future__ import annotations
 
@@ -60,6 +67,8 @@ VIEWPORT = {"width": 1600, "height": 1000}
 OPENS, PAN_S, ORBIT_S, SESSIONS, SESSION_S = 5, 4.0, 4.0, 5, 20.0
 STEP_MS = 350
 PLAN = "Mission drive"
+OVERVIEW = "Mission overview"
+SMALL = {"width": 1280, "height": 720}
 
 OVERHEAD = "[data-testid=overhead-view]"
 
@@ -102,6 +111,58 @@ def mission_plan(c) -> tuple[int, dict]:
                            json={"x": x, "y": y, "radius": 1.0, "comment": f"rock {i}", "revision": rev}),
                     201)["revision"]
     return plan["id"], terrain
+
+
+def overview_plan(c, terrain) -> int:
+    """A plan on the registered terrain without waypoints (made once): it opens on the whole terrain."""
+    for plan in check(c.get("/api/plans")):
+        if plan["name"] == OVERVIEW and plan["terrain_id"] == terrain["id"]:
+            return plan["id"]
+    return check(c.post("/api/plans", json={"name": OVERVIEW, "terrain_id": terrain["id"], "rover": "m2020"}), 201)["id"]
+
+
+# From the page's start, each display frame: the 3D view's texel and screen pixel at its camera target
+# (data-texel-at-target, data-pixel-at-target) when the texel changed, with the time.
+TEXELS_JS = """(() => {
+  window.__texels = [];
+  const look = () => {
+    const d = document.querySelector('[data-testid=scene-3d]')?.dataset;
+    if (d && d.texelAtTarget && d.texelAtTarget !== window.__texels.at(-1)?.texel)
+      window.__texels.push({ texel: d.texelAtTarget, pixel: d.pixelAtTarget, at: performance.now() });
+    requestAnimationFrame(look);
+  };
+  requestAnimationFrame(look);
+})()"""
+
+
+def first_view(browser, url, pid, native: float, shot: str | None = None, opens: int = 3) -> dict:
+    """Median seconds from the plan open to the overhead view's first complete render, to the 3D view's
+    texel at its target no coarser than the screen pixel there (or ``native``), and to every chunk in
+    sight drawn, at 1280 x 720 in a fresh page each time (after one warm-up open)."""
+    context = browser.new_context(viewport=SMALL)
+    context.add_init_script(TEXELS_JS)
+    page = context.new_page()
+    page.goto(url)
+    log_in(page, "bench")
+    expect(page.get_by_role("link").first).to_be_visible()
+    times = {"overhead": [], "sharp": [], "complete": []}
+    for k in range(opens + 1):
+        open_fresh(page, url, pid)
+        expect(page.get_by_test_id("scene-3d")).to_have_attribute("data-complete", "true", timeout=120_000)
+        t = page.evaluate("""(native) => {
+            const one = (name, type) => performance.getEntriesByName(name, type).at(-1);
+            const start = one("wits:plan-open-start", "mark").startTime;
+            const sharp = window.__texels.find((e) => Number(e.texel) <= Math.max(native, Number(e.pixel)));
+            return [one("wits:plan-open", "measure").duration, sharp ? sharp.at - start : NaN,
+                    one("wits:scene-first-frame", "mark").startTime - start]; }""", native)
+        if k:  # the first open warms the server's caches
+            for name, v in zip(times, t):
+                times[name].append(v / 1e3)
+    if shot:
+        (HERE.parent / "test-artifacts").mkdir(exist_ok=True)
+        page.screenshot(path=HERE.parent / "test-artifacts" / f"{shot}.png")
+    context.close()
+    return {name: statistics.median(v) for name, v in times.items()}
 
 
 def ensure_user(c, name: str) -> None:
@@ -332,6 +393,7 @@ def main() -> int:
         with server.client() as c, sync_playwright() as p:
             ensure_user(c, "bench")
             pid, terrain = mission_plan(c)
+            overview = overview_plan(c, terrain)
             base_pid = make_plan(c, "Baseline 200 m", 7, 200, 200, 10)[0]
             tiles = terrain["tiles"]
             cell = min(terrain["info"]["cell_size"]) if isinstance(terrain["info"]["cell_size"], list) \
@@ -358,12 +420,23 @@ def main() -> int:
                 print(f"    -> 3D first frame       {statistics.median(scene):6.2f} s (max {max(scene):.2f} s; "
                       f"target < 1 s); baseline 200 m synthetic terrain {statistics.median(b_scene):.2f} s")
 
+                # 6. the first view at 1280 x 720
+                small = first_view(browser, server.url, pid, native, "bench-mission-1280x720")
+                b_small = first_view(browser, server.url, base_pid, 0.1, "bench-200m-1280x720")
+                print("  first view at 1280x720, median of 3 opens (6):")
+                print(f"    -> overhead view complete  {small['overhead']:6.2f} s (every tile of the route's frame); "
+                      f"baseline 200 m synthetic plan {b_small['overhead']:.2f} s")
+                print(f"    -> 3D texel at the target <= a screen pixel {small['sharp']:6.2f} s, every chunk in sight "
+                      f"{small['complete']:.2f} s; baseline 200 m plan {b_small['sharp']:.2f} s, "
+                      f"{b_small['complete']:.2f} s")
+
                 # 3 (baseline first: the view is fitted after an open). 2. zoom. 3. pan at native.
-                open_fresh(page, server.url, pid)
+                # On the plan without waypoints: it opens on the whole terrain.
+                open_fresh(page, server.url, overview)
                 settle(page)
                 whole = pan(page)
                 settle(page)
-                open_fresh(page, server.url, pid)
+                open_fresh(page, server.url, overview)
                 settle(page)
                 z = zoom_to_native(page, terrain["info"]["bounds"], native)
                 settle(page)
@@ -412,7 +485,7 @@ def main() -> int:
                 places = [(0.5, 0.5), (0.3, 0.2), (0.7, 0.8), (0.35, 0.75), (0.65, 0.25)]
                 for fx, fy in places[:SESSIONS]:
                     ctx, pg = new_session(browser, server.url)
-                    open_fresh(pg, server.url, pid)
+                    open_fresh(pg, server.url, overview)
                     zoom_to_native(pg, terrain["info"]["bounds"], native, fx, fy)
                     sessions.append((ctx, pg))
                 t0 = time.monotonic()
