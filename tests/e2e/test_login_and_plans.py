@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 from playwright.sync_api import expect
 
-from ui import log_in, server_with_users
+from ui import log_in, scene_still, server_with_users
 
 
 @pytest.fixture(scope="module")
@@ -82,7 +82,12 @@ def test_opening_a_plan_asks_for_each_image_and_grid_once(page, server):
     page.on("request", lambda r: asked.append(r.url))
     page.get_by_role("link", name="Requests once").click()
     expect(page.get_by_role("region", name="Path check")).to_contain_text(re.compile(r"\d+\.\d m: "), timeout=60_000)
-    page.wait_for_timeout(1500)  # the tiles of the first views
+    # The first views have asked for what they show: the overhead map has completed a render with every
+    # tile loaded, and the 3D view is drawn and still (it was a fixed 1.5 s).
+    page.wait_for_function("() => Number(document.querySelector('[data-testid=overhead-view]')"
+                           ".dataset.renderComplete) > 0", timeout=60_000)
+    expect(page.get_by_test_id("scene-3d")).to_have_attribute("data-ready", "true", timeout=60_000)
+    scene_still(page)
     pictures = [u for u in asked if re.search(r"/image|/hillshade/|/ortho/|/heights", u)]
     import collections
 

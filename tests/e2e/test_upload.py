@@ -144,15 +144,16 @@ def test_a_bad_ortho_is_explained_next_to_the_ortho_field(page, server, tmp_path
 
 @pytest.fixture
 def big_dem(tmp_path):
-    """A 6000 x 6000 DEM (36 M cells; deflated, so a small upload) whose preparation takes seconds."""
+    """A 4000 x 4000 DEM (16 M cells; deflated, so a small upload) whose preparation takes seconds (in 9
+    steps: a cancel lands mid-way; 6000 x 6000 took twice the CPU to show the same)."""
     import rasterio
     from rasterio.transform import Affine
 
-    y = np.linspace(0, 40, 6000, dtype=np.float32)
+    y = np.linspace(0, 40, 4000, dtype=np.float32)
     z = (np.sin(y)[:, None] * np.cos(y)[None, :] * 5).astype(np.float32)
     path = tmp_path / "wide_dem.tif"
-    with rasterio.open(path, "w", driver="GTiff", width=6000, height=6000, count=1, dtype="float32",
-                       crs="EPSG:32611", transform=Affine(1, 0, 400000, 0, -1, 4006000), tiled=True,
+    with rasterio.open(path, "w", driver="GTiff", width=4000, height=4000, count=1, dtype="float32",
+                       crs="EPSG:32611", transform=Affine(1, 0, 400000, 0, -1, 4004000), tiled=True,
                        compress="deflate", predictor=3) as out:
         out.write(z, 1)
     return path
