@@ -26,6 +26,14 @@ export type Proposal = Schemas["Proposal"];
 export type JobOut = Schemas["JobOut"];
 /** A plan's status: draft, approved (a revision, by whom), sent (a revision, its drive job), executed. */
 export type PlanStatus = Schemas["PlanStatus"];
+/** A plan's executed drive (docs/telemetry.md), with its columns, and compared with its plan. */
+export type Drive = Schemas["Drive"];
+export type DriveDetail = Schemas["DriveDetail"];
+export type DriveComparison = Schemas["DriveComparison"];
+/** The slip model of the plan's rover on its terrain, the predicted waypoints, the terrain's traverse. */
+export type SlipFit = Schemas["SlipFit"];
+export type Prediction = Schemas["Prediction"];
+export type TraverseTrack = Schemas["TraverseTrack"];
 /** The states a job ends in. */
 export const ENDED: readonly string[] = ["done", "failed", "cancelled"];
 export type Session = Schemas["Session"];
@@ -209,6 +217,16 @@ export class Api {
   withdrawApproval = (planId: number) => this.request<PlanStatus>("DELETE", `/api/plans/${planId}/approval`);
   send = (planId: number, revision: number) =>
     this.request<Schemas["DriveSent"]>("POST", `/api/plans/${planId}/send`, { revision });
+  /** The plan's executed drives (oldest first), one with its columns, one against its plan; Continue from here. */
+  drives = (planId: number) => this.request<Drive[]>("GET", `/api/plans/${planId}/drives`);
+  drive = (planId: number, id: number) => this.request<DriveDetail>("GET", `/api/plans/${planId}/drives/${id}`);
+  driveComparison = (planId: number, id: number) =>
+    this.request<DriveComparison>("GET", `/api/plans/${planId}/drives/${id}/comparison`);
+  continueFrom = (planId: number, id: number, name?: string) =>
+    this.request<Plan>("POST", `/api/plans/${planId}/drives/${id}/continue`, name ? { name } : {});
+  slip = (planId: number) => this.request<SlipFit>("GET", `/api/plans/${planId}/slip`);
+  prediction = (planId: number) => this.request<Prediction>("GET", `/api/plans/${planId}/prediction`);
+  traverse = (terrainId: number) => this.request<TraverseTrack[]>("GET", `/api/terrains/${terrainId}/traverse`);
   cancelJob = (id: number) => this.request<Schemas["JobOut"]>("DELETE", `/api/jobs/${id}`);
   importPlan = (document: unknown) => this.request<Plan>("POST", "/api/plans/import", document);
   exportUrl = (planId: number, name: string) => `/api/plans/${planId}/export/${name}`;

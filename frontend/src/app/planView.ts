@@ -4,6 +4,7 @@
 import { ApiError, type Hazard, type HazardIn, type JobOut } from "../api/client";
 import { subscribePlan } from "../api/live";
 import { mountConflictDialog } from "../panels/conflictDialog";
+import { mountDrives } from "../panels/drives";
 import { mountHazardDialog } from "../panels/hazardDialog";
 import { mountHistory } from "../panels/history";
 import { mountInterchange } from "../panels/interchange";
@@ -61,6 +62,7 @@ export async function mountPlanView(root: HTMLElement, app: AppContext, planId: 
     mountHazardDialog(root, ctx),
     mountConflictDialog(root, ctx),
     mountStatus(page.side, ctx),
+    mountDrives(page.side, ctx),
     mountPeople(page.side, ctx),
     mountWaypoints(page.side, ctx),
     mountSettings(page.side, ctx),

@@ -32,6 +32,18 @@ export class PlanJobs {
     return ended.result;
   }
 
+  /** Follow a job started elsewhere (a drive sent by the Status panel): ``onProgress`` at each change,
+   * resolved with the job once it ends (however it ends). */
+  async follow(id: number, onProgress: Listener): Promise<JobOut> {
+    const now = await this.api.job(id);
+    onProgress(now);
+    if (ENDED.includes(now.state) || this.waiting.has(id)) return now;
+    return new Promise<JobOut>((resolve) => {
+      const poll = () => void this.api.job(id).then((j) => this.apply(j)).catch(() => {});
+      this.waiting.set(id, { resolve, listener: onProgress, timer: setInterval(poll, POLL_MS) });
+    });
+  }
+
   /** Cancel a job: a queued one ends at once, a running one at its next step. */
   cancel(id: number): Promise<void> {
     return this.api.cancelJob(id).then((j) => this.apply(j));

@@ -9,6 +9,7 @@
 import { ApiError, type Api, type Hazard, type Plan, type Waypoint } from "../api/client";
 import type { PlanEvent } from "../api/live";
 import { conflictOf, EditAgain, KeptTheirs } from "./conflicts";
+import { withDriveEvent } from "./drives";
 import type { AppContext, PlanContext } from "./context";
 import { newerPlan, newerWaypoints, removeHazard, seen, upsertHazard } from "./merge";
 import { withStatus } from "./planStatus";
@@ -127,6 +128,9 @@ export function applyEvent({ api, store }: AppContext, event: PlanEvent): Promis
   } else if (event.kind === "plan_status") { // approved, sent, back to draft…: no new revision, nothing else changed
     patch.plan = withStatus(view.plan, payload.status as Parameters<typeof withStatus>[1]);
     store.view(patch);
+    return Promise.resolve();
+  } else if (event.kind === "drive_added" || event.kind === "drive_deleted") { // no revision: only the drives list
+    if (view.drives) store.view({ drives: { ...view.drives, list: withDriveEvent(view.drives.list, event.kind, payload) } });
     return Promise.resolve();
   } else if (event.kind === "plan_updated") {
     fetched = api.plan(view.plan.id).then((plan) => { const now = store.get().view; if (now) store.view(newerPlan(now, plan)); });

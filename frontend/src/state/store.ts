@@ -1,6 +1,7 @@
 // One state store for the app; views subscribe and re-render from it, never from each other.
 import type { Hazard, HazardIn, Heights, Plan, Proposal, RoverGeometry, Simulation, Suggestion, TerrainOut, TileMatrixSet } from "../api/client";
 
+import type { DriveSlice } from "./drives";
 import type { Point } from "./geometry";
 
 export type Mode = "pan" | "hazard" | "waypoint";
@@ -25,6 +26,7 @@ export interface PlanView {
   proposal: Proposal | null; // a repaired route, shown as a ghost path until accepted or discarded
   problem: string; // why the last edit was not saved ("" once an edit is saved again)
   readOnly: boolean; // a past revision: shown, never edited
+  drives?: DriveSlice; // the plan's executed drives and the one selected (state/drives.ts), once loaded
 }
 
 export interface AppState {

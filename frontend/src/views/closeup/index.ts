@@ -10,7 +10,9 @@ import type { PlanContext } from "../../state/context";
 import { type Pose, poseAt } from "../../state/samples";
 import { el, Panel } from "../../ui/dom";
 import { backView, groundAt, LIMIT_OF, sideView, type XZ } from "./linkage";
+import { executedLabels, executedParts } from "./executed";
 import { insetSide, type Side, startsFolded } from "./placement";
+import { executedPoseAt } from "../../state/drives";
 
 const NS = "http://www.w3.org/2000/svg";
 const svg = (tag: string, attrs: Record<string, string | number>, ...children: Node[]) => {
@@ -74,7 +76,9 @@ export function mountCloseup(root: HTMLElement, { store, playback }: PlanContext
     const ground = (u: number, left: number) => groundAt(view.heights, pose, u, left);
     draw(side, g, sideView(g, pose), (u) => ground(u, g.wheels.front.y), "side");
     draw(back, g, backView(g, pose), (u) => ground(0, -u), "back");
-    labels.replaceChildren(...label(pose));
+    const d = view.drives, executed = executedPoseAt(d?.detail ?? null, d?.comparison ?? null, pose.s, pose);
+    if (executed) { side.append(...executedParts(g, executed, "side")); back.append(...executedParts(g, executed, "back")); }
+    labels.replaceChildren(...label(pose), ...executedLabels(pose, executed));
     place();
   };
   const unsubscribeStore = store.subscribe(render);

@@ -10,6 +10,7 @@ import { markRecoloured } from "../../state/perf";
 import { pointAt } from "../../state/samples";
 import { el, Panel } from "../../ui/dom";
 import { mountColleagues } from "./colleagues";
+import { mountExecuted } from "./executed";
 import { addEditing } from "./interactions";
 import { OverheadLayers } from "./layers";
 import { routeFrame } from "./framing";
@@ -43,6 +44,7 @@ export function mountOverhead(root: HTMLElement, ctx: PlanContext): Panel {
   const editing = view.readOnly ? { setMode: () => {}, dispose: () => {} } : addEditing(map, layers, ctx);
   const disposeReadout = mountReadout(map, readout, layers, ctx);
   const disposeColleagues = mountColleagues(map, ctx);
+  const disposeExecuted = mountExecuted(map, wrap, ctx); // the drives: executed track, prediction, traverse
 
   // Ready once the imagery and the data are drawn: the first complete frame with the base layer
   // loaded and the path simulated (or nothing to simulate). A new simulation on the path closes
@@ -78,6 +80,7 @@ export function mountOverhead(root: HTMLElement, ctx: PlanContext): Panel {
       editing.dispose();
       disposeReadout();
       disposeColleagues();
+      disposeExecuted();
       map.setTarget(undefined);
       map.dispose();
       wrap.remove();

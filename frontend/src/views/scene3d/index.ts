@@ -8,6 +8,7 @@ import type { PlanContext } from "../../state/context";
 import { poseAt } from "../../state/samples";
 import { el, Panel } from "../../ui/dom";
 import { DrapeThrottle, FrameRequests, heightsArrived, isReady } from "./changes";
+import { mountGhost } from "./ghost";
 import { SceneGround, worldFrame } from "./ground";
 import { disposeTree, Drapes } from "./overlays";
 import { RoverRig } from "./roverRig";
@@ -15,7 +16,8 @@ import { ribbonWidth, routeBox } from "./framing";
 import { roverOnScreen } from "./roverRig";
 import { createStage, fitStage, frameTerrain, pickHazards } from "./stage";
 
-export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanContext): Panel {
+export function mountScene3d(root: HTMLElement, ctx: PlanContext): Panel {
+  const { api, store, playback } = ctx;
   const follow = el("button", { type: "button", "aria-pressed": "true", class: "secondary" }, "Follow camera");
   const shade = el("button", { type: "button", "aria-pressed": "true", class: "secondary", hidden: "" }, "Shade relief");
   const buttons = el("div", { class: "scene3d-buttons" }, shade, follow);
@@ -39,6 +41,7 @@ export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanCo
   // The ribbon is the rover's swath; the framing puts the route at a scale where it reads.
   const drapes = new Drapes(scene, origin, ribbonWidth(view.rover));
   const rover = new RoverRig(stage, origin);
+  const disposeGhost = mountGhost(stage, origin, ctx, wrap, requestRender); // the executed pose of the drive selected
   const drape = new DrapeThrottle();
   let drawn = 0, drapeTimer = 0;
 
@@ -159,6 +162,7 @@ export function mountScene3d(root: HTMLElement, { api, store, playback }: PlanCo
       disposeTree(scene);
       ground.dispose();
       rover.dispose();
+      disposeGhost();
       renderer.dispose();
       wrap.remove();
     },
