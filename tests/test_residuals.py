@@ -113,3 +113,18 @@ def test_a_schedule_of_a_command_sequence_turns_the_way_the_rover_turns():
     with pytest.raises(InputError) as err:
         Schedule.from_commands([{"kind": "hop", "start": {"t_s": 0, "heading_deg": 0}, "end": {"t_s": 1, "heading_deg": 0}}])
     assert err.value.field == "commands[0].kind"
+
+
+def test_with_the_odometry_a_rover_that_paused_is_not_behind_only_one_that_slipped():
+    plan = _l_path()
+    t = np.arange(0.0, 120.0, 0.1)
+    moving = np.clip(t - 20.0, 0.0, None)  # it waited 20 s before moving off, then drove at 0.1 m/s
+    odo = np.minimum(0.1 * moving, 10.0)
+    drive = {"t_s": t, "x": np.zeros(len(t)), "y": 0.97 * odo, "heading_deg": np.zeros(len(t))}  # 3 % slip
+    timed = compare(drive, plan, Schedule(t_s=[0, 100], s=[0, 10], heading_deg=[0, 0]))
+    by_odometry = compare(drive, plan, Schedule(t_s=[0, 100], s=[0, 10], heading_deg=[0, 0]), progress=odo)
+    assert timed.summary["along_m"]["max_abs"] > 1.9  # by the clock it is 2 m behind
+    np.testing.assert_allclose(by_odometry.columns["along_m"], -0.03 * odo, atol=1e-9)
+    # the heading is compared while it drives, not while it stands
+    standing = np.isnan(by_odometry.columns["heading_deg"])
+    assert standing[t < 19.4].all() and not standing[(t > 21) & (t < 99)].any()

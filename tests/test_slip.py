@@ -19,7 +19,7 @@ def test_the_fit_recovers_a_known_slip_curve_through_noise_and_keeps_the_sides_a
     assert fitted.slope_min_deg < -11.9 and fitted.slope_max_deg > 21.9
     # only uphill measurements: nothing is said about downhill
     uphill = fit_slip(theta[theta > 1], truth.slip(theta[theta > 1]))
-    assert uphill.d == 0.0 and uphill.c == pytest.approx(0.0007, rel=1e-6)
+    assert uphill.d == uphill.e == 0.0 and uphill.c == pytest.approx(0.0007, rel=1e-6)
 
 
 def test_too_few_measurements_are_refused_by_name():

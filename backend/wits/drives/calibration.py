@@ -42,8 +42,8 @@ def _measurements(terrain, geometry, tel, sequence):
         s, _ = schedule.at(cols["t_s"])
         speed = np.gradient(s, cols["t_s"])
         speed = np.where(speed > 1e-4, sequence.drive_speed_mps, 0.0)
-    slip = measured_slip(cols["t_s"], cols["x"], cols["y"], cols["heading_deg"], speed)
     slope = slope_along(terrain, cols["x"], cols["y"], cols["heading_deg"], _wheelbase(geometry))
+    slip = measured_slip(cols["t_s"], cols["x"], cols["y"], cols["heading_deg"], speed)  # on the horizontal
     keep = np.flatnonzero(np.isfinite(slip) & np.isfinite(slope))
     if len(keep) > MAX_POINTS:
         keep = keep[np.linspace(0, len(keep) - 1, MAX_POINTS).astype(int)]

@@ -8,6 +8,9 @@ from ..plans.history import at_revision
 from ..plans.sequence import plan_sequence
 from ..residuals import RESIDUALS, Schedule, compare
 from ..residuals.compare import Comparison
+from ..rovers import resolve
+from ..plans.inputs import rover_of
+from ..slip import odometry
 from .schema import DriveComparison, ResidualStats
 from .service import telemetry_of
 
@@ -23,11 +26,14 @@ def planned_parts(db, runner, plan, revision: int):
 def comparison_of(db, runner, plan, drive_id: int) -> tuple[object, Comparison, object]:
     """``(drive, comparison, sequence)`` of a stored drive of ``plan``, against the revision it executed."""
     drive, tel = telemetry_of(db, plan, drive_id)
-    _past, samples, sequence = planned_parts(db, runner, plan, drive.plan_revision)
+    past, samples, sequence = planned_parts(db, runner, plan, drive.plan_revision)
     schedule = Schedule.from_commands([c.model_dump() for c in sequence.commands],
                                       start_heading_deg=sequence.start.heading_deg)
     executed = tel.columns(only_present=True)
-    return drive, compare(executed, samples, schedule), sequence
+    # The wheels' own odometry, where the telemetry has their rates, is what the rover believed; the
+    # schedule's time only where it has not (docs/telemetry.md "Comparison").
+    progress = odometry(executed, resolve(rover_of(past)).wheel_radius)
+    return drive, compare(executed, samples, schedule, progress=progress), sequence
 
 
 def drive_comparison(db, runner, plan, drive_id: int) -> DriveComparison:

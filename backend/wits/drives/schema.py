@@ -91,12 +91,13 @@ class DriveComparison(BaseModel):
 
 
 class SlipCoefficients(BaseModel):
-    """slip(θ) = a + b·θ⁺ + c·θ⁺² + d·θ⁻, θ the slope along the heading in degrees (+ uphill)."""
+    """slip(θ) = a + b·θ⁺ + c·θ⁺² + d·θ⁻ + e·θ⁻², θ the slope along the heading in degrees (+ uphill)."""
 
     a: float
     b: float
     c: float
     d: float
+    e: float
     sigma: float = Field(description="spread of the measured slip about the model")
     samples: int
     slope_min_deg: float

@@ -31,7 +31,7 @@ class Comparison:
     final: dict = field(default_factory=dict)
 
 
-def compare(executed: Mapping, planned: Mapping, schedule: Schedule | None = None,
+def compare(executed: Mapping, planned: Mapping, schedule: Schedule | None = None, progress=None,
             turning_tolerance_deg: float = 5.0) -> Comparison:
     """Compare an executed drive with its plan.
 
@@ -42,8 +42,16 @@ def compare(executed: Mapping, planned: Mapping, schedule: Schedule | None = Non
     planned : mapping of str to array_like
         The plan's simulation samples (``s, x, y, heading_deg`` and the pose columns; design.md §5.1).
     schedule : Schedule, optional
-        The predicted progress in time (from the command sequence). Without it the along-track
-        residual over time is undefined (NaN); the final along-track error is still given.
+        The predicted progress in time (from the command sequence). Without it (and without
+        ``progress``) the along-track residual over time is undefined (NaN); the final along-track
+        error is still given.
+    progress : array_like, optional
+        The rover's own idea of how far along it is at each sample (m): its wheel odometry projected
+        onto the horizontal (:func:`wits.slip.odometry`). Where given it is the prediction the
+        position is compared with, whatever the timing: a rover that paused or steered longer than
+        the schedule said is not "behind", only a rover that slipped is. The heading is then compared
+        with the path's where the odometry says the rover is, while it drives (not while it stands, steers
+        or turns in place).
     turning_tolerance_deg : float
         Poses are compared only where the executed heading is within this of the path's own heading
         (elsewhere the rover turns in place, and the plan's pose at that spot faces another way).
@@ -69,7 +77,14 @@ def compare(executed: Mapping, planned: Mapping, schedule: Schedule | None = Non
     s, cross, _ = project_onto_path(plan["x"], plan["y"], ex["x"], ex["y"])
     plan_heading = _interp_heading(s, plan["s"], plan["heading_deg"])
     columns = {"t_s": ex["t_s"], "s": s, "cross_m": cross}
-    if schedule is not None:
+    if progress is not None:
+        odo = np.asarray(progress, dtype=float).ravel()
+        if odo.shape != s.shape:
+            raise InputError("progress must have one value per executed sample", field="progress")
+        columns["along_m"] = s - odo
+        heading = wrap_deg(ex["heading_deg"] - _interp_heading(odo, plan["s"], plan["heading_deg"]))
+        columns["heading_deg"] = np.where(_standing(ex["t_s"], odo), np.nan, heading)
+    elif schedule is not None:
         predicted_s, predicted_heading = schedule.at(ex["t_s"])
         columns["along_m"] = s - predicted_s
         columns["heading_deg"] = wrap_deg(ex["heading_deg"] - predicted_heading)
@@ -100,6 +115,16 @@ def _final(ex, plan, schedule) -> dict:
             "heading_deg": float(wrap_deg(ex["heading_deg"][-1] - end_heading)),
             "executed": {"x": float(ex["x"][-1]), "y": float(ex["y"][-1]), "heading_deg": float(ex["heading_deg"][-1] % 360.0)},
             "predicted": {"x": float(plan["x"][-1]), "y": float(plan["y"][-1]), "heading_deg": end_heading}}
+
+
+def _standing(t, odo, window_s: float = 1.0):
+    """Samples where the odometry stands still (< 1 mm/s over a window of ``window_s`` about each): the
+    rover stops, steers or turns in place, and the path's heading at its spot is no prediction of its
+    own."""
+    lo = np.searchsorted(t, t - window_s / 2)
+    hi = np.clip(np.searchsorted(t, t + window_s / 2, side="right") - 1, 0, len(t) - 1)
+    dt = np.maximum(t[hi] - t[lo], 1e-9)
+    return (np.abs(odo[hi] - odo[lo]) / dt < 1e-3) | (hi == lo)
 
 
 def _stats(values) -> dict:

@@ -27,7 +27,27 @@ def commanded_speed(columns, wheel_radius: float):
     return np.radians(rates.mean(axis=1)) * wheel_radius
 
 
-def measured_slip(t_s, x, y, heading_deg, speed_mps, window_s: float = 2.0, max_turn_deg: float = 2.0):
+def odometry(columns, wheel_radius: float):
+    """The rover's own progress at each sample (m): the wheels' mean turn times their radius, integrated
+    from the first sample, as a rover that counts its wheels' turns believes it has come (a turn in
+    place drives the sides in opposite directions and adds ~nothing). ``None`` without wheel rates.
+
+    Examples
+    --------
+    >>> cols = {"t_s": np.array([0.0, 10.0, 20.0]), **{f"wheel_rate_{w}_deg_s": np.full(3, 9.17) for w in WHEELS}}
+    >>> odometry(cols, 0.2625).round(3).tolist()
+    [0.0, 0.42, 0.84]
+    """
+    speed = commanded_speed(columns, wheel_radius)
+    if speed is None:
+        return None
+    t = np.asarray(columns["t_s"], dtype=float)
+    v = np.nan_to_num(speed)
+    return np.r_[0.0, np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))]
+
+
+def measured_slip(t_s, x, y, heading_deg, speed_mps, window_s: float = 2.0, max_turn_deg: float = 2.0,
+                  slope_deg=None):
     """Longitudinal slip per sample: 1 − (ground speed along the heading) / (commanded speed).
 
     Parameters
@@ -42,6 +62,12 @@ def measured_slip(t_s, x, y, heading_deg, speed_mps, window_s: float = 2.0, max_
         position noise of a few centimetres does not become slip noise.
     max_turn_deg : float
         Samples whose window turns more than this are not straight driving: NaN.
+    slope_deg : array_like, optional
+        The slope along the heading at each sample, to measure slip on the surface: the horizontal
+        speed divided by the slope's cosine (a wheel that rolls up 20° without slipping covers
+        cos 20° = 94 % of its turn horizontally). Without it (what wits fits, docs/telemetry.md
+        "Slip") slip is measured on the horizontal: the whole shortfall a drive by wheel odometry
+        has against its horizontal leg, the cosine included, which is what a prediction needs.
 
     Returns
     -------
@@ -67,6 +93,8 @@ def measured_slip(t_s, x, y, heading_deg, speed_mps, window_s: float = 2.0, max_
     dt = np.where(whole, t[hi] - t[lo], 1.0)
     rad = np.radians(h)
     v = ((x[hi] - x[lo]) * np.sin(rad) + (y[hi] - y[lo]) * np.cos(rad)) / dt
+    if slope_deg is not None:
+        v = v / np.cos(np.radians(np.broadcast_to(np.asarray(slope_deg, dtype=float), t.shape)))
     # forward through the whole window: the fewest commanded-forward samples in it must be all of them
     forward = np.isfinite(v_cmd) & (v_cmd > 1e-6)
     counts = np.r_[0, np.cumsum(forward)]

@@ -6,10 +6,11 @@ uphill (Helmick et al. 2006, "Slip-compensated path following for planetary expl
 Angelova et al. 2007, "Learning and prediction of slip from visual information", J. Field Robotics
 24(3)). wits fits the same shape by least squares, linear in its parameters:
 
-    slip(θ) = a + b·θ⁺ + c·θ⁺² + d·θ⁻        θ⁺ = max(θ, 0), θ⁻ = min(θ, 0), θ in degrees (+ uphill)
+    slip(θ) = a + b·θ⁺ + c·θ⁺² + d·θ⁻ + e·θ⁻²      θ⁺ = max(θ, 0), θ⁻ = min(θ, 0), θ in degrees (+ uphill)
 
-so that downhill (d; slip < 0 where the rover skids further than its wheels turn) is fitted apart from
-uphill. The result is clipped to [−0.5, 0.95]: a wheel never travels twice its turn, and a model never
+so that downhill (d, e; slip < 0 where the rover skids further than its wheels turn, > 0 where it
+still falls short of its horizontal leg, as a rover counting wheel turns does on any slope) is fitted
+apart from uphill. The result is clipped to [−0.5, 0.95]: a wheel never travels twice its turn, and a model never
 predicts a rover that stops for good.
 """
 from __future__ import annotations
@@ -29,8 +30,9 @@ class SlipModel:
 
     Attributes
     ----------
-    a, b, c, d : float
-        The coefficients: flat-ground slip, uphill linear (1/deg) and quadratic (1/deg²), downhill (1/deg).
+    a, b, c, d, e : float
+        The coefficients: flat-ground slip, uphill linear (1/deg) and quadratic (1/deg²), downhill
+        linear (1/deg) and quadratic (1/deg²).
     sigma : float
         The standard deviation of the measured slip about the model (the fit's residual spread).
     samples : int
@@ -43,6 +45,7 @@ class SlipModel:
     b: float = 0.0
     c: float = 0.0
     d: float = 0.0
+    e: float = 0.0
     sigma: float = 0.0
     samples: int = 0
     slope_min_deg: float = 0.0
@@ -58,7 +61,8 @@ class SlipModel:
         """
         t = np.asarray(slope_deg, dtype=float)
         up, down = np.maximum(t, 0.0), np.minimum(t, 0.0)
-        return np.clip(self.a + self.b * up + self.c * up * up + self.d * down, SLIP_MIN, SLIP_MAX)
+        return np.clip(self.a + self.b * up + self.c * up * up + self.d * down + self.e * down * down,
+                       SLIP_MIN, SLIP_MAX)
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -87,10 +91,10 @@ def fit_slip(slope_deg, slip, min_samples: int = 20) -> SlipModel:
     Examples
     --------
     >>> theta = np.linspace(-15, 25, 200)
-    >>> truth = SlipModel(a=0.02, b=0.003, c=0.0006, d=0.004)
+    >>> truth = SlipModel(a=0.02, b=0.003, c=0.0006, d=0.004, e=0.0002)
     >>> fitted = fit_slip(theta, truth.slip(theta))
-    >>> [round(v, 4) for v in (fitted.a, fitted.b, fitted.c, fitted.d)]
-    [0.02, 0.003, 0.0006, 0.004]
+    >>> [round(v, 4) for v in (fitted.a, fitted.b, fitted.c, fitted.d, fitted.e)]
+    [0.02, 0.003, 0.0006, 0.004, 0.0002]
     """
     t, s = (np.asarray(v, dtype=float).ravel() for v in (slope_deg, slip))
     if t.shape != s.shape:
@@ -105,7 +109,7 @@ def fit_slip(slope_deg, slip, min_samples: int = 20) -> SlipModel:
     if np.count_nonzero(up > 0.5) >= 3:
         columns.update(b=up, c=up * up)
     if np.count_nonzero(down < -0.5) >= 3:
-        columns["d"] = down
+        columns.update(d=down, e=down * down)
     design = np.column_stack(list(columns.values()))
     coef, *_ = np.linalg.lstsq(design, s, rcond=None)
     fitted = dict(zip(columns, (float(v) for v in coef)))

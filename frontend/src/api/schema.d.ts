@@ -3175,7 +3175,7 @@ export interface components {
         };
         /**
          * SlipCoefficients
-         * @description slip(θ) = a + b·θ⁺ + c·θ⁺² + d·θ⁻, θ the slope along the heading in degrees (+ uphill).
+         * @description slip(θ) = a + b·θ⁺ + c·θ⁺² + d·θ⁻ + e·θ⁻², θ the slope along the heading in degrees (+ uphill).
          */
         SlipCoefficients: {
             /** A */
@@ -3186,6 +3186,8 @@ export interface components {
             c: number;
             /** D */
             d: number;
+            /** E */
+            e: number;
             /** Samples */
             samples: number;
             /**
