@@ -76,6 +76,7 @@ bench: setup $(FRONTEND_BUILD)
 	$(PY) benchmarks/bench_route.py
 	$(PY) benchmarks/bench_telemetry.py
 	$(PY) benchmarks/bench_physics.py
+	$(PY) benchmarks/bench_loop.py
 	$(PY) benchmarks/bench_web.py
 	$(PY) benchmarks/bench_web_fresh.py
 	$(PY) benchmarks/bench_mission.py
