@@ -1,7 +1,7 @@
 """Predicted against executed, slip calibrated, the next sol (issue 25 items 5-7) through the API, on
 SQLite and PostgreSQL: drives whose telemetry the test builds with a known offset and slip are
 compared with their plan, fitted, predicted from, continued from, and drawn on the terrain's traverse."""
-import io
+import json
 import math
 
 import numpy as np
@@ -117,3 +117,30 @@ def test_the_traverse_shows_every_drive_on_the_terrain_by_plan_and_sol(admin, te
     assert tracks[0]["x"][0] == 8.0 and tracks[0]["y"][-1] == pytest.approx(13.0, abs=0.005)  # the last 0.1 s sample
     assert len(tracks[0]["x"]) <= 2000
     assert admin.get("/api/terrains/999999/traverse").status_code == 404
+
+
+def test_the_client_and_wits_drive_compare_give_the_same_comparison(admin, terrain, server):
+    import wits
+    from cli_run import run_wits
+
+    pid = north_plan(admin, terrain["id"], "compare by client", x0=30.0)
+    drive = import_drive(admin, pid, telemetry_csv(30.0, 5.0, 8.0, slip=0.05, offset_left=-0.1), sol=3)
+    with wits.Client(server.url, server.token) as c:
+        got = c.compare_drive(pid, drive["id"])
+        assert got.summary["cross_m"].rms == pytest.approx(0.1, abs=1e-3) and got.final.cross_m == pytest.approx(-0.1, abs=1e-3)
+        cross = np.asarray(got.columns["cross_m"], dtype=float)
+        assert np.allclose(cross, -0.1, atol=1e-3)  # east of a northward route: right, −
+        assert c.slip_fit(pid).rover == "m2020" and len(c.prediction(pid).waypoints) == 3
+        assert [t.drive_id for t in c.traverse(terrain["id"])].count(drive["id"]) == 1
+        nxt = c.continue_from(pid, drive["id"], name="sol 4 plan")
+        assert nxt.name == "sol 4 plan" and nxt.settings.start_heading_deg == 0.0
+    env = {"WITS_URL": server.url, "WITS_TOKEN": server.token}
+    table = run_wits("drive", "compare", str(pid), str(drive["id"]), **env)
+    assert table.returncode == 0, table.stderr
+    rows = {line.split()[0]: line.split() for line in table.stdout.splitlines()[2:-1]}
+    assert float(rows["cross_m"][1]) == pytest.approx(0.1, abs=1e-3) and rows["pitch_deg"][1] == "-"
+    assert "final position error" in table.stdout.splitlines()[-1]
+    as_json = run_wits("drive", "compare", str(pid), str(drive["id"]), "--json", **env)
+    assert json.loads(as_json.stdout)["final"] == got.final.model_dump(mode="json")
+    missing = run_wits("drive", "compare", str(pid), "999999", **env)
+    assert missing.returncode == 3 and "no drive 999999" in missing.stderr, missing.stderr

@@ -1,7 +1,8 @@
-"""``wits drive import|list``: a plan's executed drives on a running wits server (docs/telemetry.md).
+"""``wits drive import|list|compare``: a plan's executed drives on a running wits server (docs/telemetry.md).
 
 ``wits drive import PLAN_ID FILE`` stores a telemetry file (CSV, JSON lines, a ROS 2 bag's ``.db3`` or
-``.mcap``) as a drive of the plan; ``wits drive list PLAN_ID`` lists them. The server is ``--url`` (or
+``.mcap``) as a drive of the plan; ``wits drive list PLAN_ID`` lists them; ``wits drive compare PLAN_ID
+DRIVE_ID`` prints its residuals against the plan (design.md §11.4). The server is ``--url`` (or
 ``WITS_URL``), the token ``--token`` (or ``WITS_TOKEN``). Exit codes: 0 done; 3 bad input (the server's
 message, and every bad row of a refused file, go to stderr); 4 the server could not be reached or failed.
 """
@@ -34,7 +35,11 @@ def add_parser(sub) -> None:
     listing = actions.add_parser("list", help="the plan's drives, oldest first")
     listing.add_argument("plan_id", type=int)
     listing.add_argument("--json", action="store_true", help="print JSON instead of a table")
-    for p in (imp, listing):
+    compare = actions.add_parser("compare", help="a drive's residuals against its plan: RMS, maximum, final error")
+    compare.add_argument("plan_id", type=int)
+    compare.add_argument("drive_id", type=int)
+    compare.add_argument("--json", action="store_true", help="print the whole comparison (with its columns) as JSON")
+    for p in (imp, listing, compare):
         p.add_argument("--url", default=os.environ.get("WITS_URL", DEFAULT_URL),
                        help="the wits server (default WITS_URL or %(default)s)")
         p.add_argument("--token", default=os.environ.get("WITS_TOKEN"), help="API token (default WITS_TOKEN)")
@@ -47,7 +52,7 @@ def run(args) -> int:
 
     try:
         with Client(args.url, args.token, timeout=300) as client:
-            return _import(client, args) if args.action == "import" else _list(client, args)
+            return {"import": _import, "list": _list, "compare": _compare}[args.action](client, args)
     except (ConnectionFailed, ServerError) as exc:
         print(f"wits: {exc}", file=sys.stderr)
         return EXIT_UNAVAILABLE
@@ -79,4 +84,24 @@ def _list(client, args) -> int:
         sol = "" if d.sol is None else d.sol
         print(f"{d.id:>5}  {sol:>5}  {d.samples:>8}  {d.duration_s:>10.1f}  {d.distance_m:>10.2f}  "
               f"{d.created_by:<12} {d.created_at.strftime('%Y-%m-%d %H:%M:%S'):<20} {d.name}")
+    return EXIT_OK
+
+
+def _compare(client, args) -> int:
+    c = client.compare_drive(args.plan_id, args.drive_id)
+    if args.json:
+        print(c.model_dump_json(indent=1))
+        return EXIT_OK
+    print(f"drive {c.drive_id} of plan {c.plan_id} against revision {c.plan_revision}: "
+          f"{c.distance_m:.2f} m driven of {c.planned_distance_m:.2f} m planned")
+    print(f"  {'residual':<18} {'rms':>9} {'max':>9}  samples")
+    for name, st in c.summary.items():
+        unit = "m" if name.endswith("_m") else "deg"
+        if st.samples:
+            print(f"  {name:<18} {st.rms:>9.3f} {st.max_abs:>9.3f}  {st.samples}  ({unit})")
+        else:
+            print(f"  {name:<18} {'-':>9} {'-':>9}  0  (not in the telemetry)")
+    f = c.final
+    print(f"  final position error {f.position_error_m:.3f} m: along {f.along_m:+.3f} m, cross {f.cross_m:+.3f} m, "
+          f"heading {f.heading_deg:+.2f} deg")
     return EXIT_OK

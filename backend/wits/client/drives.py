@@ -1,5 +1,6 @@
 """Client methods for a plan's executed drives (docs/telemetry.md): import a telemetry file (CSV, JSON
-lines, a ROS 2 bag), list the drives, read one's columns (numpy, through Arrow), delete one."""
+lines, a ROS 2 bag), list the drives, read one's columns (numpy, through Arrow), delete one; compare one
+with its plan, the slip model and the predicted waypoints, continue from one (design.md §11)."""
 from __future__ import annotations
 
 import os
@@ -7,10 +8,11 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..drives.schema import Drive, DriveDeleted
+from ..drives.schema import Drive, DriveComparison, DriveDeleted, Prediction, SlipFit, TraverseTrack
 from ..errors import InputError, ServerError
 from ..plans.columnar import MEDIA_TYPE as ARROW
 from ..plans.columnar import read_arrow
+from ..plans.schema import Plan
 from ..telemetry import Telemetry
 from .http import Transport
 
@@ -91,3 +93,27 @@ class DriveMethods:
     def delete_drive(self, plan_id: int, drive_id: int) -> DriveDeleted:
         """Scientist: delete a drive of the plan (its status stays)."""
         return DriveDeleted.model_validate(self._t.json("DELETE", f"/api/plans/{int(plan_id)}/drives/{int(drive_id)}"))
+
+    def compare_drive(self, plan_id: int, drive_id: int) -> DriveComparison:
+        """Predicted against executed: the residuals of a drive against the revision it executed.
+        ``numpy.asarray(c.columns["cross_m"], dtype=float)`` gives a residual as an array (NaN for null)."""
+        return DriveComparison.model_validate(
+            self._t.json("GET", f"/api/plans/{int(plan_id)}/drives/{int(drive_id)}/comparison"))
+
+    def slip_fit(self, plan_id: int) -> SlipFit:
+        """The slip model of the plan's rover on its terrain, fitted from every drive stored there."""
+        return SlipFit.model_validate(self._t.json("GET", f"/api/plans/{int(plan_id)}/slip"))
+
+    def prediction(self, plan_id: int) -> Prediction:
+        """Each waypoint's expected position with the slip model, and its 95 % ellipse."""
+        return Prediction.model_validate(self._t.json("GET", f"/api/plans/{int(plan_id)}/prediction"))
+
+    def continue_from(self, plan_id: int, drive_id: int, name: str | None = None) -> Plan:
+        """Planner: the next plan, starting at the drive's executed end pose."""
+        body = {} if name is None else {"name": name}
+        return Plan.model_validate(self._t.json("POST", f"/api/plans/{int(plan_id)}/drives/{int(drive_id)}/continue",
+                                                json=body))
+
+    def traverse(self, terrain_id: int) -> list[TraverseTrack]:
+        """Every executed drive on the terrain, labelled by plan and sol."""
+        return [TraverseTrack.model_validate(t) for t in self._t.json("GET", f"/api/terrains/{int(terrain_id)}/traverse")]
