@@ -57,7 +57,7 @@ class _Run:
     def sample(self):
         self.rec.sample(self.t)
         self.next_sample += 1.0 / self.rate_hz
-        x, y = self.rec.rows[-1][1:3]
+        x, y = self.rec.last[1:3]
         x0, y0, x1, y1 = self.rm.extent
         reach = self.reach
         if not (x0 + reach <= x <= x1 - reach and y0 + reach <= y <= y1 - reach):
@@ -150,7 +150,7 @@ class _Run:
         self.set_wheels(np.zeros(6))
         for _ in range(int(math.ceil(seconds / self.tick))):
             self.step()
-        if self.rec.rows[-1][0] < self.t - 1e-9:
+        if self.rec.last[0] < self.t - 1e-9:
             self.sample()
 
 

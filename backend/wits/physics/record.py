@@ -40,7 +40,10 @@ class Recorder:
     def __init__(self, model):
         self.model = model
         self.radius = model.rover.wheel_radius
-        self.rows: list[list[float]] = []
+        # Rows in a float64 table grown by doubling: a long drive's 10 Hz rows as Python lists of
+        # floats would take ~4× the memory (500,000 rows: 116 MB here, ~0.5 GB as lists).
+        self._table = np.empty((1024, len(COLUMNS)))
+        self.n = 0
         self._last = None  # (t, spin angles, wheel centres)
 
     def spin_angles(self) -> np.ndarray:
@@ -62,7 +65,15 @@ class Recorder:
             with np.errstate(divide="ignore", invalid="ignore"):
                 slips = np.where(np.abs(roll) >= MIN_ROLL_M, 1.0 - travel / roll, np.nan)
         self._last = (t, spin, centres)
-        self.rows.append([t, *(pose[k] for k in POSE_COLUMNS), *rates, *slips])
+        if self.n == len(self._table):
+            self._table = np.concatenate([self._table, np.empty_like(self._table)])
+        self._table[self.n] = [t, *(pose[k] for k in POSE_COLUMNS), *rates, *slips]
+        self.n += 1
+
+    @property
+    def last(self) -> np.ndarray:
+        """The latest row (in the order of :data:`COLUMNS`)."""
+        return self._table[self.n - 1]
 
     def _forward(self) -> np.ndarray:
         """Horizontal unit direction (6, 2) each wheel rolls along: its axle (frame y) × world up."""
@@ -73,5 +84,5 @@ class Recorder:
         return fwd / np.where(n > 0, n, math.inf)[:, None]
 
     def columns(self) -> dict[str, np.ndarray]:
-        table = np.array(self.rows, dtype=np.float64).reshape(-1, len(COLUMNS))
+        table = self._table[:self.n]
         return {name: np.ascontiguousarray(table[:, i]) for i, name in enumerate(COLUMNS)}
