@@ -110,3 +110,15 @@ def test_the_differential_couples_the_rockers():
     pose = settle(rm, 3.0, 3.0, 0.0)  # the bump under the left front wheel (x 1.94, y 3.88)
     assert abs(pose["rocker_left_deg"]) > 0.3
     assert abs(math.radians(pose["rocker_left_deg"] + pose["rocker_right_deg"])) < 1e-6
+
+
+def test_mujoco_s_warnings_go_to_the_log_not_to_a_file_in_the_working_directory(tmp_path, monkeypatch, caplog):
+    """MuJoCo's default handler appends to MUJOCO_LOG.TXT where the process stands (a server's working
+    directory: no stray files, docs/security.md)."""
+    monkeypatch.chdir(tmp_path)
+    rm = RoverModel(wits.Terrain.from_array(np.zeros((40, 40)), cell_size=0.25), wits.rovers.get("m2020"))
+    rm.data.qvel[:] = 1e12  # a state MuJoCo calls unstable
+    with caplog.at_level("WARNING", logger="wits.physics"):
+        mujoco.mj_step(rm.model, rm.data)
+    assert list(tmp_path.iterdir()) == []
+    assert any("unstable" in r.getMessage() for r in caplog.records)

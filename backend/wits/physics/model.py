@@ -9,6 +9,7 @@ DEM in a planetary CRS; ``to_local``/``to_world`` convert.
 """
 from __future__ import annotations
 
+import logging
 import math
 
 import mujoco
@@ -17,6 +18,11 @@ import numpy as np
 from ..errors import InputError, TerrainError
 from ..rover.geometry import WHEEL_NAMES, RoverGeometry
 from . import mjcf
+
+log = logging.getLogger("wits.physics")
+# MuJoCo's own warning handler appends to MUJOCO_LOG.TXT in the working directory: a server writes
+# no stray files (docs/security.md), so its warnings go to the log instead.
+mujoco.set_mju_user_warning(lambda message: log.warning("MuJoCo: %s", message.strip()))
 
 # Total masses [kg] (docs/physics.md has the sources); another rover scales m2020's with its wheel's cube.
 TOTAL_MASS_KG = {"m2020": 1025.0, "msl": 899.0, "mer": 174.0, "sojourner": 11.5, "osr": 13.0}
