@@ -48,7 +48,8 @@ def run(args) -> int:
     headers = {"Authorization": f"Bearer {args.token}"} if args.token else {}
     try:
         with httpx.Client(base_url=args.url.rstrip("/"), headers=headers, timeout=120) as client:
-            action = {"export": _export, "import": _import, "approve": _status, "send": _status}[args.action]
+            action = {"export": _export, "import": _import, "approve": _status, "send": _status,
+                      "sequence": _sequence}[args.action]
             return action(client, args)
     except httpx.HTTPError as exc:
         print(f"wits: cannot reach the server at {args.url}: {exc}", file=sys.stderr)
@@ -130,19 +131,11 @@ def add_sequence(actions) -> None:
     seq.add_argument("--url", default=os.environ.get("WITS_URL", DEFAULT_URL),
                      help="the wits server (default WITS_URL or %(default)s)")
     seq.add_argument("--token", default=os.environ.get("WITS_TOKEN"), help="API token (default WITS_TOKEN)")
-    seq.set_defaults(handler=run_sequence)
+    seq.set_defaults(handler=run)
 
 
-def run_sequence(args) -> int:
-    import httpx
-
-    headers = {"Authorization": f"Bearer {args.token}"} if args.token else {}
-    try:
-        with httpx.Client(base_url=args.url.rstrip("/"), headers=headers, timeout=120) as client:
-            response = client.get(f"/api/plans/{args.plan_id}/sequence", params={"format": args.format})
-    except httpx.HTTPError as exc:
-        print(f"wits: cannot reach the server at {args.url}: {exc}", file=sys.stderr)
-        return EXIT_UNAVAILABLE
+def _sequence(client, args) -> int:
+    response = client.get(f"/api/plans/{args.plan_id}/sequence", params={"format": args.format})
     if response.status_code != 200:
         return _refused(response)
     if not args.output or args.output == "-":
