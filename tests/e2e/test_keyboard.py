@@ -58,9 +58,13 @@ def test_hazards_waypoints_and_playback_by_keyboard_alone(server, browser):
     page.keyboard.press("Enter")
     tab_to(page, the_map)
     page.keyboard.press("Enter")
+    view = page.get_by_test_id("overhead-view")
+    completes = int(view.get_attribute("data-render-complete"))
     for _ in range(6):
         page.keyboard.press("ArrowLeft")  # pans: the centre moves
-    page.wait_for_timeout(600)  # the pan animates
+    # The pan animates: OpenLayers completes a render (every tile drawn) only once the view is still.
+    page.wait_for_function("(n) => Number(document.querySelector('[data-testid=overhead-view]')"
+                           ".dataset.renderComplete) > n", arg=completes)
     page.keyboard.press("Enter")
     expect(page.get_by_role("region", name="Path check")).to_contain_text(re.compile(r"\d+\.\d m: "), timeout=60_000)
     with server.client() as c:
