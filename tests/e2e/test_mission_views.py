@@ -174,3 +174,24 @@ def test_the_3d_view_refines_the_ground_where_it_looks_zoom_by_zoom(server, plan
     # The 3 m rover is some 15 pixels at this framing: a ring shows where it is.
     expect(scene).to_have_attribute("data-rover-marked", "true")
     screenshot(scene, "mission-scale-3d-1280x720")
+
+
+def test_the_waypoints_panel_shows_whole_projected_coordinates(server, plan, browser):
+    """A UTM northing has seven digits before the point: the Waypoints panel showed "4001019." of it."""
+    page, _overhead = opened(browser, server)
+    field = page.get_by_label("Waypoint 1 Y (m)")
+    expect(field).to_have_value(f"{ROUTE[0][1]:.2f}")
+    fits = page.evaluate("""() => [...document.querySelectorAll('.waypoints input')].map(i => {
+        const probe = document.createElement('span');
+        probe.style.font = getComputedStyle(i).font;
+        probe.textContent = i.value;
+        document.body.append(probe);
+        const text = probe.getBoundingClientRect().width;
+        probe.remove();
+        const s = getComputedStyle(i);
+        const spinner = 16;  // Chromium's spin buttons sit inside the field's content box
+        const room = i.clientWidth - parseFloat(s.paddingLeft) - parseFloat(s.paddingRight) - spinner;
+        return [i.value, text, room];
+    })""")
+    assert fits and all(text <= room for _v, text, room in fits), fits
+    page.close()
