@@ -366,3 +366,32 @@ def test_progress_comes_band_by_band_and_what_it_raises_stops_the_search():
     with pytest.raises(Enough):
         wits.detect.hazards.find_hazards(terrain, "m2020", progress=stop_at_the_second)
     assert len(calls) == 2
+
+
+def test_detection_tells_its_progress_after_every_tile_not_only_every_band(monkeypatch):
+    """A band of 512-cell tiles across a wide DEM is many seconds of work (an 8192-cell band: 16 tiles):
+    a job's cancel lands at the next progress call, so one comes after each tile (issue 24 §1)."""
+    import wits.detect.hazards as hazards
+
+    tiles_since = []
+    real = hazards.block_measures
+
+    def counted(*args, **kwargs):
+        tiles_since.append(1)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(hazards, "block_measures", counted)
+    rng = np.random.default_rng(3)
+    wide = wits.Terrain.from_array(rng.normal(0, 0.01, (600, 2600)).astype(np.float32), cell_size=0.1)
+    calls = []
+
+    def progress(f):
+        calls.append((f, len(tiles_since)))
+        tiles_since.clear()
+
+    hazards.find_hazards(wide, "m2020", progress=progress)
+    tiles = sum(n for _f, n in calls)
+    assert tiles == 2 * 6  # two bands of six tiles
+    assert max(n for _f, n in calls) == 1  # never more than one tile between two calls
+    fractions = [f for f, _n in calls]
+    assert fractions == sorted(fractions) and 0.9 < fractions[-1] <= 0.95

@@ -193,6 +193,9 @@ def _scan(terrain, thresholds, windows, rect, keep_maps, progress=None):
             tile = block_measures(np.asarray(terrain.z[top:bottom, left:right]), terrain.resolution, windows)
             for measure, a in tile.items():
                 band[measure][:, a0 - c0:a1 - c0] = a[b0 - top:b1 - top, a0 - left:a1 - left]
+            if progress is not None:  # after every tile: a band across a wide DEM is many seconds of tiles
+                done = (b0 - r0) + (b1 - b0) * (a1 - c0) / max(c1 - c0, 1)
+                progress(0.95 * done / max(r1 - r0, 1))
         hazard = np.zeros((b1 - b0, c1 - c0), dtype=bool)
         with np.errstate(invalid="ignore"):  # NaN compares False: nodata is never a hazard
             for measure in MEASURES:
@@ -206,6 +209,5 @@ def _scan(terrain, thresholds, windows, rect, keep_maps, progress=None):
             values[measure].append(band[measure][hazard])
             if keep_maps:
                 maps[measure][b0 - r0:b1 - r0] = band[measure]
-        if progress is not None:
-            progress(0.95 * (b1 - r0) / max(r1 - r0, 1))  # the regions are made from the mask after
+        # (the regions are made from the mask after the last band: 0.95 to 1)
     return mask, {m: np.concatenate(values.pop(m)) for m in MEASURES}, maps  # one at a time: half the peak
