@@ -89,7 +89,7 @@ describe("what the panel writes", () => {
   it("writes RMS and maximum with units, a dash where a residual is undefined", () => {
     const rows = summaryRows(comparison([0, 1, 2]));
     expect(rows.find((r) => r.name === "along_m")).toMatchObject({ rms: "0.12 m", max: "0.20 m" });
-    expect(rows.find((r) => r.name === "heading_deg")).toMatchObject({ rms: "1.3 °", max: "2.0 °" });
+    expect(rows.find((r) => r.name === "heading_deg")).toMatchObject({ rms: "1.3°", max: "2.0°" });
     expect(rows.find((r) => r.name === "roll_deg")).toMatchObject({ rms: "—", max: "—" });
     expect(rows.find((r) => r.name === "bogie_right_deg")).toMatchObject({ rms: "—", unit: "°" });
     expect(rows).toHaveLength(9);
@@ -108,10 +108,10 @@ describe("what the panel writes", () => {
     expect(position.series[0].values).toEqual([-0, -0.1, -0.2]);
   });
 
-  it("labels a traverse track by plan and sol, or by name without a sol", () => {
+  it("labels a traverse track by plan and sol, or by its plan alone without a sol", () => {
     const t = { drive_id: 1, plan_id: 2, plan_name: "Ridge", name: "field test", sol: 12, x: [], y: [] };
     expect(traverseLabel(t)).toBe("Ridge · sol 12");
-    expect(traverseLabel({ ...t, sol: null })).toBe("Ridge · field test");
+    expect(traverseLabel({ ...t, sol: null })).toBe("Ridge");
   });
 
   it("puts the binned slip ± std and the curve on one slope axis", () => {

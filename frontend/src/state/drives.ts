@@ -44,7 +44,7 @@ const RESIDUALS: [string, string, string][] = [
 export interface SummaryRow { name: string; label: string; unit: string; rms: string; max: string }
 
 const fixed = (v: number | null | undefined, unit: string) =>
-  v === null || v === undefined ? "—" : `${v.toFixed(unit === "m" ? 2 : 1)} ${unit}`;
+  v === null || v === undefined ? "—" : unit === "m" ? `${v.toFixed(2)} m` : `${v.toFixed(1)}${unit}`;
 
 /** The summary table's rows: per residual its RMS and maximum |value| with units ("—" where undefined). */
 export function summaryRows(c: DriveComparison): SummaryRow[] {
@@ -61,7 +61,7 @@ export function finalText(c: DriveComparison): string {
 }
 
 export interface Series { label: string; colour: string; values: (number | null)[] }
-export interface ResidualPlot { title: string; unit: string; x: number[]; series: Series[] }
+export interface ResidualPlot { title: string; unit: string; x: number[]; series: Series[]; xMax: number }
 
 /** The residual plots over distance along the plan: positions (m), attitude (°), linkage (°). The
  * samples are put in order of ``s`` (a plot's x must increase; a turn in place holds ``s``). */
@@ -71,13 +71,15 @@ export function residualPlots(c: DriveComparison): ResidualPlot[] {
   const x = order.map((i) => s[i]!);
   const col = (name: string) => order.map((i) => c.columns[name]?.[i] ?? null);
   const series = (items: [string, string, string][]) => items.map(([name, label, colour]) => ({ label, colour, values: col(name) }));
-  return [
+  // The axis runs over the whole plan: a drive that fell short ends short of the axis' end.
+  const xMax = Math.max(c.planned_distance_m, x[x.length - 1] ?? 0);
+  return ([
     { title: "Position residual", unit: "m", x, series: series([["along_m", "along-track", "#ff7f50"], ["cross_m", "cross-track (+ left)", "#40c4ff"]]) },
     { title: "Attitude residual", unit: "°", x, series: series([["heading_deg", "heading", "#ffdc00"], ["pitch_deg", "pitch", "#ff7f50"],
       ["roll_deg", "roll", "#40c4ff"]]) },
     { title: "Linkage residual", unit: "°", x, series: series([["rocker_left_deg", "rocker L", "#c792ea"],
       ["rocker_right_deg", "rocker R", "#8e6fd1"], ["bogie_left_deg", "bogie L", "#9ccc65"], ["bogie_right_deg", "bogie R", "#5f9e3a"]]) },
-  ];
+  ] as Omit<ResidualPlot, "xMax">[]).map((p) => ({ ...p, xMax }));
 }
 
 /** Index of the sample whose ``s`` is nearest ``at`` (the first of equals); -1 without samples. */
@@ -138,9 +140,9 @@ export function ellipseRing(centre: Point, a: number, b: number, headingDeg: num
   return ring;
 }
 
-/** A traverse track's label: "plan name · sol N" (the drive's name where it has no sol). */
+/** A traverse track's label: "plan name · sol N" (the plan's name alone where the drive has no sol). */
 export function traverseLabel(t: TraverseTrack): string {
-  return `${t.plan_name} · ${t.sol === null ? t.name : `sol ${t.sol}`}`;
+  return t.sol === null ? t.plan_name : `${t.plan_name} · sol ${t.sol}`;
 }
 
 /** A drive's line in the list: "name · sol 12 · simulation · 3.02 m · 24 Dec 18:02 by pim". */

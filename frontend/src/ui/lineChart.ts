@@ -8,7 +8,8 @@ import { el } from "./dom";
 export interface LineSeries { label: string; colour: string; values: (number | null)[]; dash?: number[]; width?: number;
   points?: boolean; legend?: boolean }
 export interface LineChartSpec { title: string; unit: string; xUnit: string; x: number[]; series: LineSeries[];
-  /** the y range always includes these (e.g. 0 for a residual) */ include?: number[] }
+  /** the y range always includes these (e.g. 0 for a residual) */ include?: number[];
+  /** the x axis' end (else the data's) */ xMax?: number }
 
 export interface LineChart { figure: HTMLElement; chart: uPlot; resize(width: number): void; redraw(): void; destroy(): void }
 
@@ -28,7 +29,8 @@ export function lineChart(parent: HTMLElement, spec: LineChartSpec, width: numbe
   const include = spec.include ?? [];
   const opts: uPlot.Options = {
     width, height,
-    scales: { x: { time: false }, y: { range: (_u, min, max) => {
+    scales: { x: { time: false, ...(spec.xMax === undefined ? {} : { range: (_u: uPlot, min: number) =>
+      [Math.min(min ?? 0, 0), spec.xMax!] as uPlot.Range.MinMax }) }, y: { range: (_u, min, max) => {
       const lo = Math.min(min ?? 0, ...include), hi = Math.max(max ?? 0, ...include);
       const pad = Math.max((hi - lo) * 0.08, 1e-3);
       return [lo - pad, hi + pad] as uPlot.Range.MinMax;

@@ -1,5 +1,5 @@
 // What the rover really did, on the overhead view: the selected drive's executed track beside the
-// planned path (violet, dashed, on a dark casing), the predicted position at each waypoint with its 95 %
+// planned path (violet, dashed, narrower than the path), the predicted position at each waypoint with its 95 %
 // uncertainty ellipse (white), and the terrain's traverse (every executed drive, teal dotted, labelled
 // "plan · sol N"; traverse.ts), with a legend and a Traverse toggle over the map's top left. All from the
 // store's drives slice (state/drives.ts): nothing here asks the server.
@@ -20,8 +20,9 @@ import { TraverseLayer, TRAVERSE_COLOUR } from "./traverse";
 export const EXECUTED_COLOUR = "#e040fb";
 const PREDICTED = "#ffffff";
 
-const trackStyle = [new Style({ stroke: new Stroke({ color: "rgba(20, 12, 10, 0.85)", width: 6, lineCap: "round" }) }),
-  new Style({ stroke: new Stroke({ color: EXECUTED_COLOUR, width: 3, lineDash: [10, 5], lineCap: "butt" }) })];
+// Narrower than the path (4 px) and dashed: where the two coincide the path's colour shows beside and
+// between the dashes, so neither hides the other.
+const trackStyle = [new Style({ stroke: new Stroke({ color: EXECUTED_COLOUR, width: 2.5, lineDash: [9, 5], lineCap: "butt" }) })];
 const ellipseStyle = new Style({ fill: new Fill({ color: "rgba(255, 255, 255, 0.12)" }),
   stroke: new Stroke({ color: PREDICTED, width: 1.5, lineDash: [4, 3] }) });
 const predictedStyle = new Style({ image: new RegularShape({ points: 4, radius: 6, radius2: 0, angle: Math.PI / 4,

@@ -19,7 +19,7 @@ function style(feature: FeatureLike): Style[] {
   // The label at the track's end, where the next sol starts: text on a dark halo, readable on any ortho.
   return [line, ...(label ? [new Style({
     geometry: (f) => new Point((f.getGeometry() as LineString).getLastCoordinate()),
-    text: new Text({ text: label, font: "12px system-ui, sans-serif", offsetY: -12, fill: new Fill({ color: TRAVERSE_COLOUR }),
+    text: new Text({ text: label, font: "12px system-ui, sans-serif", offsetX: 10, textAlign: "left", fill: new Fill({ color: TRAVERSE_COLOUR }),
       stroke: new Stroke({ color: "#140c0a", width: 3 }), overflow: true }),
   })] : [])];
 }
