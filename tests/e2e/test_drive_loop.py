@@ -126,6 +126,12 @@ def test_approve_send_watch_compare_and_continue(browser, server):
         drives.scroll_into_view_if_needed()
         ui.scene_still(page)
         page.screenshot(path=ui.ARTIFACTS / f"drive-loop-{w}x{h}.png")
+        if w == 1920:  # the close-up (folded at 1280 x 720): the executed linkage over the planned one
+            closeup = page.get_by_test_id("rover-closeup")
+            closeup.get_by_role("button", name="Show close-up").click()
+            expect(closeup.locator("[data-part=executed]")).to_have_count(2)
+            expect(closeup.get_by_label("Executed angles")).to_contain_text(re.compile(r"rocker -?\d+\.\d° \(plan"))
+            ui.screenshot(closeup, "drive-loop-closeup-1920x1080")
     page.set_viewport_size({"width": 1280, "height": 720})
 
     # Continue from here: a new plan whose first waypoint is where the drive ended.
