@@ -124,3 +124,23 @@ describe("what the panel writes", () => {
     expect(p.curve).toEqual([0, 0.02, 0.04]);
   });
 });
+
+describe("drive events from the plan's socket", () => {
+  it("change only the drives list: no request, no revision", async () => {
+    const { Store } = await import("../src/state/store");
+    const { applyEvent } = await import("../src/state/planWrites");
+    const { EMPTY_DRIVES } = await import("../src/state/drives");
+    const store = new Store();
+    const asked: string[] = [];
+    const api = new Proxy({}, { get: (_t, name) => () => { asked.push(String(name)); return Promise.reject(new Error("no")); } });
+    store.set({ view: { plan: { id: 1 }, revision: 4, drives: { ...EMPTY_DRIVES, list: [drive(1)] } } as never });
+    const event = (kind: string, payload: unknown) => ({ id: 9, plan_id: 1, revision: 4, kind, payload, author: "pim",
+      created_at: "" }) as never;
+    await applyEvent({ api: api as never, store }, event("drive_added", { drive: drive(2) }));
+    expect(store.get().view!.drives!.list.map((d) => d.id)).toEqual([1, 2]);
+    await applyEvent({ api: api as never, store }, event("drive_deleted", { drive_id: 1, name: "d1" }));
+    expect(store.get().view!.drives!.list.map((d) => d.id)).toEqual([2]);
+    expect(asked).toEqual([]);
+    expect(store.get().view!.revision).toBe(4);
+  });
+});
