@@ -2,7 +2,7 @@
 // at a playback distance, the ellipse's geometry (compass heading: clockwise from +y), the texts.
 import { describe, expect, it } from "vitest";
 import type { Drive, DriveComparison, DriveDetail, SlipFit } from "../src/api/client";
-import { ellipseRing, executedPoseAt, finalText, nearestSample, residualPlots, selectionOf, slipPlot, summaryRows,
+import { ellipseRing, executedPoseAt, finalText, nearestSample, residualPlots, selectionOf, slipModelText, slipPlot, summaryRows,
   trackOf, traverseLabel, withDriveEvent } from "../src/state/drives";
 import type { Pose } from "../src/state/samples";
 
@@ -142,5 +142,20 @@ describe("drive events from the plan's socket", () => {
     expect(store.get().view!.drives!.list.map((d) => d.id)).toEqual([2]);
     expect(asked).toEqual([]);
     expect(store.get().view!.revision).toBe(4);
+  });
+});
+
+describe("the slip model in words", () => {
+  const fit = (model: Record<string, number>, fitted = true) => ({ fitted, drives: 5, model: { a: 0, b: 0, c: 0, d: 0,
+    sigma: 0.02, samples: 800, slope_min_deg: -7.25, slope_max_deg: 12, ...model } }) as unknown as SlipFit;
+
+  it("writes each term with its sign, leaves out zero ones, and names the slopes it saw", () => {
+    expect(slipModelText(fit({ a: 0.01, b: 0.012, d: -0.1632 }))).toBe("slip = 0.010 + 0.0120·θ⁺ − 0.1632·θ⁻ "
+      + "(θ⁺ = max(θ, 0), θ⁻ = min(θ, 0), θ the slope along the heading in °; σ 0.020; 5 drives, 800 samples, θ seen -7.3…12.0°)");
+    expect(slipModelText(fit({ a: 0.01, e: 0.0004 }))).toContain("0.010 + 0.00040·θ⁻² (");
+  });
+
+  it("says when it is not fitted yet", () => {
+    expect(slipModelText(fit({}, false))).toMatch(/^Not fitted yet \(5 drives/);
   });
 });

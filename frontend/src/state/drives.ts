@@ -165,10 +165,16 @@ export function slipPlot(f: SlipFit): { x: number[]; mean: (number | null)[]; lo
     high: mean.map((m, i) => (m === null ? null : m + (std[i] ?? 0))), curve: at(curveX, f.curve.slip) };
 }
 
-/** The model in words: "slip = 0.010 + 0.0120·θ⁺ + 0.00030·θ⁺² + 0.0000·θ⁻ (σ 0.020; 5 drives)". */
+/** A signed term of the model: " + 0.0120·θ⁺", " − 0.1632·θ⁻" (nothing for a zero coefficient). */
+const term = (v: number | undefined, digits: number, what: string) =>
+  !v ? "" : ` ${v < 0 ? "−" : "+"} ${Math.abs(v).toFixed(digits)}·${what}`;
+
+/** The model in words: "slip = 0.010 + 0.0120·θ⁺ − 0.0020·θ⁻ (θ⁺ = max(θ, 0), θ⁻ = min(θ, 0); σ 0.020; 5 drives, …)".
+ * The terms are those the server's model has (a downhill quadratic ``e`` where it fits one). */
 export function slipModelText(f: SlipFit): string {
   if (!f.fitted) return `Not fitted yet (${f.drives} drive${f.drives === 1 ? "" : "s"}, too few measurements): predictions assume no slip.`;
-  const m = f.model;
-  return `slip = ${m.a.toFixed(3)} + ${m.b.toFixed(4)}·θ⁺ + ${m.c.toFixed(5)}·θ⁺² + ${m.d.toFixed(4)}·θ⁻ (σ ${m.sigma.toFixed(3)}; `
-    + `${f.drives} drive${f.drives === 1 ? "" : "s"}, ${m.samples} samples, θ ${m.slope_min_deg.toFixed(0)}…${m.slope_max_deg.toFixed(0)}°)`;
+  const m = f.model as SlipFit["model"] & { e?: number };
+  return `slip = ${m.a.toFixed(3)}${term(m.b, 4, "θ⁺")}${term(m.c, 5, "θ⁺²")}${term(m.d, 4, "θ⁻")}${term(m.e, 5, "θ⁻²")}`
+    + ` (θ⁺ = max(θ, 0), θ⁻ = min(θ, 0), θ the slope along the heading in °; σ ${m.sigma.toFixed(3)}; `
+    + `${f.drives} drive${f.drives === 1 ? "" : "s"}, ${m.samples} samples, θ seen ${m.slope_min_deg.toFixed(1)}…${m.slope_max_deg.toFixed(1)}°)`;
 }

@@ -32,6 +32,7 @@ export function mountGhost(stage: Stage, origin: THREE.Vector3, { store, playbac
     stage.scene.add(model.root);
   };
   let key = "";
+  wrap.dataset.ghost = "none";
   const place = () => {
     const view = store.get().view;
     build(view?.rover ?? null);
