@@ -159,3 +159,12 @@ describe("the slip model in words", () => {
     expect(slipModelText(fit({}, false))).toMatch(/^Not fitted yet \(5 drives/);
   });
 });
+
+describe("plots of columns the telemetry lacks", () => {
+  it("are left out and named", async () => {
+    const { absentPlots } = await import("../src/state/drives");
+    const c = comparison([0, 1, 2]); // along and cross only
+    expect(residualPlots(c).map((p) => p.title)).toEqual(["Position residual"]);
+    expect(absentPlots(c)).toEqual(["Attitude residual", "Linkage residual"]);
+  });
+});

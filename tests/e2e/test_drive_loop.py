@@ -191,3 +191,10 @@ def test_a_drive_that_ended_left_of_the_plan_is_drawn_left_of_the_path(browser, 
     assert abs(top - 1.5 / res * pixel) < 0.4 * 1.5 / res * pixel, (top, 1.5 / res * pixel)
     page.get_by_role("button", name="Traverse").click()
     expect(overhead).to_have_attribute("data-traverse-shown", "false")
+
+    # The ghost rover at the end of the plan stands where the drive ended: 1.5 m west of the plan's end.
+    scene = page.get_by_test_id("scene-3d")
+    page.get_by_role("slider", name="Playback position").fill("6")
+    expect(scene).to_have_attribute("data-ghost-pose", re.compile(r"^58\.5\d*,4[56]\."))
+    drives.scroll_into_view_if_needed()
+    ui.screenshot(drives, "drive-left-of-plan-panel-1280x720")

@@ -5,7 +5,7 @@
 // state/drivesLoad.ts), which the overhead, 3D and close-up views draw from too.
 import { ENDED, errorMessage, type JobOut } from "../api/client";
 import type { PlanContext } from "../state/context";
-import { driveLine, finalText, residualPlots, slipModelText, slipPlot, summaryRows } from "../state/drives";
+import { absentPlots, driveLine, finalText, residualPlots, slipModelText, slipPlot, summaryRows } from "../state/drives";
 import { DriveLoader } from "../state/drivesLoad";
 import { el, jobProgress, Panel } from "../ui/dom";
 import { type LineChart, lineChart } from "../ui/lineChart";
@@ -20,12 +20,13 @@ export function mountDrives(root: HTMLElement, { api, store, playback, jobs }: P
   const final = el("p", { class: "drive-final", "aria-label": "Final position error" });
   const table = el("table", { class: "residuals", "aria-label": "Residual summary" });
   const plots = el("div", { class: "drive-plots" });
+  const missing = el("p", { class: "note" });
   const slipText = el("p", { class: "note", "aria-label": "Slip model" });
   const slipHolder = el("div", { class: "drive-plots" });
   const next = el("button", { type: "button", hidden: "" }, "Continue from here");
   const message = el("p", { class: "note", role: "alert" });
   const detail = el("div", { class: "drive-detail", hidden: "" }, el("h4", {}, "Predicted against executed"), final, table,
-    plots, next, message);
+    plots, missing, next, message);
   const section = el("section", { "aria-label": "Drives", class: "card drives" }, el("h3", {}, "Drives"), driving,
     progress.row, empty, list, detail, el("h4", {}, "Slip model"), slipText, slipHolder);
   root.append(section);
@@ -64,6 +65,8 @@ export function mountDrives(root: HTMLElement, { api, store, playback, jobs }: P
         el("tbody", {}, ...summaryRows(c).map((r) => el("tr", {}, el("th", { scope: "row" }, r.label), el("td", {}, r.rms),
           el("td", {}, r.max)))));
       for (const p of residualPlots(c)) chart(plots, { ...p, xUnit: "m", include: [0] }, true);
+      const absent = absentPlots(c);
+      missing.textContent = absent.length ? `${absent.join(", ")}: not in this drive's telemetry.` : "";
     }
     const f = d.slip;
     slipText.textContent = f ? slipModelText(f) : "Loading the slip model…";

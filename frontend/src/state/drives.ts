@@ -64,7 +64,8 @@ export interface Series { label: string; colour: string; values: (number | null)
 export interface ResidualPlot { title: string; unit: string; x: number[]; series: Series[]; xMax: number }
 
 /** The residual plots over distance along the plan: positions (m), attitude (°), linkage (°). The
- * samples are put in order of ``s`` (a plot's x must increase; a turn in place holds ``s``). */
+ * samples are put in order of ``s`` (a plot's x must increase; a turn in place holds ``s``). A plot with
+ * no value at all (telemetry without those columns) is left out (``absentPlots`` names it). */
 export function residualPlots(c: DriveComparison): ResidualPlot[] {
   const s = c.columns.s ?? [];
   const order = s.map((_, i) => i).filter((i) => s[i] !== null).sort((a, b) => s[a]! - s[b]! || a - b);
@@ -79,7 +80,15 @@ export function residualPlots(c: DriveComparison): ResidualPlot[] {
       ["roll_deg", "roll", "#40c4ff"]]) },
     { title: "Linkage residual", unit: "°", x, series: series([["rocker_left_deg", "rocker L", "#c792ea"],
       ["rocker_right_deg", "rocker R", "#8e6fd1"], ["bogie_left_deg", "bogie L", "#9ccc65"], ["bogie_right_deg", "bogie R", "#5f9e3a"]]) },
-  ] as Omit<ResidualPlot, "xMax">[]).map((p) => ({ ...p, xMax }));
+  ] as Omit<ResidualPlot, "xMax">[]).map((p) => ({ ...p, xMax })).filter(hasValues);
+}
+
+const hasValues = (p: ResidualPlot) => p.series.some((s) => s.values.some((v) => v !== null));
+
+/** The residual plots without a value (their columns are not in the drive's telemetry), by title. */
+export function absentPlots(c: DriveComparison): string[] {
+  const shown = new Set(residualPlots(c).map((p) => p.title));
+  return ["Position residual", "Attitude residual", "Linkage residual"].filter((t) => !shown.has(t));
 }
 
 /** Index of the sample whose ``s`` is nearest ``at`` (the first of equals); -1 without samples. */
