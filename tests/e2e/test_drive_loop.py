@@ -38,6 +38,18 @@ def overhead_image(page):
     return np.frombuffer(base64.b64decode(data), dtype=np.uint8).astype(np.int16).reshape(height, width, 4)
 
 
+def map_still(page, frames=10):
+    """Until the overhead view has drawn no new frame (``data-frames``) for ``frames`` animation frames."""
+    page.wait_for_function("""(quiet) => {
+      const view = document.querySelector('[data-testid=overhead-view]');
+      const seen = window.__witsMapStill || (window.__witsMapStill = {frames: null, still: 0});
+      if (view.dataset.frames === seen.frames) seen.still++; else { seen.frames = view.dataset.frames; seen.still = 0; }
+      if (seen.still < quiet) return false;
+      delete window.__witsMapStill;
+      return true;
+    }""", arg=frames, polling="raf", timeout=30_000)
+
+
 def zoom_on_drive(page, steps):
     """Bring the drawn path and track to the overhead view's centre (a drag from an empty spot) and zoom in
     ``steps`` times (2x each, the + key), as a rover scientist does to read the track against the path."""
@@ -50,8 +62,10 @@ def zoom_on_drive(page, steps):
     start = (canvas["x"] + canvas["width"] * 0.2, canvas["y"] + canvas["height"] * 0.6)  # nothing drawn there
     page.mouse.move(*start)
     page.mouse.down()
-    for k in range(1, 6):
-        page.mouse.move(start[0] + dx * k / 5, start[1] + dy * k / 5)
+    page.mouse.move(start[0] + dx, start[1] + dy, steps=5)
+    # Held still until the map has drawn no new frame for 10 animation frames: released then, OpenLayers'
+    # kinetic panning (from the moves of its last 100 ms) does not carry the map on past the drive.
+    map_still(page)
     page.mouse.up()
     view = page.get_by_test_id("overhead-view")
     start_res = float(view.get_attribute("data-resolution"))
