@@ -106,3 +106,22 @@ def test_growth_comes_from_the_drives_final_errors_or_a_documented_default():
 def test_binned_means_for_the_plot():
     out = binned([0.1, 1.9, 2.1, 3.9, -0.5], [0.0, 0.2, 0.4, 0.4, -0.1], width_deg=2.0)
     assert out["slope_deg"] == [-1.0, 1.0, 3.0] and out["mean"] == [-0.1, 0.1, 0.4] and out["count"] == [1, 2, 2]
+
+
+def test_a_short_drive_on_one_slope_fits_its_slip_there_and_no_curve():
+    """One drive's measurements over 2 degrees say what slip is there, not how it changes: the fit of a
+    line or a parabola through their noise predicted slip of +0.97 or -0.5 a few degrees away."""
+    rng = np.random.default_rng(11)
+    theta = rng.uniform(-6.0, -4.0, 300)
+    fitted = fit_slip(theta, 0.08 + rng.normal(0, 0.05, theta.size))
+    assert fitted.b == fitted.c == fitted.d == fitted.e == 0.0
+    assert fitted.a == pytest.approx(0.08, abs=0.01)
+    # a side spread over 5 degrees gets its slope term, and only over 10 its curvature
+    wider = fit_slip(np.linspace(1, 6, 200), 0.01 * np.linspace(1, 6, 200))
+    assert wider.b == pytest.approx(0.01) and wider.c == 0.0
+
+
+def test_a_fitted_model_holds_its_slip_beyond_the_slopes_it_saw():
+    model = fit_slip(np.linspace(0, 12, 100), 0.002 * np.linspace(0, 12, 100) ** 2)
+    assert float(model.slip(25.0)) == pytest.approx(float(model.slip(12.0)))  # not 0.002 * 625 = 1.25
+    assert float(model.slip(-8.0)) == pytest.approx(float(model.slip(0.0)))

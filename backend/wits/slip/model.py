@@ -22,6 +22,7 @@ import numpy as np
 from ..errors import InputError
 
 SLIP_MIN, SLIP_MAX = -0.5, 0.95
+LINEAR_SPREAD_DEG, CURVE_SPREAD_DEG = 3.0, 10.0  # slopes a side's measurements must span for its terms
 
 
 @dataclass(frozen=True)
@@ -52,7 +53,8 @@ class SlipModel:
     slope_max_deg: float = 0.0
 
     def slip(self, slope_deg):
-        """Predicted longitudinal slip at slopes along the heading (degrees, + uphill).
+        """Predicted longitudinal slip at slopes along the heading (degrees, + uphill). A fitted model
+        holds its value at the edge of the slopes it saw rather than extrapolate its curve beyond them.
 
         Examples
         --------
@@ -60,6 +62,8 @@ class SlipModel:
         [-0.01, 0.01, 0.1]
         """
         t = np.asarray(slope_deg, dtype=float)
+        if self.samples:
+            t = np.clip(t, self.slope_min_deg, self.slope_max_deg)
         up, down = np.maximum(t, 0.0), np.minimum(t, 0.0)
         return np.clip(self.a + self.b * up + self.c * up * up + self.d * down + self.e * down * down,
                        SLIP_MIN, SLIP_MAX)
@@ -106,10 +110,16 @@ def fit_slip(slope_deg, slip, min_samples: int = 20) -> SlipModel:
                          f"got {len(t)}", field="drives")
     up, down = np.maximum(t, 0.0), np.minimum(t, 0.0)
     columns = {"a": np.ones_like(t)}
-    if np.count_nonzero(up > 0.5) >= 3:
-        columns.update(b=up, c=up * up)
-    if np.count_nonzero(down < -0.5) >= 3:
-        columns.update(d=down, e=down * down)
+    # A side's slope term needs measurements spread over its slopes, its curvature more of them: a
+    # short drive on one slope says what slip is there, not how it changes (its line would be noise).
+    for side, names in ((up, ("b", "c")), (-down, ("d", "e"))):
+        seen = side[side > 0.5]
+        spread = float(np.ptp(seen)) if len(seen) >= min_samples else 0.0
+        sign = 1.0 if names[0] == "b" else -1.0
+        if spread >= LINEAR_SPREAD_DEG:
+            columns[names[0]] = sign * side
+        if spread >= CURVE_SPREAD_DEG:
+            columns[names[1]] = side * side
     design = np.column_stack(list(columns.values()))
     coef, *_ = np.linalg.lstsq(design, s, rcond=None)
     fitted = dict(zip(columns, (float(v) for v in coef)))
