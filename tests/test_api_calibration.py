@@ -130,6 +130,10 @@ def test_the_client_and_wits_drive_compare_give_the_same_comparison(admin, terra
         assert got.summary["cross_m"].rms == pytest.approx(0.1, abs=1e-3) and got.final.cross_m == pytest.approx(-0.1, abs=1e-3)
         cross = np.asarray(got.columns["cross_m"], dtype=float)
         assert np.allclose(cross, -0.1, atol=1e-3)  # east of a northward route: right, −
+        summary, columns, _table = c.compare_drive_columns(pid, drive["id"])
+        assert summary.final == got.final and summary.summary == got.summary
+        np.testing.assert_allclose(columns["cross_m"], cross, atol=1e-6)
+        assert np.isnan(columns["pitch_deg"]).all()  # null in the stream: NaN in numpy, as the JSON's None
         assert c.slip_fit(pid).rover == "m2020" and len(c.prediction(pid).waypoints) == 3
         assert [t.drive_id for t in c.traverse(terrain["id"])].count(drive["id"]) == 1
         nxt = c.continue_from(pid, drive["id"], name="sol 4 plan")

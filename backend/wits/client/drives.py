@@ -100,6 +100,20 @@ class DriveMethods:
         return DriveComparison.model_validate(
             self._t.json("GET", f"/api/plans/{int(plan_id)}/drives/{int(drive_id)}/comparison"))
 
+    def compare_drive_columns(self, plan_id: int, drive_id: int):
+        """The same comparison with its residual columns as numpy arrays (NaN where undefined), fetched
+        as an Arrow stream: ``(comparison without columns, {name: array}, pyarrow Table)``."""
+        import numpy as np
+
+        r = self._t.request("GET", f"/api/plans/{int(plan_id)}/drives/{int(drive_id)}/comparison",
+                            headers={"Accept": ARROW})
+        if not r.headers.get("content-type", "").startswith(ARROW):
+            raise ServerError(f"the comparison came as {r.headers.get('content-type')}, not an Arrow stream")
+        document, _path, table = read_arrow(r.content)
+        columns = {name: np.asarray(table.column(name).to_numpy(zero_copy_only=False), dtype=np.float64)
+                   for name in table.column_names}
+        return DriveComparison.model_validate({**document, "columns": {}}), columns, table
+
     def slip_fit(self, plan_id: int) -> SlipFit:
         """The slip model of the plan's rover on its terrain, fitted from every drive stored there."""
         return SlipFit.model_validate(self._t.json("GET", f"/api/plans/{int(plan_id)}/slip"))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..plans.columnar import columns_to_arrow
 from ..plans.history import at_revision
 from ..plans.sequence import plan_sequence
 from ..residuals import RESIDUALS, Schedule, compare
@@ -36,13 +37,25 @@ def comparison_of(db, runner, plan, drive_id: int) -> tuple[object, Comparison, 
     return drive, compare(executed, samples, schedule, progress=progress), sequence
 
 
+def _answer(drive, plan, result, sequence, columns) -> DriveComparison:
+    return DriveComparison(drive_id=drive.id, plan_id=plan.id, plan_revision=drive.plan_revision,
+                           distance_m=drive.distance_m, planned_distance_m=sequence.totals.distance_m,
+                           summary={name: ResidualStats(**result.summary[name]) for name in RESIDUALS},
+                           final=result.final, columns=columns)
+
+
 def drive_comparison(db, runner, plan, drive_id: int) -> DriveComparison:
     """The :class:`DriveComparison` answer: per residual its RMS, maximum and samples, the final error,
     and the residual columns over distance (NaN as null)."""
     drive, result, sequence = comparison_of(db, runner, plan, drive_id)
     columns = {name: [None if not np.isfinite(v) else round(float(v), 6) for v in values]
                for name, values in result.columns.items()}
-    return DriveComparison(drive_id=drive.id, plan_id=plan.id, plan_revision=drive.plan_revision,
-                           distance_m=drive.distance_m, planned_distance_m=sequence.totals.distance_m,
-                           summary={name: ResidualStats(**result.summary[name]) for name in RESIDUALS},
-                           final=result.final, columns=columns)
+    return _answer(drive, plan, result, sequence, columns)
+
+
+def comparison_arrow(db, runner, plan, drive_id: int) -> bytes:
+    """The same as an Arrow IPC stream (plans/columnar.py): the residual columns one record batch, the
+    rest of the answer in the schema metadata ``wits:document`` with ``columns`` null."""
+    drive, result, sequence = comparison_of(db, runner, plan, drive_id)
+    document = _answer(drive, plan, result, sequence, {}).model_dump(mode="json") | {"columns": None}
+    return columns_to_arrow({k: np.round(v, 6) for k, v in result.columns.items()}, document, ("columns",))

@@ -379,7 +379,8 @@ export interface paths {
         /**
          * Compare Drive
          * @description Predicted against executed: the residuals of a drive against the plan at the revision it executed
-         *     (along- and cross-track, heading, pitch, roll, rocker, bogie), their RMS and maximum, the final error.
+         *     (along- and cross-track, heading, pitch, roll, rocker, bogie), their RMS and maximum, the final error;
+         *     the columns as an Arrow IPC stream with ``Accept: application/vnd.apache.arrow.stream``.
          */
         get: operations["compare_drive_api_plans__plan_id__drives__drive_id__comparison_get"];
         put?: never;
@@ -4762,6 +4763,7 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["DriveComparison"];
+                    "application/vnd.apache.arrow.stream": string;
                 };
             };
             401: components["responses"]["Unauthorized"];

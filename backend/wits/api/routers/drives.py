@@ -12,7 +12,7 @@ from starlette.datastructures import UploadFile
 from starlette.exceptions import HTTPException
 
 from ...drives import service
-from ...drives.comparison import drive_comparison
+from ...drives.comparison import comparison_arrow, drive_comparison
 from ...drives.continuing import continue_from
 from ...drives.schema import ContinueIn, Drive, DriveComparison, DriveDeleted, DriveDetail
 from ...plans.presentation import plan_out
@@ -128,11 +128,16 @@ def delete_drive(plan: ScientistPlan, drive_id: int, db: DbSession, user: Curren
     return DriveDeleted(deleted=drive_id)
 
 
-@router.get("/{drive_id:int}/comparison")
-def compare_drive(plan: PlanDep, drive_id: int, db: DbSession, runner: Runner) -> DriveComparison:
+@router.get("/{drive_id:int}/comparison", response_model=DriveComparison, responses=_DETAIL)
+def compare_drive(plan: PlanDep, drive_id: int, db: DbSession, runner: Runner, request: Request) -> Response:
     """Predicted against executed: the residuals of a drive against the plan at the revision it executed
-    (along- and cross-track, heading, pitch, roll, rocker, bogie), their RMS and maximum, the final error."""
-    return drive_comparison(db, runner, plan, drive_id)
+    (along- and cross-track, heading, pitch, roll, rocker, bogie), their RMS and maximum, the final error;
+    the columns as an Arrow IPC stream with ``Accept: application/vnd.apache.arrow.stream``."""
+    headers = {"Vary": "Accept, Accept-Encoding"}
+    if wants_arrow(request):
+        return Response(comparison_arrow(db, runner, plan, drive_id), media_type=ARROW, headers=headers)
+    return Response(drive_comparison(db, runner, plan, drive_id).model_dump_json(), media_type="application/json",
+                    headers=headers)
 
 
 @router.post("/{drive_id:int}/continue", status_code=201, responses=LOCATED)
