@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from ..errors import InputError
 
@@ -35,6 +34,9 @@ def project_onto_path(path_x, path_y, x, y, neighbours: int = 8):
     >>> s.tolist(), c.tolist(), h.tolist()
     ([4.0, 7.0], [1.0, -2.0], [0.0, 0.0])
     """
+    from scipy.spatial import cKDTree  # here: a server imports this module at its start, and scipy's trees
+    # (with scipy.sparse) cost it half a second it needs only once a drive is compared
+
     px, py = (np.asarray(v, dtype=float) for v in (path_x, path_y))
     x, y = (np.atleast_1d(np.asarray(v, dtype=float)) for v in (x, y))
     if px.shape != py.shape or px.ndim != 1 or len(px) < 2:
