@@ -219,3 +219,19 @@ def shared_plan_fixtures(terrain_name: str, seed: int):
                                                            "cell_size": 0.1}).json()
 
     return server, admin, terrain
+
+
+def poll(client: httpx.Client, path: str, done, timeout: float = 180.0):
+    """``GET path``'s JSON once ``done(answer)`` holds (every 0.2 s), or its last answer after ``timeout``."""
+    deadline = time.monotonic() + timeout
+    while True:
+        answer = client.get(path).json()
+        if done(answer) or time.monotonic() > deadline:
+            return answer
+        time.sleep(0.2)
+
+
+def worker(env: dict) -> subprocess.Popen:
+    """A `wits worker` process with ``env`` (its output dropped): one of docker-compose's job runners."""
+    return subprocess.Popen([sys.executable, "-m", "wits.cli", "worker"], env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

@@ -5,28 +5,16 @@ On SQLite and PostgreSQL."""
 import math
 import os
 import signal
-import subprocess
-import sys
 import time
 
 import pytest
 
-from server import Server, shared_plan_fixtures
+from server import Server, poll, shared_plan_fixtures, worker
 
 server, admin, terrain = shared_plan_fixtures("drive.job.terrain", 23)
 
 ROUTE = [{"x": 10.0, "y": 10.0}, {"x": 10.0, "y": 13.0}, {"x": 12.0, "y": 13.0}]  # 3 m north, 2 m east
 STALE_S = "6"
-
-
-def until(client, path, done, timeout=180.0):
-    """``GET path`` once ``done(answer)`` holds (polled), or its last answer after ``timeout``."""
-    deadline = time.monotonic() + timeout
-    while True:
-        answer = client.get(path).json()
-        if done(answer) or time.monotonic() > deadline:
-            return answer
-        time.sleep(0.2)
 
 
 def approved_plan(client, terrain_id, name, route=ROUTE, start_heading=0.0):
@@ -58,7 +46,7 @@ def test_a_sent_plan_is_driven_by_the_simulated_rover_and_becomes_executed(admin
         seen.add(round(j["progress"], 2))
         return j["state"] not in ("queued", "running")
 
-    done = until(admin, f"/api/jobs/{job['id']}", finished)
+    done = poll(admin, f"/api/jobs/{job['id']}", finished)
     assert done["state"] == "done", done
     assert len([p for p in seen if 0 < p < 1]) >= 2  # it told its progress on the way
     drive_id = done["result"]["drive_id"]
@@ -89,7 +77,7 @@ def test_an_edit_after_sending_does_not_change_what_the_rover_drives(admin, terr
     r = admin.put(f"/api/plans/{pid}/waypoints", headers={"If-Match": f'"{plan["revision"]}"'},
                   json={"waypoints": [{"x": 10, "y": 10}, {"x": 16, "y": 10}]})
     assert r.status_code == 200, r.text
-    done = until(admin, f"/api/jobs/{job['id']}", lambda j: j["state"] not in ("queued", "running"))
+    done = poll(admin, f"/api/jobs/{job['id']}", lambda j: j["state"] not in ("queued", "running"))
     assert done["state"] == "done", done
     cols = admin.get(done["result_url"]).json()["columns"]
     assert math.dist((cols["x"][-1], cols["y"][-1]), (10.0, 13.0)) < 0.3  # the sent route, north
@@ -100,11 +88,11 @@ def test_a_cancelled_drive_stores_no_telemetry_and_leaves_the_plan_sent(admin, t
     long_route = [{"x": 5.0, "y": 5.0}, {"x": 5.0, "y": 35.0}]
     pid, revision = approved_plan(admin, terrain["id"], "drive job cancelled", route=long_route)
     job = send(admin, pid, revision)
-    running = until(admin, f"/api/jobs/{job['id']}", lambda j: j["state"] == "running" and j["progress"] >= 0.1)
+    running = poll(admin, f"/api/jobs/{job['id']}", lambda j: j["state"] == "running" and j["progress"] >= 0.1)
     assert running["state"] == "running", running
     asked = time.monotonic()
     assert admin.delete(f"/api/jobs/{job['id']}").status_code in (200, 202)
-    done = until(admin, f"/api/jobs/{job['id']}", lambda j: j["state"] not in ("queued", "running"), timeout=30)
+    done = poll(admin, f"/api/jobs/{job['id']}", lambda j: j["state"] not in ("queued", "running"), timeout=30)
     assert done["state"] == "cancelled" and time.monotonic() - asked < 10, done
     assert admin.get(f"/api/plans/{pid}/drives").json() == []
     assert admin.get(f"/api/plans/{pid}/status").json()["status"] == "sent"
@@ -116,10 +104,6 @@ def test_a_sigkilled_worker_s_drive_is_driven_again_by_another(request, tmp_path
     web = Server(tmp_path, database_url=url, WITS_JOB_RUNNER="0", WITS_JOB_STALE_S=STALE_S)
     env = {**os.environ, "WITS_DATA_DIR": str(tmp_path), "WITS_DATABASE_URL": url, "WITS_JOB_STALE_S": STALE_S}
 
-    def worker():
-        return subprocess.Popen([sys.executable, "-m", "wits.cli", "worker"], env=env,
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-
     workers = []
     try:
         with web.client() as c:
@@ -127,14 +111,14 @@ def test_a_sigkilled_worker_s_drive_is_driven_again_by_another(request, tmp_path
             pid, revision = approved_plan(c, t.json()["id"], "drive job killed",
                                           route=[{"x": 5.0, "y": 5.0}, {"x": 5.0, "y": 9.0}])
             job = send(c, pid, revision)
-            workers = [worker()]
-            running = until(c, f"/api/jobs/{job['id']}", lambda j: j["state"] == "running" and j["progress"] > 0.1,
+            workers = [worker(env)]
+            running = poll(c, f"/api/jobs/{job['id']}", lambda j: j["state"] == "running" and j["progress"] > 0.1,
                             timeout=90)
             assert int(running["runner"].split("-")[0]) == workers[0].pid, running
             workers[0].send_signal(signal.SIGKILL)
             workers[0].wait(10)
-            workers.append(worker())
-            done = until(c, f"/api/jobs/{job['id']}", lambda j: j["state"] not in ("queued", "running"), timeout=240)
+            workers.append(worker(env))
+            done = poll(c, f"/api/jobs/{job['id']}", lambda j: j["state"] not in ("queued", "running"), timeout=240)
             assert done["state"] == "done" and done["attempts"] == 2, done
             assert [d["id"] for d in c.get(f"/api/plans/{pid}/drives").json()] == [done["result"]["drive_id"]]
             assert c.get(f"/api/plans/{pid}/status").json()["status"] == "executed"

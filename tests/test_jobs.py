@@ -8,7 +8,7 @@ import time
 
 import pytest
 
-from server import Server
+from server import Server, worker
 
 STALE_S = "6"  # beats come every second: a busy machine must not make a live runner look dead
 
@@ -161,31 +161,24 @@ def test_the_client_starts_waits_for_and_cancels_jobs(servers):
 def test_wits_worker_processes_take_the_jobs_and_a_sigkilled_one_leaves_none_running(request, tmp_path):
     """On PostgreSQL, as docker-compose runs it: the web server runs no jobs (WITS_JOB_RUNNER=0), two
     `wits worker` processes do; one is SIGKILLed mid-job and the other finishes the job."""
-    import subprocess
-    import sys
-
     url = request.getfixturevalue("postgres").new_database()
     server = Server(tmp_path, database_url=url, WITS_JOB_RUNNER="0", WITS_JOB_STALE_S=STALE_S)
     env = {**os.environ, "WITS_DATA_DIR": str(tmp_path), "WITS_DATABASE_URL": url, "WITS_JOB_STALE_S": STALE_S,
            "WITS_WORKER_ALIVE_FILE": str(tmp_path / "alive")}
-
-    def worker():
-        return subprocess.Popen([sys.executable, "-m", "wits.cli", "worker"], env=env,
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
     workers = []
     try:
         with server.client() as c:
             queued = c.post("/api/jobs", json={**KILLED, "name": "job for a worker"}).json()
             assert queued["state"] == "queued"
-            workers = [worker()]
+            workers = [worker(env)]
             # The server runs none: a runner of its own would have taken the job within a fraction of a
             # second (a queued job wakes it), long before the worker has started (a second or two).
             running = until(c, queued["id"], lambda j: j["state"] == "running", timeout=60)
             assert int(running["runner"].split("-")[0]) == workers[0].pid
             workers[0].send_signal(signal.SIGKILL)
             workers[0].wait(10)
-            workers.append(worker())
+            workers.append(worker(env))
             done = until(c, queued["id"], lambda j: j["state"] not in ("queued", "running"), timeout=180)
             assert done["state"] == "done" and done["attempts"] == 2, done
             assert int(done["runner"].split("-")[0]) == workers[1].pid

@@ -18,7 +18,7 @@ import pytest
 import rasterio
 from rasterio.transform import from_origin
 
-from server import Server
+from server import Server, poll
 from utm_dem import write_utm_dem
 
 ENDED = ("done", "failed", "cancelled")
@@ -84,12 +84,7 @@ def admin(setup):
 
 
 def until(client, path, done, timeout=180.0):
-    deadline = time.monotonic() + timeout
-    while True:
-        body = client.get(path).json()
-        if done(body) or time.monotonic() > deadline:
-            return body
-        time.sleep(0.2)
+    return poll(client, path, done, timeout)
 
 
 def register(client, name, dem):

@@ -73,6 +73,11 @@ def _refused(response) -> int:
 
 def _export(client, args) -> int:
     response = client.get(f"/api/plans/{args.plan_id}/export/{args.format}")
+    return _written(response, args, f"{args.format} of plan {args.plan_id}")
+
+
+def _written(response, args, what: str) -> int:
+    """A downloaded file to ``--output`` (or standard output), or the server's refusal."""
     if response.status_code != 200:
         return _refused(response)
     if not args.output or args.output == "-":
@@ -83,8 +88,7 @@ def _export(client, args) -> int:
     except OSError as exc:
         print(f"wits: cannot write {args.output}: {exc.strerror}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    print(f"wrote {args.output} ({args.format} of plan {args.plan_id}, {len(response.content):,} bytes)",
-          file=sys.stderr)
+    print(f"wrote {args.output} ({what}, {len(response.content):,} bytes)", file=sys.stderr)
     return EXIT_OK
 
 
@@ -136,16 +140,4 @@ def add_sequence(actions) -> None:
 
 def _sequence(client, args) -> int:
     response = client.get(f"/api/plans/{args.plan_id}/sequence", params={"format": args.format})
-    if response.status_code != 200:
-        return _refused(response)
-    if not args.output or args.output == "-":
-        sys.stdout.buffer.write(response.content)
-        return EXIT_OK
-    try:
-        Path(args.output).write_bytes(response.content)
-    except OSError as exc:
-        print(f"wits: cannot write {args.output}: {exc.strerror}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    print(f"wrote {args.output} ({args.format} sequence of plan {args.plan_id}, {len(response.content):,} bytes)",
-          file=sys.stderr)
-    return EXIT_OK
+    return _written(response, args, f"{args.format} sequence of plan {args.plan_id}")
