@@ -182,16 +182,18 @@ def test_the_waypoints_panel_shows_whole_projected_coordinates(server, plan, bro
     field = page.get_by_label("Waypoint 1 Y (m)")
     expect(field).to_have_value(f"{ROUTE[0][1]:.2f}")
     fits = page.evaluate("""() => [...document.querySelectorAll('.waypoints input')].map(i => {
-        const probe = document.createElement('span');
-        probe.style.font = getComputedStyle(i).font;
+        const probe = document.createElement('span'), f = getComputedStyle(i);
+        for (const k of ['fontFamily', 'fontSize', 'fontWeight', 'fontStyle', 'fontVariantNumeric', 'letterSpacing'])
+          probe.style[k] = f[k];  // one by one: the shorthand is '' when it cannot say them all
         probe.textContent = i.value;
         document.body.append(probe);
         const text = probe.getBoundingClientRect().width;
         probe.remove();
         const s = getComputedStyle(i);
-        const spinner = 16;  // Chromium's spin buttons sit inside the field's content box
-        const room = i.clientWidth - parseFloat(s.paddingLeft) - parseFloat(s.paddingRight) - spinner;
+        const room = i.clientWidth - parseFloat(s.paddingLeft) - parseFloat(s.paddingRight);  // no spin buttons
         return [i.value, text, room];
     })""")
     assert fits and all(text <= room for _v, text, room in fits), fits
+    field.scroll_into_view_if_needed()
+    screenshot(page, "mission-waypoints-1280x720")
     page.close()
