@@ -59,10 +59,10 @@ def test_no_serious_violations_on_the_account_and_admin_pages(server, page):
     page.goto(server.url)
     log_in(page, "ada_admin")
     expect(page.get_by_role("list", name="Plans")).to_be_visible()
-    page.get_by_role("link", name="Account").click()
+    page.get_by_role("navigation", name="Pages").get_by_role("link", name="Account").click()  # not a plan named "…accounts"
     expect(page.get_by_role("button", name="Create token")).to_be_visible()
     found = serious(page, "account")
-    page.get_by_role("link", name="Admin").click()
+    page.get_by_role("navigation", name="Pages").get_by_role("link", name="Admin").click()
     expect(page.get_by_role("table", name="Users")).to_contain_text("ada_admin")
     found += serious(page, "admin")
     assert found == [], "\n".join(found)

@@ -66,10 +66,10 @@ def test_the_plan_list_the_account_and_the_admin_page_fit(server, browser, width
     log_in(page, "lay_admin")
     expect(page.get_by_role("list", name="Plans")).to_contain_text("First drive")
     assert_fits(page, f"{width}x{height}, plan list")
-    page.get_by_role("link", name="Account").click()
+    page.get_by_role("navigation", name="Pages").get_by_role("link", name="Account").click()  # not a plan named "…accounts"
     expect(page.get_by_role("button", name="Create token")).to_be_visible()
     assert_fits(page, f"{width}x{height}, account")
-    page.get_by_role("link", name="Admin").click()
+    page.get_by_role("navigation", name="Pages").get_by_role("link", name="Admin").click()
     expect(page.get_by_role("table", name="Users")).to_contain_text("lay_admin")
     assert_fits(page, f"{width}x{height}, admin")
     page.close()
