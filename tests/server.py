@@ -180,6 +180,18 @@ def shared_server(request, database: str | None = None) -> Server:
     return servers[database]
 
 
+def user_on(client: httpx.Client, name: str, role: str, password: str) -> None:
+    """Make the user ``name`` with ``role`` through the admin ``client``, or, where an earlier module on
+    the same shared server made it, check it has that role: two modules that give one name two roles
+    would otherwise each see the other's user (a 409 taken for "already mine")."""
+    r = client.post("/api/users", json={"username": name, "password": password, "role": role})
+    if r.status_code == 409:
+        existing = client.get(f"/api/users/{name}").json()["role"]
+        assert existing == role, f"user {name!r} is {existing} on this shared server, asked for {role}: rename one"
+        return
+    assert r.status_code == 201, r.text
+
+
 def upload_ready(client: httpx.Client, name: str, files: dict, timeout: float = 300) -> dict:
     """Upload ``files`` (form field -> path) as a terrain named ``name`` and wait until it is prepared."""
     handles = {field: (path.name, open(path, "rb"), "image/tiff") for field, path in files.items()}

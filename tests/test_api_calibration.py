@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from server import shared_plan_fixtures
+from server import shared_plan_fixtures, user_on
 
 server, admin, terrain = shared_plan_fixtures("calibration.terrain", 31)
 SPEED = 0.042  # m2020's drive_speed_mps (rover/presets.py)
@@ -97,7 +97,7 @@ def test_continue_from_here_starts_the_next_plan_at_the_executed_end(admin, terr
     history = admin.get(f"/api/plans/{nxt['id']}/history").json()
     assert [e["revision"] for e in history] == [1]  # one revision: the start and the hazards together
     # a viewer may read the drive but not make plans
-    admin.post("/api/users", json={"username": "vic.cal", "password": PASSWORD, "role": "viewer"})
+    user_on(admin, "vic.cal", "viewer", PASSWORD)
     token = admin.post("/api/users/vic.cal/tokens", json={"name": "cal"}).json()["token"]
     with server.client(token=token) as viewer:
         assert viewer.get(f"/api/plans/{pid}/drives/{drive['id']}/comparison").status_code == 200

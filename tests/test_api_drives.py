@@ -10,7 +10,7 @@ import pytest
 from websockets.sync.client import connect
 
 from bag_writer import joint_state, odometry, quaternion, write_bag
-from server import shared_server
+from server import shared_server, user_on
 from wits.plans.columnar import from_arrow
 from wits.telemetry import from_columns, to_csv, to_jsonl
 
@@ -34,9 +34,9 @@ def users(server, admin):
     out = {}
     for role in ("viewer", "scientist"):
         name = f"drives-{role}"
-        admin.post("/api/users", json={"username": name, "password": "a long password", "role": role})
+        user_on(admin, name, role, "a long password")
         out[role] = admin.post(f"/api/users/{name}/tokens", json={"name": "t"}).json()["token"]
-    admin.post("/api/users", json={"username": "drives-member", "password": "a long password", "role": "viewer"})
+    user_on(admin, "drives-member", "viewer", "a long password")
     out["member"] = admin.post("/api/users/drives-member/tokens", json={"name": "t"}).json()["token"]
     return out
 

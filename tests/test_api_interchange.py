@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from cli_run import run_wits
-from server import free_port, shared_server
+from server import free_port, shared_server, user_on
 from utm_dem import latitude_on_central_meridian, write_utm_dem
 
 WITS = Path(sys.executable).with_name("wits")
@@ -29,7 +29,7 @@ def server(request):
 def tokens(admin):
     out = {}
     for role in ("viewer", "scientist", "planner"):
-        admin.post("/api/users", json={"username": f"{role}-x", "password": "a long password", "role": role})
+        user_on(admin, f"{role}-x", role, "a long password")
         out[role] = admin.post(f"/api/users/{role}-x/tokens", json={"name": "t"}).json()["token"]
     return out
 

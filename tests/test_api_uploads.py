@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import wits
-from server import Server
+from server import Server, user_on
 from shared import DATA, need
 
 
@@ -78,7 +78,7 @@ def test_an_oversize_body_sent_chunked_gets_413(server, path):
 
 def test_uploads_need_the_planner_role(server):
     with server.client() as admin:
-        admin.post("/api/users", json={"username": "sci", "password": "long enough pw", "role": "scientist"})
+        user_on(admin, "sci", "scientist", "long enough pw")
         token = admin.post("/api/users/sci/tokens", json={}).json()["token"]
     with server.client(token) as sci:
         r = sci.post("/api/terrains", data={"name": "x"}, files={"dem": ("x.tif", b"123")})

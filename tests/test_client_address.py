@@ -6,12 +6,12 @@ the same host could name a fresh address for every try. Through real nginx: test
 import httpx
 import pytest
 
-from server import Server
+from server import Server, user_on
 
 
 def failures_then_login(server, forwarded_for, last_from):
     with server.client() as admin:
-        admin.post("/api/users", json={"username": "addr.user", "password": "the right password", "role": "viewer"})
+        user_on(admin, "addr.user", "viewer", "the right password")
     with httpx.Client(base_url=server.url, timeout=30) as c:
         for i in range(21):
             c.post("/api/auth/login", json={"username": f"nobody{i}", "password": "x"},

@@ -8,7 +8,7 @@ import time
 
 import pytest
 
-from server import Server, worker
+from server import Server, worker, user_on
 
 STALE_S = "6"  # beats come every second: a busy machine must not make a live runner look dead
 
@@ -46,7 +46,7 @@ def until(client, job_id, done, timeout=120.0):
 
 
 def user_client(server, admin, name, role):
-    admin.post("/api/users", json={"username": name, "password": "a long enough password", "role": role})
+    user_on(admin, name, role, "a long enough password")
     token = admin.post(f"/api/users/{name}/tokens", json={"name": "jobs"}).json()["token"]
     return server.client(token=token)
 

@@ -12,7 +12,7 @@ from alembic import command
 from websockets.sync.client import connect
 
 import wits.storage.db as db
-from server import shared_plan_fixtures
+from server import shared_plan_fixtures, user_on
 from test_migrations import config
 
 server, admin, terrain = shared_plan_fixtures("status.terrain", 11)
@@ -25,8 +25,7 @@ def users(server, admin):
     "cora.st" is a viewer made planner on each plan."""
     clients = {}
     for name, role in (("sam.st", "scientist"), ("pia.st", "planner"), ("val.st", "viewer"), ("cora.st", "viewer")):
-        r = admin.post("/api/users", json={"username": name, "password": PASSWORD, "role": role})
-        assert r.status_code == 201 or r.json()["error"]["code"] == "exists", r.text
+        user_on(admin, name, role, PASSWORD)
         token = admin.post(f"/api/users/{name}/tokens", json={"name": "status"}).json()["token"]
         clients[name] = server.client(token=token)
     yield clients

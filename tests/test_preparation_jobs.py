@@ -18,7 +18,7 @@ import pytest
 import rasterio
 from rasterio.transform import from_origin
 
-from server import Server, poll
+from server import Server, poll, user_on
 from utm_dem import write_utm_dem
 
 ENDED = ("done", "failed", "cancelled")
@@ -129,8 +129,7 @@ def test_an_upload_is_queued_whatever_the_limit_and_counts_towards_it(admin, set
     """An upload's preparation is never refused (the file is here already), but it is one of the
     uploader's jobs: with it queued, the next job they start is 429."""
     server = setup[1]
-    admin.post("/api/users", json={"username": "prep-pam", "password": "a long enough password",
-                                   "role": "planner"})
+    user_on(admin, "prep-pam", "planner", "a long enough password")
     token = admin.post("/api/users/prep-pam/tokens", json={"name": "t"}).json()["token"]
     with server.client(token=token) as pam:
         busy = pam.post("/api/jobs", json={"kind": "synthetic_terrain", "size_m": 400, "cell_size": 0.5})

@@ -7,7 +7,7 @@ import time
 import pytest
 from websockets.sync.client import connect
 
-from server import server_pair
+from server import server_pair, user_on
 from wits.api.presence import PresenceAll, PresenceChanged, PresenceLeft
 
 
@@ -18,7 +18,7 @@ def servers(request, tmp_path_factory):
 
 def token_for(server, name, role):
     with server.client() as admin:
-        admin.post("/api/users", json={"username": name, "password": "a long enough password", "role": role})
+        user_on(admin, name, role, "a long enough password")
         r = admin.post(f"/api/users/{name}/tokens", json={"name": "presence tests"})
         assert r.status_code == 201, r.text
         return r.json()["token"]

@@ -10,7 +10,7 @@ from datetime import datetime, timedelta, timezone
 
 import sqlalchemy as sa
 
-from server import shared_plan_fixtures
+from server import shared_plan_fixtures, user_on
 
 FORM = re.compile(r"wits_[0-9A-Za-z]{40}")
 
@@ -19,7 +19,7 @@ server, admin, _terrain = shared_plan_fixtures("tokens.terrain", 12)
 
 
 def test_tokens_have_the_recognisable_form_and_are_listed_by_their_start(admin, server):
-    admin.post("/api/users", json={"username": "tok-tia", "password": "a long enough password", "role": "planner"})
+    user_on(admin, "tok-tia", "planner", "a long enough password")
     made = [admin.post("/api/users/tok-tia/tokens", json={"name": f"t{k}"}).json()["token"] for k in range(20)]
     assert all(FORM.fullmatch(t) for t in made), made
     with server.client(token=made[0]) as tia:
@@ -33,7 +33,7 @@ def test_tokens_have_the_recognisable_form_and_are_listed_by_their_start(admin, 
 
 
 def test_a_token_with_an_expiry_works_until_then(admin, server):
-    admin.post("/api/users", json={"username": "tok-tia", "password": "a long enough password", "role": "planner"})
+    user_on(admin, "tok-tia", "planner", "a long enough password")
     r = admin.post("/api/users/tok-tia/tokens", json={"name": "week", "expires_in_days": 7.0})
     assert r.status_code == 201, r.text
     expires = datetime.fromisoformat(r.json()["expires_at"])

@@ -18,7 +18,7 @@ SIZES = [(1280, 720), (1920, 1080), (2560, 1440)]
 
 @pytest.fixture(scope="module")
 def server(request):
-    return server_with_users(request, pia="planner")
+    return server_with_users(request, dex="planner")
 
 
 def drives_of(server, plan_id):
@@ -92,11 +92,11 @@ def green(img):  # a safe span of the planned path, #2ecc40
 
 
 def test_approve_send_watch_compare_and_continue(browser, server):
-    page, plan = ui.open_fresh(browser, server, "pia", "Drive loop plan", [(40, 40), (40, 43)], viewport=(1280, 720))
+    page, plan = ui.open_fresh(browser, server, "dex", "Drive loop plan", [(40, 40), (40, 43)], viewport=(1280, 720))
     status = page.get_by_role("region", name="Status")
     revision = plan["revision"]
     status.get_by_role("button", name=f"Approve revision {revision}").click()
-    expect(status.get_by_role("status", name="Plan status")).to_have_text(f"Approved r{revision} by pia")
+    expect(status.get_by_role("status", name="Plan status")).to_have_text(f"Approved r{revision} by dex")
     status.get_by_role("button", name=f"Send revision {revision} to the rover").click()
 
     # The drive job's progress in the Drives panel, until the drive arrives (live) and is selected.
@@ -164,7 +164,7 @@ def test_approve_send_watch_compare_and_continue(browser, server):
 
 def test_a_drive_that_ended_left_of_the_plan_is_drawn_left_of_the_path(browser, server):
     # Northward plan; the rover drifts west (its left) to 1.5 m off by 3 m and stays there.
-    page, plan = ui.open_fresh(browser, server, "pia", "Drift left plan", [(60, 40), (60, 46)], viewport=(1280, 720))
+    page, plan = ui.open_fresh(browser, server, "dex", "Drift left plan", [(60, 40), (60, 46)], viewport=(1280, 720))
     rows = ["t_s,x,y,heading_deg"]
     for i in range(61):
         y = 40 + 0.1 * i

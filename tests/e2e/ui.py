@@ -3,7 +3,7 @@ from pathlib import Path
 
 from playwright.sync_api import expect
 
-from server import Server, shared_server
+from server import Server, shared_server, user_on
 
 PASSWORD = "a long browser password"
 
@@ -28,9 +28,7 @@ def server_with_users(request, **roles) -> ModuleServer:
     s = shared_server(request)
     with s.client() as admin:
         for name, role in roles.items():
-            r = admin.post("/api/users", json={"username": name, "password": PASSWORD, "role": role})
-            # 409: made by an earlier module (each name has one role and PASSWORD in every module)
-            assert r.status_code in (201, 409), r.text
+            user_on(admin, name, role, PASSWORD)  # or made by an earlier module, with this role
     return ModuleServer(s)
 
 
