@@ -50,6 +50,23 @@ def test_the_sequence_is_the_route_as_commands_at_the_current_revision(admin, pl
     assert doc["totals"]["distance_m"] == pytest.approx(40.0) and doc["totals"]["turn_deg"] == 180.0
 
 
+def test_the_sequence_is_cut_from_the_plan_s_one_simulation_made_once_per_revision(admin, plan):
+    """The sequence, the path the web app draws and a drive's comparison read one simulation: asking for
+    the sequence makes it (or takes it from the cache), never a second one."""
+    r = admin.post("/api/plans", json={"name": "sequence once", "terrain_id": plan["terrain_id"], "rover": "m2020",
+                                       "settings": {"step": 0.25}})
+    assert r.status_code == 201, r.text
+    pid = r.json()["id"]
+    r = admin.put(f"/api/plans/{pid}/waypoints", json={"waypoints": ROUTE}, headers={"If-Match": f'"{r.json()["revision"]}"'})
+    assert r.status_code == 200, r.text
+    first = admin.get(f"/api/plans/{pid}/sequence")
+    assert first.status_code == 200 and first.headers["x-cache"] == "miss"
+    simulation = admin.get(f"/api/plans/{pid}/simulation")
+    assert simulation.headers["x-cache"] == "hit"  # the one the sequence was cut from
+    again = admin.get(f"/api/plans/{pid}/sequence", params={"format": "nav2"})
+    assert again.headers["x-cache"] == "hit"
+
+
 def test_the_client_and_the_command_line_give_the_same_sequence(server, admin, plan):
     with wits.Client(server.url, server.token) as c:
         seq = c.plan_sequence(plan["id"])

@@ -102,7 +102,7 @@ def build_sequence(result: SimulationResult, rover, waypoints, start_heading_deg
     Parameters
     ----------
     result : SimulationResult
-        :func:`wits.simulate` of these ``waypoints`` with this ``rover`` and, if given, this
+        :func:`wits.simulate` (or an object with its ``samples`` and ``turns``) of these ``waypoints`` with this ``rover`` and, if given, this
         ``start_heading_deg`` (its first turn is checked there).
     rover : str, dict or RoverGeometry
     waypoints : sequence of (x, y)

@@ -17,11 +17,10 @@ from .service import telemetry_of
 
 
 def planned_parts(db, runner, plan, revision: int):
-    """The plan at ``revision`` (a past record), its simulation's sample columns and its command sequence."""
+    """The plan at ``revision`` (a past record), its simulation's sample columns and its command sequence
+    (cut from that same simulation, simulated once per revision)."""
     past = at_revision(db, plan, revision)
-    run = runner.simulation(db, past)
-    sequence = plan_sequence(runner, db, past)
-    return past, run.columns, sequence
+    return past, runner.simulation(db, past).columns, plan_sequence(runner, db, past)
 
 
 def comparison_of(db, runner, plan, drive_id: int) -> tuple[object, Comparison, object]:

@@ -4,7 +4,9 @@ current revision, simulated as :mod:`wits.plans.running` simulates them and cut 
 """
 from __future__ import annotations
 
-from ..commands.build import sequence_for
+from typing import NamedTuple
+
+from ..commands.build import build_sequence
 from ..commands.schema import CommandSequence
 from ..errors import InputError
 from .inputs import inputs_of
@@ -26,5 +28,15 @@ def plan_sequence(runner, db, plan) -> CommandSequence:
     if len(inputs.waypoints) < 2:
         raise InputError(f"plan {plan.id} has {len(inputs.waypoints)} waypoint(s): a command sequence needs a "
                          "route of at least two", field="waypoints")
-    return sequence_for(runner.terrain(db, plan.terrain_id), inputs.rover, inputs.waypoints, inputs.hazards,
-                        plan_id=plan.id, revision=plan.revision, **inputs.engine_kwargs())
+    # Cut from the simulation the plan shows (made once per revision and cached): the sequence, the web
+    # app's path and a drive's comparison all read one simulation, and asking for it costs no new one.
+    run = runner.simulation(db, plan)
+    return build_sequence(_Simulated(run.columns, run.rest["turns"]), inputs.rover, inputs.waypoints,
+                          inputs.settings.start_heading_deg, plan_id=plan.id, revision=plan.revision)
+
+
+class _Simulated(NamedTuple):
+    """What :func:`~wits.commands.build_sequence` reads of a simulation, from a cached run."""
+
+    samples: dict
+    turns: list

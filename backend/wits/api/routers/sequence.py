@@ -23,10 +23,15 @@ def sequence(plan: PlanDep, db: DbSession, runner: Runner,
              ) -> Response:
     """The plan's route at its current revision as rover commands: per leg a turn in place and a straight
     drive, each with its predicted poses, duration and checks. A plan with fewer than two waypoints: 422
-    naming ``waypoints``."""
+    naming ``waypoints``.
+
+    It is cut from the plan's simulation at that revision, the one ``…/simulation`` answers: ``X-Cache:
+    hit`` when that was made before this request asked."""
+    cached = "hit" if runner.simulation_made(plan) else "miss"
     made = plan_sequence(runner, db, plan)
     if format == "json":
-        return Response(made.model_dump_json(), media_type="application/json")
+        return Response(made.model_dump_json(), media_type="application/json", headers={"X-Cache": cached})
     write, media = EXPORTS[format]
     return Response(write(made), media_type=media, headers={
-        "Content-Disposition": f'inline; filename="plan-{plan.id}-r{plan.revision}-{format}.yaml"'})
+        "Content-Disposition": f'inline; filename="plan-{plan.id}-r{plan.revision}-{format}.yaml"',
+        "X-Cache": cached})
