@@ -65,19 +65,28 @@ def test_slip_is_fitted_from_the_drives_and_moves_the_predicted_waypoints(admin,
     for i, x0 in enumerate((8.0, 14.0, 20.0)):
         pid = north_plan(admin, t2["id"], f"slip drive {i}", x0=x0)
         import_drive(admin, pid, telemetry_csv(x0, 5.0, 8.0, slip=0.1, offset_left=0.0), sol=i + 1)
-    fit = admin.get(f"/api/plans/{pid}/slip").json()
+    r = admin.get(f"/api/plans/{pid}/slip")
+    fit = r.json()
     assert fit["fitted"] is True and fit["drives"] == 3 and fit["rover"] == "m2020"
+    assert r.headers["x-cache"] == "miss" and admin.get(f"/api/plans/{pid}/slip").headers["x-cache"] == "hit"
     # every measurement says 10 %, whatever the slope: the curve is flat at 0.1
     assert all(s == pytest.approx(0.1, abs=0.01) for s in fit["curve"]["slip"]), fit["curve"]
     assert fit["model"]["sigma"] < 0.01 and sum(fit["binned"]["count"]) == fit["model"]["samples"]
     # the next plan there: 10 % short at each waypoint, and a wider ellipse the farther it goes
     nxt = north_plan(admin, t2["id"], "slip next", x0=26.0)
-    p = admin.get(f"/api/plans/{nxt}/prediction").json()
+    r = admin.get(f"/api/plans/{nxt}/prediction")
+    assert r.headers["x-cache"] == "hit"  # the same drives, fitted once: any plan there with this rover
+    p = r.json()
     wps = p["waypoints"]
     assert [w["index"] for w in wps] == [0, 1, 2] and p["slip"]["drives"] == 3
     assert wps[1]["shortfall_m"] == pytest.approx(0.4, abs=0.02) and wps[2]["shortfall_m"] == pytest.approx(0.8, abs=0.04)
     assert wps[2]["predicted"]["y"] == pytest.approx(13.0 - 0.8, abs=0.04) and wps[2]["predicted"]["x"] == pytest.approx(26.0)
     assert 0 == wps[0]["ellipse"]["semi_major_m"] < wps[1]["ellipse"]["semi_major_m"] < wps[2]["ellipse"]["semi_major_m"]
+    # one more drive, slipping 30 %: fitted anew, with it
+    import_drive(admin, nxt, telemetry_csv(26.0, 5.0, 8.0, slip=0.3, offset_left=0.0), sol=4)
+    r = admin.get(f"/api/plans/{nxt}/prediction")
+    assert r.headers["x-cache"] == "miss" and r.json()["slip"]["drives"] == 4
+    assert r.json()["waypoints"][2]["shortfall_m"] > wps[2]["shortfall_m"] + 0.1
 
 
 def test_continue_from_here_starts_the_next_plan_at_the_executed_end(admin, terrain, server):

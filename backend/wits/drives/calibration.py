@@ -7,19 +7,27 @@ prediction uses the same slope at the plan's samples, so the two see the same gr
 """
 from __future__ import annotations
 
+import json
+from typing import NamedTuple
+
 import numpy as np
 
 from ..plans.inputs import rover_of
+from ..plans.running import ResultCache
 from ..residuals import Schedule
 from ..rovers import resolve
 from ..slip import (DEFAULT_GROWTH, NO_SLIP, SlipModel, binned, commanded_speed, fit_slip,
                     growth_from_residuals, measured_slip, predict_waypoints, slope_along)
 from ..storage import drives as store
+from ..storage.plans import get_terrain
 from ..telemetry.ipc import from_ipc
 from .comparison import planned_parts
 from .schema import Prediction, SlipCoefficients, SlipFit, WaypointPrediction
 
 MAX_POINTS = 20_000  # measurements the fit keeps per drive (10 Hz over half an hour)
+# Fits made, keyed by everything they are made of (below): a plan's prediction and the slip plot are
+# asked for by everyone on the plan at every revision, and a fit reads every drive's telemetry.
+_FITS = ResultCache(16)
 
 
 def rover_key(plan) -> str:
@@ -50,9 +58,29 @@ def _measurements(terrain, geometry, tel, sequence):
     return slope[keep], slip[keep]
 
 
-def fit_for(db, runner, plan) -> tuple[SlipModel, tuple[float, float], SlipFit]:
+class Calibration(NamedTuple):
+    """A fitted slip model, its error growth (along, cross; m² per m), the :class:`SlipFit` answer, and
+    whether it was made before this request asked."""
+
+    model: SlipModel
+    growth: tuple[float, float]
+    fit: SlipFit
+    cached: bool
+
+
+def fit_for(db, runner, plan) -> Calibration:
     """The slip model of ``plan``'s rover on its terrain, from every drive of every plan there with that
-    rover; its error growth from the drives' final errors once corrected by the model."""
+    rover; its error growth from the drives' final errors once corrected by the model.
+
+    Made once for a set of drives: a new drive (or one gone, or its plan's rover changed) fits anew."""
+    terrain = get_terrain(db, plan.terrain_id)
+    drives = tuple((d.id, d.created_at, rover_key(owner)) for d, owner in store.drives_on_terrain(db, plan.terrain_id))
+    made_of = (terrain.id, terrain.created_at, json.dumps(rover_of(plan), sort_keys=True), drives)
+    cached = _FITS.has(made_of)
+    return Calibration(*_FITS.get_or_make(made_of, lambda: _fit(db, runner, plan)), cached=cached)
+
+
+def _fit(db, runner, plan) -> tuple[SlipModel, tuple[float, float], SlipFit]:
     key = rover_key(plan)
     geometry = resolve(rover_of(plan))
     terrain = runner.terrain(db, plan.terrain_id)
@@ -112,12 +140,13 @@ def _growth(model, used, terrain, geometry):
     return growth_from_residuals(along, cross, dist)
 
 
-def prediction_for(db, runner, plan) -> Prediction:
-    """The plan's waypoints as the slip model expects the rover to reach them (its current revision)."""
-    model, growth, fit = fit_for(db, runner, plan)
+def prediction_for(db, runner, plan) -> tuple[Prediction, bool]:
+    """The plan's waypoints as the slip model expects the rover to reach them (its current revision), and
+    whether the fit was made before."""
+    model, growth, fit, cached = fit_for(db, runner, plan)
     _past, samples, sequence = planned_parts(db, runner, plan, plan.revision)
     geometry = resolve(rover_of(plan))
     terrain = runner.terrain(db, plan.terrain_id)
     points = predict_waypoints(_waypoint_s(sequence), _slopes_of(terrain, geometry, samples), model, growth)
     return Prediction(plan_id=plan.id, revision=plan.revision, slip=fit,
-                      waypoints=[WaypointPrediction(**p) for p in points])
+                      waypoints=[WaypointPrediction(**p) for p in points]), cached

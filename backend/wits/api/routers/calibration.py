@@ -3,7 +3,7 @@ from the drives stored there, the plan's predicted positions with their ellipses
 traverse (every executed drive on a terrain)."""
 from __future__ import annotations
 
-from fastapi import APIRouter
+from fastapi import APIRouter, Response
 
 from ...drives.calibration import fit_for, prediction_for
 from ...drives.continuing import traverse
@@ -15,17 +15,23 @@ router = APIRouter(tags=["calibration"])
 
 
 @router.get("/api/plans/{plan_id:int}/slip")
-def slip_fit(plan: PlanDep, db: DbSession, runner: Runner) -> SlipFit:
+def slip_fit(plan: PlanDep, db: DbSession, runner: Runner, response: Response) -> SlipFit:
     """The slip model of the plan's rover on its terrain, from every drive stored there with that rover:
-    its coefficients and spread, the measurements binned by slope, its curve, the error growth."""
-    return fit_for(db, runner, plan)[2]
+    its coefficients and spread, the measurements binned by slope, its curve, the error growth.
+    ``X-Cache: hit`` when this set of drives was fitted before (a new drive fits anew)."""
+    calibration = fit_for(db, runner, plan)
+    response.headers["X-Cache"] = "hit" if calibration.cached else "miss"
+    return calibration.fit
 
 
 @router.get("/api/plans/{plan_id:int}/prediction")
-def prediction(plan: PlanDep, db: DbSession, runner: Runner) -> Prediction:
+def prediction(plan: PlanDep, db: DbSession, runner: Runner, response: Response) -> Prediction:
     """Where the rover is expected at each waypoint (its current revision) once it slips as fitted: the
-    along-track shortfall, the position and a 95 % ellipse growing with the distance driven."""
-    return prediction_for(db, runner, plan)
+    along-track shortfall, the position and a 95 % ellipse growing with the distance driven. ``X-Cache``
+    as for ``…/slip``, of its fit."""
+    made, cached = prediction_for(db, runner, plan)
+    response.headers["X-Cache"] = "hit" if cached else "miss"
+    return made
 
 
 @router.get("/api/terrains/{terrain_id:int}/traverse")
