@@ -210,10 +210,10 @@ def upload_ready(client: httpx.Client, name: str, files: dict, timeout: float = 
     return terrain
 
 
-def shared_plan_fixtures(terrain_name: str, seed: int):
+def shared_plan_fixtures(terrain_name: str, seed: int, cell_size: float = 0.1):
     """The fixtures of a module that works on plans on both shared servers: ``server`` (SQLite, then
     PostgreSQL), ``admin`` (an httpx client) and ``terrain`` (a 40 m synthetic terrain of the module's
-    own name). Use as ``server, admin, terrain = shared_plan_fixtures("mine.terrain", 5)``."""
+    own name, ``cell_size`` metres). Use as ``server, admin, terrain = shared_plan_fixtures("mine.terrain", 5)``."""
     import pytest
 
     @pytest.fixture(scope="module", params=["sqlite", "postgresql"])
@@ -228,7 +228,7 @@ def shared_plan_fixtures(terrain_name: str, seed: int):
     @pytest.fixture(scope="module")
     def terrain(admin):
         return admin.post("/api/terrains/synthetic", json={"name": terrain_name, "seed": seed, "size_m": 40,
-                                                           "cell_size": 0.1}).json()
+                                                           "cell_size": cell_size}).json()
 
     return server, admin, terrain
 

@@ -10,22 +10,14 @@ import pytest
 from websockets.sync.client import connect
 
 from bag_writer import joint_state, odometry, quaternion, write_bag
-from server import shared_server, user_on
+from server import shared_plan_fixtures, user_on
 from wits.plans.columnar import from_arrow
 from wits.telemetry import from_columns, to_csv, to_jsonl
 
 ARROW = "application/vnd.apache.arrow.stream"
 
 
-@pytest.fixture(scope="module", params=["sqlite", "postgresql"])
-def server(request):
-    return shared_server(request)
-
-
-@pytest.fixture(scope="module")
-def admin(server):
-    with server.client() as c:
-        yield c
+server, admin, terrain = shared_plan_fixtures("drives.terrain", 3, cell_size=0.2)
 
 
 @pytest.fixture(scope="module")
@@ -39,12 +31,6 @@ def users(server, admin):
     user_on(admin, "drives-member", "viewer", "a long password")
     out["member"] = admin.post("/api/users/drives-member/tokens", json={"name": "t"}).json()["token"]
     return out
-
-
-@pytest.fixture(scope="module")
-def terrain(admin):
-    return admin.post("/api/terrains/synthetic", json={"name": "drives.terrain", "seed": 3, "size_m": 40,
-                                                       "cell_size": 0.2}).json()
 
 
 @pytest.fixture
