@@ -12,13 +12,12 @@ drive in its middle, opened at 1280 × 720.
   chunk had arrived; and a ring marks the rover, a few pixels at this framing.
 """
 import re
-import time
 
 import numpy as np
 import pytest
 from playwright.sync_api import expect
 
-from ui import open_plan, screenshot, server_with_users
+from ui import open_plan, screenshot, server_with_users, upload_utm_terrain
 
 CELL, K = 2.0, 4                 # DEM cell (m); ortho pixels per DEM cell a side: 0.5 m
 COLS, ROWS = 512, 1024           # 1024 m east-west, 2048 m north-south
@@ -38,36 +37,14 @@ def server(request):
 @pytest.fixture(scope="module")
 def plan(server, tmp_path_factory):
     """A gently rolling DEM and a textured ortho uploaded through the API and prepared; the plan on it."""
-    import rasterio
-    from rasterio.transform import Affine
-
-    folder = tmp_path_factory.mktemp("mission-scale")
     yy, xx = np.mgrid[0:ROWS, 0:COLS].astype(np.float32)
     z = 20 + 3 * np.sin(xx / 40) * np.cos(yy / 55)
-    dem = folder / "wide_dem.tif"
-    with rasterio.open(dem, "w", driver="GTiff", width=COLS, height=ROWS, count=1, dtype="float32",
-                       crs="EPSG:32611", transform=Affine(CELL, 0, X0, 0, -CELL, Y1), nodata=-9999) as out:
-        out.write(z, 1)
     # Grey squares of 16 m between 90 and 170, never black, and the fine grain of a surface.
-    n, m = ROWS * K, COLS * K
-    r, c = np.mgrid[0:n, 0:m]
+    r, c = np.mgrid[0:ROWS * K, 0:COLS * K]
     ortho = (90 + 80 * (((r // 32) + (c // 32)) % 2) + (r * 7 + c * 13) % 11).astype(np.uint8)
-    image = folder / "wide_ortho.tif"
-    with rasterio.open(image, "w", driver="GTiff", width=m, height=n, count=1, dtype="uint8", crs="EPSG:32611",
-                       transform=Affine(CELL / K, 0, X0, 0, -CELL / K, Y1), compress="deflate", tiled=True) as out:
-        out.write(ortho, 1)
-    with server.client() as c, open(dem, "rb") as d, open(image, "rb") as o:
-        r = c.post("/api/terrains", data={"name": "Wide field"},
-                   files={"dem": ("wide_dem.tif", d, "image/tiff"), "ortho": ("wide_ortho.tif", o, "image/tiff")})
-        assert r.status_code == 201, r.text
-        record = r.json()
-        deadline = time.monotonic() + 240
-        while record["status"] == "preparing":
-            assert time.monotonic() < deadline, "the upload was not prepared within 240 s"
-            time.sleep(0.5)
-            record = c.get(f"/api/terrains/{record['id']}").json()
-        assert record["status"] == "ready", record
-        assert record["tiles"]["formats"]["ortho"] == "jpg"
+    record = upload_utm_terrain(server, tmp_path_factory.mktemp("mission-scale"), "Wide field", z, ortho, CELL, (X0, Y1))
+    assert record["tiles"]["formats"]["ortho"] == "jpg"
+    with server.client() as c:
         p = c.post("/api/plans", json={"name": PLAN, "terrain_id": record["id"], "rover": "m2020"}).json()
         r = c.put(f"/api/plans/{p['id']}/waypoints",
                   json={"waypoints": [{"x": x, "y": y} for x, y in ROUTE], "revision": p["revision"]})

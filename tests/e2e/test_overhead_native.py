@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from playwright.sync_api import expect
 
-from ui import open_plan, screenshot, server_with_users
+from ui import open_plan, screenshot, server_with_users, upload_utm_terrain
 
 CELL = 0.4             # DEM cell size (m)
 CELLS = 1024           # DEM cells a side: 409.6 m
@@ -35,37 +35,15 @@ def server(request, tmp_path_factory):
 @pytest.fixture(scope="module")
 def terrain(server, tmp_path_factory):
     """Uploaded through the API: a flat plain with a rock of 3 × 3 cells, and its ortho, prepared."""
-    import rasterio
-    from rasterio.transform import Affine
-
-    folder = tmp_path_factory.mktemp("native-files")
     z = np.full((CELLS, CELLS), BASE, np.float32)
     z[ROW - 1:ROW + 2, COL - 1:COL + 2] = ROCK
-    dem = folder / "rock_dem.tif"
-    with rasterio.open(dem, "w", driver="GTiff", width=CELLS, height=CELLS, count=1, dtype="float32",
-                       crs="EPSG:32611", transform=Affine(CELL, 0, X0, 0, -CELL, Y1), nodata=-9999) as out:
-        out.write(z, 1)
     # A dark plain with a faint gradient (so it is an image, not a constant), the square on the rock.
-    n = CELLS * K
-    steps = (np.arange(n) // 512).astype(np.uint8)
+    steps = (np.arange(CELLS * K) // 512).astype(np.uint8)
     ortho = steps[:, None] + steps[None, :] + np.uint8(DARK)
     ortho[ROW * K:(ROW + 1) * K, COL * K:(COL + 1) * K] = BRIGHT
-    image = folder / "rock_ortho.tif"
-    with rasterio.open(image, "w", driver="GTiff", width=n, height=n, count=1, dtype="uint8", crs="EPSG:32611",
-                       transform=Affine(CELL / K, 0, X0, 0, -CELL / K, Y1), compress="deflate", tiled=True) as out:
-        out.write(ortho, 1)
-    with server.client() as c, open(dem, "rb") as d, open(image, "rb") as o:
-        r = c.post("/api/terrains", data={"name": "Rock field"},
-                   files={"dem": ("rock_dem.tif", d, "image/tiff"), "ortho": ("rock_ortho.tif", o, "image/tiff")})
-        assert r.status_code == 201, r.text
-        record = r.json()
-        deadline = time.monotonic() + 240
-        while record["status"] == "preparing":
-            assert time.monotonic() < deadline, "the upload was not prepared within 240 s"
-            time.sleep(0.5)
-            record = c.get(f"/api/terrains/{record['id']}").json()
-        assert record["status"] == "ready", record
-        assert "ortho" in record["tiles"]["layers"]
+    record = upload_utm_terrain(server, tmp_path_factory.mktemp("native-files"), "Rock field", z, ortho, CELL, (X0, Y1))
+    assert "ortho" in record["tiles"]["layers"]
+    with server.client() as c:
         r = c.post("/api/plans", json={"name": "Rock drive", "terrain_id": record["id"], "rover": "m2020"})
         assert r.status_code == 201, r.text
     return record

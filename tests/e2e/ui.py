@@ -3,7 +3,7 @@ from pathlib import Path
 
 from playwright.sync_api import expect
 
-from server import Server, shared_server, user_on
+from server import Server, shared_server, upload_ready, user_on
 
 PASSWORD = "a long browser password"
 
@@ -178,3 +178,26 @@ def scene_image(page):
       return [c.width, c.height, btoa(text)];
     }""")
     return np.frombuffer(base64.b64decode(data), dtype=np.uint8).astype(np.int16).reshape(height, width, 4)
+
+
+def upload_utm_terrain(server: Server, folder: Path, name: str, dem, ortho, cell: float, corner) -> dict:
+    """Upload a DEM (float32 rows of ``cell`` m) and its finer single-band ortho (uint8, as many pixels
+    per cell as it is larger) as GeoTIFFs in UTM 11N with their north-west corner at ``corner`` (x, y),
+    and wait until the terrain is prepared."""
+    import rasterio
+    from rasterio.transform import Affine
+
+    x0, y1 = corner
+    fine = cell * dem.shape[1] / ortho.shape[1]
+    stem = name.lower().replace(" ", "_")
+    files = {"dem": folder / f"{stem}_dem.tif", "ortho": folder / f"{stem}_ortho.tif"}
+    with rasterio.open(files["dem"], "w", driver="GTiff", width=dem.shape[1], height=dem.shape[0], count=1,
+                       dtype="float32", crs="EPSG:32611", transform=Affine(cell, 0, x0, 0, -cell, y1),
+                       nodata=-9999) as out:
+        out.write(dem.astype("float32"), 1)
+    with rasterio.open(files["ortho"], "w", driver="GTiff", width=ortho.shape[1], height=ortho.shape[0], count=1,
+                       dtype="uint8", crs="EPSG:32611", transform=Affine(fine, 0, x0, 0, -fine, y1),
+                       compress="deflate", tiled=True) as out:
+        out.write(ortho, 1)
+    with server.client() as c:
+        return upload_ready(c, name, files, timeout=240)
