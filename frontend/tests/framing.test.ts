@@ -30,6 +30,9 @@ describe("framing", () => {
     expect(farEdge).toBeGreaterThanOrEqual(0.96); // the far edge at (or above) the top of the frame
     expect(target.y).toBeLessThan(0); // looking a little further south
     for (const [x, y] of [[-90, -85], [85, -85]]) expect(ndc(c, x, y, 0).y).toBeGreaterThanOrEqual(-0.93); // the start in view
+    // ...and no empty band below the terrain: close enough that its near edge is at the bottom of the
+    // frame (it was at -0.30, a third of the view black below it).
+    expect(ndc(c, 0, -100, 0).y).toBeLessThan(-0.9);
   });
   it("frames a short route with its surroundings (at least 24 m a side)", () => {
     expect(grown({ x0: 0, y0: 0, x1: 2, y1: 1 })).toEqual({ x0: -11, y0: -11.5, x1: 13, y1: 12.5 });

@@ -84,14 +84,16 @@ export function framing(camera: THREE.PerspectiveCamera, size: number, relief: n
  * top of the frame and background above it (a band of sky at 2560 × 1440 on the 200 m plan). Looking a
  * little further south lifts everything in the frame: the far edge to the top, the route's box with it,
  * which may then reach under the corner buttons (no higher than the far edge), never out of the frame.
- * ``target`` is moved with the look.
+ * Lifted so, the route leaves an empty band at the bottom (black below the terrain's near edge): the
+ * camera then comes as close as the lifted route still fits, so the ground fills the frame. ``target``
+ * is moved with the look.
  */
 function noSky(camera: THREE.PerspectiveCamera, dir: THREE.Vector3, distance: number, size: number, relief: number,
   target: THREE.Vector3, points: THREE.Vector3[]): void {
   const edge = [-size / 2, 0, size / 2].map((x) => new THREE.Vector3(x, size / 2, relief));
-  const look = (shift: number) => {
+  const look = (d: number, shift: number) => {
     const at = target.clone().setY(target.y - shift);
-    camera.position.copy(dir).multiplyScalar(distance).add(at);
+    camera.position.copy(dir).multiplyScalar(d).add(at);
     camera.lookAt(at);
     camera.updateMatrixWorld();
   };
@@ -100,17 +102,29 @@ function noSky(camera: THREE.PerspectiveCamera, dir: THREE.Vector3, distance: nu
     const q = p.clone().project(camera);
     return Math.abs(q.z) < 1 && Math.abs(q.x) <= NDC_X && q.y <= SKY_TOP && q.y >= NDC_BOTTOM;
   });
-  look(0);
-  if (skyless()) return;
-  let lo = 0, hi = size; // the smallest southward shift that lifts the far edge to the top
+  /** The smallest southward shift that lifts the far edge to the top at distance ``d``. */
+  const shiftAt = (d: number) => {
+    look(d, 0);
+    if (skyless()) return 0;
+    let lo = 0, hi = size;
+    for (let i = 0; i < 40; i++) {
+      const mid = (lo + hi) / 2;
+      look(d, mid);
+      if (skyless()) hi = mid; else lo = mid;
+    }
+    return hi;
+  };
+  const fitsAt = (d: number) => { const shift = shiftAt(d); look(d, shift); return skyless() && routeFits() ? shift : null; };
+  if (shiftAt(distance) === 0) { look(distance, 0); return; }
+  if (fitsAt(distance) === null) { look(distance, 0); return; } // the route before the sky
+  let near = distance * 0.2, far = distance;
   for (let i = 0; i < 40; i++) {
-    const mid = (lo + hi) / 2;
-    look(mid);
-    if (skyless()) hi = mid; else lo = mid;
+    const mid = (near + far) / 2;
+    if (fitsAt(mid) !== null) far = mid; else near = mid;
   }
-  look(hi);
-  if (skyless() && routeFits()) target.y -= hi;
-  else look(0);
+  const shift = fitsAt(far)!;
+  look(far, shift);
+  target.y -= shift;
 }
 
 /** The path ribbon's width: the rover's swath (its outer wheel edges), or 2 m before its geometry. */
