@@ -579,7 +579,8 @@ export interface paths {
         /**
          * Prediction
          * @description Where the rover is expected at each waypoint (its current revision) once it slips as fitted: the
-         *     along-track shortfall, the position and a 95 % ellipse growing with the distance driven.
+         *     along-track shortfall, the position and a 95 % ellipse growing with the distance driven. ``X-Cache``
+         *     as for ``…/slip``, of its fit.
          */
         get: operations["prediction_api_plans__plan_id__prediction_get"];
         put?: never;
@@ -684,6 +685,9 @@ export interface paths {
          * @description The plan's route at its current revision as rover commands: per leg a turn in place and a straight
          *     drive, each with its predicted poses, duration and checks. A plan with fewer than two waypoints: 422
          *     naming ``waypoints``.
+         *
+         *     It is cut from the plan's simulation at that revision, the one ``…/simulation`` answers: ``X-Cache:
+         *     hit`` when that was made before this request asked.
          */
         get: operations["sequence_api_plans__plan_id__sequence_get"];
         put?: never;
@@ -728,6 +732,7 @@ export interface paths {
          * Slip Fit
          * @description The slip model of the plan's rover on its terrain, from every drive stored there with that rover:
          *     its coefficients and spread, the measurements binned by slope, its curve, the error growth.
+         *     ``X-Cache: hit`` when this set of drives was fitted before (a new drive fits anew).
          */
         get: operations["slip_fit_api_plans__plan_id__slip_get"];
         put?: never;
