@@ -172,7 +172,7 @@ def test_a_plans_new_simulation_is_made_before_the_web_app_asks(admin, terrain, 
     """After a change, the server makes the simulation of a plan that a web-app socket (?presence=1)
     follows, since all of them ask for it at once; one followed only by a plain event stream (a
     script's) or by nobody is made on its first read."""
-    import time
+    import json
 
     from websockets.sync.client import connect
 
@@ -185,7 +185,11 @@ def test_a_plans_new_simulation_is_made_before_the_web_app_asks(admin, terrain, 
         for pid in (app_plan, stream_plan, alone):
             admin.post(f"/api/plans/{pid}/hazards", json={"x": 25, "y": 12, "radius": 1}).raise_for_status()
         stream_ws.recv(timeout=10)  # the change, as followers hear of it
-        time.sleep(1.0)  # it is made in the background (or being made: then the read waits for it)
+        revision = admin.get(f"/api/plans/{app_plan}").json()["revision"]
+        # made in the background for the web-app socket, which is told so (the plain stream is not)
+        while not ((m := json.loads(app_ws.recv(timeout=30))).get("type") == "simulation_ready"
+                   and m["revision"] == revision):
+            pass
         first = {pid: admin.get(f"/api/plans/{pid}/simulation", headers=arrow) for pid in (app_plan, stream_plan, alone)}
     assert [first[p].headers["x-cache"] for p in (app_plan, stream_plan, alone)] == ["hit", "miss", "miss"]
     assert admin.get(f"/api/plans/{alone}/simulation", headers=arrow).headers["x-cache"] == "hit"

@@ -2,13 +2,12 @@
 their role, their pointer, what they select and drag, on SQLite and across two server processes on one
 PostgreSQL. Never stored, and never sent to a socket that did not ask for it."""
 import json
-import time
 
 import pytest
 from websockets.sync.client import connect
 
 from server import server_pair, user_on
-from wits.api.presence import PresenceAll, PresenceChanged, PresenceLeft
+from wits.api.presence import JobChanged, PresenceAll, PresenceChanged, PresenceLeft, SimulationReady
 
 
 @pytest.fixture(scope="module", params=["sqlite", "postgresql: two processes"])
@@ -39,7 +38,8 @@ def socket(server, plan_id, token, query="?presence=1"):
     return connect(url, additional_headers={"Authorization": f"Bearer {token}"}, open_timeout=10)
 
 
-MODELS = {"presence_all": PresenceAll, "presence": PresenceChanged, "presence_left": PresenceLeft}
+MODELS = {"presence_all": PresenceAll, "presence": PresenceChanged, "presence_left": PresenceLeft,
+          "job": JobChanged, "simulation_ready": SimulationReady}
 
 
 def next_message(ws, match, timeout=10.0):
@@ -121,7 +121,8 @@ def test_a_web_app_socket_on_another_process_gets_the_new_simulation_made_there(
         next_message(ws, lambda m: m.get("type") == "presence_all")
         admin.post(f"/api/plans/{plan_id}/hazards", json={"x": 30, "y": 40, "radius": 1}).raise_for_status()
         event = next_message(ws, lambda m: m.get("kind") == "hazard_added")
-        time.sleep(1.0)  # made in the background (or being made: the read then waits for it)
+        # made in the background on the follower's process, which tells its socket so
+        next_message(ws, lambda m: m.get("type") == "simulation_ready" and m["revision"] == event["revision"], timeout=60)
         with follower.client() as reader:
             r = reader.get(f"/api/plans/{plan_id}/simulation")
     assert r.headers["x-cache"] == "hit" and r.json()["revision"] == event["revision"]

@@ -100,7 +100,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     app.state.images = ImageCache()
     app.state.wakeups = wakeups
     app.state.accounts = Accounts()  # the open sockets of each user, checked again when the account changes
-    warmer = Warmer(sessions, app.state.runner, GZIP_MIN_BYTES)
+    warmer = Warmer(sessions, app.state.runner, GZIP_MIN_BYTES, on_ready=app.state.presence.simulation_ready)
     warm = warming_enabled()
 
     def plan_changed(plan_id: int) -> None:

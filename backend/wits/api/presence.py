@@ -100,7 +100,16 @@ class JobChanged(BaseModel):
     job: dict
 
 
-MESSAGES = (PresenceIn, PresenceAll, PresenceChanged, PresenceLeft, JobChanged)  # documented as schema components
+class SimulationReady(BaseModel):
+    """The plan's simulation at ``revision`` is made on this process (api/warming.py): a read of it is
+    now sent from the cache. Sent after a change to the presence sockets that follow the plan here."""
+
+    type: Literal["simulation_ready"]
+    revision: int
+
+
+MESSAGES = (PresenceIn, PresenceAll, PresenceChanged, PresenceLeft, JobChanged,
+            SimulationReady)  # documented as schema components
 
 
 def parse(text: str) -> dict | None:
@@ -141,6 +150,17 @@ class Presence:
             self._loop.call_soon_threadsafe(self._send_job, plan_id, job)
         if self._publish:
             self._publish(json.dumps({"plan_id": plan_id, "job": job, "from": PROCESS}))
+
+    def simulation_ready(self, plan_id: int, revision: int) -> None:
+        """The plan's simulation at ``revision`` is cached here (from the warming thread): tell the plan's
+        sockets on this process (each process makes its own)."""
+        if self._loop is not None:
+            self._loop.call_soon_threadsafe(self._send_locked, plan_id,
+                                            {"type": "simulation_ready", "revision": revision})
+
+    def _send_locked(self, plan_id: int, message: dict) -> None:
+        with self._lock:
+            self._send(plan_id, message)
 
     def _send_job(self, plan_id: int, job: dict) -> None:
         with self._lock:

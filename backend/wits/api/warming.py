@@ -7,6 +7,7 @@ follows, one background thread makes it: the :class:`~wits.plans.running.PlanRun
 the reads that follow are sent from the cache. Scripts' plain event streams do not count: they may
 never read it, and making it for them would only spend CPU. Changes that come faster than it works
 are coalesced: the thread reads the plan when it gets to it, so it makes the newest revision once.
+Once made, ``on_ready(plan_id, revision)`` tells the plan's sockets here (``simulation_ready``).
 """
 from __future__ import annotations
 
@@ -31,8 +32,9 @@ def warming_enabled() -> bool:
 class Warmer:
     """``submit(plan_id)`` after a plan changed; ``stop()`` at shutdown."""
 
-    def __init__(self, sessions, runner: PlanRunner, compress_from: int):
+    def __init__(self, sessions, runner: PlanRunner, compress_from: int, on_ready=lambda plan_id, revision: None):
         self.sessions, self.runner, self.compress_from = sessions, runner, compress_from  # bytes
+        self.on_ready = on_ready
         self._pending: dict[int, None] = {}  # insertion-ordered: the oldest change first
         self._cond = threading.Condition()
         self._stopping = False
@@ -79,3 +81,4 @@ class Warmer:
             run = self.runner.simulation(db, plan)
         if len(run.form("arrow")) >= self.compress_from:  # smaller answers go out as they are
             compressed(run, "arrow", "zstd")
+        self.on_ready(plan_id, plan.revision)

@@ -7,8 +7,9 @@ export type PlanEvent = Schemas["PlanEvent"];
 
 /** What the socket says of the plan's presence: everyone on it, one of them changed, one left. */
 export type PresenceMessage = Schemas["PresenceAll"] | Schemas["PresenceChanged"] | Schemas["PresenceLeft"];
-/** The socket's messages with a ``type`` (events have none): presence, or a job of the plan that moved. */
-export type TypedMessage = PresenceMessage | Schemas["JobChanged"];
+/** The socket's messages with a ``type`` (events have none): presence, a job of the plan that moved, or
+ * the plan's new simulation made on the server (a read of it is now answered from its cache). */
+export type TypedMessage = PresenceMessage | Schemas["JobChanged"] | Schemas["SimulationReady"];
 
 export interface PlanStream {
   /** Send this user's presence (pointer, selection, drag); dropped while the socket is reconnecting. */

@@ -3037,6 +3037,20 @@ export interface components {
             violations: components["schemas"]["Violation"][];
         };
         /**
+         * SimulationReady
+         * @description The plan's simulation at ``revision`` is made on this process (api/warming.py): a read of it is
+         *     now sent from the cache. Sent after a change to the presence sockets that follow the plan here.
+         */
+        SimulationReady: {
+            /** Revision */
+            revision: number;
+            /**
+             * Type
+             * @constant
+             */
+            type: "simulation_ready";
+        };
+        /**
          * SimulationSamples
          * @description One column per quantity, one value per path sample (docs/design.md §7 ``result.samples``).
          */

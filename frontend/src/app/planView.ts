@@ -76,7 +76,8 @@ export async function mountPlanView(root: HTMLElement, app: AppContext, planId: 
   const stream = subscribePlan(planId, state.event_id || null, (event) => void applyEvent(ctx, event),
     (message) => {
       if (message.type === "job") ctx.jobs.apply(message.job as JobOut); // a job of this plan moved
-      else ctx.presence.apply(message);
+      // simulation_ready: nothing to do, the app asked for it on the change (that read waits for it)
+      else if (message.type !== "simulation_ready") ctx.presence.apply(message);
     }, () => ctx.presence.attach(stream.send),
     // The session ended meanwhile (logged out elsewhere, password changed, account disabled): the login page.
     (code) => { if (code === 4401) store.set({ session: null }); });

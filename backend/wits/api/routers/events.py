@@ -35,7 +35,9 @@ async def plan_events(websocket: WebSocket, plan_id: int, live: Live,
     ``?presence=1`` also joins the plan's presence (api/presence.py): the socket first gets
     ``{"type": "presence_all", "you", "members"}``, then ``{"type": "presence", "member"}`` and
     ``{"type": "presence_left", "id"}`` as people come, point, select, drag and go; it sends
-    ``{"type": "presence", "pointer", "selected", "dragging"}`` of its own. Events have no ``type``.
+    ``{"type": "presence", "pointer", "selected", "dragging"}`` of its own. After a change, once the
+    server has made the plan's new simulation ahead of the reads, ``{"type": "simulation_ready",
+    "revision"}``. Events have no ``type``.
     """
     protocol = SUBPROTOCOL if SUBPROTOCOL in (websocket.scope.get("subprotocols") or []) else None
     changes = live.accounts.changes  # before the check: an account changed after it is checked again
