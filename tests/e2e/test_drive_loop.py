@@ -2,7 +2,6 @@
 sends it, watches the drive job until done, sees the executed track on the overhead view, the ghost rover
 in 3D, the residual summary and plots, then Continues from here onto a new plan that starts at the drive's
 end. And a drive that ended left of its plan is drawn left of the path (pixels of the overhead canvas)."""
-import base64
 import re
 
 import numpy as np
@@ -28,26 +27,12 @@ def drives_of(server, plan_id):
 
 def overhead_image(page):
     """The overhead view's canvas (OpenLayers composes every layer into it) as (rows, cols, 4) RGBA."""
-    width, height, data = page.evaluate("""() => {
-      const c = document.querySelector('[data-testid=overhead-view] canvas');
-      const bytes = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
-      let text = '';
-      for (let i = 0; i < bytes.length; i += 0x8000) text += String.fromCharCode.apply(null, bytes.subarray(i, i + 0x8000));
-      return [c.width, c.height, btoa(text)];
-    }""")
-    return np.frombuffer(base64.b64decode(data), dtype=np.uint8).astype(np.int16).reshape(height, width, 4)
+    return ui.canvas_image(page, "overhead-view")
 
 
 def map_still(page, frames=10):
     """Until the overhead view has drawn no new frame (``data-frames``) for ``frames`` animation frames."""
-    page.wait_for_function("""(quiet) => {
-      const view = document.querySelector('[data-testid=overhead-view]');
-      const seen = window.__witsMapStill || (window.__witsMapStill = {frames: null, still: 0});
-      if (view.dataset.frames === seen.frames) seen.still++; else { seen.frames = view.dataset.frames; seen.still = 0; }
-      if (seen.still < quiet) return false;
-      delete window.__witsMapStill;
-      return true;
-    }""", arg=frames, polling="raf", timeout=30_000)
+    ui.view_still(page, "overhead-view", frames)
 
 
 def zoom_on_drive(page, steps):

@@ -103,14 +103,21 @@ def scene_still(page, frames: int = 10, timeout: float = 30_000) -> None:
     """Until the 3D view has drawn no new frame for ``frames`` animation frames in a row (it draws on
     demand: a frame for each change, e.g. a tile, the rover moved, the layout resized), within ``timeout``
     ms. For reading its pixels once it is still, instead of waiting a fixed time after it is ready."""
-    page.wait_for_function("""(quiet) => {
-      const view = document.querySelector('[data-testid=scene-3d]');
-      const seen = window.__witsStill || (window.__witsStill = {frames: null, still: 0});
+    view_still(page, "scene-3d", frames, timeout)
+
+
+def view_still(page, test_id: str, frames: int = 10, timeout: float = 30_000) -> None:
+    """Until the view ``test_id`` (the 3D view, the overhead view: each counts its frames in
+    ``data-frames``) has drawn no new frame for ``frames`` animation frames in a row, within ``timeout`` ms."""
+    page.wait_for_function("""([id, quiet]) => {
+      const view = document.querySelector(`[data-testid=${id}]`);
+      const all = window.__witsStill || (window.__witsStill = {});
+      const seen = all[id] || (all[id] = {frames: null, still: 0});
       if (view.dataset.frames === seen.frames) seen.still++; else { seen.frames = view.dataset.frames; seen.still = 0; }
       if (seen.still < quiet) return false;
-      delete window.__witsStill;
+      delete all[id];
       return true;
-    }""", arg=frames, polling="raf", timeout=timeout)
+    }""", arg=[test_id, frames], polling="raf", timeout=timeout)
 
 
 def box_still(locator, frames: int = 10, timeout: float = 30_000) -> dict:
@@ -162,21 +169,27 @@ def assert_fits(page, where):
 
 def scene_image(page):
     """The 3D view's canvas as an (rows, cols, 4) array of RGBA values (the renderer keeps its drawing
-    buffer for this). The bytes come over as one base64 string: as a JSON array of numbers (millions at
-    2560 x 1440) each read took seconds."""
+    buffer for this)."""
+    return canvas_image(page, "scene-3d")
+
+
+def canvas_image(page, test_id: str):
+    """The canvas of the view ``test_id`` (WebGL or 2D: OpenLayers composes every layer of the overhead
+    view into one) as an (rows, cols, 4) array of RGBA values. The bytes come over as one base64 string:
+    as a JSON array of numbers (millions at 2560 x 1440) each read took seconds."""
     import base64
 
     import numpy as np
 
-    width, height, data = page.evaluate("""() => {
-      const gl = document.querySelector('[data-testid=scene-3d] canvas');
-      const c = document.createElement('canvas'); c.width = gl.width; c.height = gl.height;
-      const ctx = c.getContext('2d'); ctx.drawImage(gl, 0, 0);
+    width, height, data = page.evaluate("""(id) => {
+      const shown = document.querySelector(`[data-testid=${id}] canvas`);
+      const c = document.createElement('canvas'); c.width = shown.width; c.height = shown.height;
+      const ctx = c.getContext('2d'); ctx.drawImage(shown, 0, 0);
       const bytes = ctx.getImageData(0, 0, c.width, c.height).data;
       let text = '';
       for (let i = 0; i < bytes.length; i += 0x8000) text += String.fromCharCode.apply(null, bytes.subarray(i, i + 0x8000));
       return [c.width, c.height, btoa(text)];
-    }""")
+    }""", test_id)
     return np.frombuffer(base64.b64decode(data), dtype=np.uint8).astype(np.int16).reshape(height, width, 4)
 
 
