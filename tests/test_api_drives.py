@@ -114,6 +114,11 @@ def test_a_stored_drive_is_told_live_on_the_plan_and_a_deletion_too(server, admi
         event = json.loads(ws.recv(timeout=10))
         assert (event["kind"], event["payload"]["drive_id"]) == ("drive_deleted", r.json()["id"])
     assert admin.get(f"/api/plans/{pid}").json()["revision"] == plan["revision"]  # no edit: the revision stays
+    # ...and the plan as it was at that revision was last changed by the change that made it, not by a drive
+    made = [h for h in admin.get(f"/api/plans/{pid}/history").json()
+            if h["revision"] == plan["revision"] and not h["kind"].startswith("drive_")]
+    past = admin.get(f"/api/plans/{pid}/revisions/{plan['revision']}").json()["plan"]
+    assert past["updated_at"] == made[0]["created_at"], (past["updated_at"], made)
     assert admin.get(f"/api/plans/{pid}/drives/{r.json()['id']}").status_code == 404
     kept = admin.post(f"/api/plans/{pid}/drives", files={"file": ("e.csv", to_csv(from_columns(columns())))})
     history = admin.get(f"/api/plans/{pid}/history").json()

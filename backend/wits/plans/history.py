@@ -109,7 +109,7 @@ def at_revision(db, plan, revision: int):
                            settings_version=1, waypoints_version=1, updated_at=plan.created_at)
     hazards: dict[int, dict] = {}
     for e in store.events_up_to(db, plan.id, revision):
-        if e.kind == store.STATUS_EVENT:  # no change of the plan's content (nor of when it was changed)
+        if e.kind in store.NO_REVISION_EVENTS:  # a status, a drive: no change of the plan's content (nor of when)
             continue
         p, r = e.payload, e.revision
         past.updated_at = e.created_at
