@@ -168,3 +168,20 @@ describe("plots of columns the telemetry lacks", () => {
     expect(absentPlots(c)).toEqual(["Attitude residual", "Linkage residual"]);
   });
 });
+
+describe("loading the drives of a plan", () => {
+  it("asks for the slip model, the prediction and the traverse of a plan that has no drive yet", async () => {
+    const { Store } = await import("../src/state/store");
+    const { DriveLoader } = await import("../src/state/drivesLoad");
+    const { EMPTY_DRIVES } = await import("../src/state/drives");
+    const store = new Store();
+    const asked: string[] = [];
+    const answers: Record<string, unknown> = { drives: [], slip: null, traverse: [], prediction: null };
+    const api = new Proxy({}, { get: (_t, name) => () => { asked.push(String(name)); return Promise.resolve(answers[String(name)]); } });
+    store.set({ view: { plan: { id: 1 }, terrain: { id: 2 }, revision: 4, drives: { ...EMPTY_DRIVES } } as never });
+    const stop = new DriveLoader(api as never, store).start();
+    await new Promise((r) => setTimeout(r, 0));
+    expect(asked.sort()).toEqual(["drives", "prediction", "slip", "traverse"]); // each once
+    stop();
+  });
+});

@@ -8,7 +8,8 @@ import { type DriveSlice, EMPTY_DRIVES, selectionOf } from "./drives";
 import type { Store } from "./store";
 
 export class DriveLoader {
-  private listKey = "";
+  private listKey: string | null = null; // not "": that is the key of an empty list, which loads too
+  private listed = false; // the list arrived: before it, nothing is known to load
   private revision = -1;
   private stopped = false;
   private unsubscribe: () => void = () => {};
@@ -23,6 +24,7 @@ export class DriveLoader {
     void this.api.drives(planId).then((list) => {
       const now = this.store.get().view;
       if (this.stopped || now?.plan.id !== planId) return;
+      this.listed = true;
       this.store.view({ drives: { ...EMPTY_DRIVES, ...now.drives, list } });
     }).catch(() => {});
     this.unsubscribe = this.store.subscribe(() => this.follow());
@@ -45,7 +47,7 @@ export class DriveLoader {
 
   private follow(): void {
     const view = this.store.get().view, d = view?.drives;
-    if (!view || !d || this.stopped) return;
+    if (!view || !d || this.stopped || !this.listed) return;
     const selected = selectionOf(d.list, d.selected, d.chosen);
     if (selected !== d.selected) { this.patch({ selected, detail: null, comparison: null }); return; }
     if (selected !== null && !d.detail && !this.loading.has(selected) && !this.failed.has(selected)) this.loadDrive(view.plan.id, selected);
