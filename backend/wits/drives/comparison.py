@@ -19,7 +19,7 @@ from .service import telemetry_of
 def planned_parts(db, runner, plan, revision: int):
     """The plan at ``revision`` (a past record), its simulation's sample columns and its command sequence
     (cut from that same simulation, simulated once per revision)."""
-    past = at_revision(db, plan, revision)
+    past = plan if revision == plan.revision else at_revision(db, plan, revision)  # no replay of the log for now
     return past, runner.simulation(db, past).columns, plan_sequence(runner, db, past)
 
 
