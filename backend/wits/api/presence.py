@@ -147,7 +147,7 @@ class Presence:
         """A job of the plan started, progressed or ended (from a runner's thread): tell the plan's
         sockets ``{"type": "job", "job"}``, and the other processes."""
         if self._loop is not None:
-            self._loop.call_soon_threadsafe(self._send_job, plan_id, job)
+            self._loop.call_soon_threadsafe(self._send_locked, plan_id, {"type": "job", "job": job})
         if self._publish:
             self._publish(json.dumps({"plan_id": plan_id, "job": job, "from": PROCESS}))
 
@@ -162,9 +162,6 @@ class Presence:
         with self._lock:
             self._send(plan_id, message)
 
-    def _send_job(self, plan_id: int, job: dict) -> None:
-        with self._lock:
-            self._send(plan_id, {"type": "job", "job": job})
 
     def publish_to(self, publish) -> None:
         """Send this process's changes to the others with ``publish(payload)`` (PostgreSQL NOTIFY)."""
@@ -208,7 +205,7 @@ class Presence:
             return
         if "job" in note:
             if note.get("from") != PROCESS and self._loop is not None:
-                self._loop.call_soon_threadsafe(self._send_job, plan_id, note["job"])
+                self._loop.call_soon_threadsafe(self._send_locked, plan_id, {"type": "job", "job": note["job"]})
             return
         if note.get("hello") and self._loop is not None:
             self._loop.call_soon_threadsafe(self._announce, plan_id)
