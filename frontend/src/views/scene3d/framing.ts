@@ -114,9 +114,9 @@ function noSky(camera: THREE.PerspectiveCamera, dir: THREE.Vector3, distance: nu
     }
     return hi;
   };
-  const fitsAt = (d: number) => { const shift = shiftAt(d); look(d, shift); return skyless() && routeFits() ? shift : null; };
-  if (shiftAt(distance) === 0) { look(distance, 0); return; }
-  if (fitsAt(distance) === null) { look(distance, 0); return; } // the route before the sky
+  const fitsAt = (d: number, shift = shiftAt(d)) => { look(d, shift); return skyless() && routeFits() ? shift : null; };
+  const first = shiftAt(distance);
+  if (first === 0 || fitsAt(distance, first) === null) { look(distance, 0); return; } // no sky, or the route before it
   let near = distance * 0.2, far = distance;
   for (let i = 0; i < 40; i++) {
     const mid = (near + far) / 2;
