@@ -14,14 +14,13 @@ import numpy as np
 
 from ..plans.inputs import rover_of
 from ..plans.running import ResultCache
-from ..residuals import Schedule
 from ..rovers import resolve
 from ..slip import (DEFAULT_GROWTH, NO_SLIP, SlipModel, binned, commanded_speed, fit_slip,
                     growth_from_residuals, measured_slip, predict_waypoints, slope_along)
 from ..storage import drives as store
 from ..storage.plans import get_terrain
 from ..telemetry.ipc import from_ipc
-from .comparison import planned_parts
+from .comparison import planned_parts, schedule_of
 from .schema import Prediction, SlipCoefficients, SlipFit, WaypointPrediction
 
 MAX_POINTS = 20_000  # measurements the fit keeps per drive (10 Hz over half an hour)
@@ -45,9 +44,7 @@ def _measurements(terrain, geometry, tel, sequence):
     cols = tel.columns(only_present=True)
     speed = commanded_speed(cols, geometry.wheel_radius)
     if speed is None:  # no wheel rates: the sequence's schedule says when it drove, and how fast
-        schedule = Schedule.from_commands([c.model_dump() for c in sequence.commands],
-                                          start_heading_deg=sequence.start.heading_deg)
-        s, _ = schedule.at(cols["t_s"])
+        s, _ = schedule_of(sequence).at(cols["t_s"])
         speed = np.gradient(s, cols["t_s"])
         speed = np.where(speed > 1e-4, sequence.drive_speed_mps, 0.0)
     slope = slope_along(terrain, cols["x"], cols["y"], cols["heading_deg"], _wheelbase(geometry))
@@ -72,23 +69,26 @@ def fit_for(db, runner, plan) -> Calibration:
     """The slip model of ``plan``'s rover on its terrain, from every drive of every plan there with that
     rover; its error growth from the drives' final errors once corrected by the model.
 
-    Made once for a set of drives: a new drive (or one gone, or its plan's rover changed) fits anew."""
+    Made once for a set of drives: a new drive of this rover (or one gone, or a plan's rover changed
+    to or from it) fits anew."""
     terrain = get_terrain(db, plan.terrain_id)
-    drives = tuple((d.id, d.created_at, rover_key(owner)) for d, owner in store.drives_on_terrain(db, plan.terrain_id))
+    key = rover_key(plan)
+    # what the fit is made of, read without the telemetry; only this rover's drives' is read to fit
+    drives = tuple((d.id, d.created_at) for d, owner in store.drives_on_terrain(db, plan.terrain_id)
+                   if rover_key(owner) == key)
     made_of = (terrain.id, terrain.created_at, json.dumps(rover_of(plan), sort_keys=True), drives)
     cached = _FITS.has(made_of)
-    return Calibration(*_FITS.get_or_make(made_of, lambda: _fit(db, runner, plan)), cached=cached)
+    return Calibration(*_FITS.get_or_make(made_of, lambda: _fit(db, runner, plan, [d for d, _ in drives])),
+                       cached=cached)
 
 
-def _fit(db, runner, plan) -> tuple[SlipModel, tuple[float, float], SlipFit]:
+def _fit(db, runner, plan, drive_ids) -> tuple[SlipModel, tuple[float, float], SlipFit]:
     key = rover_key(plan)
     geometry = resolve(rover_of(plan))
     terrain = runner.terrain(db, plan.terrain_id)
     used = []
     slopes, slips = [], []
-    for record, owner in store.drives_on_terrain(db, plan.terrain_id, with_columns=True):
-        if rover_key(owner) != key:
-            continue
+    for record, owner in store.drives_on_terrain(db, plan.terrain_id, with_columns=True, ids=drive_ids):
         tel = from_ipc(record.columns)
         try:
             _past, samples, sequence = planned_parts(db, runner, owner, record.plan_revision)

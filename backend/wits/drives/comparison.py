@@ -23,12 +23,17 @@ def planned_parts(db, runner, plan, revision: int):
     return past, runner.simulation(db, past).columns, plan_sequence(runner, db, past)
 
 
+def schedule_of(sequence) -> Schedule:
+    """The :class:`~wits.residuals.Schedule` of a :class:`~wits.commands.CommandSequence`: where its
+    commands have the rover at each time."""
+    return Schedule.from_commands([c.model_dump() for c in sequence.commands], start_heading_deg=sequence.start.heading_deg)
+
+
 def comparison_of(db, runner, plan, drive_id: int) -> tuple[object, Comparison, object]:
     """``(drive, comparison, sequence)`` of a stored drive of ``plan``, against the revision it executed."""
     drive, tel = telemetry_of(db, plan, drive_id)
     past, samples, sequence = planned_parts(db, runner, plan, drive.plan_revision)
-    schedule = Schedule.from_commands([c.model_dump() for c in sequence.commands],
-                                      start_heading_deg=sequence.start.heading_deg)
+    schedule = schedule_of(sequence)
     executed = tel.columns(only_present=True)
     # The wheels' own odometry, where the telemetry has their rates, is what the rover believed; the
     # schedule's time only where it has not (docs/telemetry.md "Comparison").

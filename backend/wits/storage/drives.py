@@ -40,10 +40,14 @@ def delete_drive(db: Session, record: DriveRecord) -> None:
     db.flush()
 
 
-def drives_on_terrain(db: Session, terrain_id: int, with_columns: bool = False) -> list[tuple[DriveRecord, PlanRecord]]:
-    """Every drive of every plan on a terrain (the campaign's traverse), oldest first, with its plan."""
+def drives_on_terrain(db: Session, terrain_id: int, with_columns: bool = False,
+                      ids=None) -> list[tuple[DriveRecord, PlanRecord]]:
+    """Every drive of every plan on a terrain (the campaign's traverse), oldest first, with its plan;
+    only those of ``ids`` if given (e.g. one rover's, whose telemetry is read)."""
     query = (select(DriveRecord, PlanRecord).join(PlanRecord, PlanRecord.id == DriveRecord.plan_id)
              .where(PlanRecord.terrain_id == terrain_id).order_by(DriveRecord.id))
+    if ids is not None:
+        query = query.where(DriveRecord.id.in_(list(ids)))
     if with_columns:
         query = query.options(undefer(DriveRecord.columns))
     return [(d, p) for d, p in db.execute(query)]
