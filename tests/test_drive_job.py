@@ -55,6 +55,7 @@ def test_a_sent_plan_is_driven_by_the_simulated_rover_and_becomes_executed(admin
     assert status["status"] == "executed" and status["sent_revision"] == revision
     drive = admin.get(done["result_url"]).json()
     assert drive["source"] == "simulation" and drive["plan_revision"] == revision
+    assert drive["created_by"] == "admin"  # who sent it
     cols = drive["columns"]
     t = cols["t_s"]
     assert len(t) / (t[-1] - t[0]) >= 9.9  # telemetry at 10 Hz

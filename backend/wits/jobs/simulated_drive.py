@@ -15,7 +15,6 @@ from ..plans.history import at_revision
 from ..plans.inputs import rover_of
 from ..rovers import resolve
 from ..plans.sequence import plan_sequence
-from ..storage import jobs as jobs_store
 from ..storage import plans as store
 from ..storage.models import User
 from ..telemetry import Telemetry
@@ -30,11 +29,11 @@ def run(ctx, params: dict) -> dict:
     with ctx.sessions() as db:
         plan = store.get_plan(db, plan_id)  # NotFoundError once deleted
         past = at_revision(db, plan, revision)
-        terrain = ctx.runner.plans.terrain(db, plan.terrain_id)
-        soil = (store.get_terrain(db, plan.terrain_id).params or {}).get("soil_friction")
+        record = store.get_terrain(db, plan.terrain_id)
+        terrain = ctx.runner.plans.terrain_of(record)
+        soil = (record.params or {}).get("soil_friction")
         sequence = plan_sequence(ctx.runner.plans, db, past)
-        job = jobs_store.get_job(db, ctx.job_id)
-        user = db.get(User, job.user_id) if job.user_id is not None else None
+        user = db.get(User, ctx.user_id) if ctx.user_id is not None else None
         author = user.username if user is not None else ""
     xs = [p.x for p in sequence.waypoints]
     ys = [p.y for p in sequence.waypoints]
