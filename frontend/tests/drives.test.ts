@@ -165,7 +165,7 @@ describe("plots of columns the telemetry lacks", () => {
     const { absentPlots } = await import("../src/state/drives");
     const c = comparison([0, 1, 2]); // along and cross only
     expect(residualPlots(c).map((p) => p.title)).toEqual(["Position residual"]);
-    expect(absentPlots(c)).toEqual(["Attitude residual", "Linkage residual"]);
+    expect(absentPlots(residualPlots(c))).toEqual(["Attitude residual", "Linkage residual"]);
   });
 });
 

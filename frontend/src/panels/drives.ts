@@ -64,8 +64,9 @@ export function mountDrives(root: HTMLElement, { api, store, playback, jobs }: P
       table.replaceChildren(el("thead", {}, el("tr", {}, el("th", {}, "residual"), el("th", {}, "RMS"), el("th", {}, "max"))),
         el("tbody", {}, ...summaryRows(c).map((r) => el("tr", {}, el("th", { scope: "row" }, r.label), el("td", {}, r.rms),
           el("td", {}, r.max)))));
-      for (const p of residualPlots(c)) chart(plots, { ...p, xUnit: "m", include: [0] }, true);
-      const absent = absentPlots(c);
+      const residuals = residualPlots(c);
+      for (const p of residuals) chart(plots, { ...p, xUnit: "m", include: [0] }, true);
+      const absent = absentPlots(residuals);
       missing.textContent = absent.length ? `${absent.join(", ")}: not in this drive's telemetry.` : "";
     }
     const f = d.slip;

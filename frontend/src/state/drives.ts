@@ -85,9 +85,10 @@ export function residualPlots(c: DriveComparison): ResidualPlot[] {
 
 const hasValues = (p: ResidualPlot) => p.series.some((s) => s.values.some((v) => v !== null));
 
-/** The residual plots without a value (their columns are not in the drive's telemetry), by title. */
-export function absentPlots(c: DriveComparison): string[] {
-  const shown = new Set(residualPlots(c).map((p) => p.title));
+/** The residual plots without a value (their columns are not in the drive's telemetry), by title, of
+ * those :func:`residualPlots` made. */
+export function absentPlots(plots: readonly ResidualPlot[]): string[] {
+  const shown = new Set(plots.map((p) => p.title));
   return ["Position residual", "Attitude residual", "Linkage residual"].filter((t) => !shown.has(t));
 }
 

@@ -24,10 +24,7 @@ export class PlanJobs {
   async run(body: Parameters<Api["startJob"]>[0], onProgress: Listener): Promise<unknown> {
     const started = await this.api.startJob(body);
     onProgress(started);
-    const ended = ENDED.includes(started.state) ? started : await new Promise<JobOut>((resolve) => {
-      const poll = () => void this.api.job(started.id).then((j) => this.apply(j)).catch(() => {});
-      this.waiting.set(started.id, { resolve, listener: onProgress, timer: setInterval(poll, POLL_MS) });
-    });
+    const ended = ENDED.includes(started.state) ? started : await this.until(started.id, onProgress);
     if (ended.state !== "done") throw new JobEnded(ended);
     return ended.result;
   }
@@ -38,6 +35,11 @@ export class PlanJobs {
     const now = await this.api.job(id);
     onProgress(now);
     if (ENDED.includes(now.state) || this.waiting.has(id)) return now;
+    return this.until(id, onProgress);
+  }
+
+  /** The job once it ends: told by the plan's socket (``apply``) or, between, found by polling. */
+  private until(id: number, onProgress: Listener): Promise<JobOut> {
     return new Promise<JobOut>((resolve) => {
       const poll = () => void this.api.job(id).then((j) => this.apply(j)).catch(() => {});
       this.waiting.set(id, { resolve, listener: onProgress, timer: setInterval(poll, POLL_MS) });
