@@ -19,6 +19,10 @@ from .linkage import G_BX, G_BZ, G_CARRIES, G_RADIUS, G_WX0, G_WY0, G_WZ
 from .kernels import JIT, clearance_and_step, limit_flags, rotation, store
 from .small_angle import small_pose
 
+# The first guess called, not inlined: Newton's iterations take the time here, and inlining the whole
+# small-angle pose again made this kernel's compile 13 s longer (a fresh install's first start).
+first_guess = nb.njit(**JIT)(small_pose.py_func)
+
 MAX_ITER = 40
 TOL = 1e-9      # metres of contact error
 EPS = 1e-7      # finite-difference step of the forward kinematics
@@ -138,7 +142,7 @@ def solve_exact(z, zmax, relief, x0, y0, dx, dy, xs, ys, heading, G, bxs, bys, b
     for k in range(xs.size):
         px, py = xs[k], ys[k]
         sh, ch = math.sin(heading[k]), math.cos(heading[k])
-        flag, pose, heights, _, _ = small_pose(z, x0, y0, dx, dy, px, py, sh, ch, G)
+        flag, pose, heights, _, _ = first_guess(z, x0, y0, dx, dy, px, py, sh, ch, G)
         if flag == 0:
             for j in range(6):
                 q[j] = pose[j]
