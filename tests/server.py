@@ -50,12 +50,12 @@ class Server:
     ATTEMPTS = 4  # a port taken between free_port() and the bind: another port, a new child
 
     def __init__(self, data_dir, token: str = "test-admin-token", database_url: str | None = None, wait: bool = True,
-                 **extra_env):
+                 log_name: str = "server.log", **extra_env):
         self.token = token
         self.data_dir = data_dir
         self.database_url = database_url
         self.extra_env = extra_env
-        self.log = open(os.path.join(str(data_dir), "server.log"), "a")
+        self.log = open(os.path.join(str(data_dir), log_name), "a")
         self.attempt = 0
         self._spawn()
         if wait:
@@ -143,19 +143,32 @@ def serve(request, tmp_path_factory, name: str):
     s.stop()
 
 
-def server_pair(request, tmp_path_factory, name: str):
+def server_pair(request):
     """Two servers for a module fixture parametrized ``"sqlite"`` / ``"postgresql: two processes"``: on
-    SQLite the worker's shared server twice, on PostgreSQL two processes on one fresh database and one
-    data directory (what one changes, the other must hear of); stopped after."""
+    SQLite the worker's shared server twice, on PostgreSQL the worker's :func:`shared_pair` (what one
+    changes, the other must hear of)."""
     if request.param == "sqlite":
-        yield [shared_server(request, "sqlite")] * 2
-        return
-    url = request.getfixturevalue("postgres").new_database()
-    data = tmp_path_factory.mktemp(name)
-    started = [Server(data, database_url=url), Server(data, database_url=url)]
-    yield started
-    for s in started:
-        s.stop()
+        return [shared_server(request, "sqlite")] * 2
+    return shared_pair(request, "postgresql")
+
+
+def shared_pair(request, database: str | None = None) -> list[Server]:
+    """Two server processes on one database and one data directory: the worker's :func:`shared_server`
+    on ``database`` and a second process beside it, started on first use and kept for the session (so a
+    module of two processes starts none of its own). The same rules as the shared server's: make your
+    own plans and users, never assume an empty server. The second process runs no jobs
+    (``WITS_JOB_RUNNER=0``): the modules after one that used the pair find the shared server as it was,
+    the one process that runs their jobs and holds their results in its caches."""
+    database = database or getattr(request, "param", "sqlite")
+    first = shared_server(request, database)
+    servers = request.getfixturevalue("shared_servers")
+    key = f"{database}: second process"
+    if key not in servers:
+        servers[key] = Server(first.data_dir, token=first.token, database_url=first.database_url,
+                              log_name="second-server.log", WITS_JOB_RUNNER="0")
+        if database == "postgresql":
+            request.getfixturevalue("postgres").before_stop.insert(0, lambda: servers.pop(key).stop())
+    return [first, servers[key]]
 
 
 def shared_server(request, database: str | None = None) -> Server:

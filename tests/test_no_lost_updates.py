@@ -18,7 +18,7 @@ import pytest
 from websockets.sync.client import connect
 
 from plan_writes import Log, new_plan, replay, stored, write
-from server import Server
+from server import shared_pair
 
 WORKERS = 8
 WRITES_EACH = 12          # 96 acknowledged writes per run, 384 in all
@@ -26,15 +26,9 @@ KIND = {"add": "hazard_added", "update": "hazard_updated", "delete": "hazard_del
 
 
 @pytest.fixture(scope="module", params=["sqlite", "postgresql"])
-def servers(request, tmp_path_factory):
+def servers(request):
     """Two server processes on one database (SQLite in WAL mode, or PostgreSQL)."""
-    url = request.getfixturevalue("postgres").new_database() if request.param == "postgresql" else None
-    data = tmp_path_factory.mktemp("lost-updates")
-    started = [Server(data, database_url=url)]
-    started.append(Server(data, database_url=url))
-    yield started
-    for s in started:
-        s.stop()
+    return shared_pair(request)
 
 
 def worker(server, log: Log, plan_id: int, bounds, i: int) -> None:

@@ -11,8 +11,8 @@ from wits.api.presence import JobChanged, PresenceAll, PresenceChanged, Presence
 
 
 @pytest.fixture(scope="module", params=["sqlite", "postgresql: two processes"])
-def servers(request, tmp_path_factory):
-    yield from server_pair(request, tmp_path_factory, "presence")
+def servers(request):
+    return server_pair(request)
 
 
 def token_for(server, name, role):

@@ -10,7 +10,7 @@ import pytest
 from websockets.exceptions import ConnectionClosed
 from websockets.sync.client import connect
 
-from server import Server, server_pair
+from server import server_pair, shared_pair
 
 PASSWORD = "a long socket password"
 LIMIT_S = 3.0  # the aim is 1 s; asserted with room for a loaded machine, and the latencies are printed
@@ -18,9 +18,9 @@ LATENCIES: list[tuple[str, str, float]] = []
 
 
 @pytest.fixture(scope="module", params=["sqlite", "postgresql: two processes"])
-def servers(request, tmp_path_factory):
+def servers(request):
     """(the server that changes accounts, the server the sockets are on)."""
-    yield from server_pair(request, tmp_path_factory, "socket-revocation")
+    return server_pair(request)
 
 
 @pytest.fixture(scope="module")
@@ -180,27 +180,21 @@ def test_a_removed_plan_role_and_a_lowered_global_role_reach_the_open_socket(ser
             live(servers, plan_id, lena, watcher)
 
 
-def test_on_sqlite_a_socket_of_another_process_follows_within_its_check_period(tmp_path_factory):
+def test_on_sqlite_a_socket_of_another_process_follows_within_its_check_period(request):
     """SQLite has no NOTIFY: a second process's socket finds a revoked token at its next check (1 s)."""
-    data = tmp_path_factory.mktemp("socket-revocation-sqlite")
-    first = Server(data)
-    second = Server(data)
-    try:
-        servers = (first, second)
-        with first.client() as admin:
-            terrain = admin.get("/api/plans").json()[0]["terrain_id"]
-            plan = admin.post("/api/plans", json={"name": "two on sqlite", "terrain_id": terrain}).json()["id"]
-        secret = token_for(first, user(first, "sock_sami"))
-        with socket(second, plan, secret) as there:
-            live(servers, plan, there)
-            with first.client(secret) as sami:
-                token = next(t for t in sami.get("/api/me/tokens").json() if t["prefix"] == secret[:9])
-                start = time.monotonic()
-                assert sami.delete(f"/api/me/tokens/{token['id']}").status_code == 200
-            code, reason, seconds = closed(there, start)
-            assert code == 4401 and "revoked" in reason
-            print(f"\nsqlite, across processes: revoked token closed after {seconds * 1000:.1f} ms")
-            assert seconds <= LIMIT_S
-    finally:
-        first.stop()
-        second.stop()
+    servers = shared_pair(request, "sqlite")
+    first, second = servers
+    with first.client() as admin:
+        terrain = admin.get("/api/plans").json()[0]["terrain_id"]
+        plan = admin.post("/api/plans", json={"name": "two on sqlite", "terrain_id": terrain}).json()["id"]
+    secret = token_for(first, user(first, "sock_sami"))
+    with socket(second, plan, secret) as there:
+        live(servers, plan, there)
+        with first.client(secret) as sami:
+            token = next(t for t in sami.get("/api/me/tokens").json() if t["prefix"] == secret[:9])
+            start = time.monotonic()
+            assert sami.delete(f"/api/me/tokens/{token['id']}").status_code == 200
+        code, reason, seconds = closed(there, start)
+        assert code == 4401 and "revoked" in reason
+        print(f"\nsqlite, across processes: revoked token closed after {seconds * 1000:.1f} ms")
+        assert seconds <= LIMIT_S
