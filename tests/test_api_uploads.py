@@ -11,7 +11,7 @@ from shared import DATA, need
 
 @pytest.fixture(scope="module")
 def server(tmp_path_factory):
-    s = Server(tmp_path_factory.mktemp("uploads"), WITS_MAX_UPLOAD_MB="2", WITS_MAX_JSON_KB="1024")
+    s = Server(tmp_path_factory.mktemp("uploads"), WITS_MAX_UPLOAD_MB="2", WITS_MAX_JSON_KB="1024", WITS_DEMO_PLAN="0")
     yield s
     s.stop()
 

@@ -160,7 +160,7 @@ def server(tmp_path_factory):
     root = tmp_path_factory.mktemp("bad-uploads")
     (root / "data").mkdir()
     (root / "tmp").mkdir()
-    s = Server(root / "data", TMPDIR=str(root / "tmp"), CPL_TMPDIR=str(root / "tmp"))
+    s = Server(root / "data", TMPDIR=str(root / "tmp"), CPL_TMPDIR=str(root / "tmp"), WITS_DEMO_PLAN="0")
     s.data_dir, s.tmp_dir = root / "data", root / "tmp"
     yield s
     s.stop()

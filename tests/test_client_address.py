@@ -22,7 +22,7 @@ def failures_then_login(server, forwarded_for, last_from):
 
 @pytest.fixture
 def server(request, tmp_path):
-    s = Server(tmp_path, **request.param)
+    s = Server(tmp_path, WITS_DEMO_PLAN="0", **request.param)
     yield s
     s.stop()
 

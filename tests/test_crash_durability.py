@@ -32,7 +32,7 @@ def kill(server: Server) -> None:
 
 def restart(server: Server, data_dir) -> Server:
     (data_dir / "server.log").rename(data_dir / f"killed-{time.monotonic_ns()}.log")
-    return Server(data_dir, database_url=server.database_url)
+    return Server(data_dir, database_url=server.database_url, **server.extra_env)  # the same settings
 
 
 def sqlite_checked(data_dir) -> dict:
@@ -197,7 +197,7 @@ def test_sigkill_during_a_terrain_upload_leaves_no_half_imported_terrain(tmp_pat
     data_dir, tmp = tmp_path / "data", tmp_path / "tmp"
     data_dir.mkdir()
     tmp.mkdir()
-    server = Server(data_dir, database_url=database_url, TMPDIR=str(tmp))
+    server = Server(data_dir, database_url=database_url, TMPDIR=str(tmp), WITS_DEMO_PLAN="0")
     with server.client() as c:
         terrains = c.get("/api/terrains").json()
     before = files_under(data_dir, tmp)

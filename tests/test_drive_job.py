@@ -102,7 +102,7 @@ def test_a_cancelled_drive_stores_no_telemetry_and_leaves_the_plan_sent(admin, t
 def test_a_sigkilled_worker_s_drive_is_driven_again_by_another(request, tmp_path):
     """As docker-compose runs it (PostgreSQL, the web server runs no jobs, `wits worker`s do)."""
     url = request.getfixturevalue("postgres").new_database()
-    web = Server(tmp_path, database_url=url, WITS_JOB_RUNNER="0", WITS_JOB_STALE_S=STALE_S)
+    web = Server(tmp_path, database_url=url, WITS_JOB_RUNNER="0", WITS_JOB_STALE_S=STALE_S, WITS_DEMO_PLAN="0")
     env = {**os.environ, "WITS_DATA_DIR": str(tmp_path), "WITS_DATABASE_URL": url, "WITS_JOB_STALE_S": STALE_S}
 
     workers = []

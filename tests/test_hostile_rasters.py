@@ -121,7 +121,7 @@ def world(tmp_path_factory):
         (root / sub).mkdir(parents=True)
     listener = Listener()
     s = Server(root / "data", token=TOKEN, TMPDIR=str(root / "tmp"), CPL_TMPDIR=str(root / "tmp"),
-               WITS_TERRAIN_ROOTS=str(root / "roots"))
+               WITS_TERRAIN_ROOTS=str(root / "roots"), WITS_DEMO_PLAN="0")
     s.data_dir, s.tmp_dir, s.roots = root / "data", root / "tmp", root / "roots"
     (s.roots / "good.tif").write_bytes(raster(heights()))
     with s.client() as c:  # the app and GDAL are loaded before the first peak is taken

@@ -16,7 +16,7 @@ from slow_clients import SLOW_HEAD, SLOW_LOGIN, SlowClients, answers_within
 
 @pytest.fixture(scope="module")
 def stack(tmp_path_factory):
-    yield from proxied_server(tmp_path_factory, "hostile", WITS_TRUSTED_PROXIES="127.0.0.1")
+    yield from proxied_server(tmp_path_factory, "hostile", WITS_TRUSTED_PROXIES="127.0.0.1", WITS_DEMO_PLAN="0")
 
 
 def test_slow_bodies_wait_at_the_proxy_while_health_answers(stack):

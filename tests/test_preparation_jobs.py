@@ -64,7 +64,7 @@ class Worker:
 @pytest.fixture(scope="module", params=["sqlite", "postgresql"])
 def setup(request, tmp_path_factory, roots):
     data = tmp_path_factory.mktemp("prep-jobs")
-    env = {"WITS_TERRAIN_ROOTS": str(roots), "WITS_JOBS_PER_USER": "1", "WITS_JOB_STALE_S": "6"}
+    env = {"WITS_TERRAIN_ROOTS": str(roots), "WITS_JOBS_PER_USER": "1", "WITS_JOB_STALE_S": "6", "WITS_DEMO_PLAN": "0"}
     if request.param == "postgresql":
         url = request.getfixturevalue("postgres").new_database()
         server = Server(data, database_url=url, WITS_JOB_RUNNER="0", **env)
@@ -146,7 +146,7 @@ def test_an_upload_is_queued_whatever_the_limit_and_counts_towards_it(admin, set
 
 
 def test_a_job_over_the_time_cap_fails_saying_so_and_old_records_get_a_job_at_start(tmp_path, roots):
-    server = Server(tmp_path, WITS_TERRAIN_ROOTS=str(roots), WITS_JOB_MAX_S="2")
+    server = Server(tmp_path, WITS_TERRAIN_ROOTS=str(roots), WITS_JOB_MAX_S="2", WITS_DEMO_PLAN="0")
     try:
         with server.client() as c:
             terrain = register(c, "prep capped", str(roots / "big.tif"))

@@ -191,7 +191,7 @@ def test_a_server_registers_an_s3_dem_and_serves_its_tiles(s3, tmp_path):
     from server import Server
 
     env, folder, _ = s3
-    srv = Server(tmp_path, WITS_TERRAIN_ROOTS=f"s3://{BUCKET}/dem", **env)
+    srv = Server(tmp_path, WITS_TERRAIN_ROOTS=f"s3://{BUCKET}/dem", WITS_DEMO_PLAN="0", **env)
     try:
         with srv.client() as c:
             outside = c.post("/api/terrains/register", json={"name": "o", "dem": f"s3://{BUCKET}/ortho/o.tif"})

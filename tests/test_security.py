@@ -138,7 +138,8 @@ def test_wrong_current_passwords_count_as_failed_logins(servers):
 @pytest.fixture(scope="module")
 def small(tmp_path_factory):
     """A server with a 2 s login window and a 1 MB body limit."""
-    server = Server(tmp_path_factory.mktemp("small"), WITS_LOGIN_WINDOW_S="2", WITS_MAX_UPLOAD_MB="1")
+    server = Server(tmp_path_factory.mktemp("small"), WITS_LOGIN_WINDOW_S="2", WITS_MAX_UPLOAD_MB="1",
+                    WITS_DEMO_PLAN="0")
     with server.client() as admin:
         admin.post("/api/users", json={"username": "eve", "password": PASSWORD, "role": "viewer"})
     yield server

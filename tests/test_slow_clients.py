@@ -15,7 +15,8 @@ CLOSED_WITHIN_S = 25  # deadline + a wide margin; a connection nobody closes sta
 
 @pytest.fixture(scope="module")
 def server(tmp_path_factory):
-    s = Server(tmp_path_factory.mktemp("slow"), WITS_HEADER_TIMEOUT_S=str(HEADER_S), WITS_BODY_TIMEOUT_S=str(BODY_S))
+    s = Server(tmp_path_factory.mktemp("slow"), WITS_HEADER_TIMEOUT_S=str(HEADER_S), WITS_BODY_TIMEOUT_S=str(BODY_S),
+               WITS_DEMO_PLAN="0")
     yield s
     s.stop()
 

@@ -10,8 +10,10 @@ from .storage import accounts as users
 from .storage import plans as store
 
 
-def first_start(sessions, bootstrap_token: str | None, announce=print, data_dir=None) -> None:
-    """On an empty database create the admin (password printed once) and the default plan.
+def first_start(sessions, bootstrap_token: str | None, announce=print, data_dir=None, demo_plan: bool = True) -> None:
+    """On an empty database create the admin (password printed once) and, with ``demo_plan``, the default
+    plan on a synthetic terrain (a mission's install, ``WITS_DEMO_PLAN=0``, starts with no plan and no
+    terrain: its own come next).
 
     With ``data_dir`` the default terrain's tile files are prepared at once (it is small), so it is
     ready when the server answers; without, the background worker prepares it.
@@ -26,7 +28,7 @@ def first_start(sessions, bootstrap_token: str | None, announce=print, data_dir=
             if bootstrap_token:
                 users.issue_token(db, admin, "bootstrap", secret=bootstrap_token)
             announce(f"wits: created user 'admin' with password {password} (shown once; change it)")
-        if not store.list_plans(db):
+        if demo_plan and not store.list_plans(db):
             admin = users.get_user(db, "admin")
             terrain = create_synthetic_terrain(db, SyntheticTerrainIn(name="Synthetic Mars terrain (seed 1)",
                                                                               seed=1), admin,

@@ -24,6 +24,7 @@ class Settings:
     header_timeout_s: float = 10.0    # WITS_HEADER_TIMEOUT_S: request line and headers within this (api/protocol.py)
     body_timeout_s: float = 30.0      # WITS_BODY_TIMEOUT_S: a JSON body whole, an upload's every chunk, within this
     trusted_proxies: tuple[str, ...] = ()  # WITS_TRUSTED_PROXIES: whose X-Forwarded-For counts (api/forwarded.py)
+    demo_plan: bool = True            # WITS_DEMO_PLAN: a first start makes the demo plan on a synthetic terrain
 
     @classmethod
     def from_env(cls, env=None) -> "Settings":
@@ -43,6 +44,10 @@ class Settings:
             raise InputError("WITS_LOGIN_WINDOW_S must be a number of seconds in (0, 86400)",
                              field="WITS_LOGIN_WINDOW_S")
         hostile = _hostile_input(env)
+        demo = env.get("WITS_DEMO_PLAN", "").strip() or "1"  # empty: the default, as for the others
+        if demo not in ("0", "1"):
+            raise InputError("WITS_DEMO_PLAN must be 1 (a first start makes the demo plan) or 0 (it does not)",
+                             field="WITS_DEMO_PLAN")
         from .terrain.tilestore import parse as parse_store  # refuses anything but s3://bucket[/prefix]
 
         store = parse_store(env.get("WITS_TILE_STORE"))
@@ -51,7 +56,7 @@ class Settings:
                    bootstrap_token=env.get("WITS_BOOTSTRAP_TOKEN") or None, max_upload_mb=max_mb,
                    frontend_dir=Path(frontend), login_window_s=window,
                    terrain_roots=env.get("WITS_TERRAIN_ROOTS") or None, tile_store=store.url if store else None,
-                   **hostile)
+                   demo_plan=demo == "1", **hostile)
 
 
 def _hostile_input(env) -> dict:

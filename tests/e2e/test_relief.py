@@ -117,7 +117,7 @@ def test_before_its_tiles_exist_the_terrain_is_shaded_too(browser, tmp_path):
     from server import Server
 
     (tmp_path / "data").mkdir()
-    server = Server(tmp_path / "data", WITS_JOB_RUNNER="0")
+    server = Server(tmp_path / "data", WITS_JOB_RUNNER="0", WITS_DEMO_PLAN="0")
     try:
         with server.client() as c:
             c.post("/api/users", json={"username": "dana", "password": PASSWORD, "role": "planner"}).raise_for_status()

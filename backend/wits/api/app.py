@@ -61,7 +61,7 @@ def create_app(settings: Settings | None = None, announce=print) -> FastAPI:
     # Replicas starting together on a fresh database would race to create the schema and the admin.
     with startup_lock(settings.database_url):
         migrate(settings.database_url)
-        first_start(sessions, settings.bootstrap_token, announce, settings.data_dir)
+        first_start(sessions, settings.bootstrap_token, announce, settings.data_dir, settings.demo_plan)
 
     wakeups = Wakeups()
 
