@@ -63,3 +63,17 @@ def test_object_versions_start_at_their_plans_revision(tmp_path):
         assert "version" not in {c["name"] for c in sa.inspect(conn).get_columns("hazards")}
         assert conn.execute(sa.text("SELECT count(*) FROM hazards")).scalar() == 3
     engine.dispose()
+
+
+def test_the_head_revision_the_start_up_skips_alembic_for_is_alembics_head(tmp_path):
+    """A server start on a database at ``HEAD_REVISION`` does not run Alembic: that constant must be the
+    newest migration, or a new migration would never run on an existing database."""
+    from alembic.script import ScriptDirectory
+
+    assert db.HEAD_REVISION == ScriptDirectory.from_config(config("sqlite://")).get_current_head()
+    url = f"sqlite:///{tmp_path / 'old.db'}"
+    command.upgrade(config(url), "0009")
+    assert db.revision_of(url) == "0009"
+    db.migrate(url)  # not at the head: Alembic runs
+    assert db.revision_of(url) == db.HEAD_REVISION
+

@@ -4,7 +4,7 @@ from __future__ import annotations
 from contextlib import contextmanager
 from pathlib import Path
 
-from sqlalchemy import create_engine, event, make_url, pool, text
+from sqlalchemy import create_engine, event, inspect, make_url, pool, text
 from sqlalchemy.engine import Engine
 from sqlalchemy.orm import Session, sessionmaker
 
@@ -71,8 +71,37 @@ def session_factory(engine: Engine) -> sessionmaker[Session]:
     return sessionmaker(engine, expire_on_commit=False)
 
 
+# The newest migration's revision (migrations/versions/); tests/test_migrations.py checks it is Alembic's head.
+HEAD_REVISION = "0010"
+
+
+def revision_of(url: str) -> str | None:
+    """The schema revision Alembic stamped in the database at ``url``; None on an empty database.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     before = revision_of(f"sqlite:///{d}/wits.db")
+    ...     migrate(f"sqlite:///{d}/wits.db")
+    ...     before, revision_of(f"sqlite:///{d}/wits.db") == HEAD_REVISION
+    (None, True)
+    """
+    engine = create_engine(url, poolclass=pool.NullPool)
+    try:
+        with engine.connect() as conn:
+            if not inspect(conn).has_table("alembic_version"):
+                return None
+            return conn.execute(text("SELECT version_num FROM alembic_version")).scalar()
+    finally:
+        engine.dispose()
+
+
 def migrate(url: str) -> None:
-    """Bring the database at ``url`` to the newest schema (Alembic ``upgrade head``)."""
+    """Bring the database at ``url`` to the newest schema (Alembic ``upgrade head``). A database at the head
+    already is left as it is without loading Alembic (a restart, a second replica: half a second less)."""
+    if revision_of(url) == HEAD_REVISION:
+        return
     from alembic import command
     from alembic.config import Config
 
