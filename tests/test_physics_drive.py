@@ -14,6 +14,7 @@ import pytest
 import wits
 from wits.errors import Cancelled, InputError
 from wits.physics import RoverModel, drive
+from wits.physics.driving import PROGRESS_EVERY_S
 from wits.physics.record import COLUMNS
 from wits.rover.geometry import WHEEL_NAMES
 from wits.telemetry import Telemetry
@@ -83,11 +84,17 @@ def test_a_turn_in_place(angle):
 def test_progress_and_cancel():
     rm = RoverModel(plane(0.0, n=32), M2020)
     calls = []
+    started = time.monotonic()
     drive(rm, (8.0, 3.0, 0.0), [{"kind": "drive", "distance_m": 3.0, "speed_mps": 0.2}],
           progress=lambda f: calls.append((time.monotonic(), f)))
+    took = time.monotonic() - started
     fractions = [f for _, f in calls]
-    assert fractions[-1] == 1.0 and fractions == sorted(fractions) and len(fractions) >= 2
-    assert np.diff([t for t, _ in calls]).max() < 1.0
+    assert fractions[-1] == 1.0 and fractions == sorted(fractions)
+    # Told at least every second from the start. On a quiet machine these 15 s of driving take less
+    # than one progress period (0.25 s): then the end is all there is to tell.
+    assert np.diff([started] + [t for t, _ in calls]).max() < 1.0
+    if took > 2 * PROGRESS_EVERY_S:
+        assert len(fractions) >= 2, (took, fractions)
     flipped = []
 
     def cancelled():
