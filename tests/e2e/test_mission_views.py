@@ -52,10 +52,15 @@ def plan(server, tmp_path_factory):
     return p
 
 
-def opened(browser, server, init_script=None):
+def opened(browser, server, init_script=None, latency_ms=0):
     page = browser.new_page(viewport=VIEWPORT)
     if init_script:
         page.add_init_script(init_script)
+    if latency_ms:  # every answer this late, as over a long link (Chromium's own network emulation)
+        cdp = page.context.new_cdp_session(page)
+        cdp.send("Network.enable")
+        cdp.send("Network.emulateNetworkConditions", {"offline": False, "latency": latency_ms,
+                                                      "downloadThroughput": -1, "uploadThroughput": -1})
     open_plan(page, server, "mia", PLAN)
     overhead = page.get_by_role("img", name="Overhead view of the terrain")
     expect(page.get_by_test_id("overhead-view")).to_have_attribute("data-ready", "true", timeout=60_000)
@@ -138,9 +143,12 @@ TEXELS = """(() => {
 
 
 def test_the_3d_view_refines_the_ground_where_it_looks_zoom_by_zoom(server, plan, browser):
-    page, _ = opened(browser, server, TEXELS)
+    # The tiles 100 ms late each: they then arrive over many frames whatever the machine's speed. On the
+    # quiet machine every tile could come at once, the finest one in the frame that completed the view,
+    # and the order this test is about was not there to see (it failed so in a warm run, 24 December).
+    page, _ = opened(browser, server, TEXELS, latency_ms=100)
     scene = page.get_by_test_id("scene-3d")
-    expect(scene).to_have_attribute("data-complete", "true", timeout=60_000)
+    expect(scene).to_have_attribute("data-complete", "true", timeout=90_000)
     seen = page.evaluate("window.__texels")
     texels = [float(s["texel"]) for s in seen]
     assert texels == sorted(texels, reverse=True), seen  # never coarser again
