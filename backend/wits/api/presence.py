@@ -147,7 +147,7 @@ class Presence:
         """A job of the plan started, progressed or ended (from a runner's thread): tell the plan's
         sockets ``{"type": "job", "job"}``, and the other processes."""
         if self._loop is not None:
-            self._loop.call_soon_threadsafe(self._send_locked, plan_id, {"type": "job", "job": job})
+            self._loop.call_soon_threadsafe(self._send_job, plan_id, job)
         if self._publish:
             self._publish(json.dumps({"plan_id": plan_id, "job": job, "from": PROCESS}))
 
@@ -158,10 +158,12 @@ class Presence:
             self._loop.call_soon_threadsafe(self._send_locked, plan_id,
                                             {"type": "simulation_ready", "revision": revision})
 
+    def _send_job(self, plan_id: int, job: dict) -> None:
+        self._send_locked(plan_id, {"type": "job", "job": job})
+
     def _send_locked(self, plan_id: int, message: dict) -> None:
         with self._lock:
             self._send(plan_id, message)
-
 
     def publish_to(self, publish) -> None:
         """Send this process's changes to the others with ``publish(payload)`` (PostgreSQL NOTIFY)."""
@@ -205,7 +207,7 @@ class Presence:
             return
         if "job" in note:
             if note.get("from") != PROCESS and self._loop is not None:
-                self._loop.call_soon_threadsafe(self._send_locked, plan_id, {"type": "job", "job": note["job"]})
+                self._loop.call_soon_threadsafe(self._send_job, plan_id, note["job"])
             return
         if note.get("hello") and self._loop is not None:
             self._loop.call_soon_threadsafe(self._announce, plan_id)
