@@ -4,6 +4,7 @@ import json
 import pytest
 from websockets.sync.client import connect
 
+from plan_writes import new_plan
 from server import shared_pair
 
 
@@ -11,13 +12,6 @@ from server import shared_pair
 def servers(request):
     """Two server processes sharing one database: SQLite in WAL mode, or PostgreSQL."""
     return shared_pair(request)
-
-
-def new_plan(client, name):
-    terrain = client.get("/api/terrains").json()[0]["id"]
-    r = client.post("/api/plans", json={"name": name, "terrain_id": terrain})
-    assert r.status_code == 201, r.text
-    return r.json()
 
 
 def subscribe(server, plan_id, **params):
@@ -33,9 +27,9 @@ def next_event(ws, timeout=10.0):
 def test_a_change_through_one_server_reaches_a_client_of_the_other(servers):
     first, second = servers
     with first.client() as a:
-        plan = new_plan(a, "live across processes")
-        with subscribe(second, plan["id"]) as ws:
-            r = a.post(f"/api/plans/{plan['id']}/hazards", json={"x": 50, "y": 50, "radius": 2, "comment": "dune"})
+        pid, _bounds = new_plan(a, "live across processes")
+        with subscribe(second, pid) as ws:
+            r = a.post(f"/api/plans/{pid}/hazards", json={"x": 50, "y": 50, "radius": 2, "comment": "dune"})
             # Waits for the event, not a time limit: how fast it arrives is a benchmark figure
             # (benchmarks/bench_load.py's event lag, across two servers), not a test's.
             event = next_event(ws)
@@ -46,7 +40,7 @@ def test_a_change_through_one_server_reaches_a_client_of_the_other(servers):
 def test_events_arrive_in_order_on_the_same_server_and_can_be_replayed(servers):
     first, _ = servers
     with first.client() as a:
-        pid = new_plan(a, "live in order")["id"]
+        pid, _bounds = new_plan(a, "live in order")
         with subscribe(first, pid) as ws:
             rev = a.get(f"/api/plans/{pid}").json()["revision"]
             a.put(f"/api/plans/{pid}/waypoints", json={"waypoints": [{"x": 10, "y": 10}, {"x": 60, "y": 60}],

@@ -10,6 +10,13 @@ const drive = (id: number): Drive => ({ id, plan_id: 1, plan_revision: 3, name: 
   format: "columns", samples: 3, duration_s: 2, distance_m: 3, start: { t_s: 0, x: 0, y: 0, heading_deg: 0 },
   end: { t_s: 2, x: 0, y: 3, heading_deg: 0 }, column_names: [], created_by: "pim", created_at: "2026-12-24T18:02:00Z" });
 
+/** A fake Api that records the name of every method called and answers with ``answer(name)``. */
+const recordingApi = (answer: (name: string) => Promise<unknown>) => {
+  const asked: string[] = [];
+  const api = new Proxy({}, { get: (_t, name) => () => { asked.push(String(name)); return answer(String(name)); } });
+  return { api: api as never, asked };
+};
+
 const comparison = (s: (number | null)[], extra: Partial<DriveComparison> = {}): DriveComparison => ({
   drive_id: 7, plan_id: 1, plan_revision: 3, distance_m: 3, planned_distance_m: 3,
   summary: { along_m: { rms: 0.1234, max_abs: 0.2, samples: 3 }, heading_deg: { rms: 1.26, max_abs: 2, samples: 3 },
@@ -131,14 +138,13 @@ describe("drive events from the plan's socket", () => {
     const { applyEvent } = await import("../src/state/planWrites");
     const { EMPTY_DRIVES } = await import("../src/state/drives");
     const store = new Store();
-    const asked: string[] = [];
-    const api = new Proxy({}, { get: (_t, name) => () => { asked.push(String(name)); return Promise.reject(new Error("no")); } });
+    const { api, asked } = recordingApi(() => Promise.reject(new Error("no")));
     store.set({ view: { plan: { id: 1 }, revision: 4, drives: { ...EMPTY_DRIVES, list: [drive(1)] } } as never });
     const event = (kind: string, payload: unknown) => ({ id: 9, plan_id: 1, revision: 4, kind, payload, author: "pim",
       created_at: "" }) as never;
-    await applyEvent({ api: api as never, store }, event("drive_added", { drive: drive(2) }));
+    await applyEvent({ api, store }, event("drive_added", { drive: drive(2) }));
     expect(store.get().view!.drives!.list.map((d) => d.id)).toEqual([1, 2]);
-    await applyEvent({ api: api as never, store }, event("drive_deleted", { drive_id: 1, name: "d1" }));
+    await applyEvent({ api, store }, event("drive_deleted", { drive_id: 1, name: "d1" }));
     expect(store.get().view!.drives!.list.map((d) => d.id)).toEqual([2]);
     expect(asked).toEqual([]);
     expect(store.get().view!.revision).toBe(4);
@@ -175,11 +181,10 @@ describe("loading the drives of a plan", () => {
     const { DriveLoader } = await import("../src/state/drivesLoad");
     const { EMPTY_DRIVES } = await import("../src/state/drives");
     const store = new Store();
-    const asked: string[] = [];
     const answers: Record<string, unknown> = { drives: [], slip: null, traverse: [], prediction: null };
-    const api = new Proxy({}, { get: (_t, name) => () => { asked.push(String(name)); return Promise.resolve(answers[String(name)]); } });
+    const { api, asked } = recordingApi((name) => Promise.resolve(answers[name]));
     store.set({ view: { plan: { id: 1 }, terrain: { id: 2 }, revision: 4, drives: { ...EMPTY_DRIVES } } as never });
-    const stop = new DriveLoader(api as never, store).start();
+    const stop = new DriveLoader(api, store).start();
     await new Promise((r) => setTimeout(r, 0));
     expect(asked.sort()).toEqual(["drives", "prediction", "slip", "traverse"]); // each once
     stop();
