@@ -4,7 +4,9 @@ The numba kernels (poses, hazard margins, height sampling, hillshade, hazard det
 first use: about a minute on a cold cache, a second from the cache. ``make setup`` runs :func:`warm_up`
 once, so a fresh clone's cache is filled before its first ``make run``; a server runs it again at start
 (loading from the cache) and answers ``/api/health`` with ``starting`` until it is done, so the first
-request after ``ok`` never waits for the compiler.
+request after ``ok`` never waits for the compiler. That holds for every terrain because each kernel is
+handed one kind of array whatever the terrain's storage (read-only views, ``terrain.sampling.read_only``;
+the detection kernels' signatures given): a memory-mapped DEM would otherwise be a compile of its own.
 """
 from __future__ import annotations
 

@@ -13,8 +13,19 @@ import numpy as np
 DEG = 180.0 / math.pi
 JIT = dict(cache=True, nogil=True, error_model="numpy")
 
+# One signature each, given: the means come as broadcast views or whole arrays, the heights as a tile
+# of a memory-mapped DEM (read-only, strided) or a copy, and each mix was a compile of its own, made on a
+# fresh install's first detection of such a terrain, not by the warm-up (tests/test_kernel_signatures.py).
+IN_2D = nb.types.Array(nb.float64, 2, "A", readonly=True)
+IN_1D = nb.types.Array(nb.float64, 1, "A", readonly=True)
+MASK_2D = nb.types.Array(nb.boolean, 2, "A", readonly=True)
+HEIGHTS_2D = nb.types.Array(nb.float32, 2, "A", readonly=True)
+OUT_2D = nb.types.Array(nb.float32, 2, "A")
+SOLVE_PLANES = nb.types.void(*[IN_2D] * 11, IN_1D, IN_1D, MASK_2D, nb.float64, nb.float64, OUT_2D, OUT_2D, OUT_2D)
+WINDOW_RANGE = nb.types.void(HEIGHTS_2D, nb.int64, nb.int64, OUT_2D)
 
-@nb.njit(**JIT)
+
+@nb.njit(SOLVE_PLANES, **JIT)
 def solve_planes(count, mu, mv, cuu, cvv, cuv, mean_z, mean_uz, mean_vz, mean_zz, zf, u, v, valid,
                  min_count, min_det, slope, rough, rock):
     """Least-squares plane of each cell's window from its box means; writes slope (degrees), RMS
@@ -44,7 +55,7 @@ def solve_planes(count, mu, mv, cuu, cvv, cuv, mean_z, mean_uz, mean_vz, mean_zz
             rock[i, j] = zf[i, j] - (mz + a * (u[j] - mu[i, j]) + b * (v[i] - mv[i, j]))
 
 
-@nb.njit(**JIT)
+@nb.njit(WINDOW_RANGE, **JIT)
 def window_range(z, half_r, half_c, out):
     """Highest minus lowest non-NaN height within ``±half_r`` rows and ``±half_c`` columns (the
     window cut at the edges), NaN on NaN cells. Separable: rows, then columns."""

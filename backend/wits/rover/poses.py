@@ -8,6 +8,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..terrain.grid import Terrain
+from ..terrain.sampling import read_only
 from ..validation import coordinates, finite_array
 from .exact import solve_exact
 from .flags import BOGIE, CLEARANCE, OFF_TERRAIN, ROCKER, TILT, UNREACHABLE, VIOLATIONS, WHEEL_STEP, PoseFlag
@@ -114,7 +115,8 @@ def kernel_args(terrain, rover, k, xs, ys, hs) -> tuple:
     # the next cell scaled down to one radius (all a coarse grid can tell).
     relief = terrain.local_relief(2 * math.ceil(rover.wheel_radius / cell) + 1,
                                   scale=min(1.0, rover.wheel_radius / cell))
-    return (terrain.z, zmax, relief, terrain.origin[0], terrain.origin[1], *terrain.resolution, xs, ys, hs,
+    grids = (read_only(a) for a in (terrain.z, zmax, relief))  # one signature for every terrain
+    return (*grids, terrain.origin[0], terrain.origin[1], *terrain.resolution, xs, ys, hs,
             k.geometry, k.belly_x, k.belly_y, k.belly_z, k.limits)
 
 

@@ -166,9 +166,9 @@ class Terrain:
         xb, yb = np.broadcast_arrays(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64))
         xs, ys = np.ascontiguousarray(xb).ravel(), np.ascontiguousarray(yb).ravel()
         out = np.empty(xs.size, dtype=np.float64)
-        from .sampling import sample_many  # numba: loaded on the first height query, not with the class
+        from .sampling import read_only, sample_many  # numba: loaded on the first height query, not with the class
 
-        sample_many(self.z, self.origin[0], self.origin[1], *self.resolution, xs, ys, out)
+        sample_many(read_only(self.z), self.origin[0], self.origin[1], *self.resolution, xs, ys, out)
         return out.reshape(xb.shape)
 
     def height_at(self, x: float, y: float) -> float | None:

@@ -129,6 +129,24 @@ def nearest(z, x0, y0, dx, dy, x, y):
     return NAN
 
 
+def read_only(a: np.ndarray) -> np.ndarray:
+    """A read-only view of ``a`` (no copy), the one kind of grid the compiled kernels are handed.
+
+    numba compiles a kernel once per signature, and a read-only array (a memory-mapped DEM) is another
+    signature than a writable one: without this, a registered terrain's first simulation on a fresh
+    install waited 10-16 s for a compile the warm-up had not made (tests/test_kernel_signatures.py).
+
+    Examples
+    --------
+    >>> a = np.zeros((2, 2), np.float32)
+    >>> read_only(a).flags.writeable, a.flags.writeable
+    (False, True)
+    """
+    view = a.view()
+    view.flags.writeable = False
+    return view
+
+
 @nb.njit(cache=True, nogil=True, error_model="numpy")
 def sample_many(z, x0, y0, dx, dy, xs, ys, out):
     for k in range(xs.size):
