@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import threading
 from collections import OrderedDict
+from concurrent.futures import Future
 from pathlib import Path
 
 from ..errors import WitsError
@@ -11,12 +12,18 @@ from ..terrain.published import local_prepared, stored_file
 
 
 class TerrainCache:
-    """Loads the :class:`Terrain` of a record once and keeps the last few."""
+    """Loads the :class:`Terrain` of a record once and keeps the last few.
+
+    Requests that ask for a terrain while it is being loaded wait for that load instead of each loading
+    it again (eight clients opening one plan made eight copies of its terrain; tests/test_terrain_cache.py).
+    A failed load fails its waiters too, and is not remembered: the next request tries again.
+    """
 
     def __init__(self, data_dir: Path, size: int = 4):
         self.data_dir = Path(data_dir)
         self.size = size
         self._items: OrderedDict[tuple, Terrain] = OrderedDict()
+        self._loading: dict[tuple, Future] = {}
         self._lock = threading.Lock()
 
     def get(self, record) -> Terrain:
@@ -26,12 +33,28 @@ class TerrainCache:
             if key in self._items:
                 self._items.move_to_end(key)
                 return self._items[key]
-        terrain = load(record, self.data_dir)
+            pending = self._loading.get(key)
+            if pending is None:
+                pending = self._loading[key] = Future()
+                loads = True
+            else:
+                loads = False
+        if not loads:
+            return pending.result()  # as long as the load takes: what this request would have spent itself
+        try:
+            terrain = load(record, self.data_dir)
+        except BaseException as e:
+            with self._lock:
+                del self._loading[key]
+            pending.set_exception(e)
+            raise
         with self._lock:
+            del self._loading[key]
             self._items[key] = terrain
             self._items.pop((record.id, not key[1]), None)
             while len(self._items) > self.size:
                 self._items.popitem(last=False)
+        pending.set_result(terrain)
         return terrain
 
 
