@@ -9,7 +9,7 @@ from pathlib import Path
 import httpx
 import pytest
 
-from server import free_port
+from server import TLS, free_port
 
 ROOT = Path(__file__).resolve().parents[1]
 TEMPLATE = ROOT / "deploy" / "nginx" / "wits.conf.template"
@@ -67,7 +67,7 @@ class Nginx:
         while time.monotonic() < deadline:
             assert self.proc.poll() is None, (folder / "error.log").read_text()
             try:
-                httpx.get(self.url + "/api/health", timeout=1)
+                httpx.get(self.url + "/api/health", timeout=1, verify=TLS)
                 return
             except httpx.HTTPError:
                 time.sleep(0.1)

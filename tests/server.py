@@ -10,6 +10,11 @@ import time
 
 import httpx
 
+# httpx builds an SSL context from certifi's bundle for every Client and every httpx.get (~20 ms of CPU
+# each), even for the http:// loopback servers here: a server start's health polls alone were half a
+# second of the worker's CPU. One context, made once, serves every client a test makes.
+TLS = httpx.create_ssl_context()
+
 
 def free_port() -> int:
     with socket.socket() as s:
@@ -94,7 +99,7 @@ class Server:
                 self.log.close()
                 raise RuntimeError(f"server exited: {out}")
             try:
-                if httpx.get(self.url + "/api/health", timeout=1).status_code == 200:
+                if httpx.get(self.url + "/api/health", timeout=1, verify=TLS).status_code == 200:
                     if listens(self.proc.pid, self.port):
                         return self
                     # Someone else answers on our port: ours will fail to bind (and exit) or is about to.
@@ -119,7 +124,7 @@ class Server:
             token = self.token
         if token:
             headers["Authorization"] = f"Bearer {token}"
-        return httpx.Client(base_url=self.url, headers=headers, timeout=60)
+        return httpx.Client(base_url=self.url, headers=headers, timeout=60, verify=TLS)
 
     def stop(self) -> None:
         self.proc.terminate()

@@ -8,7 +8,7 @@ import time
 
 import httpx
 
-from server import Server
+from server import TLS, Server
 
 COMPILE_S = 600  # a cold compile on a loaded two-core machine: a minute or two; the bound is far above it
 
@@ -22,7 +22,7 @@ def test_a_server_on_a_cold_cache_is_starting_until_its_first_requests_are_fast(
         deadline = time.monotonic() + COMPILE_S
         while time.monotonic() < deadline:
             try:
-                r = httpx.get(server.url + "/api/health", timeout=5)
+                r = httpx.get(server.url + "/api/health", timeout=5, verify=TLS)
             except httpx.HTTPError:
                 time.sleep(0.2)
                 continue
