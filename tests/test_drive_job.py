@@ -13,7 +13,9 @@ from server import Server, poll, shared_plan_fixtures, worker
 
 server, admin, terrain = shared_plan_fixtures("drive.job.terrain", 23)
 
-ROUTE = [{"x": 10.0, "y": 10.0}, {"x": 10.0, "y": 13.0}, {"x": 12.0, "y": 13.0}]  # 3 m north, 2 m east
+# 1.5 m north, a quarter turn, 1 m east: about 125 s of driving (65 s of it the turn), which the
+# simulation takes 7 s of a core to drive on the 0.1 m terrain.
+ROUTE = [{"x": 10.0, "y": 10.0}, {"x": 10.0, "y": 11.5}, {"x": 11.0, "y": 11.5}]
 STALE_S = "6"
 
 
@@ -62,11 +64,11 @@ def test_a_sent_plan_is_driven_by_the_simulated_rover_and_becomes_executed(admin
     for name in ("z", "roll_deg", "pitch_deg", "rocker_left_deg", "bogie_right_deg",
                  "wheel_rate_left_front_deg_s", "slip_right_rear"):
         assert any(v is not None for v in cols[name]), name
-    # It drove 3 m north, turned clockwise to east, drove 2 m: it ends near (12, 13) facing east. The
+    # It drove 1.5 m north, turned clockwise to east, drove 1 m: it ends near (11, 11.5) facing east. The
     # odometry counts the wheels' turns, so on the rough 0.1 m terrain it falls short by its slip
     # (up to a fifth here), and never goes long by more than the wheels' skid (a few centimetres).
     north, east = max(cols["y"]) - 10.0, cols["x"][-1] - 10.0
-    assert 0.8 * 3 < north <= 3.05 and 0.8 * 2 < east <= 2.05, (north, east)
+    assert 0.8 * 1.5 < north <= 1.55 and 0.8 * 1 < east <= 1.05, (north, east)
     assert abs((cols["heading_deg"][-1] - 90.0 + 180) % 360 - 180) < 3.0
     assert abs(cols["x"][len(t) // 4] - 10.0) < 0.1  # it followed the L, not a diagonal
 
@@ -81,7 +83,7 @@ def test_an_edit_after_sending_does_not_change_what_the_rover_drives(admin, terr
     done = poll(admin, f"/api/jobs/{job['id']}", lambda j: j["state"] not in ("queued", "running"))
     assert done["state"] == "done", done
     cols = admin.get(done["result_url"]).json()["columns"]
-    assert math.dist((cols["x"][-1], cols["y"][-1]), (10.0, 13.0)) < 0.3  # the sent route, north
+    assert math.dist((cols["x"][-1], cols["y"][-1]), (10.0, 11.5)) < 0.3  # the sent route, north
     assert admin.get(done["result_url"]).json()["plan_revision"] == revision
 
 
