@@ -6,19 +6,18 @@ had it loaded, and each one generated (or opened) the whole terrain again: eight
 eight times the CPU, measured as 15 s of a 56 s test run in tests/test_no_lost_updates.py.
 """
 import threading
-from types import SimpleNamespace
-
 import numpy as np
 import rasterio
 from rasterio.transform import from_origin
 
 from wits.errors import WitsError
+from wits.storage.models import TerrainRecord
 from wits.terrains.loading import TerrainCache
 
 
 def synthetic_record(record_id, size_m=60.0):
-    return SimpleNamespace(id=record_id, kind="synthetic", status="ready", version=None,
-                           params={"seed": record_id, "size_m": size_m, "cell_size": 0.1})
+    return TerrainRecord(id=record_id, name="cached", kind="synthetic", status="ready", version="",
+                         params={"seed": record_id, "size_m": size_m, "cell_size": 0.1})
 
 
 def at_once(get, n=8):
@@ -51,9 +50,8 @@ def test_requests_asking_at_once_share_one_load(tmp_path):
 
 def test_a_load_that_fails_fails_every_waiter_and_the_next_request_tries_again(tmp_path):
     cache = TerrainCache(tmp_path)
-    missing = SimpleNamespace(id=3, kind="file", status="ready", version=None,
-                              params={"sources": {"dem": {"gdal_path": str(tmp_path / "gone.tif")}}}, dem_file=None,
-                              ortho_file=None)
+    missing = TerrainRecord(id=3, name="not yet there", kind="file", status="ready", version="",
+                            params={"sources": {"dem": {"gdal_path": str(tmp_path / "gone.tif")}}})
     answers = at_once(lambda: cache.get(missing), n=4)
     assert all(isinstance(a, WitsError) for a in answers), answers
     write_dem(tmp_path / "gone.tif")  # the file is there now: tried again, not the failure remembered
