@@ -34,11 +34,9 @@ class TerrainCache:
                 self._items.move_to_end(key)
                 return self._items[key]
             pending = self._loading.get(key)
-            if pending is None:
+            loads = pending is None
+            if loads:
                 pending = self._loading[key] = Future()
-                loads = True
-            else:
-                loads = False
         if not loads:
             return pending.result()  # as long as the load takes: what this request would have spent itself
         try:
