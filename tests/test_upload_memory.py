@@ -58,7 +58,7 @@ def big_dem(tmp_path_factory):
 
 
 def test_a_big_upload_keeps_the_servers_memory_flat(tmp_path, big_dem):
-    server = Server(tmp_path, WITS_MAX_UPLOAD_MB="1024", WITS_DEMO_PLAN="0")
+    server = Server(tmp_path, WITS_MAX_UPLOAD_MB="1024")
     try:
         with server.client() as c:
             c.get("/api/terrains").raise_for_status()  # the app and its imports are loaded
