@@ -168,30 +168,35 @@ def _place_rocks(rng, diam: np.ndarray, x0: float, y0: float, L: float, step=Non
     xs, ys = np.empty(diam.size), np.empty(diam.size)
     placed = np.zeros(diam.size, bool)
     todo = np.arange(diam.size)
-    r_max = diam.max(initial=0.0) / 2.0
+    # No two rocks farther apart than two of the biggest radii overlap (the
+    # margin: a tree's distance may round differently from np.hypot's).
+    reach = diam.max(initial=0.0) * (1.0 + 1e-9)
+    settled = []  # per attempt: its tree, its rocks, which of them it placed
     step = step or (lambda fraction: None)
     for attempt in range(ROCK_RETRIES + 1):
         if todo.size == 0:
             break
-        step(attempt / (ROCK_RETRIES + 1))
+        fraction = attempt / (ROCK_RETRIES + 1)
+        step(fraction)
         xs[todo] = x0 + rng.random(todo.size) * L
         ys[todo] = y0 - rng.random(todo.size) * L
         # Position in idx is the priority: already placed rocks first (they
         # never conflict with each other, so they are never dropped), then
         # the candidates, biggest first.
-        idx = np.concatenate([np.flatnonzero(placed), todo])
-        xy = np.column_stack([xs[idx], ys[idx]])
-        tree = cKDTree(xy)
-        step(attempt / (ROCK_RETRIES + 1))
-        p, c = tree.query_pairs(2.0 * r_max, output_type="ndarray").T
+        done = np.flatnonzero(placed)
+        idx = np.concatenate([done, todo])
+        tree = cKDTree(np.column_stack([xs[todo], ys[todo]]))
+        step(fraction)
+        p, c = _rivals(tree, todo, done, settled, reach)
         p, c = np.minimum(p, c), np.maximum(p, c)
-        hit = np.hypot(*(xy[p] - xy[c]).T) < (diam[idx[p]] + diam[idx[c]]) / 2.0
+        dx, dy = xs[idx[p]] - xs[idx[c]], ys[idx[p]] - ys[idx[c]]
+        hit = np.hypot(dx, dy) < (diam[idx[p]] + diam[idx[c]]) / 2.0
         p, c = p[hit], c[hit]
         alive = np.ones(idx.size, bool)
         # Parallel greedy: a rock with no live higher-priority rival is kept
         # for sure and knocks out its lower-priority rivals; repeat.
         while True:
-            step(attempt / (ROCK_RETRIES + 1))  # the same fraction: a place where a cancel may land
+            step(fraction)  # the same fraction: a place where a cancel may land
             live = alive[p] & alive[c]
             if not live.any():
                 break
@@ -199,8 +204,25 @@ def _place_rocks(rng, diam: np.ndarray, x0: float, y0: float, L: float, step=Non
             rivalled[c[live]] = True
             alive[c[live & ~rivalled[p]]] = False
         placed[idx[alive]] = True
+        settled.append((tree, todo, alive[done.size:]))
         todo = idx[~alive]
     return xs[placed], ys[placed], diam[placed]
+
+
+def _rivals(tree, todo: np.ndarray, done: np.ndarray, settled, reach: float):
+    """Every pair of positions in ``concatenate([done, todo])`` within
+    ``reach``, but for pairs of placed rocks, which never overlap: so an
+    attempt searches around the rocks it moves, not again among all.
+    ``settled`` holds each earlier attempt's tree of its candidates and
+    which it placed (placed rocks keep their place)."""
+    a, b = tree.query_pairs(reach, output_type="ndarray").T
+    ps, cs = [a + done.size], [b + done.size]
+    for earlier, rocks, kept in settled:
+        near = tree.sparse_distance_matrix(earlier, reach, output_type="ndarray")
+        near = near[kept[near["j"]]]
+        ps.append(np.searchsorted(done, rocks[near["j"]]))
+        cs.append(near["i"] + done.size)
+    return np.concatenate(ps), np.concatenate(cs)
 
 
 def _rocks(rng, z: np.ndarray, cell: float, x0: float, y0: float, L: float, step=None) -> Rocks:
