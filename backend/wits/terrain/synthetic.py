@@ -187,8 +187,7 @@ def _place_rocks(rng, diam: np.ndarray, x0: float, y0: float, L: float, step=Non
         idx = np.concatenate([done, todo])
         tree = cKDTree(np.column_stack([xs[todo], ys[todo]]))
         step(fraction)
-        p, c = _rivals(tree, todo, done, settled, reach)
-        p, c = np.minimum(p, c), np.maximum(p, c)
+        p, c = _rivals(tree, todo, done, settled, reach)  # p < c: p has the priority
         dx, dy = xs[idx[p]] - xs[idx[c]], ys[idx[p]] - ys[idx[c]]
         hit = np.hypot(dx, dy) < (diam[idx[p]] + diam[idx[c]]) / 2.0
         p, c = p[hit], c[hit]
@@ -210,9 +209,10 @@ def _place_rocks(rng, diam: np.ndarray, x0: float, y0: float, L: float, step=Non
 
 
 def _rivals(tree, todo: np.ndarray, done: np.ndarray, settled, reach: float):
-    """Every pair of positions in ``concatenate([done, todo])`` within
-    ``reach``, but for pairs of placed rocks, which never overlap: so an
-    attempt searches around the rocks it moves, not again among all.
+    """Every pair (p, c), p < c, of positions in ``concatenate([done,
+    todo])`` within ``reach``, but for pairs of placed rocks, which never
+    overlap: so an attempt searches around the rocks it moves, not again
+    among all.
     ``settled`` holds each earlier attempt's tree of its candidates and
     which it placed (placed rocks keep their place)."""
     a, b = tree.query_pairs(reach, output_type="ndarray").T
