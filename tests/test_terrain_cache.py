@@ -6,6 +6,7 @@ had it loaded, and each one generated (or opened) the whole terrain again: eight
 eight times the CPU, measured as 15 s of a 56 s test run in tests/test_no_lost_updates.py.
 """
 import threading
+
 import numpy as np
 import rasterio
 from rasterio.transform import from_origin

@@ -18,8 +18,8 @@ E2E = Path(__file__).resolve().parent
 
 class SharedChromium:
     """The Debian Chromium, headless, shared by the browser modules a worker runs one after another: a
-    launch and the first page of a fresh browser cost about 3 s of CPU (tests/test_shared_browser.py), and
-    a worker runs many browser modules in a row. Not one per session: Playwright's sync API keeps an
+    launch and the first page of a fresh browser cost about 3 s of CPU (docs/testing.md, "One Chromium per
+    row"), and a worker runs many browser modules in a row. Not one per session: Playwright's sync API keeps an
     asyncio loop running in this thread while it is started, and the worker's later tests that call
     ``asyncio.run`` (doctests, tests/test_request_gate.py) would fail; so it is stopped before any test
     outside tests/e2e runs (``pytest_runtest_teardown`` below), and started again by the next browser
