@@ -126,3 +126,30 @@ def test_a_web_app_socket_on_another_process_gets_the_new_simulation_made_there(
         with follower.client() as reader:
             r = reader.get(f"/api/plans/{plan_id}/simulation")
     assert r.headers["x-cache"] == "hit" and r.json()["revision"] == event["revision"]
+
+
+FORKED_NAMES = """
+import asyncio, os
+from wits.api.presence import Presence
+
+async def member():  # the id a socket's member gets: the process's name, then a number
+    member_id, _ = Presence().join(1, "ann", "viewer", asyncio.Event())
+    return member_id.rsplit("-", 1)[0]
+
+read, write = os.pipe()
+if os.fork() == 0:
+    os.write(write, asyncio.run(member()).encode())
+    os._exit(0)
+os.wait()
+print("same" if os.read(read, 100).decode() == asyncio.run(member()) else "different")
+"""
+
+
+def test_processes_forked_after_the_import_name_their_members_apart():
+    """Two processes forked from one that imported wits (gunicorn's --preload, the tests' fork server) on
+    one PostgreSQL: each must take the other's notes for a colleague's, not for its own echoes."""
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", FORKED_NAMES], capture_output=True, text=True, timeout=60)
+    assert out.stdout.strip() == "different", out.stdout + out.stderr

@@ -121,9 +121,6 @@ def parse(text: str) -> dict | None:
     return state.model_dump(mode="json", exclude={"type"})
 
 
-PROCESS = f"{os.getpid():x}{os.urandom(2).hex()}"  # names this process's members across processes
-_numbers = itertools.count(1)
-
 
 class Presence:
     """The members of every plan this process has sockets for, and the outboxes of those sockets.
@@ -132,6 +129,11 @@ class Presence:
     """
 
     def __init__(self, publish=None):
+        # Names this process's members across processes. Made here, not at import: a process forked
+        # after the import (gunicorn's --preload, the tests' fork server) would share its parent's name,
+        # and take a sibling's notes for its own echoes.
+        self.process = f"{os.getpid():x}{os.urandom(2).hex()}"
+        self._numbers = itertools.count(1)
         self._publish = publish
         self._members: dict[int, dict[str, dict]] = defaultdict(dict)
         self._outboxes: dict[int, dict[str, tuple[deque, asyncio.Event]]] = defaultdict(dict)
@@ -149,7 +151,7 @@ class Presence:
         if self._loop is not None:
             self._loop.call_soon_threadsafe(self._send_job, plan_id, job)
         if self._publish:
-            self._publish(json.dumps({"plan_id": plan_id, "job": job, "from": PROCESS}))
+            self._publish(json.dumps({"plan_id": plan_id, "job": job, "from": self.process}))
 
     def simulation_ready(self, plan_id: int, revision: int) -> None:
         """The plan's simulation at ``revision`` is cached here (from the warming thread): tell the plan's
@@ -172,7 +174,7 @@ class Presence:
     def join(self, plan_id: int, user: str, role: str, wake: asyncio.Event) -> tuple[str, deque]:
         """A socket's member on the plan: its id and the outbox its messages arrive in (first: everyone now)."""
         self._loop = asyncio.get_running_loop()
-        member_id = f"{PROCESS}-{next(_numbers)}"
+        member_id = f"{self.process}-{next(self._numbers)}"
         member = {"id": member_id, "user": user, "role": role, "pointer": None, "selected": None, "dragging": None,
                   "at": time.time()}
         outbox: deque = deque()
@@ -206,13 +208,13 @@ class Presence:
         except (ValueError, KeyError, TypeError):
             return
         if "job" in note:
-            if note.get("from") != PROCESS and self._loop is not None:
+            if note.get("from") != self.process and self._loop is not None:
                 self._loop.call_soon_threadsafe(self._send_job, plan_id, note["job"])
             return
         if note.get("hello") and self._loop is not None:
             self._loop.call_soon_threadsafe(self._announce, plan_id)
             return
-        if str((member or {}).get("id", gone or "")).startswith(PROCESS + "-") or self._loop is None:
+        if str((member or {}).get("id", gone or "")).startswith(self.process + "-") or self._loop is None:
             return  # our own, already applied
         if member is not None:
             member["at"] = time.time()
@@ -222,7 +224,7 @@ class Presence:
 
     def _announce(self, plan_id: int) -> None:
         with self._lock:
-            ours = [m for m in self._members[plan_id].values() if m["id"].startswith(PROCESS + "-")]
+            ours = [m for m in self._members[plan_id].values() if m["id"].startswith(self.process + "-")]
         for member in ours:
             self._publish(json.dumps({"plan_id": plan_id, "member": member}))
 
