@@ -5,10 +5,11 @@ import glob
 import os
 import socket
 import subprocess
-import sys
 import time
 
 import httpx
+
+import forkserver
 
 # httpx builds an SSL context from certifi's bundle for every Client and every httpx.get (~20 ms of CPU
 # each), even for the http:// loopback servers here: a server start's health polls alone were half a
@@ -76,8 +77,7 @@ class Server:
             env["WITS_DATABASE_URL"] = self.database_url
         env.update(self.extra_env)
         self.log_start = self.log.tell()
-        self.proc = subprocess.Popen([sys.executable, "-m", "wits.cli", "serve"], env=env, stdout=self.log,
-                                     stderr=subprocess.STDOUT)
+        self.proc = forkserver.start(["serve"], env, self.log)
 
     def _output(self) -> str:
         self.log.flush()
@@ -261,7 +261,7 @@ def poll(client: httpx.Client, path: str, done, timeout: float = 180.0):
         time.sleep(0.2)
 
 
-def worker(env: dict) -> subprocess.Popen:
+def worker(env: dict):
     """A `wits worker` process with ``env`` (its output dropped): one of docker-compose's job runners."""
-    return subprocess.Popen([sys.executable, "-m", "wits.cli", "worker"], env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    with open(os.devnull, "w") as out:
+        return forkserver.start(["worker"], env, out)

@@ -8,8 +8,6 @@ jobs (``WITS_JOB_RUNNER=0``) and a separate ``wits worker`` process.
 """
 import os
 import sqlite3
-import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -18,6 +16,7 @@ import pytest
 import rasterio
 from rasterio.transform import from_origin
 
+import forkserver
 from server import Server, poll, user_on
 from utm_dem import write_utm_dem
 
@@ -46,14 +45,13 @@ def roots(tmp_path_factory):
 
 
 class Worker:
-    """``wits worker`` in a subprocess, on the server's database and data directory."""
+    """``wits worker`` in a child process, on the server's database and data directory."""
 
     def __init__(self, data, url):
         env = {**os.environ, "WITS_DATA_DIR": str(data), "WITS_DATABASE_URL": url,
                "WITS_WORKER_ALIVE_FILE": str(Path(data) / "worker.alive")}
         self.log = open(Path(data) / "worker.log", "wb")
-        self.proc = subprocess.Popen([sys.executable, "-m", "wits.cli", "worker"], env=env, stdout=self.log,
-                                     stderr=subprocess.STDOUT)
+        self.proc = forkserver.start(["worker"], env, self.log)
 
     def stop(self):
         self.proc.terminate()

@@ -13,9 +13,16 @@ from __future__ import annotations
 import numpy as np
 
 
-def warm_up() -> None:
+def warm_up(threads: bool = True) -> None:
     """Run every compiled kernel once on a tiny terrain: a simulation in each solver mode with a hazard,
     height queries, the hillshade, and a hazard detection.
+
+    Parameters
+    ----------
+    threads : bool
+        ``False`` leaves out the one kernel that runs on numba's thread pool (the hillshade): loading it
+        starts the pool, and GNU OpenMP's pool does not survive a fork. For a process that forks workers
+        after its warm-up (the tests' fork server); they load the hillshade themselves.
 
     Examples
     --------
@@ -31,7 +38,8 @@ def warm_up() -> None:
         simulate(bumpy, "m2020", [(8, 8), (20, 8), (20, 20)], [Hazard(x=14, y=10, radius=0.5)], step=0.5, mode=mode)
     bumpy.height(np.array([3.0, 4.5]), np.array([5.0, 6.5]))
     bumpy.height(3.0, 4.0)
-    bumpy.overhead_image()
+    if threads:
+        bumpy.overhead_image()
     detect_hazards(bumpy, "m2020")
 
 
