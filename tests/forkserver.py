@@ -96,15 +96,16 @@ class ForkServer:
 _server: ForkServer | None = None
 
 
-def start(argv: list[str], env: dict, stdout) -> subprocess.Popen | ForkedProcess:
-    """``python -m wits.cli *argv`` with ``env``, its output (and errors) to the open file ``stdout``:
-    forked from the fork server when ``env`` allows it, else a fresh interpreter."""
+def start(argv: list[str], env: dict, stdout, fresh: bool = False) -> subprocess.Popen | ForkedProcess:
+    """``python -m wits.cli *argv`` (or ``python -c CODE`` for ``["-c", CODE]``) with ``env``, its output
+    (and errors) to the open file ``stdout``: forked from the fork server when ``env`` allows it, else
+    (or when ``fresh``) a fresh interpreter."""
     global _server
     if _server is None or _server.proc.poll() is not None:
         _server = ForkServer()
-    if not _differs_only_at_run_time(env, _server.env):
-        return subprocess.Popen([sys.executable, "-m", "wits.cli", *argv], env=env, stdout=stdout,
-                                stderr=subprocess.STDOUT)
+    if fresh or not _differs_only_at_run_time(env, _server.env):
+        command = argv if argv[0] == "-c" else ["-m", "wits.cli", *argv]
+        return subprocess.Popen([sys.executable, *command], env=env, stdout=stdout, stderr=subprocess.STDOUT)
     stdout.flush()
     return _server.spawn(argv, env, stdout.fileno())
 
@@ -149,10 +150,16 @@ def _child(sock: socket.socket, request: dict, out_fd: int) -> None:
 
         tempfile.tempdir = None  # TMPDIR is read again
         os.chdir(request["cwd"])
-        sys.argv = [sys.executable, "-m", "wits.cli", *request["argv"]]
-        from wits.cli import main
+        argv = request["argv"]
+        if argv[0] == "-c":  # python -c CODE, for tests/test_forkserver.py to compare a child's view
+            sys.argv = ["-c", *argv[2:]]
+            exec(argv[1], {"__name__": "__main__"})
+            code = 0
+        else:
+            sys.argv = [sys.executable, "-m", "wits.cli", *argv]
+            from wits.cli import main
 
-        code = main(request["argv"])
+            code = main(argv)
     except SystemExit as exc:
         code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
     except BaseException:
