@@ -70,6 +70,10 @@ class ForkedProcess:
         self.send_signal(signal.SIGKILL)
 
 
+READY_S = 900.0  # its kernels compiled on a cold cache (a module run alone in a fresh clone): minutes
+ANSWER_S = 60.0  # a fork or a reap
+
+
 class ForkServer:
     """The worker's fork server, started on first use (:func:`start`)."""
 
@@ -79,7 +83,9 @@ class ForkServer:
         self.proc = subprocess.Popen([sys.executable, __file__, str(theirs.fileno())], pass_fds=[theirs.fileno()],
                                      stdin=subprocess.DEVNULL)
         theirs.close()
-        self.ask({"op": "ready"})  # its imports done
+        self.sock.settimeout(READY_S)
+        self.ask({"op": "ready"})  # its imports and kernels loaded
+        self.sock.settimeout(ANSWER_S)
 
     def ask(self, request: dict, fds: list[int] = ()) -> dict:
         socket.send_fds(self.sock, [json.dumps(request).encode()], list(fds))
@@ -101,11 +107,12 @@ def start(argv: list[str], env: dict, stdout, fresh: bool = False) -> subprocess
     (and errors) to the open file ``stdout``: forked from the fork server when ``env`` allows it, else
     (or when ``fresh``) a fresh interpreter."""
     global _server
-    if _server is None or _server.proc.poll() is not None:
-        _server = ForkServer()
-    if fresh or not _differs_only_at_run_time(env, _server.env):
+    alive = _server is not None and _server.proc.poll() is None
+    if fresh or not _differs_only_at_run_time(env, _server.env if alive else os.environ):
         command = argv if argv[0] == "-c" else ["-m", "wits.cli", *argv]
         return subprocess.Popen([sys.executable, *command], env=env, stdout=stdout, stderr=subprocess.STDOUT)
+    if not alive:
+        _server = ForkServer()
     stdout.flush()
     return _server.spawn(argv, env, stdout.fileno())
 
