@@ -21,7 +21,7 @@ import signal
 import socket
 import subprocess
 import sys
-import time
+import threading
 
 RUNTIME_PREFIXES = ("WITS_", "AWS_", "PYTEST_")
 # rasterio sets the two CA bundles on import (from certifi), for GDAL and PROJ to read when they connect.
@@ -78,6 +78,7 @@ class ForkServer:
     """The worker's fork server, started on first use (:func:`start`)."""
 
     def __init__(self):
+        self.lock = threading.Lock()
         self.env = dict(os.environ)
         self.sock, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
         self.proc = subprocess.Popen([sys.executable, __file__, str(theirs.fileno())], pass_fds=[theirs.fileno()],
@@ -88,8 +89,9 @@ class ForkServer:
         self.sock.settimeout(ANSWER_S)
 
     def ask(self, request: dict, fds: list[int] = ()) -> dict:
-        socket.send_fds(self.sock, [json.dumps(request).encode()], list(fds))
-        answer = self.sock.recv(1 << 16)
+        with self.lock:  # servers started from threads at once (test_startup_race): one question at a time
+            socket.send_fds(self.sock, [json.dumps(request).encode()], list(fds))
+            answer = self.sock.recv(1 << 16)
         if not answer:
             raise RuntimeError(f"the fork server exited ({self.proc.wait()})")
         return json.loads(answer)
@@ -100,6 +102,7 @@ class ForkServer:
 
 
 _server: ForkServer | None = None
+_starting = threading.Lock()
 
 
 def start(argv: list[str], env: dict, stdout, fresh: bool = False) -> subprocess.Popen | ForkedProcess:
@@ -107,14 +110,16 @@ def start(argv: list[str], env: dict, stdout, fresh: bool = False) -> subprocess
     (and errors) to the open file ``stdout``: forked from the fork server when ``env`` allows it, else
     (or when ``fresh``) a fresh interpreter."""
     global _server
-    alive = _server is not None and _server.proc.poll() is None
-    if fresh or not _differs_only_at_run_time(env, _server.env if alive else os.environ):
-        command = argv if argv[0] == "-c" else ["-m", "wits.cli", *argv]
-        return subprocess.Popen([sys.executable, *command], env=env, stdout=stdout, stderr=subprocess.STDOUT)
-    if not alive:
-        _server = ForkServer()
+    with _starting:
+        alive = _server is not None and _server.proc.poll() is None
+        if fresh or not _differs_only_at_run_time(env, _server.env if alive else os.environ):
+            command = argv if argv[0] == "-c" else ["-m", "wits.cli", *argv]
+            return subprocess.Popen([sys.executable, *command], env=env, stdout=stdout, stderr=subprocess.STDOUT)
+        if not alive:
+            _server = ForkServer()
+        server = _server
     stdout.flush()
-    return _server.spawn(argv, env, stdout.fileno())
+    return server.spawn(argv, env, stdout.fileno())
 
 
 # ---- the fork server's side ------------------------------------------------------------------------
