@@ -5,7 +5,7 @@ CPU) and numba's cache loads (about 1 s) again each time. About 80 servers start
 The child runs the same ``wits.cli.main`` a ``python -m wits.cli`` process does, with its own
 environment, output file and exit status; only what happens before ``main`` is skipped. So a child is
 forked only when its environment differs from the fork server's in variables read at run time (the
-``WITS_*`` settings, ``TMPDIR``, S3's ``AWS_*``). Anything else (``NUMBA_CACHE_DIR`` for a cold cache,
+``WITS_*`` settings, ``TMPDIR``, S3's ``AWS_*``, pytest's own). Anything else (``NUMBA_CACHE_DIR`` for a cold cache,
 say) may have been read at import and gets a fresh interpreter (:func:`start`).
 
 The fork server is single-threaded and never runs a parallel kernel, so a fork copies no thread's
@@ -187,7 +187,6 @@ def _child(sock: socket.socket, request: dict, out_fd: int) -> None:
 def _serve(fd: int) -> None:
     sock = socket.socket(fileno=fd)
     _preload()
-    codes: dict[int, int] = {}
     while True:
         try:
             message, fds, _, _ = socket.recv_fds(sock, 1 << 20, 4)
@@ -206,11 +205,8 @@ def _serve(fd: int) -> None:
                 _child(sock, request, fds[0])
             os.close(fds[0])
             answer = {"pid": pid}
-        else:  # reap: the child has exited (its pidfd said so)
-            pid = request["pid"]
-            if pid not in codes:
-                codes[pid] = os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1])
-            answer = {"code": codes.pop(pid)}
+        else:  # reap: the child has exited (its pidfd said so), so this does not block
+            answer = {"code": os.waitstatus_to_exitcode(os.waitpid(request["pid"], 0)[1])}
         sock.send(json.dumps(answer).encode())
 
 
