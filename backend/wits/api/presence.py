@@ -121,7 +121,6 @@ def parse(text: str) -> dict | None:
     return state.model_dump(mode="json", exclude={"type"})
 
 
-
 class Presence:
     """The members of every plan this process has sockets for, and the outboxes of those sockets.
 
