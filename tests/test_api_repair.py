@@ -121,3 +121,15 @@ def test_a_viewer_may_not_repair_and_a_one_waypoint_plan_is_refused(server, admi
     with server.client(token=None) as anonymous:
         assert anonymous.post(f"/api/plans/{pid}/repair").status_code == 401
     assert admin.post("/api/plans/9999/repair").status_code == 404
+
+
+@pytest.mark.parametrize("sent", [0, 1, "true", "yes"])
+def test_keep_waypoints_is_true_or_false_not_a_number_or_a_word(admin, sent):
+    """JSON Schema says boolean; pydantic's lax mode took 0 and "yes" as false and true (found by the
+    fuzzing, with the chain's routed plan as plan 1). Refused with the field named, before any work."""
+    plan = new_plan(admin, f"repair strict {sent!r}")
+    put_waypoints(admin, plan["id"], [START, GOAL])
+    for path, body in ((f"/api/plans/{plan['id']}/repair", {"keep_waypoints": sent}),
+                       ("/api/jobs", {"kind": "repair", "plan_id": plan["id"], "keep_waypoints": sent})):
+        r = admin.post(path, json=body)
+        assert r.status_code == 422 and r.json()["error"]["field"] == "keep_waypoints", (path, r.text)

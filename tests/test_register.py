@@ -163,7 +163,8 @@ def test_register_refuses_bad_input_with_a_4xx_naming_it_and_records_nothing(ser
     with rasterio.open(unref, "w", driver="GTiff", width=8, height=8, count=1, dtype="uint8") as ds:
         ds.write(np.zeros((1, 8, 8), np.uint8))
     for body, field in (({"dem": "/etc/hostname"}, "dem"), ({"dem": str(server.roots / "missing.tif")}, "dem"),
-                        ({"dem": dem, "ortho": str(unref)}, "ortho"), ({"dem": "relative.tif"}, "dem")):
+                        ({"dem": dem, "ortho": str(unref)}, "ortho"), ({"dem": "relative.tif"}, "dem"),
+                        ({"dem": dem, "copy": 1}, "copy"), ({"dem": dem, "copy": "yes"}, "copy")):
         r = admin.post("/api/terrains/register", json={"name": "bad", **body})
         assert 400 <= r.status_code < 500, r.text
         assert r.json()["error"]["field"] == field, r.text

@@ -6,16 +6,14 @@ runs it; here are the request and the answer.
 """
 from __future__ import annotations
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, Field
 
-from ..traverse.settings import Waypoint
+from ..traverse.settings import StrictIn, Waypoint
 from .simulation import SimulationSummary
 
 
-class RepairIn(BaseModel):
+class RepairIn(StrictIn):
     """What to keep of the plan's path; everything else comes from the plan (rover, settings, hazards)."""
-
-    model_config = ConfigDict(extra="forbid")
 
     keep_waypoints: bool = Field(False, description="pass through every intermediate waypoint too")
 
