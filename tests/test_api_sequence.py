@@ -85,6 +85,9 @@ def test_the_client_and_the_command_line_give_the_same_sequence(server, admin, p
 def test_ros_path_and_nav2_are_yaml_in_ros_conventions(admin, plan, tmp_path):
     r = admin.get(f"/api/plans/{plan['id']}/sequence", params={"format": "ros_path"})
     assert r.status_code == 200 and r.headers["content-type"].startswith("application/yaml")
+    documented = admin.get("/api/openapi.json").json()["paths"]["/api/plans/{plan_id}/sequence"]["get"]
+    yaml_schema = documented["responses"]["200"]["content"]["application/yaml"]["schema"]
+    jsonschema.validate(yaml.safe_load(r.text), yaml_schema)  # a YAML mapping, as the fuzzer reads it
     poses = yaml.safe_load(r.text)["poses"]
     last = poses[-1]
     q = last["pose"]["orientation"]

@@ -5396,7 +5396,7 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["CommandSequence"];
-                    "application/yaml": string;
+                    "application/yaml": Record<string, never>;
                 };
             };
             401: components["responses"]["Unauthorized"];

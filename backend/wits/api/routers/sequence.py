@@ -13,8 +13,8 @@ router = APIRouter(tags=["sequence"])
 
 SequenceFormat = Literal["json", "ros_path", "nav2"]
 _YAML = {200: {"content": {"application/yaml": {"schema": {
-    "type": "string", "description": "format=ros_path: a nav_msgs/msg/Path; format=nav2: the goal of nav2's "
-                                     "FollowWaypoints action (docs/commands.md)"}}}}}
+    "type": "object", "description": "a YAML mapping; format=ros_path: a nav_msgs/msg/Path; format=nav2: the goal "
+                                     "of nav2's FollowWaypoints action (docs/commands.md)"}}}}}
 
 
 @router.get("/api/plans/{plan_id}/sequence", response_model=CommandSequence, responses=_YAML)
