@@ -53,7 +53,10 @@ def server(request, tmp_path_factory):
     # Jobs the fuzzer submits stay queued: a 2000 m terrain would take the CPU for minutes.
     # No runner, so jobs (terrain preparations too) stay queued: a limit the fuzzing would reach at once
     # would answer every later upload and job 429 (documented) and leave their other answers untried.
-    s = Server(data, database_url=url, WITS_JOB_RUNNER="0", WITS_JOBS_PER_USER="1000000")
+    # No demo plan: the operations on plan 1 (detect, repair, simulate) reach the chain's plan instead, a route
+    # on a 40 m terrain of 0.2 m (40 k cells) rather than the demo's 100 m of 0.1 m (1 M cells, a second a
+    # detection); what the fuzzing tests is the answers, not the size of the work behind them.
+    s = Server(data, database_url=url, WITS_JOB_RUNNER="0", WITS_JOBS_PER_USER="1000000", WITS_DEMO_PLAN="0")
     with s.client() as admin:
         served = admin.get("/api/openapi.json")
         assert served.status_code == 200
@@ -65,6 +68,11 @@ def server(request, tmp_path_factory):
         terrain = admin.post("/api/terrains/synthetic", json={"seed": 4, "size_m": SIDE_M, "cell_size": 0.2})
         plan = admin.post("/api/plans", json={"name": "chain", "terrain_id": terrain.json()["id"]})
         s.chain_plan = plan.json()["id"]
+        route = {"waypoints": [{"x": 5, "y": 8}, {"x": 20, "y": 22}, {"x": 35, "y": 30}], "revision": plan.json()["revision"]}
+        routed = admin.put(f"/api/plans/{s.chain_plan}/waypoints", json=route)
+        assert routed.status_code == 200, routed.text
+        rock = admin.post(f"/api/plans/{s.chain_plan}/hazards", json={"x": 20, "y": 20, "radius": 1.5, "comment": "rock"})
+        assert rock.status_code == 201, rock.text
     with s.client(token=s.fuzz_token) as fuzzer:
         s.fuzz_token_id = fuzzer.get("/api/me/tokens").json()[0]["id"]
     s.auth = {"Authorization": f"Bearer {s.fuzz_token}"}
