@@ -38,10 +38,20 @@ def log_in(page, user, password=PASSWORD):
     page.get_by_role("button", name="Log in").click()
 
 
+def plan_link(server, plan_name) -> str:
+    """The app's address of the plan named ``plan_name`` (``#/plans/<id>``, as a colleague shares it)."""
+    with server.client() as admin:
+        ids = [p["id"] for p in admin.get("/api/plans").json() if p["name"] == plan_name]
+    assert len(ids) == 1, f"{len(ids)} plans are named {plan_name!r}"
+    return f"{server.url}/#/plans/{ids[0]}"
+
+
 def open_plan(page, server, user, plan_name):
-    page.goto(server.url)
+    """Log in on the plan's own address and land on the plan. Not through the plan list: a page of its
+    own costs Chromium about a second of CPU, and the list is tested where it is the point
+    (test_login_and_plans, test_accessibility, test_upload)."""
+    page.goto(plan_link(server, plan_name))
     log_in(page, user)
-    page.get_by_role("link", name=plan_name).click()
     expect(page.get_by_test_id("overhead-view")).to_be_visible()
 
 
