@@ -153,9 +153,10 @@ def test_the_3d_view_refines_the_ground_where_it_looks_zoom_by_zoom(server, plan
     texels = [float(s["texel"]) for s in seen]
     assert texels == sorted(texels, reverse=True), seen  # never coarser again
     assert texels[-1] <= max(0.5, float(seen[-1]["pixel"])), seen
-    # Sharp where the camera looks while the rest still loads: before, the coarsest tile stood in
-    # there until every chunk was drawn.
-    assert seen[-1]["complete"] == "false", seen
+    # Sharper where the camera looks while the rest still loads: before, the coarsest tile stood in
+    # there until every chunk was drawn. Not necessarily the finest one: it may come in the very frame
+    # that completes the view (a fresh-clone run, 25 December: 8, 4, 2, 1 before, 0.5 with the last chunk).
+    assert any(s["complete"] == "false" for s in seen[1:]), seen
     # The 3 m rover is some 15 pixels at this framing: a ring shows where it is.
     expect(scene).to_have_attribute("data-rover-marked", "true")
     screenshot(scene, "mission-scale-3d-1280x720")
