@@ -87,8 +87,9 @@ def test_ros_path_and_nav2_are_yaml_in_ros_conventions(admin, plan, tmp_path):
     assert r.status_code == 200 and r.headers["content-type"].startswith("application/yaml")
     documented = admin.get("/api/openapi.json").json()["paths"]["/api/plans/{plan_id}/sequence"]["get"]
     yaml_schema = documented["responses"]["200"]["content"]["application/yaml"]["schema"]
-    jsonschema.validate(yaml.safe_load(r.text), yaml_schema)  # a YAML mapping, as the fuzzer reads it
-    poses = yaml.safe_load(r.text)["poses"]
+    path = yaml.safe_load(r.text)
+    jsonschema.validate(path, yaml_schema)  # a YAML mapping, as the fuzzer reads it
+    poses = path["poses"]
     last = poses[-1]
     q = last["pose"]["orientation"]
     assert math.degrees(2 * math.atan2(q["z"], q["w"])) == pytest.approx(0.0, abs=1e-6)   # east: ENU yaw 0

@@ -68,10 +68,12 @@ def server(request, tmp_path_factory):
         terrain = admin.post("/api/terrains/synthetic", json={"seed": 4, "size_m": SIDE_M, "cell_size": 0.2})
         plan = admin.post("/api/plans", json={"name": "chain", "terrain_id": terrain.json()["id"]})
         s.chain_plan = plan.json()["id"]
-        route = {"waypoints": [{"x": 5, "y": 8}, {"x": 20, "y": 22}, {"x": 35, "y": 30}], "revision": plan.json()["revision"]}
-        routed = admin.put(f"/api/plans/{s.chain_plan}/waypoints", json=route)
+        route = [{"x": 5, "y": 8}, {"x": 20, "y": 22}, {"x": 35, "y": 30}]
+        routed = admin.put(f"/api/plans/{s.chain_plan}/waypoints",
+                           json={"waypoints": route, "revision": plan.json()["revision"]})
         assert routed.status_code == 200, routed.text
-        rock = admin.post(f"/api/plans/{s.chain_plan}/hazards", json={"x": 20, "y": 20, "radius": 1.5, "comment": "rock"})
+        rock = admin.post(f"/api/plans/{s.chain_plan}/hazards",
+                          json={"x": 20, "y": 20, "radius": 1.5, "comment": "rock"})
         assert rock.status_code == 201, rock.text
     with s.client(token=s.fuzz_token) as fuzzer:
         s.fuzz_token_id = fuzzer.get("/api/me/tokens").json()[0]["id"]
